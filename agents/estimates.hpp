@@ -1,0 +1,51 @@
+// The paper's time estimates (section 3.1/3.3), in simulator steps.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "agents/grid.hpp"
+#include "agents/pathfinding.hpp"
+#include "agents/result.hpp"
+
+namespace roboclean {
+
+inline constexpr int64_t kCleanStepsPerCell = 10;  // the vacuum makes a robot ten times slower
+
+struct Estimate {
+  int64_t move = 0;   // MoveTime: position -> base -> zone's first free cell
+  int64_t clean = 0;  // CleanTime: 10 x zone size
+};
+
+// Caches, per zone, the route length from every base to the zone's first free cell, so that
+// bids for many robots cost a table look-up. The grid must outlive the estimator.
+class Estimator {
+ public:
+  explicit Estimator(const Grid& grid);
+
+  static int64_t clean_time(const Rect& zone) { return kCleanStepsPerCell * zone.area(); }
+
+  // Route length from base `base_index` (0-based) to the zone's first free cell.
+  Result<int64_t> base_to_zone(size_t base_index, const Rect& zone);
+  // Route length from an arbitrary position back to a base.
+  Result<int64_t> to_base(Cell position, size_t base_index);
+  // MoveTime + CleanTime for a robot at `position` that belongs to base `base_index`.
+  Result<Estimate> estimate(Cell position, size_t base_index, const Rect& zone);
+
+ private:
+  struct RectKey {
+    int32_t x0, y0, x1, y1;
+    bool operator<(const RectKey& o) const {
+      return std::tie(x0, y0, x1, y1) < std::tie(o.x0, o.y0, o.x1, o.y1);
+    }
+  };
+  const std::vector<int32_t>* base_distances(const Rect& zone);
+
+  const Grid* grid_;
+  RouteFinder routes_;
+  std::map<RectKey, std::vector<int32_t>> zone_to_bases_;
+};
+
+}  // namespace roboclean

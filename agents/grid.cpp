@@ -1,0 +1,18 @@
+#include "agents/grid.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace roboclean {
+
+Grid::Grid(int32_t width, int32_t height, std::vector<CellKind> cells)
+    : width_(width), height_(height), cells_(std::move(cells)) {
+  if (width < 0 || height < 0 || cells_.size() != size_t(width) * size_t(height)) {
+    throw std::invalid_argument("grid cells do not match its size");
+  }
+  for (size_t i = 0; i < cells_.size(); ++i) {
+    if (cells_[i] == CellKind::Base) bases_.push_back(cell_at(i));
+  }
+}
+
+}  // namespace roboclean

@@ -1,0 +1,106 @@
+#include "agents/pathfinding.hpp"
+
+#include <algorithm>
+#include <queue>
+
+namespace roboclean {
+namespace {
+
+constexpr int kDx[4] = {1, -1, 0, 0};
+constexpr int kDy[4] = {0, 0, 1, -1};
+
+}  // namespace
+
+std::vector<int32_t> distance_field(const Grid& grid, Cell source) {
+  std::vector<int32_t> dist(grid.cell_count(), kUnreachable);
+  if (!grid.passable(source)) return dist;
+  std::vector<uint32_t> queue;
+  queue.reserve(grid.cell_count() / 4 + 1);
+  dist[grid.index(source)] = 0;
+  queue.push_back(uint32_t(grid.index(source)));
+  for (size_t head = 0; head < queue.size(); ++head) {
+    Cell c = grid.cell_at(queue[head]);
+    int32_t next = dist[queue[head]] + 1;
+    for (int k = 0; k < 4; ++k) {
+      Cell n{c.x + kDx[k], c.y + kDy[k]};
+      if (!grid.passable(n)) continue;
+      size_t i = grid.index(n);
+      if (dist[i] != kUnreachable) continue;
+      dist[i] = next;
+      queue.push_back(uint32_t(i));
+    }
+  }
+  return dist;
+}
+
+RouteFinder::RouteFinder(const Grid& grid)
+    : grid_(&grid),
+      visited_stamp_(grid.cell_count(), 0),
+      cost_(grid.cell_count(), 0),
+      parent_(grid.cell_count(), 0) {}
+
+bool RouteFinder::search(Cell from, Cell to) {
+  const Grid& grid = *grid_;
+  if (!grid.passable(from) || !grid.passable(to)) return false;
+  if (++stamp_ == 0) {  // wrapped: clear stale stamps once every 4 billion searches
+    std::fill(visited_stamp_.begin(), visited_stamp_.end(), 0);
+    stamp_ = 1;
+  }
+  // Priority is f = g + h; ties prefer the larger g (deeper nodes), which keeps A* on open floors
+  // close to a straight walk.
+  struct Node {
+    int32_t f;
+    int32_t g;
+    uint32_t index;
+    bool operator>(const Node& o) const { return f != o.f ? f > o.f : g < o.g; }
+  };
+  std::priority_queue<Node, std::vector<Node>, std::greater<>> open;
+  uint32_t start = uint32_t(grid.index(from));
+  uint32_t goal = uint32_t(grid.index(to));
+  visited_stamp_[start] = stamp_;
+  cost_[start] = 0;
+  parent_[start] = start;
+  open.push({manhattan(from, to), 0, start});
+  while (!open.empty()) {
+    Node node = open.top();
+    open.pop();
+    if (node.g != cost_[node.index]) continue;  // stale entry
+    if (node.index == goal) return true;
+    Cell c = grid.cell_at(node.index);
+    for (int k = 0; k < 4; ++k) {
+      Cell n{c.x + kDx[k], c.y + kDy[k]};
+      if (!grid.passable(n)) continue;
+      uint32_t i = uint32_t(grid.index(n));
+      int32_t g = node.g + 1;
+      if (visited_stamp_[i] == stamp_ && cost_[i] <= g) continue;
+      visited_stamp_[i] = stamp_;
+      cost_[i] = g;
+      parent_[i] = node.index;
+      open.push({g + manhattan(n, to), g, i});
+    }
+  }
+  return false;
+}
+
+std::optional<int32_t> RouteFinder::distance(Cell from, Cell to) {
+  if (from == to) return grid_->passable(from) ? std::optional<int32_t>(0) : std::nullopt;
+  if (!search(from, to)) return std::nullopt;
+  return cost_[grid_->index(to)];
+}
+
+std::optional<std::vector<Cell>> RouteFinder::route(Cell from, Cell to) {
+  if (from == to) {
+    return grid_->passable(from) ? std::optional<std::vector<Cell>>(std::vector<Cell>{})
+                                 : std::nullopt;
+  }
+  if (!search(from, to)) return std::nullopt;
+  std::vector<Cell> cells;
+  uint32_t start = uint32_t(grid_->index(from));
+  for (uint32_t i = uint32_t(grid_->index(to)); i != start; i = parent_[i]) {
+    cells.push_back(grid_->cell_at(i));
+  }
+  std::reverse(cells.begin(), cells.end());
+  return cells;
+}
+
+}  // namespace roboclean

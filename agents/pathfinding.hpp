@@ -1,0 +1,37 @@
+// Shortest 4-connected routes around obstacles.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "agents/grid.hpp"
+
+namespace roboclean {
+
+inline constexpr int32_t kUnreachable = -1;
+
+// Breadth-first distances from `source` to every cell (kUnreachable where no route exists).
+std::vector<int32_t> distance_field(const Grid& grid, Cell source);
+
+// Reusable A* search; keeps its buffers between calls so repeated queries do not allocate.
+class RouteFinder {
+ public:
+  explicit RouteFinder(const Grid& grid);
+
+  // Number of steps on a shortest route, or nullopt when `to` cannot be reached.
+  std::optional<int32_t> distance(Cell from, Cell to);
+  // The cells after `from` up to and including `to`; empty when from == to.
+  std::optional<std::vector<Cell>> route(Cell from, Cell to);
+
+ private:
+  bool search(Cell from, Cell to);
+
+  const Grid* grid_;
+  std::vector<uint32_t> visited_stamp_;
+  std::vector<int32_t> cost_;
+  std::vector<uint32_t> parent_;
+  uint32_t stamp_ = 0;
+};
+
+}  // namespace roboclean

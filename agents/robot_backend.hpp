@@ -1,0 +1,43 @@
+// The port through which agents query and command robots (DESIGN.md section 1).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "agents/estimates.hpp"
+#include "agents/result.hpp"
+#include "agents/robot_status.hpp"
+#include "agents/zone.hpp"
+
+namespace roboclean {
+
+/// A fleet of robots behind one API: the simulator or the Neato cloud.
+///
+/// Calls return at once; each completion callback runs later on the agents' executor, never on
+/// a backend thread and never inside the call that started it.
+class RobotBackend {
+ public:
+  using DiscoverCallback = std::function<void(Result<std::vector<RobotInfo>>)>;
+  using StatusCallback = std::function<void(Result<RobotStatus>)>;
+  using CommandCallback = std::function<void(Result<void>)>;
+
+  virtual ~RobotBackend() = default;
+
+  /// Lists the robots the backend can reach (online or not).
+  virtual void discover(DiscoverCallback done) = 0;
+  /// Reads a robot's state; an unreachable robot fails with Errc::Offline.
+  virtual void query_status(RobotId robot, StatusCallback done) = 0;
+  /// Starts cleaning @p zone: travel from the base, reverse-S sweep, return to base.
+  virtual void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) = 0;
+  virtual void stop(RobotId robot, CommandCallback done) = 0;
+  virtual void pause(RobotId robot, CommandCallback done) = 0;
+  virtual void resume(RobotId robot, CommandCallback done) = 0;
+  virtual void send_to_base(RobotId robot, CommandCallback done) = 0;
+
+  /// The paper's MoveTime and CleanTime for @p robot and @p zone, in steps. Synchronous: it is
+  /// computed from the factory map, not asked of the robot.
+  /// @returns an Errc::Invalid error when the zone cannot be reached.
+  virtual Result<Estimate> estimate(RobotId robot, const Zone& zone) = 0;
+};
+
+}  // namespace roboclean

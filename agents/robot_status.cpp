@@ -1,0 +1,27 @@
+#include "agents/robot_status.hpp"
+
+#include <array>
+
+namespace roboclean {
+
+const char* to_string(RobotState state) {
+  static constexpr std::array<const char*, 5> kNames = {"invalid", "idle", "busy", "paused",
+                                                        "error"};
+  return size_t(state) < kNames.size() ? kNames[size_t(state)] : "invalid";
+}
+
+const char* to_string(RobotAction action) {
+  static constexpr std::array<const char*, 16> kNames = {
+      "none",          "house cleaning",     "spot cleaning", "manual cleaning",
+      "docking",       "user menu active",   "suspended cleaning", "updating",
+      "copying logs",  "recovering location", "IEC test",     "map cleaning",
+      "exploring map", "acquiring map ids",  "creating map",  "suspended exploration"};
+  return size_t(action) < kNames.size() ? kNames[size_t(action)] : "invalid";
+}
+
+bool is_serviceable(const RobotStatus& status) {
+  return status.state == RobotState::Idle || status.state == RobotState::Busy ||
+         status.state == RobotState::Paused;
+}
+
+}  // namespace roboclean

@@ -1,0 +1,13 @@
+# Wiring: configuration, the command-line tool and (later) the robocleand service.
+roboclean_component(roboclean_daemon
+  SOURCES
+    toml_errors.cpp
+    zones_file.cpp
+    cli/args.cpp
+    cli/map_command.cpp
+  DEPS roboclean_agents roboclean_simulator tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_executable(roboclean cli/main.cpp)
+target_compile_options(roboclean PRIVATE ${ROBOCLEAN_WARNINGS})
+target_link_libraries(roboclean PRIVATE roboclean_daemon)
+install(TARGETS roboclean RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,51 @@
+// roboclean: the operator's command-line tool.
+#include <cstring>
+#include <iostream>
+#include <string_view>
+
+#include "daemon/cli/commands.hpp"
+
+namespace roboclean::cli {
+
+int usage_error(const Args& args, const char* usage) {
+  for (const auto& e : args.errors()) std::cerr << "roboclean: " << e << "\n";
+  std::cerr << usage << "\n";
+  return kExitUsage;
+}
+
+namespace {
+
+constexpr const char* kTopUsage =
+    "usage: roboclean COMMAND ...\n"
+    "commands:\n"
+    "  map check FILE [--zones ZONES]       validate a factory map (and its zones)\n"
+    "  map estimate FILE --robot I --zone X Y X1 Y1 [--json]\n"
+    "                                       the paper's MoveTime and CleanTime\n";
+
+struct Group {
+  std::string_view name;
+  int (*run)(Args&);
+};
+
+constexpr Group kGroups[] = {
+    {"map", map_command},
+};
+
+}  // namespace
+}  // namespace roboclean::cli
+
+int main(int argc, char** argv) {
+  using namespace roboclean::cli;
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "help") == 0) {
+    std::cout << kTopUsage;
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  for (const Group& g : kGroups) {
+    if (g.name == argv[1]) {
+      Args args(argc, argv, 2);
+      return g.run(args);
+    }
+  }
+  std::cerr << "roboclean: unknown command '" << argv[1] << "'\n" << kTopUsage;
+  return kExitUsage;
+}

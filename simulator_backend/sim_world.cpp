@@ -1,0 +1,399 @@
+#include "simulator_backend/sim_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace roboclean::sim {
+namespace {
+
+// splitmix64: small, seedable and the same on every platform.
+uint64_t next_random(uint64_t& state) {
+  uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+bool adjacent(Cell a, Cell b) { return manhattan(a, b) == 1; }
+
+}  // namespace
+
+const char* to_string(SimWorld::Phase phase) {
+  switch (phase) {
+    case SimWorld::Phase::Docked: return "docked";
+    case SimWorld::Phase::Stopped: return "stopped";
+    case SimWorld::Phase::ToZone: return "to zone";
+    case SimWorld::Phase::Cleaning: return "cleaning";
+    case SimWorld::Phase::ToBase: return "to base";
+  }
+  return "?";
+}
+
+SimWorld::SimWorld(FactoryMap map, SimulatorConfig config)
+    : map_(std::move(map)),
+      config_(config),
+      estimator_(map_.grid),
+      routes_(map_.grid),
+      dirt_(map_.grid.cell_count(), 0.0),
+      dirt_material_(map_.grid.cell_count(), 0),
+      rng_state_(config.seed) {
+  const auto& bases = map_.grid.bases();
+  robots_.resize(bases.size());
+  for (size_t i = 0; i < bases.size(); ++i) {
+    robots_[i].id = RobotId(i + 1);
+    robots_[i].base = robots_[i].pos = bases[i];
+  }
+  for (size_t i = 0; i < map_.grid.cell_count(); ++i) {
+    if (map_.grid.at(map_.grid.cell_at(i)) == CellKind::Empty) empty_cells_.push_back(uint32_t(i));
+  }
+}
+
+SimWorld::Robot* SimWorld::find(RobotId id) {
+  return id >= 1 && size_t(id) <= robots_.size() ? &robots_[size_t(id) - 1] : nullptr;
+}
+const SimWorld::Robot* SimWorld::find(RobotId id) const {
+  return id >= 1 && size_t(id) <= robots_.size() ? &robots_[size_t(id) - 1] : nullptr;
+}
+
+Result<SimWorld::Robot*> SimWorld::reachable(RobotId id) {
+  Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  if (!r->online) return fail(Errc::Offline, fmt::format("robot {}: offline", id));
+  return r;
+}
+
+std::optional<std::vector<Cell>> SimWorld::route(Cell from, Cell to) {
+  return routes_.route(from, to);
+}
+
+void SimWorld::step() {
+  ++steps_;
+  for (Robot& r : robots_) step_robot(r);
+  spawn_dirt();
+}
+
+void SimWorld::step_robot(Robot& r) {
+  if (r.paused) return;
+  switch (r.phase) {
+    case Phase::Docked:
+      r.charge = std::min(100.0, r.charge + config_.charge_per_step);
+      return;
+    case Phase::Stopped:
+      return;
+    case Phase::ToZone:
+      ++r.stats.busy_steps;
+      walk(r);
+      if (r.route_next >= r.route.size()) {
+        r.phase = Phase::Cleaning;
+        begin_cell(r);
+      }
+      break;
+    case Phase::Cleaning:
+      ++r.stats.busy_steps;
+      if (r.route_next < r.route.size()) {
+        walk(r);  // detour around obstacle cells inside the zone
+        if (r.route_next == r.route.size()) begin_cell(r);
+        break;
+      }
+      r.charge -= config_.drain_per_clean_step;
+      if (++r.clean_progress >= int(kCleanStepsPerCell)) finish_cell(r);
+      break;
+    case Phase::ToBase:
+      walk(r);
+      if (r.route_next >= r.route.size()) {
+        r.phase = Phase::Docked;
+        r.route.clear();
+      }
+      return;  // a low battery on the way home changes nothing
+  }
+  if ((r.phase == Phase::ToZone || r.phase == Phase::Cleaning) && r.charge <= config_.low_battery) {
+    ++r.stats.runs_aborted;
+    head_home(r, kRunIncomplete);
+  }
+}
+
+void SimWorld::walk(Robot& r) {
+  if (r.route_next >= r.route.size()) return;
+  r.pos = r.route[r.route_next++];
+  r.charge -= config_.drain_per_travel_step;
+  ++r.stats.travel_cells;
+}
+
+// The robot stands on sweep[sweep_next] (or moves there through a detour first).
+void SimWorld::begin_cell(Robot& r) {
+  r.route.clear();
+  r.route_next = 0;
+  r.clean_progress = 0;
+  if (r.sweep_next >= r.sweep.size()) {
+    ++r.stats.runs_completed;
+    head_home(r, kRunCompleted);
+  } else {
+    r.pos = r.sweep[r.sweep_next];
+  }
+}
+
+void SimWorld::finish_cell(Robot& r) {
+  Cell c = r.sweep[r.sweep_next];
+  size_t i = map_.grid.index(c);
+  double picked = config_.dust_per_cell + dirt_[i];
+  if (cell_listener_) {
+    cell_listener_(CleanedCell{r.id, c, r.zone ? std::optional(r.zone->id) : std::nullopt,
+                               dirt_material_[i], dirt_[i]});
+  }
+  dirt_[i] = 0.0;
+  dirt_material_[i] = 0;
+  r.bin += picked;
+  ++r.stats.cleaned_cells;
+  ++r.sweep_next;
+  if (r.bin >= config_.bin_capacity) {
+    r.bin = config_.bin_capacity;
+    r.out_of_service = true;
+    ++r.stats.runs_aborted;
+    head_home(r, kBinFullAlert);
+    return;
+  }
+  // Skip free cells the robot cannot reach from here (walled-off pockets inside the zone).
+  while (r.sweep_next < r.sweep.size()) {
+    Cell next = r.sweep[r.sweep_next];
+    if (adjacent(c, next)) {
+      begin_cell(r);  // moving to a neighbour is part of the ten cleaning steps
+      return;
+    }
+    auto path = route(c, next);
+    if (path && !path->empty()) {
+      path->pop_back();  // the last move into the cell is part of cleaning it
+      r.route = std::move(*path);
+      r.route_next = 0;
+      r.clean_progress = 0;
+      if (r.route.empty()) begin_cell(r);
+      return;
+    }
+    ++r.sweep_next;
+  }
+  begin_cell(r);
+}
+
+void SimWorld::head_home(Robot& r, const char* alert) {
+  r.alert = alert;
+  r.zone.reset();
+  r.sweep.clear();
+  r.sweep_next = 0;
+  r.clean_progress = 0;
+  r.paused = false;
+  auto path = route(r.pos, r.base);
+  r.route = path ? std::move(*path) : std::vector<Cell>{};
+  r.route_next = 0;
+  r.phase = r.route.empty() ? Phase::Docked : Phase::ToBase;
+}
+
+void SimWorld::spawn_dirt() {
+  if (empty_cells_.empty()) return;
+  dirt_due_ += config_.dirt_per_hour_per_1000_cells / 3600.0 * double(empty_cells_.size()) / 1000.0;
+  while (dirt_due_ >= 1.0) {
+    dirt_due_ -= 1.0;
+    uint32_t i = empty_cells_[next_random(rng_state_) % empty_cells_.size()];
+    dirt_[i] += config_.dirt_units;
+  }
+}
+
+Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  Robot& robot = **r;
+  if (robot.out_of_service) {
+    return fail(Errc::Rejected, fmt::format("robot {}: dust bin full, empty it first", id));
+  }
+  if (robot.phase != Phase::Docked && robot.phase != Phase::Stopped) {
+    return fail(Errc::Rejected, fmt::format("robot {}: busy ({})", id, to_string(robot.phase)));
+  }
+  if (auto ok = validate_zone(zone, map_.grid); !ok) return ok;
+  auto entry = first_free_cell(map_.grid, zone.rect);
+  auto path = route(robot.pos, *entry);
+  if (!path) {
+    return fail(Errc::Invalid,
+                fmt::format("robot {}: zone {} cannot be reached from {}", id, zone.id,
+                            to_string(robot.pos)));
+  }
+  // Refuse a zone the battery cannot finish: out, sweep and back home, plus a reserve.
+  auto sweep = sweep_order(map_.grid, zone.rect);
+  auto back = estimator_.base_to_zone(size_t(id - 1), zone.rect);
+  double need = config_.drain_per_travel_step * double(path->size() + size_t(back.value_or(0))) +
+                config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size()) +
+                config_.start_reserve;
+  if (robot.charge < need) {
+    return fail(Errc::Rejected, fmt::format("robot {}: battery {:.0f}% is too low for zone {} "
+                                            "(needs {:.0f}%)",
+                                            id, robot.charge, zone.id, need));
+  }
+  robot.zone = zone;
+  robot.sweep = std::move(sweep);
+  robot.sweep_next = 0;
+  robot.route = std::move(*path);
+  robot.route_next = 0;
+  robot.alert.clear();
+  robot.paused = false;
+  robot.phase = Phase::ToZone;
+  if (robot.route.empty()) {
+    robot.phase = Phase::Cleaning;
+    begin_cell(robot);
+  }
+  return {};
+}
+
+Result<void> SimWorld::stop(RobotId id) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  Robot& robot = **r;
+  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning) ++robot.stats.runs_aborted;
+  if (robot.phase != Phase::Docked) {
+    robot.phase = Phase::Stopped;
+    if (robot.zone) robot.alert = kRunIncomplete;
+    robot.zone.reset();
+    robot.route.clear();
+    robot.sweep.clear();
+  }
+  robot.paused = false;
+  return {};
+}
+
+Result<void> SimWorld::pause(RobotId id) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  Robot& robot = **r;
+  if (robot.phase == Phase::Docked || robot.phase == Phase::Stopped) {
+    return fail(Errc::Rejected, fmt::format("robot {}: nothing to pause", id));
+  }
+  robot.paused = true;
+  return {};
+}
+
+Result<void> SimWorld::resume(RobotId id) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  if (!(*r)->paused) return fail(Errc::Rejected, fmt::format("robot {}: not paused", id));
+  (*r)->paused = false;
+  return {};
+}
+
+Result<void> SimWorld::send_to_base(RobotId id) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  Robot& robot = **r;
+  if (robot.phase == Phase::Docked) {
+    return fail(Errc::Rejected, fmt::format("robot {}: already on its base", id));
+  }
+  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning) ++robot.stats.runs_aborted;
+  head_home(robot, robot.zone ? kRunIncomplete : "");
+  return {};
+}
+
+Result<RobotStatus> SimWorld::status(RobotId id) const {
+  const Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  if (!r->online) return fail(Errc::Offline, fmt::format("robot {}: offline", id));
+  RobotStatus s;
+  s.charge = int32_t(std::lround(std::clamp(r->charge, 0.0, 100.0)));
+  s.docked = r->phase == Phase::Docked;
+  s.charging = s.docked && r->charge < 100.0;
+  s.alert = r->alert;
+  if (r->zone) s.zone = r->zone->id;
+  switch (r->phase) {
+    case Phase::Docked:
+    case Phase::Stopped:
+      s.state = RobotState::Idle;
+      break;
+    case Phase::ToZone:
+    case Phase::Cleaning:
+      s.state = RobotState::Busy;
+      s.action = RobotAction::MapCleaning;
+      break;
+    case Phase::ToBase:
+      s.state = RobotState::Busy;
+      s.action = RobotAction::Docking;
+      break;
+  }
+  if (r->paused) s.state = RobotState::Paused;
+  if (r->out_of_service && r->phase == Phase::Docked) {
+    s.state = RobotState::Error;
+    s.error = kBinFullError;
+    s.alert = kBinFullAlert;
+  }
+  bool moving = s.state == RobotState::Busy;
+  s.commands.start = s.state == RobotState::Idle;
+  s.commands.stop = moving || s.state == RobotState::Paused;
+  s.commands.pause = moving;
+  s.commands.resume = s.state == RobotState::Paused;
+  s.commands.go_to_base = !s.docked && s.state != RobotState::Error;
+  return s;
+}
+
+Result<Estimate> SimWorld::estimate(RobotId id, const Zone& zone) {
+  const Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  return estimator_.estimate(r->pos, size_t(id - 1), zone.rect);
+}
+
+Result<void> SimWorld::set_online(RobotId id, bool online) {
+  Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  if (r->online && !online && (r->phase == Phase::ToZone || r->phase == Phase::Cleaning)) {
+    // Without its cloud link the robot gives up the run and drives home.
+    ++r->stats.runs_aborted;
+    head_home(*r, kRunIncomplete);
+  }
+  r->online = online;
+  return {};
+}
+
+Result<void> SimWorld::set_charge(RobotId id, double percent) {
+  Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  r->charge = std::clamp(percent, 0.0, 100.0);
+  return {};
+}
+
+Result<void> SimWorld::fill_bin(RobotId id) {
+  Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  r->bin = config_.bin_capacity;
+  r->out_of_service = true;
+  if (r->phase == Phase::ToZone || r->phase == Phase::Cleaning) {
+    ++r->stats.runs_aborted;
+    head_home(*r, kBinFullAlert);
+  }
+  return {};
+}
+
+Result<void> SimWorld::empty_bin(RobotId id) {
+  Robot* r = find(id);
+  if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
+  r->bin = 0.0;
+  r->out_of_service = false;
+  if (r->alert == kBinFullAlert) r->alert.clear();
+  return {};
+}
+
+void SimWorld::add_dirt(Cell cell, double units, MaterialId material) {
+  if (!map_.grid.passable(cell)) return;
+  size_t i = map_.grid.index(cell);
+  dirt_[i] += units;
+  if (material != 0) dirt_material_[i] = material;
+}
+
+MaterialId SimWorld::material(const std::string& name) {
+  auto it = std::find(materials_.begin(), materials_.end(), name);
+  if (it != materials_.end()) return MaterialId(it - materials_.begin());
+  materials_.push_back(name);
+  return MaterialId(materials_.size() - 1);
+}
+
+bool SimWorld::online(RobotId id) const { return find(id) != nullptr && find(id)->online; }
+Cell SimWorld::position(RobotId id) const { return find(id)->pos; }
+SimWorld::Phase SimWorld::phase(RobotId id) const { return find(id)->phase; }
+double SimWorld::charge(RobotId id) const { return find(id)->charge; }
+double SimWorld::bin_level(RobotId id) const { return find(id)->bin; }
+const RobotStats& SimWorld::stats(RobotId id) const { return find(id)->stats; }
+
+}  // namespace roboclean::sim

@@ -1,0 +1,140 @@
+// The simulated factory floor: robots, battery, dust bins and dirt, advanced one step at a time.
+// Pure state machine; SimulatorBackend drives it from an executor.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agents/estimates.hpp"
+#include "agents/factory_map.hpp"
+#include "agents/pathfinding.hpp"
+#include "agents/result.hpp"
+#include "agents/robot_status.hpp"
+#include "agents/zone.hpp"
+#include "simulator_backend/sim_config.hpp"
+
+namespace roboclean::sim {
+
+using MaterialId = uint8_t;  // 0 = ordinary dust; others index SimWorld::materials()
+
+// Alerts a Neato sets when a run ends (neato-api.md §5.5).
+inline constexpr const char* kRunCompleted = "clean_completed_to_start";
+inline constexpr const char* kRunIncomplete = "clean_incomplete_to_start";
+inline constexpr const char* kBinFullAlert = "dustbin_full";
+inline constexpr const char* kBinFullError = "ui_error_dust_bin_full";
+
+struct RobotStats {
+  int64_t travel_cells = 0;
+  int64_t cleaned_cells = 0;
+  int64_t busy_steps = 0;  // travelling or cleaning
+  int64_t runs_completed = 0;
+  int64_t runs_aborted = 0;
+};
+
+struct CleanedCell {
+  RobotId robot;
+  Cell cell;
+  std::optional<ZoneId> zone;
+  MaterialId material;
+  double dirt;
+};
+
+class SimWorld {
+ public:
+  enum class Phase : uint8_t { Docked, Stopped, ToZone, Cleaning, ToBase };
+
+  SimWorld(FactoryMap map, SimulatorConfig config);
+
+  const Grid& grid() const { return map_.grid; }
+  const FactoryMap& map() const { return map_; }
+  const SimulatorConfig& config() const { return config_; }
+  int64_t steps() const { return steps_; }
+  size_t robot_count() const { return robots_.size(); }
+
+  // Advances every robot and the dirt by one step.
+  void step();
+
+  // Commands, as the Neato API offers them. Robots are numbered from 1.
+  Result<void> clean_zone(RobotId robot, const Zone& zone);
+  Result<void> stop(RobotId robot);
+  Result<void> pause(RobotId robot);
+  Result<void> resume(RobotId robot);
+  Result<void> send_to_base(RobotId robot);
+  Result<RobotStatus> status(RobotId robot) const;
+  Result<Estimate> estimate(RobotId robot, const Zone& zone);
+
+  // Fault injection and maintenance.
+  Result<void> set_online(RobotId robot, bool online);
+  Result<void> set_charge(RobotId robot, double percent);
+  Result<void> fill_bin(RobotId robot);   // bin full at once: alert, out of service
+  Result<void> empty_bin(RobotId robot);  // an operator emptied it: back in service
+  void add_dirt(Cell cell, double units, MaterialId material = 0);
+  MaterialId material(const std::string& name);  // registers the name on first use
+  const std::vector<std::string>& materials() const { return materials_; }
+
+  // Observation (the real API cannot do this; the dashboard and scenarios can).
+  bool online(RobotId robot) const;
+  Cell position(RobotId robot) const;
+  Phase phase(RobotId robot) const;
+  double charge(RobotId robot) const;
+  double bin_level(RobotId robot) const;
+  const RobotStats& stats(RobotId robot) const;
+  double dirt_at(Cell c) const { return dirt_[map_.grid.index(c)]; }
+
+  void on_cell_cleaned(std::function<void(const CleanedCell&)> listener) {
+    cell_listener_ = std::move(listener);
+  }
+
+ private:
+  struct Robot {
+    RobotId id = 0;
+    Cell base;
+    Cell pos;
+    double charge = 100.0;
+    double bin = 0.0;
+    bool online = true;
+    bool paused = false;
+    bool out_of_service = false;
+    Phase phase = Phase::Docked;
+    std::string alert;
+    std::optional<Zone> zone;
+    std::vector<Cell> route;  // cells still to walk on the current leg
+    size_t route_next = 0;
+    std::vector<Cell> sweep;
+    size_t sweep_next = 0;
+    int clean_progress = 0;
+    RobotStats stats;
+  };
+
+  Robot* find(RobotId id);
+  const Robot* find(RobotId id) const;
+  Result<Robot*> reachable(RobotId id);
+  void step_robot(Robot& r);
+  void walk(Robot& r);  // one travel step along the current leg
+  void begin_cell(Robot& r);
+  void finish_cell(Robot& r);
+  void head_home(Robot& r, const char* alert);
+  void spawn_dirt();
+  std::optional<std::vector<Cell>> route(Cell from, Cell to);
+
+  FactoryMap map_;
+  SimulatorConfig config_;
+  Estimator estimator_;
+  RouteFinder routes_;
+  std::vector<Robot> robots_;
+  std::vector<double> dirt_;
+  std::vector<MaterialId> dirt_material_;
+  std::vector<uint32_t> empty_cells_;
+  std::vector<std::string> materials_{"dust"};
+  std::function<void(const CleanedCell&)> cell_listener_;
+  uint64_t rng_state_;
+  double dirt_due_ = 0.0;
+  int64_t steps_ = 0;
+};
+
+const char* to_string(SimWorld::Phase phase);
+
+}  // namespace roboclean::sim

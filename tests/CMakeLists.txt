@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# roboclean_test(<name> SOURCES ... DEPS ...): one gtest binary, every case visible to ctest.
+function(roboclean_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    ROBOCLEAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endfunction()
+
+roboclean_test(agents_core_test
+  SOURCES
+    agents/factory_map_test.cpp
+    agents/pathfinding_test.cpp
+    agents/zone_test.cpp
+    agents/estimates_test.cpp
+    agents/virtual_executor_test.cpp
+  DEPS roboclean_agents)
+
+roboclean_test(simulator_test
+  SOURCES simulator_backend/sim_world_test.cpp simulator_backend/simulator_backend_test.cpp
+  DEPS roboclean_simulator)
+
+roboclean_test(cli_test
+  SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp
+  DEPS roboclean_daemon)
+add_dependencies(cli_test roboclean)

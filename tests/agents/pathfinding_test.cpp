@@ -1,0 +1,74 @@
+#include "agents/pathfinding.hpp"
+
+#include <gtest/gtest.h>
+
+#include "agents/factory_map.hpp"
+
+namespace roboclean {
+namespace {
+
+Grid grid_of(std::string_view rows_text, int robots = 1) {
+  auto map = parse_factory_map(rows_text, "t");
+  EXPECT_TRUE(map) << (map ? "" : map.error().message);
+  (void)robots;
+  return map->grid;
+}
+
+TEST(Pathfinding, StraightLineOnOpenFloor) {
+  Grid g = grid_of("5 1 1 0\nBEEEE\n");
+  RouteFinder routes(g);
+  EXPECT_EQ(routes.distance({0, 0}, {4, 0}), 4);
+  auto r = routes.route({0, 0}, {4, 0});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->size(), 4U);
+  EXPECT_EQ(r->back(), (Cell{4, 0}));
+}
+
+TEST(Pathfinding, GoesAroundObstacles) {
+  // The wall forces a detour through the gap on the bottom row.
+  Grid g = grid_of("5 3 1 0\nBEOEE\nEEOEE\nEEEEE\n");
+  RouteFinder routes(g);
+  EXPECT_EQ(routes.distance({0, 0}, {4, 0}), 8);
+  auto field = distance_field(g, {0, 0});
+  EXPECT_EQ(field[g.index({4, 0})], 8);
+  auto r = routes.route({0, 0}, {4, 0});
+  ASSERT_TRUE(r);
+  for (size_t i = 0; i < r->size(); ++i) {
+    Cell prev = i == 0 ? Cell{0, 0} : (*r)[i - 1];
+    EXPECT_EQ(manhattan(prev, (*r)[i]), 1);
+    EXPECT_NE(g.at((*r)[i]), CellKind::Obstacle);
+  }
+}
+
+TEST(Pathfinding, UnreachableAndBlockedCells) {
+  Grid g = grid_of("5 3 1 0\nBEOEE\nEEOEE\nEEOEE\n");
+  RouteFinder routes(g);
+  EXPECT_FALSE(routes.distance({0, 0}, {4, 0}));
+  EXPECT_FALSE(routes.distance({0, 0}, {2, 0}));  // an obstacle cell
+  EXPECT_EQ(distance_field(g, {0, 0})[g.index({3, 1})], kUnreachable);
+  EXPECT_EQ(routes.distance({1, 1}, {1, 1}), 0);
+}
+
+TEST(Pathfinding, AStarMatchesBreadthFirstEverywhere) {
+  Grid g = grid_of(
+      "8 6 1 0\n"
+      "BEEOEEEE\n"
+      "EOEOEOOE\n"
+      "EOEEEOEE\n"
+      "EOOOEOEO\n"
+      "EEEOEEEE\n"
+      "OOEEEOEE\n");
+  RouteFinder routes(g);
+  auto field = distance_field(g, {0, 0});
+  for (size_t i = 0; i < g.cell_count(); ++i) {
+    auto d = routes.distance({0, 0}, g.cell_at(i));
+    if (field[i] == kUnreachable) {
+      EXPECT_FALSE(d);
+    } else {
+      EXPECT_EQ(d, field[i]) << to_string(g.cell_at(i));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace roboclean

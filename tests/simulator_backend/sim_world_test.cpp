@@ -1,0 +1,207 @@
+#include "simulator_backend/sim_world.hpp"
+
+#include <gtest/gtest.h>
+
+namespace roboclean::sim {
+namespace {
+
+// 8x4 floor, base at (0,0); no random dirt unless a test asks for it.
+SimWorld make_world(SimulatorConfig config = {}, std::string_view text = "8 4 1 0\n"
+                                                                        "BEEEEEEE\n"
+                                                                        "EEEEEEEE\n"
+                                                                        "EEEEEEEE\n"
+                                                                        "EEEEEEEE\n") {
+  auto map = parse_factory_map(text, "t");
+  EXPECT_TRUE(map) << map.error().message;
+  if (config.dirt_per_hour_per_1000_cells == SimulatorConfig{}.dirt_per_hour_per_1000_cells) {
+    config.dirt_per_hour_per_1000_cells = 0;
+  }
+  return SimWorld(std::move(*map), config);
+}
+
+int64_t run_until_docked(SimWorld& w, RobotId id, int64_t limit = 100000) {
+  int64_t n = 0;
+  do {
+    w.step();
+    ++n;
+  } while (w.phase(id) != SimWorld::Phase::Docked && n < limit);
+  return n;
+}
+
+TEST(SimWorld, CleanRunTakesTravelPlusTenStepsACellPlusReturn) {
+  SimWorld w = make_world();
+  Zone zone{7, "z", {}, Rect{4, 1, 7, 3}};  // 3x2 = 6 cells, entry (4,1): 5 cells from base
+  ASSERT_TRUE(w.clean_zone(1, zone));
+  EXPECT_EQ(w.status(1)->state, RobotState::Busy);
+  EXPECT_EQ(w.status(1)->action, RobotAction::MapCleaning);
+  EXPECT_EQ(w.status(1)->zone, 7);
+  int64_t steps = run_until_docked(w, 1);
+  // 5 out + 60 cleaning + the way back from the last cell (4,2): 6.
+  EXPECT_EQ(steps, 5 + 60 + 6);
+  EXPECT_EQ(w.stats(1).cleaned_cells, 6);
+  EXPECT_EQ(w.stats(1).runs_completed, 1);
+  auto s = w.status(1);
+  EXPECT_EQ(s->state, RobotState::Idle);
+  EXPECT_TRUE(s->docked);
+  EXPECT_EQ(s->alert, kRunCompleted);
+}
+
+TEST(SimWorld, SweepFollowsReverseSAndReportsEachCell) {
+  SimWorld w = make_world();
+  std::vector<Cell> cleaned;
+  w.on_cell_cleaned([&](const CleanedCell& c) { cleaned.push_back(c.cell); });
+  ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{1, 1, 4, 3}}));
+  run_until_docked(w, 1);
+  std::vector<Cell> expected = {{1, 1}, {2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}};
+  EXPECT_EQ(cleaned, expected);
+}
+
+TEST(SimWorld, DetoursAroundObstacleInsideZone) {
+  SimWorld w = make_world({}, "5 3 1 0\nBEEEE\nEEOEE\nEEEEE\n");
+  std::vector<Cell> cleaned;
+  w.on_cell_cleaned([&](const CleanedCell& c) { cleaned.push_back(c.cell); });
+  ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{1, 1, 4, 2}}));
+  run_until_docked(w, 1);
+  EXPECT_EQ(cleaned, (std::vector<Cell>{{1, 1}, {3, 1}}));
+}
+
+TEST(SimWorld, BatteryDrainsFasterCleaningThanTravellingAndRecharges) {
+  SimulatorConfig c;
+  SimWorld w = make_world(c);
+  ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{7, 3, 8, 4}}));  // 10 cells away, 1 cell
+  for (int i = 0; i < 10; ++i) w.step();
+  double after_travel = w.charge(1);
+  EXPECT_NEAR(after_travel, 100.0 - 10 * c.drain_per_travel_step, 1e-9);
+  for (int i = 0; i < 10; ++i) w.step();
+  EXPECT_NEAR(w.charge(1), after_travel - 10 * c.drain_per_clean_step, 1e-9);
+  run_until_docked(w, 1);
+  double docked = w.charge(1);
+  w.step();
+  EXPECT_NEAR(w.charge(1), docked + c.charge_per_step, 1e-9);
+  EXPECT_TRUE(w.status(1)->charging);
+}
+
+TEST(SimWorld, RefusesZoneItCannotFinishAndGoesHomeWhenLow) {
+  SimWorld w = make_world();
+  ASSERT_TRUE(w.set_charge(1, 10.5));
+  auto refused = w.clean_zone(1, Zone{1, "z", {}, Rect{0, 1, 8, 4}});
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, Errc::Rejected);
+  EXPECT_NE(refused.error().message.find("battery"), std::string::npos);
+
+  SimulatorConfig c;
+  c.start_reserve = 0;
+  c.low_battery = 99.0;  // anything started drops below this within a few cleaning steps
+  SimWorld low = make_world(c);
+  ASSERT_TRUE(low.clean_zone(1, Zone{1, "z", {}, Rect{1, 0, 8, 4}}));
+  run_until_docked(low, 1);
+  EXPECT_EQ(low.stats(1).runs_aborted, 1);
+  EXPECT_EQ(low.status(1)->alert, kRunIncomplete);
+}
+
+TEST(SimWorld, FullBinRaisesAlertAndTakesRobotOutOfService) {
+  SimulatorConfig c;
+  c.bin_capacity = 3.0;
+  SimWorld w = make_world(c);
+  Zone zone{1, "z", {}, Rect{0, 1, 8, 4}};
+  ASSERT_TRUE(w.clean_zone(1, zone));
+  run_until_docked(w, 1);
+  EXPECT_EQ(w.stats(1).cleaned_cells, 3);
+  auto s = w.status(1);
+  EXPECT_EQ(s->state, RobotState::Error);
+  EXPECT_EQ(s->error, kBinFullError);
+  EXPECT_EQ(s->alert, kBinFullAlert);
+  EXPECT_EQ(w.clean_zone(1, zone).error().code, Errc::Rejected);
+  ASSERT_TRUE(w.empty_bin(1));
+  EXPECT_EQ(w.status(1)->state, RobotState::Idle);
+  EXPECT_TRUE(w.clean_zone(1, zone));
+}
+
+TEST(SimWorld, DirtFillsTheBinAndCarriesItsMaterial) {
+  SimWorld w = make_world();
+  MaterialId peanut = w.material("peanut_flour");
+  w.add_dirt({2, 0}, 40.0, peanut);
+  std::vector<CleanedCell> seen;
+  w.on_cell_cleaned([&](const CleanedCell& c) { seen.push_back(c); });
+  ASSERT_TRUE(w.clean_zone(1, Zone{3, "z", {}, Rect{1, 0, 4, 1}}));
+  run_until_docked(w, 1);
+  ASSERT_EQ(seen.size(), 3U);
+  EXPECT_EQ(seen[1].material, peanut);
+  EXPECT_EQ(seen[1].zone, 3);
+  EXPECT_DOUBLE_EQ(seen[1].dirt, 40.0);
+  EXPECT_DOUBLE_EQ(w.bin_level(1), 3 * 1.0 + 40.0);
+  EXPECT_EQ(w.dirt_at({2, 0}), 0.0);
+}
+
+TEST(SimWorld, RandomDirtIsSeeded) {
+  SimulatorConfig c;
+  c.dirt_per_hour_per_1000_cells = 50000;
+  auto total = [&](uint64_t seed) {
+    c.seed = seed;
+    SimWorld w = make_world(c);
+    for (int i = 0; i < 100; ++i) w.step();
+    std::vector<double> dirt;
+    for (int y = 0; y < 4; ++y) {
+      for (int x = 0; x < 8; ++x) dirt.push_back(w.dirt_at({x, y}));
+    }
+    return dirt;
+  };
+  EXPECT_EQ(total(7), total(7));
+  EXPECT_NE(total(7), total(8));
+  double sum = 0;
+  for (double d : total(7)) sum += d;
+  EXPECT_GT(sum, 0.0);
+}
+
+TEST(SimWorld, OfflineRobotAbandonsRunAndIsUnreachableUntilBack) {
+  SimWorld w = make_world();
+  ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{4, 1, 7, 3}}));
+  for (int i = 0; i < 8; ++i) w.step();
+  ASSERT_TRUE(w.set_online(1, false));
+  EXPECT_EQ(w.status(1).error().code, Errc::Offline);
+  EXPECT_EQ(w.stop(1).error().code, Errc::Offline);
+  run_until_docked(w, 1);
+  ASSERT_TRUE(w.set_online(1, true));
+  auto s = w.status(1);
+  EXPECT_TRUE(s->docked);
+  EXPECT_EQ(s->alert, kRunIncomplete);
+  EXPECT_EQ(w.stats(1).runs_aborted, 1);
+}
+
+TEST(SimWorld, PauseResumeStopAndSendToBase) {
+  SimWorld w = make_world();
+  Zone zone{1, "z", {}, Rect{4, 1, 7, 3}};
+  ASSERT_TRUE(w.clean_zone(1, zone));
+  for (int i = 0; i < 3; ++i) w.step();
+  Cell before = w.position(1);
+  ASSERT_TRUE(w.pause(1));
+  EXPECT_EQ(w.status(1)->state, RobotState::Paused);
+  EXPECT_TRUE(w.status(1)->commands.resume);
+  for (int i = 0; i < 5; ++i) w.step();
+  EXPECT_EQ(w.position(1), before);
+  ASSERT_TRUE(w.resume(1));
+  w.step();
+  EXPECT_NE(w.position(1), before);
+  ASSERT_TRUE(w.stop(1));
+  EXPECT_EQ(w.status(1)->state, RobotState::Idle);
+  EXPECT_FALSE(w.status(1)->docked);
+  ASSERT_TRUE(w.send_to_base(1));
+  EXPECT_EQ(w.status(1)->action, RobotAction::Docking);
+  run_until_docked(w, 1);
+  EXPECT_TRUE(w.status(1)->docked);
+  EXPECT_EQ(w.send_to_base(1).error().code, Errc::Rejected);
+  EXPECT_EQ(w.pause(1).error().code, Errc::Rejected);
+}
+
+TEST(SimWorld, EstimateUsesCurrentPosition) {
+  SimWorld w = make_world();
+  Zone zone{1, "z", {}, Rect{4, 1, 7, 3}};
+  EXPECT_EQ(w.estimate(1, zone)->move, 5);
+  ASSERT_TRUE(w.clean_zone(1, Zone{2, "far", {}, Rect{7, 3, 8, 4}}));
+  for (int i = 0; i < 4; ++i) w.step();
+  EXPECT_EQ(w.estimate(1, zone)->move, 4 + 5);
+  EXPECT_EQ(w.estimate(9, zone).error().code, Errc::NotFound);
+}
+
+}  // namespace
+}  // namespace roboclean::sim

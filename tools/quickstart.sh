@@ -1,0 +1,50 @@
+#!/bin/sh
+# RoboClean quick start on Debian 12, as root (or with sudo):
+#   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
+#   tools/quickstart.sh test   install what is missing, build, run the whole test suite
+#                              (a normal build and an ASan/UBSan build)
+set -eu
+cd "$(dirname "$0")/.."
+JOBS="${JOBS:-2}"
+
+install_packages() {
+  missing=""
+  for p in $(grep -v '^#' tools/debian-packages.txt); do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+      missing="$missing $p"
+  done
+  if [ -n "$missing" ]; then
+    echo "quickstart: installing$missing"
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+  fi
+}
+
+build() { # build DIR [cmake options...]
+  dir="$1"
+  shift
+  cmake -S . -B "$dir" -G Ninja "$@" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+}
+
+case "${1:-}" in
+  demo)
+    install_packages
+    build build
+    exec tools/demo.sh build
+    ;;
+  test)
+    install_packages
+    build build
+    ctest --test-dir build -j "$JOBS" --output-on-failure
+    build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+      ctest --test-dir build-asan -j "$JOBS" --output-on-failure
+    ;;
+  *)
+    echo "usage: $0 demo|test" >&2
+    exit 2
+    ;;
+esac
