@@ -42,6 +42,7 @@ find_package(tomlplusplus 3 REQUIRED)
 
 add_subdirectory(agents)
 add_subdirectory(simulator_backend)
+add_subdirectory(nir_sensor)
 add_subdirectory(daemon)
 
 if(ROBOCLEAN_BUILD_TESTS)
