@@ -1,11 +1,13 @@
 # Wiring: configuration, the command-line tool and (later) the robocleand service.
 roboclean_component(roboclean_daemon
   SOURCES
+    real_executor.cpp
     toml_errors.cpp
     zones_file.cpp
     cli/args.cpp
     cli/map_command.cpp
-  DEPS roboclean_agents roboclean_simulator tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  DEPS roboclean_agents roboclean_simulator tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+    Threads::Threads)
 
 add_executable(roboclean cli/main.cpp)
 target_compile_options(roboclean PRIVATE ${ROBOCLEAN_WARNINGS})

@@ -27,6 +27,6 @@ roboclean_test(simulator_test
   DEPS roboclean_simulator)
 
 roboclean_test(cli_test
-  SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp
+  SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp daemon/real_executor_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)
