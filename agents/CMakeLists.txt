@@ -3,10 +3,14 @@ find_package(fmt REQUIRED)
 roboclean_component(roboclean_agents
   SOURCES
     estimates.cpp
+    allocator_agent.cpp
+    bid_strategy.cpp
     factory_map.cpp
     grid.cpp
+    in_process_bus.cpp
     pathfinding.cpp
     result.cpp
+    robot_agent.cpp
     robot_status.cpp
     task.cpp
     virtual_executor.cpp

@@ -57,7 +57,7 @@ Result<Estimate> Estimator::estimate(Cell position, size_t base_index, const Rec
   if (!home) return std::unexpected(home.error());
   auto out = base_to_zone(base_index, zone);
   if (!out) return std::unexpected(out.error());
-  return Estimate{*home + *out, clean_time(zone)};
+  return Estimate{*home + *out, clean_time(zone), *out};
 }
 
 }  // namespace roboclean

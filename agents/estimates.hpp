@@ -17,6 +17,7 @@ inline constexpr int64_t kCleanStepsPerCell = 10;  // the vacuum makes a robot t
 struct Estimate {
   int64_t move = 0;   // MoveTime: position -> base -> zone's first free cell
   int64_t clean = 0;  // CleanTime: 10 x zone size
+  int64_t out = 0;    // the base -> zone part of MoveTime (all a real robot's estimate has)
 };
 
 // Caches, per zone, the route length from every base to the zone's first free cell, so that

@@ -31,6 +31,12 @@ enum class RobotAction : uint8_t {
   SuspendedExploration = 15,
 };
 
+// Neato alert and error codes the agents act on (neato-api.md §5.4, §5.5).
+inline constexpr const char* kAlertRunCompleted = "clean_completed_to_start";
+inline constexpr const char* kAlertRunIncomplete = "clean_incomplete_to_start";
+inline constexpr const char* kAlertBinFull = "dustbin_full";
+inline constexpr const char* kErrorBinFull = "ui_error_dust_bin_full";
+
 struct AvailableCommands {
   bool start = false;
   bool stop = false;

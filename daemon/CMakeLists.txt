@@ -6,6 +6,10 @@ roboclean_component(roboclean_daemon
     zones_file.cpp
     cli/args.cpp
     cli/map_command.cpp
+    cli/scenario_command.cpp
+    scenario/scenario_file.cpp
+    scenario/scenario_report.cpp
+    scenario/scenario_runner.cpp
   DEPS roboclean_agents roboclean_simulator tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
     Threads::Threads)
 

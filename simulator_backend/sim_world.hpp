@@ -20,11 +20,11 @@ namespace roboclean::sim {
 
 using MaterialId = uint8_t;  // 0 = ordinary dust; others index SimWorld::materials()
 
-// Alerts a Neato sets when a run ends (neato-api.md §5.5).
-inline constexpr const char* kRunCompleted = "clean_completed_to_start";
-inline constexpr const char* kRunIncomplete = "clean_incomplete_to_start";
-inline constexpr const char* kBinFullAlert = "dustbin_full";
-inline constexpr const char* kBinFullError = "ui_error_dust_bin_full";
+// The simulator reports run ends and a full bin with the Neato codes of agents/robot_status.hpp.
+inline constexpr const char* kRunCompleted = kAlertRunCompleted;
+inline constexpr const char* kRunIncomplete = kAlertRunIncomplete;
+inline constexpr const char* kBinFullAlert = kAlertBinFull;
+inline constexpr const char* kBinFullError = kErrorBinFull;
 
 struct RobotStats {
   int64_t travel_cells = 0;

@@ -20,7 +20,9 @@ constexpr const char* kTopUsage =
     "commands:\n"
     "  map check FILE [--zones ZONES]       validate a factory map (and its zones)\n"
     "  map estimate FILE --robot I --zone X Y X1 Y1 [--json]\n"
-    "                                       the paper's MoveTime and CleanTime\n";
+    "                                       the paper's MoveTime and CleanTime\n"
+    "  scenario run FILE [--until all-done|allocated|STEP] [--strategy NAME] [--json]\n"
+    "                                       run a scenario in virtual time on the simulator\n";
 
 struct Group {
   std::string_view name;
@@ -29,6 +31,7 @@ struct Group {
 
 constexpr Group kGroups[] = {
     {"map", map_command},
+    {"scenario", scenario_command},
 };
 
 }  // namespace

@@ -1,0 +1,309 @@
+#include "agents/allocator_agent.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace roboclean {
+
+bool AllocatorAgent::QueueOrder::operator()(TaskId a, TaskId b) const {
+  return allocated_before(self->tasks_.at(a).task, self->tasks_.at(b).task);
+}
+
+AllocatorAgent::AllocatorAgent(Executor& executor, RobotBackend& backend, Bus& bus,
+                               std::unique_ptr<BidStrategy> strategy, AllocatorConfig config,
+                               std::vector<Zone> zones)
+    : executor_(executor),
+      backend_(backend),
+      bus_(bus),
+      strategy_(std::move(strategy)),
+      config_(config),
+      rng_(config.seed) {
+  for (Zone& z : zones) zones_[z.id] = std::move(z);
+  bus_.subscribe(kAllocatorAgent, [this](const Message& m) { on_message(m); });
+}
+
+AllocatorAgent::~AllocatorAgent() {
+  *alive_ = false;
+  executor_.cancel(discover_timer_);
+  bus_.unsubscribe(kAllocatorAgent);
+  agents_.clear();
+}
+
+void AllocatorAgent::start() {
+  if (started_) return;
+  started_ = true;
+  discover();
+}
+
+void AllocatorAgent::shutdown(bool send_robots_home) {
+  executor_.cancel(discover_timer_);
+  started_ = false;
+  for (auto& [id, a] : agents_) a->shutdown(send_robots_home);
+}
+
+void AllocatorAgent::discover() {
+  backend_.discover([this, alive = alive_](Result<std::vector<RobotInfo>> robots) {
+    if (!*alive || !started_) return;
+    if (robots) {
+      for (RobotInfo& info : *robots) {
+        if (agents_.count(info.id) != 0) continue;  // a known robot keeps its agent
+        RobotId id = info.id;
+        AgentHost& host = *this;
+        agents_.emplace(id, std::make_unique<RobotAgent>(std::move(info), executor_, backend_,
+                                                         bus_, *strategy_, config_.agent, host));
+        participants_.insert(std::upper_bound(participants_.begin(), participants_.end(), id),
+                             id);
+        agents_.at(id)->activate();
+      }
+    }
+    discover_timer_ = executor_.schedule_after(config_.discover_interval, [this, alive] {
+      if (*alive) discover();
+    });
+  });
+}
+
+uint64_t AllocatorAgent::random() {
+  // splitmix64, seeded from the config: the same seed picks the same managers.
+  uint64_t z = (rng_ += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+RobotAgent* AllocatorAgent::agent(RobotId id) {
+  auto it = agents_.find(id);
+  return it == agents_.end() ? nullptr : it->second.get();
+}
+
+const Zone* AllocatorAgent::find_zone(ZoneId id) const {
+  auto it = zones_.find(id);
+  return it == zones_.end() ? nullptr : &it->second;
+}
+
+const TaskRecord* AllocatorAgent::find_task(TaskId id) const {
+  auto it = tasks_.find(id);
+  return it == tasks_.end() ? nullptr : &it->second;
+}
+
+// ---- the task queue ----------------------------------------------------------------------
+
+Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
+  if (find_zone(request.zone) == nullptr) {
+    return fail(Errc::NotFound, fmt::format("zone {}: no such zone", request.zone));
+  }
+  TaskId id = request.id.value_or(next_task_id_);
+  if (tasks_.count(id) != 0) {
+    return fail(Errc::Invalid, fmt::format("task {}: a task with this id exists", id));
+  }
+  next_task_id_ = std::max(next_task_id_, id + 1);
+  TaskRecord r;
+  r.task.id = id;
+  r.task.zone = request.zone;
+  r.task.deadline = request.deadline;
+  r.task.priority = request.priority;
+  r.task.origin = request.origin;
+  r.task.arrival = ++arrivals_;
+  r.task.state = TaskState::Queued;
+  r.submitted = executor_.now();
+  r.note = request.note;
+  tasks_.emplace(id, r);
+  enqueue(id);
+  notify_task(tasks_.at(id));
+  return tasks_.at(id);
+}
+
+void AllocatorAgent::enqueue(TaskId id) {
+  queue_.insert(id);
+  schedule_pump();
+}
+
+void AllocatorAgent::schedule_pump() {
+  if (pump_scheduled_) return;
+  pump_scheduled_ = true;
+  executor_.post([this, alive = alive_] {
+    if (!*alive) return;
+    pump_scheduled_ = false;
+    pump();
+  });
+}
+
+void AllocatorAgent::unpark_all() {
+  if (parked_.empty()) return;
+  for (TaskId id : parked_) queue_.insert(id);
+  parked_.clear();
+  schedule_pump();
+}
+
+// One auction at a time, in queue order, so each bid sees the previous awards.
+void AllocatorAgent::pump() {
+  if (auctioning_ || queue_.empty() || agents_.empty()) return;
+  TaskId id = *queue_.begin();
+  queue_.erase(queue_.begin());
+  TaskRecord& r = tasks_.at(id);
+  if (!r.manager || agent(*r.manager) == nullptr) {
+    r.manager = participants_[random() % participants_.size()];
+  }
+  auctioning_ = id;
+  ++r.auctions;
+  set_state(r, TaskState::Announced);
+  agent(*r.manager)->announce(id, next_auction_++);
+}
+
+void AllocatorAgent::auction_closed(AuctionRecord record) {
+  TaskId id = record.task;
+  if (auctioning_ == id) auctioning_.reset();
+  auto it = tasks_.find(id);
+  if (it != tasks_.end() && !is_final(it->second.task.state)) {
+    TaskRecord& r = it->second;
+    if (record.winner) {
+      r.robot = record.winner;
+      set_state(r, TaskState::Allocated);
+    } else {
+      r.robot.reset();
+      parked_.insert(id);  // stays queued; announced again when a robot becomes available
+      set_state(r, TaskState::Queued);
+    }
+  }
+  for (FleetObserver* o : observers_) o->on_auction_closed(record);
+  auction_log_.push_back(std::move(record));
+  while (auction_log_.size() > config_.auction_log_size) auction_log_.pop_front();
+  schedule_pump();
+}
+
+void AllocatorAgent::task_started(TaskId task, RobotId robot) {
+  auto it = tasks_.find(task);
+  if (it == tasks_.end() || is_final(it->second.task.state) || it->second.robot != robot) return;
+  it->second.started = executor_.now();
+  set_state(it->second, TaskState::Running);
+}
+
+void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
+                                   const std::string& reason) {
+  auto it = tasks_.find(task);
+  // A report from a robot that no longer holds the task (it was re-auctioned) changes nothing:
+  // no task is done twice.
+  if (it == tasks_.end() || is_final(it->second.task.state) || it->second.robot != robot) return;
+  TaskRecord& r = it->second;
+  if (done) {
+    r.finished = executor_.now();
+    set_state(r, TaskState::Done);
+    unpark_all();  // a robot is free again
+    return;
+  }
+  r.robot.reset();
+  r.started.reset();
+  r.note = reason;
+  set_state(r, TaskState::Queued);
+  enqueue(task);
+}
+
+Result<void> AllocatorAgent::cancel(TaskId id) {
+  auto it = tasks_.find(id);
+  if (it == tasks_.end()) return fail(Errc::NotFound, fmt::format("task {}: no such task", id));
+  TaskRecord& r = it->second;
+  if (is_final(r.task.state)) {
+    return fail(Errc::Rejected,
+                fmt::format("task {}: already {}", id, to_string(r.task.state)));
+  }
+  queue_.erase(id);
+  parked_.erase(id);
+  if (r.robot) {
+    if (RobotAgent* a = agent(*r.robot)) a->withdraw(id);
+  }
+  r.finished = executor_.now();
+  set_state(r, TaskState::Cancelled);
+  return {};
+}
+
+void AllocatorAgent::set_state(TaskRecord& r, TaskState state) {
+  r.task.state = state;
+  notify_task(r);
+}
+
+void AllocatorAgent::notify_task(const TaskRecord& r) {
+  for (FleetObserver* o : observers_) o->on_task_changed(r);
+}
+
+// ---- robots ------------------------------------------------------------------------------
+
+void AllocatorAgent::on_message(const Message& m) {
+  if (m.performative == Performative::RobotOnline) {
+    unpark_all();
+  } else if (m.performative == Performative::RobotOffline) {
+    robot_changed(m.sender);  // its agent is now `unallocated`; its tasks were handed back
+  }
+}
+
+void AllocatorAgent::robot_changed(RobotId robot) {
+  if (observers_.empty()) return;
+  RobotAgent* a = agent(robot);
+  if (a == nullptr) return;
+  RobotView v = a->view();
+  for (FleetObserver* o : observers_) o->on_robot_changed(v);
+}
+
+// ---- queries -----------------------------------------------------------------------------
+
+std::vector<TaskRecord> AllocatorAgent::tasks() const {
+  std::vector<TaskRecord> out;
+  out.reserve(tasks_.size());
+  for (const auto& [id, r] : tasks_) out.push_back(r);
+  std::sort(out.begin(), out.end(),
+            [](const TaskRecord& a, const TaskRecord& b) { return a.task.id < b.task.id; });
+  return out;
+}
+
+std::optional<TaskRecord> AllocatorAgent::task(TaskId id) const {
+  const TaskRecord* r = find_task(id);
+  return r ? std::optional(*r) : std::nullopt;
+}
+
+std::vector<RobotView> AllocatorAgent::robots() const {
+  std::vector<RobotView> out;
+  for (const auto& [id, a] : agents_) out.push_back(a->view());
+  return out;
+}
+
+std::vector<Zone> AllocatorAgent::zones() const {
+  std::vector<Zone> out;
+  for (const auto& [id, z] : zones_) out.push_back(z);
+  return out;
+}
+
+Result<void> AllocatorAgent::add_zone(const Zone& zone) {
+  if (config_.grid != nullptr) {
+    if (auto ok = validate_zone(zone, *config_.grid); !ok) return ok;
+  } else if (zone.rect.area() == 0) {
+    return fail(Errc::Invalid, fmt::format("zone {} is empty", zone.id));
+  }
+  zones_[zone.id] = zone;
+  for (FleetObserver* o : observers_) o->on_zones_changed();
+  return {};
+}
+
+Result<void> AllocatorAgent::remove_zone(ZoneId id) {
+  if (zones_.count(id) == 0) return fail(Errc::NotFound, fmt::format("zone {}: no such zone", id));
+  for (const auto& [tid, r] : tasks_) {
+    if (r.task.zone == id && !is_final(r.task.state)) {
+      return fail(Errc::Rejected,
+                  fmt::format("zone {}: task {} is still {}", id, tid, to_string(r.task.state)));
+    }
+  }
+  zones_.erase(id);
+  for (FleetObserver* o : observers_) o->on_zones_changed();
+  return {};
+}
+
+std::vector<AuctionRecord> AllocatorAgent::recent_auctions(size_t limit) const {
+  size_t n = std::min(limit, auction_log_.size());
+  return {auction_log_.end() - std::ptrdiff_t(n), auction_log_.end()};
+}
+
+void AllocatorAgent::add_observer(FleetObserver* observer) { observers_.push_back(observer); }
+
+void AllocatorAgent::remove_observer(FleetObserver* observer) {
+  observers_.erase(std::remove(observers_.begin(), observers_.end(), observer), observers_.end());
+}
+
+}  // namespace roboclean

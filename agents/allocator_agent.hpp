@@ -1,0 +1,110 @@
+// The allocator agent (paper 2.2): gives every robot that comes online a robot agent, keeps the
+// task queue, picks a manager at random for each new task and runs one auction at a time in
+// queue order. It is the FleetControl the daemon talks to.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <set>
+#include <unordered_map>
+#include <vector>
+
+#include "agents/bid_strategy.hpp"
+#include "agents/bus.hpp"
+#include "agents/executor.hpp"
+#include "agents/fleet.hpp"
+#include "agents/robot_agent.hpp"
+#include "agents/robot_backend.hpp"
+
+namespace roboclean {
+
+struct AllocatorConfig {
+  AgentConfig agent;
+  uint64_t seed = 1;
+  Duration discover_interval = std::chrono::seconds(30);  // look for new robots
+  size_t auction_log_size = 1000;
+  const Grid* grid = nullptr;  // when set, zones are validated against the factory map
+};
+
+class AllocatorAgent final : public FleetControl, private AgentHost {
+ public:
+  AllocatorAgent(Executor& executor, RobotBackend& backend, Bus& bus,
+                 std::unique_ptr<BidStrategy> strategy, AllocatorConfig config,
+                 std::vector<Zone> zones);
+  ~AllocatorAgent() override;
+  AllocatorAgent(const AllocatorAgent&) = delete;
+  AllocatorAgent& operator=(const AllocatorAgent&) = delete;
+
+  // Discovers the robots and starts their agents; tasks may be submitted before.
+  void start();
+  // Stops polling; sends robots home when asked.
+  void shutdown(bool send_robots_home);
+  const BidStrategy& strategy() const { return *strategy_; }
+  uint64_t auctions_held() const { return next_auction_ - 1; }
+
+  // FleetControl
+  Result<TaskRecord> submit(const TaskRequest& request) override;
+  Result<void> cancel(TaskId id) override;
+  std::vector<TaskRecord> tasks() const override;
+  std::optional<TaskRecord> task(TaskId id) const override;
+  std::vector<RobotView> robots() const override;
+  std::vector<Zone> zones() const override;
+  Result<void> add_zone(const Zone& zone) override;
+  Result<void> remove_zone(ZoneId id) override;
+  std::vector<AuctionRecord> recent_auctions(size_t limit) const override;
+  void add_observer(FleetObserver* observer) override;
+  void remove_observer(FleetObserver* observer) override;
+
+ private:
+  // AgentHost
+  const Zone* find_zone(ZoneId id) const override;
+  const TaskRecord* find_task(TaskId id) const override;
+  std::vector<AgentId> participants() const override { return participants_; }
+  uint64_t random() override;
+  void auction_closed(AuctionRecord record) override;
+  void task_started(TaskId task, RobotId robot) override;
+  void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) override;
+  void robot_changed(RobotId robot) override;
+
+  struct QueueOrder {
+    const AllocatorAgent* self;
+    bool operator()(TaskId a, TaskId b) const;
+  };
+
+  void discover();
+  void on_message(const Message& m);
+  void enqueue(TaskId id);
+  void schedule_pump();
+  void pump();
+  void unpark_all();
+  void set_state(TaskRecord& r, TaskState state);
+  void notify_task(const TaskRecord& r);
+  RobotAgent* agent(RobotId id);
+
+  Executor& executor_;
+  RobotBackend& backend_;
+  Bus& bus_;
+  std::unique_ptr<BidStrategy> strategy_;
+  AllocatorConfig config_;
+  std::map<ZoneId, Zone> zones_;
+  std::map<RobotId, std::unique_ptr<RobotAgent>> agents_;
+  std::vector<AgentId> participants_;  // ascending robot ids
+  std::unordered_map<TaskId, TaskRecord> tasks_;
+  std::set<TaskId, QueueOrder> queue_{QueueOrder{this}};  // waiting for an auction
+  std::set<TaskId> parked_;  // no robot could take them; wait for a change in the fleet
+  std::optional<TaskId> auctioning_;
+  bool pump_scheduled_ = false;
+  uint64_t next_auction_ = 1;
+  uint64_t arrivals_ = 0;
+  TaskId next_task_id_ = 1;
+  uint64_t rng_;
+  std::deque<AuctionRecord> auction_log_;
+  std::vector<FleetObserver*> observers_;
+  Executor::TimerId discover_timer_ = 0;
+  bool started_ = false;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace roboclean

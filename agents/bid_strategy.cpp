@@ -1,0 +1,132 @@
+#include "agents/bid_strategy.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace roboclean {
+namespace {
+
+class PaperStrategy final : public BidStrategy {
+ public:
+  std::string_view name() const override { return "paper"; }
+  std::optional<double> bid(const BidContext& c) const override {
+    if (!c.available) return std::nullopt;
+    return double(c.estimate.move + c.estimate.clean) * double(c.queue->size());
+  }
+};
+
+// Walks the robot's plan: every zone is a trip out from the base, a sweep and a trip back; the
+// robot recharges on the base before a trip its battery could not finish.
+class Planner {
+ public:
+  explicit Planner(const BidContext& c) : battery_(*c.battery), charge_(c.charge) {}
+
+  void return_home(int64_t steps) {
+    time_ += steps;
+    charge_ -= battery_.drain_per_travel_step * double(steps);
+  }
+  // Returns the step at which the zone is clean.
+  int64_t trip(int64_t out, int64_t clean, int64_t already_done = 0) {
+    double need = battery_.drain_per_travel_step * double(2 * out) +
+                  battery_.drain_per_clean_step * double(clean);
+    if (already_done == 0 && charge_ - need < battery_.reserve) {
+      double target = std::min(100.0, battery_.reserve + need);
+      time_ += int64_t((target - charge_) / battery_.charge_per_step) + 1;
+      charge_ = target;
+    }
+    int64_t remaining_out = std::max<int64_t>(0, out - already_done);
+    int64_t remaining_clean = std::max<int64_t>(0, clean - std::max<int64_t>(0, already_done - out));
+    time_ += remaining_out + remaining_clean;
+    int64_t finished = time_;
+    time_ += out;  // back to the base (taken as long as the way out)
+    charge_ -= need;
+    return finished;
+  }
+  int64_t now() const { return time_; }
+
+ private:
+  const BatteryModel& battery_;
+  double charge_;
+  int64_t time_ = 0;
+};
+
+struct Outcome {
+  int64_t finish = 0;               // steps from now until the new task's zone is clean
+  int64_t lateness = 0;             // of the new task
+  int64_t extra_lateness_behind = 0;  // added to the tasks it pushes back
+};
+
+// Plans the queue with and without the new task in its allocation-order place.
+Outcome plan(const BidContext& c) {
+  auto lateness_of = [&](const Task& t, int64_t finish_steps) {
+    int64_t deadline = (t.deadline - c.task->deadline).count() / c.step_ms + c.steps_to_deadline;
+    return std::max<int64_t>(0, finish_steps - deadline);
+  };
+  auto run = [&](bool with_new, Outcome* out) {
+    Planner p(c);
+    bool placed = !with_new;
+    int64_t late_behind = 0;
+    bool any_running = std::any_of(c.queue->begin(), c.queue->end(), [](auto& q) { return q.running; });
+    if (!c.docked && !any_running) p.return_home(c.estimate.move - c.out);
+    for (const QueuedWork& q : *c.queue) {
+      if (!placed && !q.running && allocated_before(*c.task, q.task)) {
+        out->finish = p.trip(c.out, c.estimate.clean);
+        placed = true;
+      }
+      int64_t finished = p.trip(q.out, q.clean, q.running ? std::max<int64_t>(1, q.elapsed) : 0);
+      late_behind += lateness_of(q.task, finished);
+    }
+    if (!placed) out->finish = p.trip(c.out, c.estimate.clean);
+    return late_behind;
+  };
+  Outcome o;
+  Outcome ignored;
+  int64_t with = run(true, &o);
+  int64_t without = run(false, &ignored);
+  o.lateness = std::max<int64_t>(0, o.finish - c.steps_to_deadline);
+  o.extra_lateness_behind = std::max<int64_t>(0, with - without);
+  return o;
+}
+
+class FinishTimeStrategy final : public BidStrategy {
+ public:
+  std::string_view name() const override { return "finish_time"; }
+  std::optional<double> bid(const BidContext& c) const override {
+    if (!c.available) return std::nullopt;
+    return double(plan(c).finish);
+  }
+};
+
+class DeadlineStrategy final : public BidStrategy {
+ public:
+  static constexpr double kLatenessWeight = 4.0;
+  std::string_view name() const override { return "deadline"; }
+  std::optional<double> bid(const BidContext& c) const override {
+    if (!c.available) return std::nullopt;
+    Outcome o = plan(c);
+    return double(o.finish) + kLatenessWeight * double(o.lateness + o.extra_lateness_behind);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<BidStrategy> make_paper_strategy() { return std::make_unique<PaperStrategy>(); }
+std::unique_ptr<BidStrategy> make_finish_time_strategy() {
+  return std::make_unique<FinishTimeStrategy>();
+}
+std::unique_ptr<BidStrategy> make_deadline_strategy() {
+  return std::make_unique<DeadlineStrategy>();
+}
+
+std::vector<std::string> strategy_names() { return {"paper", "finish_time", "deadline"}; }
+
+Result<std::unique_ptr<BidStrategy>> make_strategy(std::string_view name) {
+  if (name == "paper") return make_paper_strategy();
+  if (name == "finish_time") return make_finish_time_strategy();
+  if (name == "deadline") return make_deadline_strategy();
+  return fail(Errc::Invalid,
+              fmt::format("unknown bid strategy '{}' (known: paper, finish_time, deadline)", name));
+}
+
+}  // namespace roboclean

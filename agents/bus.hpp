@@ -1,0 +1,54 @@
+// Agent messages (FIPA contract net, DESIGN.md section 3) and the port they travel over.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "agents/task.hpp"
+#include "agents/time.hpp"
+
+namespace roboclean {
+
+using AgentId = int32_t;  // robot agents use their robot's id
+inline constexpr AgentId kAllocatorAgent = 0;
+inline constexpr AgentId kEveryRobotAgent = -1;  // a call for proposals goes to all of them
+
+enum class Performative : uint8_t {
+  Cfp,             // manager -> every robot agent: bid for `task`
+  Propose,         // bidder -> manager: `value` is the bid
+  Refuse,          // bidder -> manager: cannot take the task (the paper's infinity)
+  AcceptProposal,  // manager -> winner
+  RejectProposal,  // manager -> each loser
+  InformDone,      // contractor -> manager: the task is done
+  Failure,         // contractor -> manager: the task could not be done; re-advertise it
+  RobotOnline,     // robot agent -> allocator
+  RobotOffline,    // robot agent -> allocator, after its tasks were handed back
+};
+
+struct Message {
+  Performative performative = Performative::Cfp;
+  AgentId sender = 0;
+  AgentId receiver = 0;
+  uint64_t conversation = 0;  // the auction
+  TaskId task = 0;
+  double value = 0.0;
+  TimePoint reply_by{};
+  std::string reason;
+};
+
+const char* to_string(Performative p);
+
+/// Delivers messages between agents. Delivery is asynchronous and in send order.
+class Bus {
+ public:
+  using Handler = std::function<void(const Message&)>;
+  virtual ~Bus() = default;
+
+  /// Registers the agent's inbox; robot agents (id > 0) also receive kEveryRobotAgent messages.
+  virtual void subscribe(AgentId agent, Handler handler) = 0;
+  virtual void unsubscribe(AgentId agent) = 0;
+  virtual void send(Message message) = 0;
+};
+
+}  // namespace roboclean

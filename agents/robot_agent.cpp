@@ -1,0 +1,433 @@
+#include "agents/robot_agent.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace roboclean {
+namespace {
+
+bool cleaning(const RobotStatus& s) {
+  return s.state == RobotState::Busy &&
+         (s.action == RobotAction::MapCleaning || s.action == RobotAction::HouseCleaning ||
+          s.action == RobotAction::SpotCleaning || s.action == RobotAction::SuspendedCleaning);
+}
+
+}  // namespace
+
+RobotAgent::RobotAgent(RobotInfo info, Executor& executor, RobotBackend& backend, Bus& bus,
+                       const BidStrategy& strategy, const AgentConfig& config, AgentHost& host)
+    : info_(std::move(info)),
+      executor_(executor),
+      backend_(backend),
+      bus_(bus),
+      strategy_(strategy),
+      config_(config),
+      host_(host) {
+  bus_.subscribe(info_.id, [this](const Message& m) { on_message(m); });
+}
+
+RobotAgent::~RobotAgent() {
+  *alive_ = false;
+  bus_.unsubscribe(info_.id);
+  executor_.cancel(poll_timer_);
+  for (auto& [id, a] : auctions_) executor_.cancel(a.timer);
+}
+
+void RobotAgent::activate() {
+  if (active_) return;
+  active_ = true;
+  poll();
+}
+
+bool RobotAgent::available() const {
+  return state_ == AgentState::Allocated && status_ && is_serviceable(*status_) &&
+         status_->error.empty();
+}
+
+RobotView RobotAgent::view() const {
+  RobotView v;
+  v.id = info_.id;
+  v.name = info_.name;
+  v.model = info_.model;
+  v.agent = state_;
+  v.status = status_;
+  v.last_error = last_error_;
+  v.tasks = tasks_;
+  v.running = running_;
+  return v;
+}
+
+int64_t RobotAgent::steps_between(TimePoint a, TimePoint b) const {
+  auto step = std::max<int64_t>(1, config_.step.count());
+  return (b - a).count() / step;
+}
+
+// ---- messages ----------------------------------------------------------------------------
+
+void RobotAgent::on_message(const Message& m) {
+  switch (m.performative) {
+    case Performative::Cfp: on_cfp(m); break;
+    case Performative::AcceptProposal: on_accept(m); break;
+    case Performative::RejectProposal: break;  // nothing was reserved for a bid
+    case Performative::Propose:
+    case Performative::Refuse: on_reply(m); break;
+    case Performative::InformDone:
+    case Performative::Failure:
+      host_.task_finished(m.task, m.sender, m.performative == Performative::InformDone, m.reason);
+      break;
+    case Performative::RobotOnline:
+    case Performative::RobotOffline: break;  // for the allocator
+  }
+}
+
+const std::vector<QueuedWork>& RobotAgent::work() {
+  if (work_dirty_) {
+    work_.clear();
+    for (TaskId id : tasks_) {
+      const TaskRecord* r = host_.find_task(id);
+      const Zone* z = r ? host_.find_zone(r->task.zone) : nullptr;
+      if (r == nullptr || z == nullptr) continue;
+      QueuedWork q;
+      q.task = r->task;
+      q.clean = Estimator::clean_time(z->rect);
+      if (auto e = backend_.estimate(info_.id, *z); e) q.out = e->out;
+      work_.push_back(q);
+    }
+    work_dirty_ = false;
+  }
+  for (QueuedWork& q : work_) {
+    q.running = running_ == q.task.id;
+    q.elapsed = q.running ? steps_between(run_started_, executor_.now()) : 0;
+  }
+  return work_;
+}
+
+BidContext RobotAgent::bid_context(const Task& task, Estimate estimate) {
+  BidContext c;
+  c.task = &task;
+  c.estimate = estimate;
+  c.out = estimate.out;
+  c.available = available();
+  c.charge = status_ ? status_->charge : 0;
+  c.docked = status_ && status_->docked;
+  c.step_ms = std::max<int64_t>(1, config_.step.count());
+  c.steps_to_deadline = steps_between(executor_.now(), task.deadline);
+  c.battery = &config_.battery;
+  c.queue = &work();
+  return c;
+}
+
+void RobotAgent::on_cfp(const Message& m) {
+  Message reply;
+  reply.sender = info_.id;
+  reply.receiver = m.sender;
+  reply.conversation = m.conversation;
+  reply.task = m.task;
+  const TaskRecord* record = host_.find_task(m.task);
+  const Zone* zone = record ? host_.find_zone(record->task.zone) : nullptr;
+  std::optional<double> value;
+  if (zone == nullptr) {
+    reply.reason = "unknown task or zone";
+  } else if (!available()) {
+    reply.reason = state_ == AgentState::Unallocated ? "robot offline" : "robot unavailable";
+  } else if (auto estimate = backend_.estimate(info_.id, *zone); !estimate) {
+    reply.reason = estimate.error().message;
+  } else {
+    value = strategy_.bid(bid_context(record->task, *estimate));
+    if (!value) reply.reason = "strategy refused";
+  }
+  reply.performative = value ? Performative::Propose : Performative::Refuse;
+  reply.value = value.value_or(0.0);
+  bus_.send(std::move(reply));
+}
+
+void RobotAgent::insert_task(TaskId task) {
+  auto before = [this](TaskId a, TaskId b) {
+    const TaskRecord* ra = host_.find_task(a);
+    const TaskRecord* rb = host_.find_task(b);
+    return ra && rb && allocated_before(ra->task, rb->task);
+  };
+  // The running task stays first; the rest are kept in allocation order.
+  auto first = tasks_.begin() + (running_ ? 1 : 0);
+  tasks_.insert(std::upper_bound(first, tasks_.end(), task, before), task);
+  work_dirty_ = true;
+}
+
+void RobotAgent::on_accept(const Message& m) {
+  const TaskRecord* record = host_.find_task(m.task);
+  if (record == nullptr || is_final(record->task.state)) return;  // cancelled meanwhile
+  if (std::find(tasks_.begin(), tasks_.end(), m.task) != tasks_.end()) return;
+  if (!available()) {
+    report_to_manager(m.task, false, "robot became unavailable before the award arrived");
+    return;
+  }
+  insert_task(m.task);
+  host_.robot_changed(info_.id);
+  try_start();
+}
+
+// ---- manager role ------------------------------------------------------------------------
+
+void RobotAgent::announce(TaskId task, uint64_t auction_id) {
+  Auction a;
+  a.id = auction_id;
+  a.task = task;
+  a.expected = host_.participants();
+  a.bids.assign(a.expected.size(), std::nullopt);
+  a.replied.assign(a.expected.size(), 0);
+  a.opened = executor_.now();
+  a.timer = executor_.schedule_after(config_.bid_timeout, [this, auction_id, alive = alive_] {
+    if (*alive) close_auction(auction_id);
+  });
+  auctions_.emplace(auction_id, std::move(a));
+  Message cfp;
+  cfp.performative = Performative::Cfp;
+  cfp.sender = info_.id;
+  cfp.receiver = kEveryRobotAgent;
+  cfp.conversation = auction_id;
+  cfp.task = task;
+  cfp.reply_by = executor_.now() + config_.bid_timeout;
+  bus_.send(std::move(cfp));
+}
+
+void RobotAgent::on_reply(const Message& m) {
+  auto it = auctions_.find(m.conversation);
+  if (it == auctions_.end()) return;  // late reply to a closed auction: a refusal already
+  Auction& a = it->second;
+  auto pos = std::lower_bound(a.expected.begin(), a.expected.end(), m.sender);
+  if (pos == a.expected.end() || *pos != m.sender) return;
+  size_t i = size_t(pos - a.expected.begin());
+  if (a.replied[i] != 0) return;  // a duplicate reply changes nothing
+  a.replied[i] = 1;
+  if (m.performative == Performative::Propose) a.bids[i] = m.value;
+  if (++a.reply_count == a.expected.size()) close_auction(a.id);
+}
+
+void RobotAgent::close_auction(uint64_t auction_id) {
+  auto it = auctions_.find(auction_id);
+  if (it == auctions_.end()) return;
+  Auction a = std::move(it->second);
+  auctions_.erase(it);
+  executor_.cancel(a.timer);
+
+  AuctionRecord record;
+  record.id = a.id;
+  record.task = a.task;
+  record.manager = info_.id;
+  record.opened = a.opened;
+  record.closed = executor_.now();
+  std::vector<RobotId> best;
+  double best_value = 0;
+  record.bids.reserve(a.expected.size());
+  for (size_t i = 0; i < a.expected.size(); ++i) {
+    RobotId robot = a.expected[i];
+    std::optional<double> value = a.bids[i];
+    record.bids.push_back({robot, value});
+    if (!value) continue;
+    if (best.empty() || *value < best_value) {
+      best = {robot};
+      best_value = *value;
+    } else if (*value == best_value) {
+      best.push_back(robot);
+    }
+  }
+  const TaskRecord* task = host_.find_task(a.task);
+  bool open = task != nullptr && !is_final(task->task.state);
+  if (open && !best.empty()) {
+    // `expected` is in ascending id order, so best[0] is the lowest id among equal bids.
+    record.winner = config_.tie_break == TieBreak::Random && best.size() > 1
+                        ? best[host_.random() % best.size()]
+                        : best.front();
+  }
+  for (const Bid& b : record.bids) {
+    if (!b.value) continue;
+    Message m;
+    m.performative = b.robot == record.winner ? Performative::AcceptProposal
+                                               : Performative::RejectProposal;
+    m.sender = info_.id;
+    m.receiver = b.robot;
+    m.conversation = a.id;
+    m.task = a.task;
+    m.value = *b.value;
+    bus_.send(std::move(m));
+  }
+  host_.auction_closed(std::move(record));
+}
+
+// ---- contractor role ---------------------------------------------------------------------
+
+void RobotAgent::report_to_manager(TaskId task, bool done, const std::string& reason) {
+  const TaskRecord* record = host_.find_task(task);
+  Message m;
+  m.performative = done ? Performative::InformDone : Performative::Failure;
+  m.sender = info_.id;
+  m.receiver = record && record->manager ? *record->manager : kAllocatorAgent;
+  m.task = task;
+  m.reason = reason;
+  if (m.receiver == kAllocatorAgent) {
+    host_.task_finished(task, info_.id, done, reason);  // no manager: tell the allocator directly
+    return;
+  }
+  bus_.send(std::move(m));
+}
+
+void RobotAgent::withdraw(TaskId task) {
+  auto it = std::find(tasks_.begin(), tasks_.end(), task);
+  if (it == tasks_.end()) return;
+  if (running_ == task) {
+    running_.reset();
+    ++epoch_;
+    command_in_flight_ = false;
+    backend_.stop(info_.id, [this, alive = alive_](Result<void>) {
+      if (!*alive) return;
+      backend_.send_to_base(info_.id, [](Result<void>) {});
+    });
+  }
+  tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
+  work_dirty_ = true;
+  host_.robot_changed(info_.id);
+}
+
+void RobotAgent::shutdown(bool send_home) {
+  executor_.cancel(poll_timer_);
+  active_ = false;
+  if (send_home && status_ && !status_->docked && state_ == AgentState::Allocated) {
+    backend_.send_to_base(info_.id, [](Result<void>) {});
+  }
+}
+
+void RobotAgent::poll() {
+  if (!active_) return;
+  backend_.query_status(info_.id, [this, alive = alive_](Result<RobotStatus> s) {
+    if (*alive) on_status(std::move(s));
+  });
+  poll_timer_ = executor_.schedule_after(config_.poll_interval, [this, alive = alive_] {
+    if (*alive) poll();
+  });
+}
+
+void RobotAgent::on_status(Result<RobotStatus> result) {
+  if (!result) {
+    last_error_ = result.error().message;
+    bool definite = result.error().code == Errc::Offline || result.error().code == Errc::NotFound;
+    if (state_ == AgentState::Allocated &&
+        (definite || ++failed_polls_ >= config_.offline_after_failures)) {
+      go_offline(last_error_);
+    }
+    return;
+  }
+  failed_polls_ = 0;
+  bool was_available = available();
+  bool changed = !status_ || status_->state != result->state || status_->action != result->action ||
+                 status_->charge != result->charge || status_->docked != result->docked ||
+                 status_->alert != result->alert || status_->error != result->error;
+  status_ = std::move(*result);
+  if (state_ == AgentState::Unallocated) {
+    state_ = AgentState::Allocated;
+    last_error_.clear();
+    bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+    changed = true;
+  }
+  check_running(*status_);
+  if (status_->state == RobotState::Error && !tasks_.empty()) {
+    hand_back_all(fmt::format("robot {} error: {}", info_.id,
+                              status_->error.empty() ? "unknown" : status_->error));
+  }
+  try_start();
+  if (changed) host_.robot_changed(info_.id);
+  if (!was_available && available()) {
+    // A robot back in service: tasks nobody could take may be announced again.
+    bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+  }
+}
+
+void RobotAgent::check_running(const RobotStatus& s) {
+  if (!running_ || command_in_flight_) return;
+  if (cleaning(s)) {
+    run_seen_busy_ = true;
+    return;
+  }
+  if (s.state == RobotState::Paused) return;
+  if (s.alert == kAlertRunCompleted) return finish_running(true, "");
+  if (s.alert == kAlertRunIncomplete || s.state == RobotState::Error) {
+    return finish_running(false, s.error.empty() ? "run ended incomplete" : s.error);
+  }
+  // A robot that does not report run-end alerts: the sweep ended when it left cleaning.
+  if (run_seen_busy_) finish_running(true, "");
+}
+
+void RobotAgent::finish_running(bool done, const std::string& reason) {
+  TaskId task = *running_;
+  running_.reset();
+  tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
+  work_dirty_ = true;
+  report_to_manager(task, done, reason);
+  host_.robot_changed(info_.id);
+}
+
+void RobotAgent::try_start() {
+  if (running_ || command_in_flight_ || tasks_.empty() || !available()) return;
+  if (status_->state != RobotState::Idle) return;  // still driving home from the last zone
+  TaskId task = tasks_.front();
+  const TaskRecord* record = host_.find_task(task);
+  const Zone* zone = record ? host_.find_zone(record->task.zone) : nullptr;
+  if (zone == nullptr) {
+    tasks_.erase(tasks_.begin());
+    work_dirty_ = true;
+    report_to_manager(task, false, "zone no longer exists");
+    return;
+  }
+  command_in_flight_ = true;
+  uint64_t epoch = epoch_;
+  backend_.clean_zone(info_.id, *zone, [this, task, epoch, alive = alive_](Result<void> r) {
+    if (!*alive) return;
+    if (epoch != epoch_) return;  // the task list was reset meanwhile
+    command_in_flight_ = false;
+    if (std::find(tasks_.begin(), tasks_.end(), task) == tasks_.end()) return;  // withdrawn
+    if (r) {
+      running_ = task;
+      run_started_ = executor_.now();
+      run_seen_busy_ = false;
+      if (status_) status_->alert.clear();  // the last run's alert no longer applies
+      host_.task_started(task, info_.id);
+      return;
+    }
+    last_error_ = r.error().message;
+    switch (r.error().code) {
+      case Errc::Rejected:
+      case Errc::NotOnBase:
+      case Errc::Timeout:
+      case Errc::Transport:
+        break;  // keep the task; try again after the next poll (battery charging, robot busy)
+      case Errc::Offline:
+        go_offline(last_error_);
+        break;
+      default:
+        tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
+        work_dirty_ = true;
+        report_to_manager(task, false, last_error_);
+        break;
+    }
+    host_.robot_changed(info_.id);
+  });
+}
+
+void RobotAgent::hand_back_all(const std::string& reason) {
+  std::vector<TaskId> tasks = std::move(tasks_);
+  tasks_.clear();
+  work_dirty_ = true;
+  running_.reset();
+  command_in_flight_ = false;
+  ++epoch_;
+  for (TaskId t : tasks) report_to_manager(t, false, reason);
+}
+
+void RobotAgent::go_offline(const std::string& reason) {
+  hand_back_all(fmt::format("robot {} offline: {}", info_.id, reason));
+  state_ = AgentState::Unallocated;
+  bus_.send(Message{Performative::RobotOffline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, reason});
+  host_.robot_changed(info_.id);
+}
+
+}  // namespace roboclean

@@ -1,0 +1,128 @@
+// One robot agent per robot (paper 2.2): polls its robot, bids, runs its tasks in allocation
+// order, and manages the auctions of the tasks the allocator gives it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agents/bid_strategy.hpp"
+#include "agents/bus.hpp"
+#include "agents/executor.hpp"
+#include "agents/fleet.hpp"
+#include "agents/robot_backend.hpp"
+
+namespace roboclean {
+
+enum class TieBreak : uint8_t { LowestRobotId, Random };
+
+struct AgentConfig {
+  Duration poll_interval = std::chrono::seconds(1);
+  Duration bid_timeout = std::chrono::seconds(2);
+  Duration step = std::chrono::seconds(1);  // what one estimate step is in factory time
+  int32_t offline_after_failures = 3;       // failed polls before a robot counts as offline
+  TieBreak tie_break = TieBreak::LowestRobotId;
+  BatteryModel battery;
+};
+
+/// What a robot agent needs from the allocator that hosts it (same process, same executor).
+class AgentHost {
+ public:
+  virtual ~AgentHost() = default;
+  virtual const Zone* find_zone(ZoneId id) const = 0;
+  virtual const TaskRecord* find_task(TaskId id) const = 0;
+  virtual std::vector<AgentId> participants() const = 0;
+  virtual uint64_t random() = 0;
+  /// The manager closed an auction.
+  virtual void auction_closed(AuctionRecord record) = 0;
+  /// A contractor started (or restarted) a task on its robot.
+  virtual void task_started(TaskId task, RobotId robot) = 0;
+  /// The manager learnt that a task was done, or must be advertised again.
+  virtual void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) = 0;
+  /// Something the operator sees about this robot changed.
+  virtual void robot_changed(RobotId robot) = 0;
+};
+
+class RobotAgent {
+ public:
+  RobotAgent(RobotInfo info, Executor& executor, RobotBackend& backend, Bus& bus,
+             const BidStrategy& strategy, const AgentConfig& config, AgentHost& host);
+  ~RobotAgent();
+  RobotAgent(const RobotAgent&) = delete;
+  RobotAgent& operator=(const RobotAgent&) = delete;
+
+  RobotId id() const { return info_.id; }
+  // Starts polling the robot (the allocator found it online).
+  void activate();
+  // Manager role: announce a task this agent manages.
+  void announce(TaskId task, uint64_t auction_id);
+  // The task was cancelled: drop it, stopping the robot if it is running it.
+  void withdraw(TaskId task);
+  // The daemon is stopping: optionally send a robot that is out home.
+  void shutdown(bool send_home);
+
+  RobotView view() const;
+  bool available() const;
+  size_t task_count() const { return tasks_.size(); }
+
+ private:
+  struct Auction {
+    uint64_t id = 0;
+    TaskId task = 0;
+    std::vector<AgentId> expected;  // ascending ids
+    std::vector<std::optional<double>> bids;  // parallel to `expected`
+    std::vector<char> replied;
+    size_t reply_count = 0;
+    Executor::TimerId timer = 0;
+    TimePoint opened{};
+  };
+
+  void on_message(const Message& m);
+  void on_cfp(const Message& m);
+  void on_accept(const Message& m);
+  void on_reply(const Message& m);
+  void close_auction(uint64_t auction_id);
+  void poll();
+  void on_status(Result<RobotStatus> status);
+  void check_running(const RobotStatus& s);
+  void try_start();
+  void finish_running(bool done, const std::string& reason);
+  void hand_back_all(const std::string& reason);
+  void go_offline(const std::string& reason);
+  void report_to_manager(TaskId task, bool done, const std::string& reason);
+  void insert_task(TaskId task);
+  BidContext bid_context(const Task& task, Estimate estimate);
+  const std::vector<QueuedWork>& work();
+  int64_t steps_between(TimePoint a, TimePoint b) const;
+
+  RobotInfo info_;
+  Executor& executor_;
+  RobotBackend& backend_;
+  Bus& bus_;
+  const BidStrategy& strategy_;
+  const AgentConfig& config_;
+  AgentHost& host_;
+
+  AgentState state_ = AgentState::Unallocated;
+  bool active_ = false;
+  std::optional<RobotStatus> status_;
+  std::string last_error_;
+  int32_t failed_polls_ = 0;
+  Executor::TimerId poll_timer_ = 0;
+
+  std::vector<TaskId> tasks_;  // execution order; tasks_[0] is the running one when running_
+  std::optional<TaskId> running_;
+  TimePoint run_started_{};
+  bool run_seen_busy_ = false;
+  bool command_in_flight_ = false;
+  uint64_t epoch_ = 0;  // bumps when the task list is reset, to ignore stale command replies
+  std::vector<QueuedWork> work_;  // tasks_ as the strategy sees them; rebuilt when tasks_ change
+  bool work_dirty_ = true;
+
+  std::map<uint64_t, Auction> auctions_;  // the auctions this agent manages, by id
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace roboclean

@@ -1,0 +1,56 @@
+// A scenario: a run of the whole system on the simulator in virtual time (DESIGN.md section 4).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agents/factory_map.hpp"
+#include "agents/result.hpp"
+#include "agents/robot_agent.hpp"
+#include "agents/task.hpp"
+#include "agents/zone.hpp"
+#include "simulator_backend/sim_config.hpp"
+
+namespace roboclean::scenario {
+
+struct ScenarioTask {
+  TaskId id = 0;
+  ZoneId zone = 0;
+  int64_t deadline_step = 0;  // steps after the start
+  int32_t priority = 1;
+  int64_t at = 0;  // step at which it is submitted
+};
+
+enum class FaultKind : uint8_t { Offline, Online, BinFull, EmptyBin, BatteryLow, Dirt };
+
+struct Fault {
+  int64_t at = 0;
+  RobotId robot = 0;
+  FaultKind kind = FaultKind::Offline;
+  double charge = 5.0;           // battery_low: the charge left
+  Rect area;                     // dirt: where
+  std::string material = "dust"; // dirt: what
+};
+
+struct Scenario {
+  std::string name;
+  FactoryMap map;
+  std::vector<Zone> zones;
+  std::vector<ScenarioTask> tasks;
+  std::vector<Fault> faults;
+  std::string strategy = "paper";
+  uint64_t seed = 1;
+  int64_t start_seconds = 0;   // the factory clock at step 0, seconds after midnight
+  int64_t seconds_per_step = 1;
+  TieBreak tie_break = TieBreak::LowestRobotId;
+  sim::SimulatorConfig simulator;  // dirt off unless the scenario asks for it
+};
+
+// Reads a scenario file; every problem is reported as "file:line:column: key: reason".
+Result<Scenario> load_scenario(const std::string& path);
+
+const char* to_string(FaultKind kind);
+
+}  // namespace roboclean::scenario

@@ -1,0 +1,61 @@
+// Runs a scenario in virtual time on the simulator and measures what happened.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agents/fleet.hpp"
+#include "daemon/scenario/scenario.hpp"
+
+namespace roboclean::scenario {
+
+enum class Until : uint8_t { AllDone, Allocated, Step };
+
+struct RunOptions {
+  Until until = Until::AllDone;
+  int64_t step = 0;                       // for Until::Step
+  int64_t max_steps = 7 * 24 * 3600;      // give up after this many steps
+  std::optional<std::string> strategy;    // overrides the scenario's
+};
+
+struct TaskOutcome {
+  ScenarioTask spec;
+  TaskState state = TaskState::Queued;
+  std::optional<RobotId> robot;
+  std::optional<int64_t> start;   // step
+  std::optional<int64_t> finish;  // step
+  bool late = false;
+  int64_t lateness = 0;  // steps past the deadline (at the end of the run when unfinished)
+  int32_t auctions = 0;
+};
+
+struct Totals {
+  int32_t done = 0;
+  int32_t unfinished = 0;
+  int32_t missed_deadlines = 0;
+  int64_t total_lateness = 0;  // steps
+  int64_t makespan = 0;        // step of the last finish
+  int64_t travel = 0;          // cells driven by all robots
+  double utilisation = 0.0;    // busy robot-steps / (robots x steps of the run)
+  int64_t steps = 0;           // how long the run lasted
+  uint64_t messages = 0;       // agent messages delivered
+};
+
+struct ScenarioResult {
+  std::string strategy;
+  std::vector<AuctionRecord> auctions;  // bids and times in steps (opened/closed as steps)
+  std::vector<int64_t> auction_steps;   // step at which each auction closed
+  std::vector<TaskOutcome> tasks;
+  Totals totals;
+};
+
+Result<ScenarioResult> run_scenario(const Scenario& scenario, const RunOptions& options);
+
+std::string format_report(const Scenario& scenario, const ScenarioResult& result);
+nlohmann::json to_json(const Scenario& scenario, const ScenarioResult& result);
+
+}  // namespace roboclean::scenario
