@@ -42,7 +42,7 @@ void RobotAgent::activate() {
 
 bool RobotAgent::available() const {
   return state_ == AgentState::Allocated && status_ && is_serviceable(*status_) &&
-         status_->error.empty();
+         status_->error.empty() && status_->alert != kAlertBinFull;
 }
 
 RobotView RobotAgent::view() const {
@@ -350,7 +350,8 @@ void RobotAgent::check_running(const RobotStatus& s) {
   }
   if (s.state == RobotState::Paused) return;
   if (s.alert == kAlertRunCompleted) return finish_running(true, "");
-  if (s.alert == kAlertRunIncomplete || s.state == RobotState::Error) {
+  if (s.alert == kAlertRunIncomplete || s.alert == kAlertBinFull || !s.error.empty() ||
+      s.state == RobotState::Error) {
     return finish_running(false, s.error.empty() ? "run ended incomplete" : s.error);
   }
   // A robot that does not report run-end alerts: the sweep ended when it left cleaning.

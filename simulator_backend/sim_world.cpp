@@ -216,12 +216,13 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
                 fmt::format("robot {}: zone {} cannot be reached from {}", id, zone.id,
                             to_string(robot.pos)));
   }
-  // Refuse a zone the battery cannot finish: out, sweep and back home, plus a reserve.
+  // Refuse a zone the battery cannot finish: out, sweep and back home must leave the charge above
+  // the low-battery level (where the robot would abandon the run) by the start reserve.
   auto sweep = sweep_order(map_.grid, zone.rect);
   auto back = estimator_.base_to_zone(size_t(id - 1), zone.rect);
   double need = config_.drain_per_travel_step * double(path->size() + size_t(back.value_or(0))) +
                 config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size()) +
-                config_.start_reserve;
+                config_.low_battery + config_.start_reserve;
   if (robot.charge < need) {
     return fail(Errc::Rejected, fmt::format("robot {}: battery {:.0f}% is too low for zone {} "
                                             "(needs {:.0f}%)",

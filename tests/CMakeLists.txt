@@ -20,7 +20,12 @@ roboclean_test(agents_core_test
     agents/zone_test.cpp
     agents/estimates_test.cpp
     agents/virtual_executor_test.cpp
+    agents/bid_strategy_test.cpp
   DEPS roboclean_agents)
+
+roboclean_test(contract_net_test
+  SOURCES agents/contract_net_test.cpp
+  DEPS roboclean_simulator)
 
 roboclean_test(simulator_test
   SOURCES simulator_backend/sim_world_test.cpp simulator_backend/simulator_backend_test.cpp
@@ -28,5 +33,6 @@ roboclean_test(simulator_test
 
 roboclean_test(cli_test
   SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp daemon/real_executor_test.cpp
+    daemon/scenario_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)

@@ -83,7 +83,7 @@ TEST(SimWorld, BatteryDrainsFasterCleaningThanTravellingAndRecharges) {
 
 TEST(SimWorld, RefusesZoneItCannotFinishAndGoesHomeWhenLow) {
   SimWorld w = make_world();
-  ASSERT_TRUE(w.set_charge(1, 10.5));
+  ASSERT_TRUE(w.set_charge(1, 20.5));
   auto refused = w.clean_zone(1, Zone{1, "z", {}, Rect{0, 1, 8, 4}});
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().code, Errc::Rejected);
@@ -91,9 +91,10 @@ TEST(SimWorld, RefusesZoneItCannotFinishAndGoesHomeWhenLow) {
 
   SimulatorConfig c;
   c.start_reserve = 0;
-  c.low_battery = 99.0;  // anything started drops below this within a few cleaning steps
+  c.low_battery = 60.0;
   SimWorld low = make_world(c);
   ASSERT_TRUE(low.clean_zone(1, Zone{1, "z", {}, Rect{1, 0, 8, 4}}));
+  ASSERT_TRUE(low.set_charge(1, 60.5));  // the charge falls below 60 within a few steps
   run_until_docked(low, 1);
   EXPECT_EQ(low.stats(1).runs_aborted, 1);
   EXPECT_EQ(low.status(1)->alert, kRunIncomplete);

@@ -1,0 +1,74 @@
+#include "agents/bid_strategy.hpp"
+
+#include <gtest/gtest.h>
+
+namespace roboclean {
+namespace {
+
+struct Fixture {
+  BatteryModel battery;
+  Task task;
+  std::vector<QueuedWork> queue;
+  BidContext context(int64_t move, int64_t clean, int64_t out) {
+    BidContext c;
+    c.task = &task;
+    c.estimate = Estimate{move, clean, out};
+    c.out = out;
+    c.queue = &queue;
+    c.battery = &battery;
+    c.steps_to_deadline = 100000;
+    return c;
+  }
+};
+
+TEST(BidStrategy, PaperIsMoveAndCleanTimesAllocatedTasks) {
+  Fixture f;
+  auto paper = make_paper_strategy();
+  EXPECT_EQ(paper->bid(f.context(14, 2560, 14)), 0.0);  // nothing allocated yet
+  f.queue.resize(2);
+  EXPECT_EQ(paper->bid(f.context(7, 2880, 7)), (7.0 + 2880.0) * 2);
+  BidContext unavailable = f.context(7, 2880, 7);
+  unavailable.available = false;
+  EXPECT_FALSE(paper->bid(unavailable));
+}
+
+TEST(BidStrategy, FinishTimeCountsQueuedWorkAndReturns) {
+  Fixture f;
+  auto finish = make_finish_time_strategy();
+  EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 110.0);
+  QueuedWork q;
+  q.task.priority = 1;
+  q.out = 20;
+  q.clean = 200;
+  f.queue.push_back(q);
+  f.task.priority = 2;  // after the queued task: out 20 + clean 200 + back 20, then ours
+  EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 240.0 + 110.0);
+  f.task.priority = 0;  // ahead of it
+  EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 110.0);
+}
+
+TEST(BidStrategy, FinishTimeWaitsForRecharge) {
+  Fixture f;
+  auto finish = make_finish_time_strategy();
+  BidContext c = f.context(0, 3000, 0);
+  c.charge = 20.0;  // 3000 cleaning steps need ~42 %
+  double full = *finish->bid(f.context(0, 3000, 0));
+  double low = *finish->bid(c);
+  EXPECT_EQ(full, 3000.0);
+  EXPECT_GT(low, full + 2000.0);  // hours of charging first
+}
+
+TEST(BidStrategy, DeadlinePenalisesLatenessItCauses) {
+  Fixture f;
+  auto deadline = make_deadline_strategy();
+  auto finish = make_finish_time_strategy();
+  BidContext c = f.context(10, 100, 10);
+  c.steps_to_deadline = 50;  // cannot be met: 60 steps late
+  EXPECT_EQ(finish->bid(c), 110.0);
+  EXPECT_EQ(deadline->bid(c), 110.0 + 4.0 * 60);
+  EXPECT_TRUE(make_strategy("deadline"));
+  EXPECT_EQ(make_strategy("fastest").error().code, Errc::Invalid);
+}
+
+}  // namespace
+}  // namespace roboclean

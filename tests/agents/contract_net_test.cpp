@@ -1,0 +1,261 @@
+// The contract net end to end on the simulator, in virtual time: awards, refusals, timeouts,
+// robots dropping out at every stage, cancellation. The invariant checked throughout: every task
+// ends done exactly once and none is lost.
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "agents/allocator_agent.hpp"
+#include "agents/in_process_bus.hpp"
+#include "agents/virtual_executor.hpp"
+#include "simulator_backend/simulator_backend.hpp"
+
+namespace roboclean {
+namespace {
+
+using std::chrono::seconds;
+
+// 12x6 floor with three bases along the top edge.
+constexpr const char* kMap =
+    "12 6 3 0\n"
+    "BEEEEBEEEEEB\n"
+    "EEEEEEEEEEEE\n"
+    "EEEEEEEEEEEE\n"
+    "EEEEEEEEEEEE\n"
+    "EEEEEEEEEEEE\n"
+    "EEEEEEEEEEEE\n";
+
+struct Ledger final : FleetObserver {
+  std::map<TaskId, int> done;
+  std::map<TaskId, std::vector<TaskState>> history;
+  std::vector<AuctionRecord> auctions;
+  void on_task_changed(const TaskRecord& r) override {
+    history[r.task.id].push_back(r.task.state);
+    if (r.task.state == TaskState::Done) ++done[r.task.id];
+  }
+  void on_auction_closed(const AuctionRecord& a) override { auctions.push_back(a); }
+};
+
+class ContractNet : public ::testing::Test {
+ protected:
+  void build(const std::string& strategy = "paper") {
+    auto map = parse_factory_map(kMap, "t");
+    ASSERT_TRUE(map);
+    sim::SimulatorConfig sc;
+    sc.dirt_per_hour_per_1000_cells = 0;
+    backend_ = std::make_unique<sim::SimulatorBackend>(
+        ex_, std::make_unique<sim::SimWorld>(std::move(*map), sc), seconds(1));
+    AllocatorConfig config;
+    config.agent.poll_interval = seconds(1);
+    config.agent.bid_timeout = seconds(2);
+    config.grid = &backend_->world().grid();
+    std::vector<Zone> zones = {{1, "left", {}, Rect{0, 2, 4, 5}},
+                               {2, "middle", {}, Rect{4, 2, 8, 5}},
+                               {3, "right", {}, Rect{8, 2, 12, 5}},
+                               {4, "bottom", {}, Rect{0, 5, 12, 6}}};
+    allocator_ = std::make_unique<AllocatorAgent>(ex_, *backend_, bus_,
+                                                  *make_strategy(strategy), config, zones);
+    allocator_->add_observer(&ledger_);
+    backend_->start();
+    allocator_->start();
+    ex_.run_for(seconds(0));
+  }
+
+  TaskId submit(ZoneId zone, int priority = 1, int deadline_s = 3600) {
+    TaskRequest r;
+    r.zone = zone;
+    r.priority = priority;
+    r.deadline = ex_.now() + seconds(deadline_s);
+    auto t = allocator_->submit(r);
+    EXPECT_TRUE(t) << t.error().message;
+    return t->task.id;
+  }
+
+  void run(int seconds_to_run) { ex_.run_for(seconds(seconds_to_run)); }
+  sim::SimWorld& world() { return backend_->world(); }
+  TaskRecord record(TaskId id) { return *allocator_->task(id); }
+
+  void expect_all_done_once() {
+    for (const auto& r : allocator_->tasks()) {
+      EXPECT_EQ(r.task.state, TaskState::Done) << "task " << r.task.id;
+      EXPECT_EQ(ledger_.done[r.task.id], 1) << "task " << r.task.id;
+    }
+  }
+
+  VirtualExecutor ex_;
+  InProcessBus bus_{ex_};
+  std::unique_ptr<sim::SimulatorBackend> backend_;
+  std::unique_ptr<AllocatorAgent> allocator_;
+  Ledger ledger_;
+};
+
+TEST_F(ContractNet, PaperBidsSpreadTasksAndTiesGoToTheLowestId) {
+  build();
+  TaskId a = submit(1);
+  TaskId b = submit(2);
+  TaskId c = submit(3);
+  run(0);
+  ASSERT_EQ(ledger_.auctions.size(), 3U);
+  // Every idle robot bids 0 on the first task: robot 1 wins the tie.
+  for (const Bid& bid : ledger_.auctions[0].bids) EXPECT_EQ(bid.value, 0.0);
+  EXPECT_EQ(ledger_.auctions[0].winner, 1);
+  EXPECT_EQ(ledger_.auctions[1].winner, 2);
+  EXPECT_EQ(ledger_.auctions[2].winner, 3);
+  // Robot 1's second bid is (MoveTime + CleanTime) x 1: base (0,0) -> (4,2) is 6, zone 2 is 120.
+  EXPECT_EQ(ledger_.auctions[1].bids[0].value, 6.0 + 120.0);
+  run(2000);
+  expect_all_done_once();
+  EXPECT_EQ(record(a).robot, 1);
+  EXPECT_EQ(record(b).robot, 2);
+  EXPECT_EQ(record(c).robot, 3);
+}
+
+TEST_F(ContractNet, TasksRunOneAfterAnotherInAllocationOrder) {
+  build();
+  ASSERT_TRUE(world().set_online(2, false));
+  ASSERT_TRUE(world().set_online(3, false));
+  run(2);
+  TaskId late = submit(1, 2);
+  TaskId urgent = submit(3, 1);
+  run(0);
+  EXPECT_EQ(record(urgent).robot, 1);
+  EXPECT_EQ(record(late).robot, 1);
+  run(3000);
+  expect_all_done_once();
+  EXPECT_LT(*record(urgent).finished, *record(late).started);
+}
+
+TEST_F(ContractNet, SilentBidderCountsAsRefusalAfterTheTimeout) {
+  build();
+  bus_.set_filter([](const Message& m) {
+    return m.sender == 2 && m.performative == Performative::Propose;
+  });
+  TimePoint before = ex_.now();
+  TaskId t = submit(2);
+  run(5);
+  ASSERT_EQ(ledger_.auctions.size(), 1U);
+  EXPECT_EQ(ledger_.auctions[0].closed - before, seconds(2));  // the bid timeout
+  EXPECT_FALSE(ledger_.auctions[0].bids[1].value);             // robot 2: no bid
+  EXPECT_EQ(record(t).robot, 1);
+}
+
+TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
+  build();
+  for (RobotId r = 1; r <= 3; ++r) ASSERT_TRUE(world().set_online(r, false));
+  run(2);
+  TaskId t = submit(1);
+  run(60);
+  EXPECT_EQ(record(t).task.state, TaskState::Queued);
+  EXPECT_EQ(ledger_.auctions.size(), 1U);  // parked: not announced again and again
+  ASSERT_TRUE(world().set_online(3, true));
+  run(2);
+  EXPECT_EQ(record(t).robot, 3);
+  run(2000);
+  expect_all_done_once();
+}
+
+// A robot drops out at each stage of a clean; its task is re-auctioned and done exactly once.
+class DropOut : public ContractNet, public ::testing::WithParamInterface<int> {};
+
+TEST_P(DropOut, TaskIsHandedBackAndDoneExactlyOnce) {
+  build();
+  TaskId t = submit(3);  // robot 1 wins the first tie
+  run(GetParam());
+  ASSERT_EQ(record(t).robot, 1);
+  ASSERT_TRUE(world().set_online(1, false));
+  run(5);
+  EXPECT_NE(record(t).robot, std::optional<RobotId>(1));
+  run(400);
+  ASSERT_TRUE(world().set_online(1, true));
+  run(2000);
+  expect_all_done_once();
+  EXPECT_NE(record(t).robot, 1);
+  EXPECT_GE(record(t).auctions, 2);
+}
+
+// 0: awarded, not started; 3: travelling; 40: cleaning.
+INSTANTIATE_TEST_SUITE_P(Stages, DropOut, ::testing::Values(0, 3, 40));
+
+TEST_F(ContractNet, DropOutDuringAnAuctionCountsAsRefusal) {
+  build();
+  // Robot 1 goes offline after the call for proposals, before its reply reaches the manager.
+  bus_.set_filter([this](const Message& m) {
+    if (m.performative == Performative::Cfp) (void)world().set_online(1, false);
+    return m.sender == 1 && m.performative == Performative::Propose;
+  });
+  TaskId t = submit(1);
+  run(3);
+  bus_.set_filter(nullptr);
+  EXPECT_NE(record(t).robot, 1);
+  ASSERT_TRUE(world().set_online(1, true));
+  run(2000);
+  expect_all_done_once();
+}
+
+TEST_F(ContractNet, BinFullMidCleanHandsTheTaskToAnotherRobot) {
+  build();
+  TaskId t = submit(3);
+  run(40);
+  ASSERT_EQ(record(t).task.state, TaskState::Running);
+  ASSERT_TRUE(world().fill_bin(1));
+  run(3000);
+  expect_all_done_once();
+  EXPECT_NE(record(t).robot, 1);
+  auto views = allocator_->robots();
+  EXPECT_EQ(views[0].status->error, kErrorBinFull);
+}
+
+TEST_F(ContractNet, CancelWithdrawsQueuedAllocatedAndRunningTasks) {
+  build();
+  for (RobotId r = 2; r <= 3; ++r) ASSERT_TRUE(world().set_online(r, false));
+  run(2);
+  TaskId running = submit(1);
+  TaskId waiting = submit(2);
+  run(20);
+  ASSERT_EQ(record(running).task.state, TaskState::Running);
+  ASSERT_EQ(record(waiting).task.state, TaskState::Allocated);
+  ASSERT_TRUE(allocator_->cancel(running));
+  ASSERT_TRUE(allocator_->cancel(waiting));
+  EXPECT_FALSE(allocator_->cancel(waiting));  // already cancelled
+  run(5);
+  EXPECT_EQ(world().stats(1).runs_aborted, 1);  // stopped and sent home
+  run(500);
+  EXPECT_EQ(world().phase(1), sim::SimWorld::Phase::Docked);
+  EXPECT_EQ(record(running).task.state, TaskState::Cancelled);
+  EXPECT_EQ(record(waiting).task.state, TaskState::Cancelled);
+  EXPECT_EQ(ledger_.done.count(running), 0U);
+  EXPECT_TRUE(allocator_->robots()[0].tasks.empty());
+}
+
+TEST_F(ContractNet, UnknownZoneAndZonesInUseAreRefused) {
+  build();
+  TaskRequest r;
+  r.zone = 99;
+  EXPECT_EQ(allocator_->submit(r).error().code, Errc::NotFound);
+  TaskId t = submit(1);
+  EXPECT_EQ(allocator_->remove_zone(1).error().code, Errc::Rejected);
+  EXPECT_FALSE(allocator_->add_zone({9, "outside", {}, Rect{10, 0, 20, 3}}));
+  EXPECT_TRUE(allocator_->add_zone({9, "corner", {}, Rect{10, 0, 12, 2}}));
+  run(2000);
+  EXPECT_EQ(record(t).task.state, TaskState::Done);
+  EXPECT_TRUE(allocator_->remove_zone(1));
+}
+
+TEST_F(ContractNet, ManyTasksWithRandomDropOutsAreAllDoneOnce) {
+  build("deadline");
+  uint64_t x = 42;
+  auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
+  for (int i = 0; i < 30; ++i) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+  for (int round = 0; round < 40; ++round) {
+    RobotId r = RobotId(1 + next() % 3);
+    (void)world().set_online(r, false);
+    run(int(10 + next() % 200));
+    (void)world().set_online(r, true);
+    run(int(10 + next() % 200));
+  }
+  run(20000);
+  expect_all_done_once();
+}
+
+}  // namespace
+}  // namespace roboclean
