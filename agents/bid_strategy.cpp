@@ -27,8 +27,8 @@ class Planner {
     charge_ -= battery_.drain_per_travel_step * double(steps);
   }
   // Returns the step at which the zone is clean.
-  int64_t trip(int64_t out, int64_t clean, int64_t already_done = 0) {
-    double need = battery_.drain_per_travel_step * double(2 * out) +
+  int64_t trip(int64_t out, int64_t clean, int64_t back, int64_t already_done = 0) {
+    double need = battery_.drain_per_travel_step * double(out + back) +
                   battery_.drain_per_clean_step * double(clean);
     if (already_done == 0 && charge_ - need < battery_.reserve) {
       double target = std::min(100.0, battery_.reserve + need);
@@ -39,7 +39,7 @@ class Planner {
     int64_t remaining_clean = std::max<int64_t>(0, clean - std::max<int64_t>(0, already_done - out));
     time_ += remaining_out + remaining_clean;
     int64_t finished = time_;
-    time_ += out;  // back to the base (taken as long as the way out)
+    time_ += back;
     charge_ -= need;
     return finished;
   }
@@ -51,10 +51,15 @@ class Planner {
   int64_t time_ = 0;
 };
 
+// The finer estimates when the backend has them, else the paper's.
+int64_t sweep_of(const Estimate& e) { return e.sweep > 0 ? e.sweep : e.clean; }
+int64_t back_of(const Estimate& e) { return e.sweep > 0 ? e.back : e.out; }
+
 struct Outcome {
   int64_t finish = 0;               // steps from now until the new task's zone is clean
   int64_t lateness = 0;             // of the new task
   int64_t extra_lateness_behind = 0;  // added to the tasks it pushes back
+  int64_t end = 0;                  // when the robot's last zone would be clean
 };
 
 // Plans the queue with and without the new task in its allocation-order place.
@@ -71,13 +76,15 @@ Outcome plan(const BidContext& c) {
     if (!c.docked && !any_running) p.return_home(c.estimate.move - c.out);
     for (const QueuedWork& q : *c.queue) {
       if (!placed && !q.running && allocated_before(*c.task, q.task)) {
-        out->finish = p.trip(c.out, c.estimate.clean);
+        out->finish = p.trip(c.out, sweep_of(c.estimate), back_of(c.estimate));
         placed = true;
       }
-      int64_t finished = p.trip(q.out, q.clean, q.running ? std::max<int64_t>(1, q.elapsed) : 0);
+      int64_t finished =
+          p.trip(q.out, q.clean, q.back, q.running ? std::max<int64_t>(1, q.elapsed) : 0);
       late_behind += lateness_of(q.task, finished);
     }
-    if (!placed) out->finish = p.trip(c.out, c.estimate.clean);
+    if (!placed) out->finish = p.trip(c.out, sweep_of(c.estimate), back_of(c.estimate));
+    out->end = p.now();
     return late_behind;
   };
   Outcome o;
@@ -105,7 +112,7 @@ class DeadlineStrategy final : public BidStrategy {
   std::optional<double> bid(const BidContext& c) const override {
     if (!c.available) return std::nullopt;
     Outcome o = plan(c);
-    return double(o.finish) + kLatenessWeight * double(o.lateness + o.extra_lateness_behind);
+    return double(o.end) + kLatenessWeight * double(o.lateness + o.extra_lateness_behind);
   }
 };
 

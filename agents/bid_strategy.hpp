@@ -25,7 +25,8 @@ struct BatteryModel {
 struct QueuedWork {
   Task task;
   int64_t out = 0;     // base -> zone's first free cell
-  int64_t clean = 0;   // CleanTime
+  int64_t clean = 0;   // time to sweep the zone
+  int64_t back = 0;    // zone -> base
   bool running = false;
   int64_t elapsed = 0;  // steps since it started, when running
 };
@@ -56,7 +57,9 @@ std::unique_ptr<BidStrategy> make_paper_strategy();
 // "finish_time": when the robot would finish this task, counting the work queued ahead of it,
 // the returns to base between zones and the recharging the battery needs.
 std::unique_ptr<BidStrategy> make_finish_time_strategy();
-// "deadline": finish_time plus a penalty for lateness of this task and of the tasks it pushes back.
+// "deadline": when the robot would finish all its work with this task in its place (so a robot
+// that is already loaded bids high), plus four times the lateness the award would cause to this
+// task and to the tasks it pushes back.
 std::unique_ptr<BidStrategy> make_deadline_strategy();
 
 std::vector<std::string> strategy_names();

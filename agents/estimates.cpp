@@ -8,29 +8,40 @@ namespace roboclean {
 
 Estimator::Estimator(const Grid& grid) : grid_(&grid), routes_(grid) {}
 
-const std::vector<int32_t>* Estimator::base_distances(const Rect& zone) {
+const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
   RectKey key{zone.x0, zone.y0, zone.x1, zone.y1};
-  auto it = zone_to_bases_.find(key);
-  if (it != zone_to_bases_.end()) return &it->second;
+  auto it = zones_.find(key);
+  if (it != zones_.end()) return &it->second;
   auto entry = first_free_cell(*grid_, zone);
   if (!entry) return nullptr;
-  // One breadth-first search from the zone's entry answers every base at once.
+  // One breadth-first search from the zone's entry answers every base at once; it also gives the
+  // sweep's detours, since the robot walks between consecutive sweep cells.
+  ZoneFacts f;
   std::vector<int32_t> field = distance_field(*grid_, *entry);
-  std::vector<int32_t> per_base;
-  per_base.reserve(grid_->bases().size());
-  for (Cell base : grid_->bases()) per_base.push_back(field[grid_->index(base)]);
-  return &zone_to_bases_.emplace(key, std::move(per_base)).first->second;
+  for (Cell base : grid_->bases()) f.entry_to_base.push_back(field[grid_->index(base)]);
+  std::vector<Cell> cells = sweep_order(*grid_, zone);
+  Cell last = cells.front();
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (field[grid_->index(cells[i])] == kUnreachable) continue;  // a walled-off pocket
+    int64_t hop = i == 0 ? 0 : manhattan(last, cells[i]);
+    if (hop > 1) hop = routes_.distance(last, cells[i]).value_or(hop);
+    f.sweep += kCleanStepsPerCell + (hop > 1 ? hop - 1 : 0);
+    last = cells[i];
+  }
+  std::vector<int32_t> from_exit = distance_field(*grid_, last);
+  for (Cell base : grid_->bases()) f.exit_to_base.push_back(from_exit[grid_->index(base)]);
+  return &zones_.emplace(key, std::move(f)).first->second;
 }
 
 Result<int64_t> Estimator::base_to_zone(size_t base_index, const Rect& zone) {
   if (base_index >= grid_->bases().size()) {
     return fail(Errc::NotFound, fmt::format("no base number {}", base_index + 1));
   }
-  const auto* distances = base_distances(zone);
-  if (distances == nullptr) {
+  const ZoneFacts* f = facts(zone);
+  if (f == nullptr) {
     return fail(Errc::Invalid, fmt::format("zone {} has no free cell", to_string(zone)));
   }
-  int32_t d = (*distances)[base_index];
+  int32_t d = f->entry_to_base[base_index];
   if (d == kUnreachable) {
     return fail(Errc::Invalid,
                 fmt::format("zone {} cannot be reached from base {} at {}", to_string(zone),
@@ -57,7 +68,9 @@ Result<Estimate> Estimator::estimate(Cell position, size_t base_index, const Rec
   if (!home) return std::unexpected(home.error());
   auto out = base_to_zone(base_index, zone);
   if (!out) return std::unexpected(out.error());
-  return Estimate{*home + *out, clean_time(zone), *out};
+  const ZoneFacts* f = facts(zone);
+  int32_t back = f->exit_to_base[base_index];
+  return Estimate{*home + *out, clean_time(zone), *out, f->sweep, back == kUnreachable ? *out : back};
 }
 
 }  // namespace roboclean

@@ -18,6 +18,9 @@ struct Estimate {
   int64_t move = 0;   // MoveTime: position -> base -> zone's first free cell
   int64_t clean = 0;  // CleanTime: 10 x zone size
   int64_t out = 0;    // the base -> zone part of MoveTime (all a real robot's estimate has)
+  // Finer figures for strategies that want them (the paper's fields above stay as they are):
+  int64_t sweep = 0;  // 10 x the zone's free cells, plus detours around obstacle cells
+  int64_t back = 0;   // from the sweep's last cell home to the base
 };
 
 // Caches, per zone, the route length from every base to the zone's first free cell, so that
@@ -42,11 +45,16 @@ class Estimator {
       return std::tie(x0, y0, x1, y1) < std::tie(o.x0, o.y0, o.x1, o.y1);
     }
   };
-  const std::vector<int32_t>* base_distances(const Rect& zone);
+  struct ZoneFacts {
+    std::vector<int32_t> entry_to_base;  // per base
+    std::vector<int32_t> exit_to_base;   // per base, from the sweep's last cell
+    int64_t sweep = 0;
+  };
+  const ZoneFacts* facts(const Rect& zone);
 
   const Grid* grid_;
   RouteFinder routes_;
-  std::map<RectKey, std::vector<int32_t>> zone_to_bases_;
+  std::map<RectKey, ZoneFacts> zones_;
 };
 
 }  // namespace roboclean

@@ -91,7 +91,12 @@ const std::vector<QueuedWork>& RobotAgent::work() {
       QueuedWork q;
       q.task = r->task;
       q.clean = Estimator::clean_time(z->rect);
-      if (auto e = backend_.estimate(info_.id, *z); e) q.out = e->out;
+      q.back = 0;
+      if (auto e = backend_.estimate(info_.id, *z); e) {
+        q.out = e->out;
+        q.clean = e->sweep > 0 ? e->sweep : e->clean;
+        q.back = e->sweep > 0 ? e->back : e->out;
+      }
       work_.push_back(q);
     }
     work_dirty_ = false;

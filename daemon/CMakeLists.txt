@@ -5,8 +5,10 @@ roboclean_component(roboclean_daemon
     toml_errors.cpp
     zones_file.cpp
     cli/args.cpp
+    cli/bench_command.cpp
     cli/map_command.cpp
     cli/scenario_command.cpp
+    scenario/scenario_family.cpp
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp
     scenario/scenario_runner.cpp

@@ -22,7 +22,9 @@ constexpr const char* kTopUsage =
     "  map estimate FILE --robot I --zone X Y X1 Y1 [--json]\n"
     "                                       the paper's MoveTime and CleanTime\n"
     "  scenario run FILE [--until all-done|allocated|STEP] [--strategy NAME] [--json]\n"
-    "                                       run a scenario in virtual time on the simulator\n";
+    "                                       run a scenario in virtual time on the simulator\n"
+    "  bench allocation [--json] [--only NAME]\n"
+    "                                       compare the bid strategies on a seeded family\n";
 
 struct Group {
   std::string_view name;
@@ -32,6 +34,7 @@ struct Group {
 constexpr Group kGroups[] = {
     {"map", map_command},
     {"scenario", scenario_command},
+    {"bench", bench_command},
 };
 
 }  // namespace

@@ -40,6 +40,7 @@ TEST(BidStrategy, FinishTimeCountsQueuedWorkAndReturns) {
   q.task.priority = 1;
   q.out = 20;
   q.clean = 200;
+  q.back = 20;
   f.queue.push_back(q);
   f.task.priority = 2;  // after the queued task: out 20 + clean 200 + back 20, then ours
   EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 240.0 + 110.0);
@@ -65,7 +66,9 @@ TEST(BidStrategy, DeadlinePenalisesLatenessItCauses) {
   BidContext c = f.context(10, 100, 10);
   c.steps_to_deadline = 50;  // cannot be met: 60 steps late
   EXPECT_EQ(finish->bid(c), 110.0);
-  EXPECT_EQ(deadline->bid(c), 110.0 + 4.0 * 60);
+  // The deadline bid is the end of all the robot's work (the new zone and the way home: 120)
+  // plus four times the lateness.
+  EXPECT_EQ(deadline->bid(c), 120.0 + 4.0 * 60);
   EXPECT_TRUE(make_strategy("deadline"));
   EXPECT_EQ(make_strategy("fastest").error().code, Errc::Invalid);
 }
