@@ -19,7 +19,7 @@ enum class Performative : uint8_t {
   Propose,         // bidder -> manager: `value` is the bid
   Refuse,          // bidder -> manager: cannot take the task (the paper's infinity)
   AcceptProposal,  // manager -> winner
-  RejectProposal,  // manager -> each loser
+  RejectProposal,  // manager -> every robot agent; all bidders but the winner (in `value`) lost
   InformDone,      // contractor -> manager: the task is done
   Failure,         // contractor -> manager: the task could not be done; re-advertise it
   RobotOnline,     // robot agent -> allocator

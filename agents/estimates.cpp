@@ -9,8 +9,7 @@ namespace roboclean {
 Estimator::Estimator(const Grid& grid) : grid_(&grid), routes_(grid) {}
 
 const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
-  RectKey key{zone.x0, zone.y0, zone.x1, zone.y1};
-  auto it = zones_.find(key);
+  auto it = zones_.find(zone);
   if (it != zones_.end()) return &it->second;
   auto entry = first_free_cell(*grid_, zone);
   if (!entry) return nullptr;
@@ -30,7 +29,7 @@ const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
   }
   std::vector<int32_t> from_exit = distance_field(*grid_, last);
   for (Cell base : grid_->bases()) f.exit_to_base.push_back(from_exit[grid_->index(base)]);
-  return &zones_.emplace(key, std::move(f)).first->second;
+  return &zones_.emplace(zone, std::move(f)).first->second;
 }
 
 Result<int64_t> Estimator::base_to_zone(size_t base_index, const Rect& zone) {
@@ -66,11 +65,14 @@ Result<int64_t> Estimator::to_base(Cell position, size_t base_index) {
 Result<Estimate> Estimator::estimate(Cell position, size_t base_index, const Rect& zone) {
   auto home = to_base(position, base_index);
   if (!home) return std::unexpected(home.error());
-  auto out = base_to_zone(base_index, zone);
-  if (!out) return std::unexpected(out.error());
   const ZoneFacts* f = facts(zone);
+  if (f == nullptr) {
+    return fail(Errc::Invalid, fmt::format("zone {} has no free cell", to_string(zone)));
+  }
+  int32_t out = f->entry_to_base[base_index];
+  if (out == kUnreachable) return std::unexpected(base_to_zone(base_index, zone).error());
   int32_t back = f->exit_to_base[base_index];
-  return Estimate{*home + *out, clean_time(zone), *out, f->sweep, back == kUnreachable ? *out : back};
+  return Estimate{*home + out, clean_time(zone), out, f->sweep, back == kUnreachable ? out : back};
 }
 
 }  // namespace roboclean

@@ -2,8 +2,7 @@
 #pragma once
 
 #include <cstdint>
-#include <map>
-#include <tuple>
+#include <unordered_map>
 #include <vector>
 
 #include "agents/grid.hpp"
@@ -39,10 +38,11 @@ class Estimator {
   Result<Estimate> estimate(Cell position, size_t base_index, const Rect& zone);
 
  private:
-  struct RectKey {
-    int32_t x0, y0, x1, y1;
-    bool operator<(const RectKey& o) const {
-      return std::tie(x0, y0, x1, y1) < std::tie(o.x0, o.y0, o.x1, o.y1);
+  struct RectHash {
+    size_t operator()(const Rect& r) const {
+      uint64_t a = (uint64_t(uint32_t(r.x0)) << 32) | uint32_t(r.y0);
+      uint64_t b = (uint64_t(uint32_t(r.x1)) << 32) | uint32_t(r.y1);
+      return std::hash<uint64_t>()(a * 0x9e3779b97f4a7c15ULL ^ b);
     }
   };
   struct ZoneFacts {
@@ -54,7 +54,7 @@ class Estimator {
 
   const Grid* grid_;
   RouteFinder routes_;
-  std::map<RectKey, ZoneFacts> zones_;
+  std::unordered_map<Rect, ZoneFacts, RectHash> zones_;
 };
 
 }  // namespace roboclean

@@ -27,6 +27,7 @@ class Grid {
     return Cell{int32_t(index % size_t(width_)), int32_t(index / size_t(width_))};
   }
   CellKind at(Cell c) const { return cells_[index(c)]; }
+  CellKind at_index(size_t i) const { return cells_[i]; }
   bool passable(Cell c) const { return contains(c) && at(c) != CellKind::Obstacle; }
 
   // Base stations in row-major order; robot i (1-based) owns bases()[i - 1].

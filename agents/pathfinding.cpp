@@ -14,21 +14,25 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 std::vector<int32_t> distance_field(const Grid& grid, Cell source) {
   std::vector<int32_t> dist(grid.cell_count(), kUnreachable);
   if (!grid.passable(source)) return dist;
-  std::vector<uint32_t> queue;
+  // Index arithmetic with the coordinates carried in the queue: no division per cell.
+  const int32_t w = grid.width(), h = grid.height();
+  std::vector<Cell> queue;
   queue.reserve(grid.cell_count() / 4 + 1);
   dist[grid.index(source)] = 0;
-  queue.push_back(uint32_t(grid.index(source)));
+  queue.push_back(source);
+  auto visit = [&](int32_t x, int32_t y, int32_t d) {
+    size_t i = size_t(y) * size_t(w) + size_t(x);
+    if (dist[i] != kUnreachable || grid.at_index(i) == CellKind::Obstacle) return;
+    dist[i] = d;
+    queue.push_back(Cell{x, y});
+  };
   for (size_t head = 0; head < queue.size(); ++head) {
-    Cell c = grid.cell_at(queue[head]);
-    int32_t next = dist[queue[head]] + 1;
-    for (int k = 0; k < 4; ++k) {
-      Cell n{c.x + kDx[k], c.y + kDy[k]};
-      if (!grid.passable(n)) continue;
-      size_t i = grid.index(n);
-      if (dist[i] != kUnreachable) continue;
-      dist[i] = next;
-      queue.push_back(uint32_t(i));
-    }
+    Cell c = queue[head];
+    int32_t next = dist[size_t(c.y) * size_t(w) + size_t(c.x)] + 1;
+    if (c.x + 1 < w) visit(c.x + 1, c.y, next);
+    if (c.x > 0) visit(c.x - 1, c.y, next);
+    if (c.y + 1 < h) visit(c.x, c.y + 1, next);
+    if (c.y > 0) visit(c.x, c.y - 1, next);
   }
   return dist;
 }

@@ -245,18 +245,25 @@ void RobotAgent::close_auction(uint64_t auction_id) {
                         ? best[host_.random() % best.size()]
                         : best.front();
   }
-  for (const Bid& b : record.bids) {
-    if (!b.value) continue;
-    Message m;
-    m.performative = b.robot == record.winner ? Performative::AcceptProposal
-                                               : Performative::RejectProposal;
-    m.sender = info_.id;
-    m.receiver = b.robot;
-    m.conversation = a.id;
-    m.task = a.task;
-    m.value = *b.value;
-    bus_.send(std::move(m));
+  // One accept-proposal to the winner and one reject-proposal addressed to every robot agent:
+  // each bidder other than the winner reads it as its rejection.
+  if (record.winner) {
+    Message accept;
+    accept.performative = Performative::AcceptProposal;
+    accept.sender = info_.id;
+    accept.receiver = *record.winner;
+    accept.conversation = a.id;
+    accept.task = a.task;
+    bus_.send(std::move(accept));
   }
+  Message reject;
+  reject.performative = Performative::RejectProposal;
+  reject.sender = info_.id;
+  reject.receiver = kEveryRobotAgent;
+  reject.conversation = a.id;
+  reject.task = a.task;
+  reject.value = record.winner.value_or(0);  // the winner, who ignores it
+  bus_.send(std::move(reject));
   host_.auction_closed(std::move(record));
 }
 

@@ -1,1 +1,11 @@
+# Benchmarks (Google Benchmark); not run by ctest. Run: build/bench/<name>.
+find_package(benchmark REQUIRED)
 
+function(roboclean_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+endfunction()
+
+roboclean_bench(core_bench SOURCES core_bench.cpp DEPS roboclean_simulator)

@@ -65,6 +65,8 @@ class SimWorld {
   Result<void> send_to_base(RobotId robot);
   Result<RobotStatus> status(RobotId robot) const;
   Result<Estimate> estimate(RobotId robot, const Zone& zone);
+  // Computes a zone's route tables now rather than on its first use (part of loading the zones).
+  void prepare_zone(const Zone& zone) { (void)estimator_.base_to_zone(0, zone.rect); }
 
   // Fault injection and maintenance.
   Result<void> set_online(RobotId robot, bool online);
