@@ -9,5 +9,6 @@ if(NIR_LINK_SOURCES OR NIR_SPECTRAL_SOURCES)
   pkg_check_modules(SDBUSCPP REQUIRED IMPORTED_TARGET sdbus-c++)
   roboclean_component(roboclean_nir
     SOURCES ${NIR_LINK_SOURCES} ${NIR_SPECTRAL_SOURCES}
-    DEPS roboclean_agents Eigen3::Eigen PkgConfig::SDBUSCPP)
+    DEPS roboclean_agents Eigen3::Eigen PkgConfig::SDBUSCPP nlohmann_json::nlohmann_json
+      Threads::Threads)
 endif()

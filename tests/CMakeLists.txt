@@ -36,3 +36,7 @@ roboclean_test(cli_test
     daemon/scenario_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)
+
+roboclean_test(nir_link_test
+  SOURCES nir_link/nirone_tty_test.cpp
+  DEPS roboclean_nir)

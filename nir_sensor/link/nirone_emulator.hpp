@@ -1,0 +1,68 @@
+// A software NIRONE S2.0: speaks the reconstructed command set (nirone_client.hpp) and answers
+// scans with a material's reflectance under a simulated lamp, plus dark level and noise.
+// Reply wordings are invented where the public drivers do not show them.
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "nir_sensor/link/material_library.hpp"
+
+namespace roboclean::nir {
+
+struct EmulatorConfig {
+  std::string material = "dust";
+  double noise = 0.002;  // standard deviation, in units of the full-lamp white signal peak (~0.85)
+  uint64_t seed = 1;
+  double min_nm = 1550.0;
+  double max_nm = 1950.0;
+  std::string serial = "EMU-0001";
+  int measurement_ms = 5;
+  double temperature_c = 32.0;
+};
+
+/// One-shot faults, consumed in order by the next replies (for the failure-mode tests).
+struct EmulatorFaults {
+  int drop_replies = 0;     // swallow the next N replies entirely
+  int garbage_replies = 0;  // answer the next N commands with binary junk and no line end
+  int short_blocks = 0;     // send only half of the next N data blocks
+  int stray_lf = 0;         // end the next N scan-ready lines with CR LF
+  int nan_blocks = 0;       // corrupt the next N data blocks with a NaN
+};
+
+/// Thread-safe: the protocol side and a simulator thread may call it concurrently.
+class NironeEmulator {
+ public:
+  NironeEmulator(MaterialLibrary library, EmulatorConfig config);
+
+  /// Consumes bytes the host sent; returns the bytes the sensor answers.
+  std::string feed(std::string_view bytes);
+  /// What the sensor sees from now on; false if the library has no such material.
+  bool set_material(const std::string& name);
+  std::string material() const;
+  void inject(const EmulatorFaults& faults);
+  void set_temperature(double celsius);
+  uint64_t scans() const;
+  std::vector<std::string> materials() const { return library_.names(); }
+
+ private:
+  std::string handle(const std::string& cmd);
+  std::string scan_now();
+
+  mutable std::mutex mutex_;
+  MaterialLibrary library_;
+  EmulatorConfig config_;
+  std::mt19937_64 rng_;
+  std::string input_;
+  std::vector<double> vector_;
+  std::vector<float> last_scan_;
+  int lamp_ = 0;
+  uint64_t scans_ = 0;
+  EmulatorFaults faults_;
+};
+
+}  // namespace roboclean::nir

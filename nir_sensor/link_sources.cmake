@@ -1,0 +1,7 @@
+# The link half of nir_sensor: transports, the NIRONE protocol, the emulator, allergen hits.
+set(NIR_LINK_SOURCES ${NIR_LINK_SOURCES}
+  link/fd_transport.cpp
+  link/nirone_client.cpp
+  link/material_library.cpp
+  link/nirone_emulator.cpp
+  link/emulator_server.cpp)
