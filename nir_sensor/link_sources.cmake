@@ -4,4 +4,6 @@ set(NIR_LINK_SOURCES ${NIR_LINK_SOURCES}
   link/nirone_client.cpp
   link/material_library.cpp
   link/nirone_emulator.cpp
-  link/emulator_server.cpp)
+  link/emulator_server.cpp
+  link/reconnect.cpp
+  link/rfcomm_transport.cpp)

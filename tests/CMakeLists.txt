@@ -38,5 +38,5 @@ roboclean_test(cli_test
 add_dependencies(cli_test roboclean)
 
 roboclean_test(nir_link_test
-  SOURCES nir_link/nirone_tty_test.cpp
+  SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
   DEPS roboclean_nir)

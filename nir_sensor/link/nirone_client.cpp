@@ -70,19 +70,21 @@ Result<T> NironeClient::failed(const Error& e) {
     return fail(e.code, e.message + " (link declared stale; it will be reopened)");
   }
   if (e.code != Errc::Timeout) timeouts_in_row_ = 0;
-  if (transport_.is_open()) discard_pending();
+  if (transport_.is_open()) (void)discard_pending();
   return std::unexpected(e);
 }
 
-void NironeClient::discard_pending() {
+Result<void> NironeClient::discard_pending() {
   // Drop what is already buffered: a stray terminator or the tail of an aborted reply. Bounded
   // so a sensor streaming garbage cannot keep us here.
   std::array<uint8_t, 256> buf{};
+  rx_.clear();
   for (int i = 0; i < 64; ++i) {
     auto n = transport_.read(buf, clock_.now() - Duration{1});
+    if (!n && n.error().code == Errc::Transport) return std::unexpected(n.error());
     if (!n || *n == 0) break;
   }
-  rx_.clear();
+  return {};
 }
 
 Result<void> NironeClient::send(const std::string& cmd) {
@@ -134,7 +136,9 @@ Result<std::vector<uint8_t>> NironeClient::read_exact(size_t count, TimePoint de
 
 Result<std::string> NironeClient::command(const std::string& cmd, Duration timeout) {
   if (auto o = transport_.open(); !o) return std::unexpected(o.error());
-  discard_pending();
+  // A loss noticed while draining must not be papered over by a silent reconnect: the new
+  // session has to be configured first.
+  if (auto d = discard_pending(); !d) return failed<std::string>(d.error());
   if (auto s = send(cmd); !s) return failed<std::string>(s.error());
   auto line = read_line(clock_.now() + timeout);
   if (!line) {
@@ -250,7 +254,8 @@ Result<RawScan> NironeClient::scan(bool lamp_on) {
   if (!ready) return std::unexpected(ready.error());
 
   const size_t n = wavelengths_.size();
-  discard_pending();  // a stray LF here would shift every float of the block
+  // A stray LF here would shift every float of the block.
+  if (auto d = discard_pending(); !d) return failed<RawScan>(d.error());
   if (auto s = send(fmt::format("Xm0,{}", n)); !s) return failed<RawScan>(s.error());
   auto block = read_exact(4 * n, clock_.now() + config_.data_timeout);
   if (!block) return failed<RawScan>(block.error());

@@ -83,7 +83,7 @@ class NironeClient {
   Result<std::string> read_line(TimePoint deadline);
   Result<std::vector<uint8_t>> read_exact(size_t count, TimePoint deadline);
   Result<void> send(const std::string& cmd);
-  void discard_pending();
+  Result<void> discard_pending();
   template <class T>
   Result<T> failed(const Error& e);  // resynchronises, then returns e
   Result<double> query_number(const std::string& cmd);
