@@ -6,4 +6,5 @@ set(NIR_LINK_SOURCES ${NIR_LINK_SOURCES}
   link/nirone_emulator.cpp
   link/emulator_server.cpp
   link/reconnect.cpp
-  link/rfcomm_transport.cpp)
+  link/rfcomm_transport.cpp
+  link/ble_transport.cpp)

@@ -40,3 +40,7 @@ add_dependencies(cli_test roboclean)
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
   DEPS roboclean_nir)
+
+roboclean_test(nir_ble_test
+  SOURCES nir_link/ble_transport_test.cpp nir_link/fake_bluez.cpp
+  DEPS roboclean_nir)
