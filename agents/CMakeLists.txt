@@ -2,6 +2,7 @@
 find_package(fmt REQUIRED)
 roboclean_component(roboclean_agents
   SOURCES
+    allergen_tasks.cpp
     estimates.cpp
     allocator_agent.cpp
     bid_strategy.cpp

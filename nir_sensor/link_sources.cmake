@@ -7,4 +7,5 @@ set(NIR_LINK_SOURCES ${NIR_LINK_SOURCES}
   link/emulator_server.cpp
   link/reconnect.cpp
   link/rfcomm_transport.cpp
-  link/ble_transport.cpp)
+  link/ble_transport.cpp
+  link/allergen_detector.cpp)

@@ -21,6 +21,7 @@ roboclean_test(agents_core_test
     agents/estimates_test.cpp
     agents/virtual_executor_test.cpp
     agents/bid_strategy_test.cpp
+    agents/allergen_tasks_test.cpp
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
@@ -39,6 +40,7 @@ add_dependencies(cli_test roboclean)
 
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
+    nir_link/allergen_detector_test.cpp
   DEPS roboclean_nir)
 
 roboclean_test(nir_ble_test

@@ -1,0 +1,53 @@
+// Allergen hits become urgent cleaning tasks: one task per zone at a time, with the configured
+// allergen priority and a deadline counted from the hit. Pure: runs on the agents' executor.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+
+#include "agents/fleet.hpp"
+
+namespace roboclean {
+
+struct AllergenTaskConfig {
+  int32_t priority = 0;                         // smaller is more important; 0 beats the default 1
+  Duration deadline{std::chrono::minutes(15)};  // from the hit
+};
+
+/// What the daemon passes on from nir_sensor's AllergenHit (agents does not see nir_sensor).
+struct AllergenSighting {
+  ZoneId zone = 0;
+  std::string material;
+  double score = 0;
+  TimePoint time{};
+  std::string sensor;
+  std::optional<RobotId> robot;
+};
+
+enum class AllergenOutcome : uint8_t { Submitted, AlreadyPending, Failed };
+
+struct AllergenDecision {
+  AllergenOutcome outcome = AllergenOutcome::Failed;
+  std::optional<TaskId> task;  // the new task, or the one still pending
+  std::string error;           // why submit failed (unknown zone, ...)
+};
+
+class AllergenTasks final : public FleetObserver {
+ public:
+  AllergenTasks(FleetControl& fleet, AllergenTaskConfig config);
+  ~AllergenTasks() override;
+  AllergenTasks(const AllergenTasks&) = delete;
+  AllergenTasks& operator=(const AllergenTasks&) = delete;
+
+  AllergenDecision on_hit(const AllergenSighting& hit);
+  void on_task_changed(const TaskRecord& task) override;
+  std::optional<TaskId> pending(ZoneId zone) const;
+
+ private:
+  FleetControl& fleet_;
+  AllergenTaskConfig config_;
+  std::map<ZoneId, TaskId> pending_;
+};
+
+}  // namespace roboclean
