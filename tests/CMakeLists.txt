@@ -34,7 +34,7 @@ roboclean_test(simulator_test
 
 roboclean_test(cli_test
   SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp daemon/real_executor_test.cpp
-    daemon/scenario_test.cpp
+    daemon/scenario_test.cpp daemon/cli_nir_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)
 

@@ -8,7 +8,8 @@
 namespace roboclean::cli {
 
 int usage_error(const Args& args, const char* usage) {
-  for (const auto& e : args.errors()) std::cerr << "roboclean: " << e << "\n";
+  for (const auto& e : args.errors())
+    std::cerr << "roboclean: " << e << "\n";
   std::cerr << usage << "\n";
   return kExitUsage;
 }
@@ -22,7 +23,11 @@ constexpr const char* kTopUsage =
     "  map estimate FILE --robot I --zone X Y X1 Y1 [--json]\n"
     "                                       the paper's MoveTime and CleanTime\n"
     "  scenario run FILE [--until all-done|allocated|STEP] [--strategy NAME] [--json]\n"
-    "                                       run a scenario in virtual time on the simulator\n";
+    "                                       run a scenario in virtual time on the simulator\n"
+    "  nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR] [--noise X] [--seed "
+    "N]\n"
+    "                                       a NIRONE sensor emulator on a pty or socket\n"
+    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n";
 
 struct Group {
   std::string_view name;
@@ -32,6 +37,7 @@ struct Group {
 constexpr Group kGroups[] = {
     {"map", map_command},
     {"scenario", scenario_command},
+    {"nir", nir_command},
 };
 
 }  // namespace

@@ -76,7 +76,7 @@ double MaterialLibrary::reflectance(const std::string& name, double nm) const {
   return y[i - 1] + t * (y[i] - y[i - 1]);
 }
 
-Result<MaterialLibrary> MaterialLibrary::load_csv(const std::string& path) {
+Result<MaterialLibrary> MaterialLibrary::load_csv(const std::string& path, Values values) {
   std::ifstream in(path);
   if (!in) return fail(Errc::NotFound, path + ": cannot open");
   std::string line;
@@ -112,11 +112,15 @@ Result<MaterialLibrary> MaterialLibrary::load_csv(const std::string& path) {
     for (size_t i = 1; i < cells.size(); ++i) {
       char* end = nullptr;
       double v = std::strtod(cells[i].c_str(), &end);
-      if (cells[i].empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > 2) {
-        return fail(Errc::Invalid, fmt::format("{}:{}:{}: '{}' is not a reflectance in 0..2", path,
-                                               lineno, c, cells[i]));
+      bool absorbance = values == Values::Absorbance;
+      bool ok = !cells[i].empty() && *end == '\0' && std::isfinite(v) &&
+                (absorbance ? v > -0.5 && v < 6 : v >= 0 && v <= 2);
+      if (!ok) {
+        return fail(Errc::Invalid,
+                    fmt::format("{}:{}:{}: '{}' is not {}", path, lineno, c, cells[i],
+                                absorbance ? "an absorbance in -0.5..6" : "a reflectance in 0..2"));
       }
-      sum[i - 1] += v;
+      sum[i - 1] += absorbance ? std::pow(10.0, -v) : v;  // R = 10^-A
       c += cells[i].size() + 1;
     }
     ++count;
@@ -132,22 +136,7 @@ Result<MaterialLibrary> MaterialLibrary::load_csv(const std::string& path) {
 }
 
 Result<MaterialLibrary> MaterialLibrary::load_directory(const std::string& dir) {
-  std::error_code ec;
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".csv") files.push_back(e.path());
-  }
-  if (ec) return fail(Errc::NotFound, dir + ": " + ec.message());
-  if (files.empty()) return fail(Errc::NotFound, dir + ": no *.csv material spectra");
-  std::sort(files.begin(), files.end());
-  MaterialLibrary lib;
-  for (const auto& f : files) {
-    auto part = load_csv(f.string());
-    if (!part) return std::unexpected(part.error());
-    for (auto& [name, s] : part->spectra_)
-      lib.add(name, s);
-  }
-  return lib;
+  return load_csv((std::filesystem::path(dir) / "materials.csv").string(), Values::Absorbance);
 }
 
 }  // namespace roboclean::nir

@@ -1,6 +1,7 @@
 // Reflectance spectra of materials, for the sensor emulator.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,10 +20,12 @@ class MaterialLibrary {
   /// Synthetic built-ins (dust, wheat_flour, peanut_flour, white_reference), made from the band
   /// positions of the reference notes: fat C-H near 1725/1760 nm, starch, water near 1940 nm.
   static MaterialLibrary builtin();
-  /// Reads every *.csv in @p dir: header `label,<nm>,<nm>,...`, one reflectance spectrum per row;
-  /// rows with the same label are averaged. Errors name file:line:column.
+  enum class Values : uint8_t { Reflectance, Absorbance };
+  /// Reads DIR/materials.csv, the config/nir library format: absorbance log10(1/R) spectra.
   static Result<MaterialLibrary> load_directory(const std::string& dir);
-  static Result<MaterialLibrary> load_csv(const std::string& path);
+  /// Header `label,<nm>,<nm>,...`, one spectrum per row; rows with the same label are averaged.
+  /// Errors name file:line:column.
+  static Result<MaterialLibrary> load_csv(const std::string& path, Values values);
 
   void add(const std::string& name, MaterialSpectrum spectrum);
   bool contains(const std::string& name) const { return spectra_.contains(name); }

@@ -200,3 +200,27 @@ TEST(UnixSocket, ProtocolOverTheListeningEmulator) {
 
 }  // namespace
 }  // namespace roboclean::nir
+
+namespace roboclean::nir {
+namespace {
+
+TEST(MaterialLibrary, LoadsAbsorbanceCsvAndNamesBadCells) {
+  auto dir = std::filesystem::temp_directory_path() / "nirlink_lib";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "materials.csv") << "label,1550,1560\npeanut_flour,0.5,1.0\n"
+                                          "peanut_flour,0.5,1.0\nsugar,0,0\n";
+  auto lib = MaterialLibrary::load_directory(dir.string());
+  ASSERT_TRUE(lib) << lib.error().message;
+  EXPECT_NEAR(lib->reflectance("peanut_flour", 1550), std::pow(10.0, -0.5), 1e-12);
+  EXPECT_NEAR(lib->reflectance("peanut_flour", 1555), (std::pow(10.0, -0.5) + 0.1) / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(lib->reflectance("sugar", 1900), 1.0);
+  std::ofstream(dir / "materials.csv") << "label,1550,1560\nsugar,0,x\n";
+  auto bad = MaterialLibrary::load_directory(dir.string());
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("materials.csv:2:9: 'x'"), std::string::npos)
+      << bad.error().message;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace roboclean::nir
