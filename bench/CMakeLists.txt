@@ -9,3 +9,4 @@ function(roboclean_bench name)
 endfunction()
 
 roboclean_bench(core_bench SOURCES core_bench.cpp DEPS roboclean_simulator)
+roboclean_bench(nir_hit_bench SOURCES nir_hit_bench.cpp DEPS roboclean_nir)

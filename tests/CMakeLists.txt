@@ -21,6 +21,7 @@ roboclean_test(agents_core_test
     agents/estimates_test.cpp
     agents/virtual_executor_test.cpp
     agents/bid_strategy_test.cpp
+    agents/allergen_tasks_test.cpp
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
@@ -33,6 +34,15 @@ roboclean_test(simulator_test
 
 roboclean_test(cli_test
   SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp daemon/real_executor_test.cpp
-    daemon/scenario_test.cpp
+    daemon/scenario_test.cpp daemon/cli_nir_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)
+
+roboclean_test(nir_link_test
+  SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
+    nir_link/allergen_detector_test.cpp
+  DEPS roboclean_nir)
+
+roboclean_test(nir_ble_test
+  SOURCES nir_link/ble_transport_test.cpp nir_link/fake_bluez.cpp
+  DEPS roboclean_nir)

@@ -8,7 +8,8 @@
 namespace roboclean::cli {
 
 int usage_error(const Args& args, const char* usage) {
-  for (const auto& e : args.errors()) std::cerr << "roboclean: " << e << "\n";
+  for (const auto& e : args.errors())
+    std::cerr << "roboclean: " << e << "\n";
   std::cerr << usage << "\n";
   return kExitUsage;
 }
@@ -24,7 +25,11 @@ constexpr const char* kTopUsage =
     "  scenario run FILE [--until all-done|allocated|STEP] [--strategy NAME] [--json]\n"
     "                                       run a scenario in virtual time on the simulator\n"
     "  bench allocation [--json] [--only NAME]\n"
-    "                                       compare the bid strategies on a seeded family\n";
+    "                                       compare the bid strategies on a seeded family\n"
+    "  nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR] [--noise X] [--seed "
+    "N]\n"
+    "                                       a NIRONE sensor emulator on a pty or socket\n"
+    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n";
 
 struct Group {
   std::string_view name;
@@ -35,6 +40,7 @@ constexpr Group kGroups[] = {
     {"map", map_command},
     {"scenario", scenario_command},
     {"bench", bench_command},
+    {"nir", nir_command},
 };
 
 }  // namespace
