@@ -1,5 +1,6 @@
 #include "agents/in_process_bus.hpp"
 
+#include <algorithm>
 #include <vector>
 
 namespace roboclean {
@@ -19,11 +20,28 @@ const char* to_string(Performative p) {
   return "?";
 }
 
+namespace {
+auto find_inbox(std::vector<std::pair<AgentId, Bus::Handler>>& inboxes, AgentId agent) {
+  return std::lower_bound(inboxes.begin(), inboxes.end(), agent,
+                          [](const auto& inbox, AgentId id) { return inbox.first < id; });
+}
+}  // namespace
+
 void InProcessBus::subscribe(AgentId agent, Handler handler) {
-  inboxes_[agent] = std::move(handler);
+  ++generation_;
+  auto it = find_inbox(inboxes_, agent);
+  if (it != inboxes_.end() && it->first == agent) {
+    it->second = std::move(handler);
+  } else {
+    inboxes_.insert(it, {agent, std::move(handler)});
+  }
 }
 
-void InProcessBus::unsubscribe(AgentId agent) { inboxes_.erase(agent); }
+void InProcessBus::unsubscribe(AgentId agent) {
+  ++generation_;
+  auto it = find_inbox(inboxes_, agent);
+  if (it != inboxes_.end() && it->first == agent) inboxes_.erase(it);
+}
 
 void InProcessBus::send(Message message) {
   if (drop_ && drop_(message)) return;
@@ -41,12 +59,31 @@ void InProcessBus::drain() {
     Message m = std::move(queue_.front());
     queue_.pop_front();
     if (m.receiver == kEveryRobotAgent) {
-      for (auto it = inboxes_.upper_bound(kAllocatorAgent); it != inboxes_.end();) {
-        auto handler_it = it++;  // the handler may unsubscribe itself
+      // A handler may subscribe or unsubscribe agents; then the walk resumes after the last id
+      // served rather than at a position that moved.
+      AgentId last = kAllocatorAgent;
+      size_t i = size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
+                                         [](AgentId id, const auto& inbox) {
+                                           return id < inbox.first;
+                                         }) -
+                        inboxes_.begin());
+      while (i < inboxes_.size()) {
+        last = inboxes_[i].first;
+        uint64_t generation = generation_;
         ++delivered_;
-        handler_it->second(m);
+        inboxes_[i].second(m);
+        if (generation == generation_) {
+          ++i;
+        } else {
+          i = size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
+                                      [](AgentId id, const auto& inbox) {
+                                        return id < inbox.first;
+                                      }) -
+                     inboxes_.begin());
+        }
       }
-    } else if (auto it = inboxes_.find(m.receiver); it != inboxes_.end()) {
+    } else if (auto it = find_inbox(inboxes_, m.receiver);
+               it != inboxes_.end() && it->first == m.receiver) {
       ++delivered_;
       it->second(m);
     }

@@ -4,7 +4,8 @@
 
 #include <deque>
 #include <functional>
-#include <map>
+#include <utility>
+#include <vector>
 
 #include "agents/bus.hpp"
 #include "agents/executor.hpp"
@@ -27,7 +28,10 @@ class InProcessBus final : public Bus {
   void drain();
 
   Executor& executor_;
-  std::map<AgentId, Handler> inboxes_;  // ordered: broadcasts reach robots by ascending id
+  // Sorted by id: broadcasts reach robots by ascending id. A vector, because a broadcast walks
+  // every inbox and subscriptions change rarely.
+  std::vector<std::pair<AgentId, Handler>> inboxes_;
+  uint64_t generation_ = 0;  // bumps on every (un)subscribe
   std::deque<Message> queue_;
   bool draining_scheduled_ = false;
   std::function<bool(const Message&)> drop_;

@@ -101,9 +101,11 @@ const std::vector<QueuedWork>& RobotAgent::work() {
     }
     work_dirty_ = false;
   }
-  for (QueuedWork& q : work_) {
-    q.running = running_ == q.task.id;
-    q.elapsed = q.running ? steps_between(run_started_, executor_.now()) : 0;
+  // Only the running task (always first) changes between rebuilds.
+  if (!work_.empty()) {
+    QueuedWork& first = work_.front();
+    first.running = running_ == first.task.id;
+    first.elapsed = first.running ? steps_between(run_started_, executor_.now()) : 0;
   }
   return work_;
 }
@@ -200,9 +202,13 @@ void RobotAgent::on_reply(const Message& m) {
   auto it = auctions_.find(m.conversation);
   if (it == auctions_.end()) return;  // late reply to a closed auction: a refusal already
   Auction& a = it->second;
-  auto pos = std::lower_bound(a.expected.begin(), a.expected.end(), m.sender);
-  if (pos == a.expected.end() || *pos != m.sender) return;
-  size_t i = size_t(pos - a.expected.begin());
+  // Robot ids are usually 1..N, so the sender's slot is found at once; otherwise search.
+  size_t i = size_t(m.sender - 1);
+  if (m.sender < 1 || i >= a.expected.size() || a.expected[i] != m.sender) {
+    auto pos = std::lower_bound(a.expected.begin(), a.expected.end(), m.sender);
+    if (pos == a.expected.end() || *pos != m.sender) return;
+    i = size_t(pos - a.expected.begin());
+  }
   if (a.replied[i] != 0) return;  // a duplicate reply changes nothing
   a.replied[i] = 1;
   if (m.performative == Performative::Propose) a.bids[i] = m.value;

@@ -133,6 +133,7 @@ void allocate(benchmark::State& state, int robots, int tasks, const char* strate
     InProcessBus bus(ex);
     sim::SimulatorBackend backend(ex, std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}),
                                   std::chrono::seconds(1));
+    for (const Zone& z : zones) backend.world().prepare_zone(z);  // loading the zones
     AllocatorConfig config;
     config.agent.poll_interval = std::chrono::hours(1);
     AllocatorAgent allocator(ex, backend, bus, *make_strategy(strategy), config, zones);
