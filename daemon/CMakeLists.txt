@@ -7,12 +7,13 @@ roboclean_component(roboclean_daemon
     cli/args.cpp
     cli/bench_command.cpp
     cli/map_command.cpp
+    cli/nir_command.cpp
     cli/scenario_command.cpp
     scenario/scenario_family.cpp
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp
     scenario/scenario_runner.cpp
-  DEPS roboclean_agents roboclean_simulator tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+  DEPS roboclean_agents roboclean_simulator roboclean_nir tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
     Threads::Threads)
 
 add_executable(roboclean cli/main.cpp)

@@ -24,7 +24,10 @@ constexpr const char* kTopUsage =
     "  scenario run FILE [--until all-done|allocated|STEP] [--strategy NAME] [--json]\n"
     "                                       run a scenario in virtual time on the simulator\n"
     "  bench allocation [--json] [--only NAME]\n"
-    "                                       compare the bid strategies on a seeded family\n";
+    "                                       compare the bid strategies on a seeded family\n"
+    "  nir train --csv FILE -o MODEL ...    train the allergen classifier on labelled spectra\n"
+    "  nir classify --model MODEL --csv FILE [--json]\n"
+    "                                       classify spectra, with accuracy if labelled\n";
 
 struct Group {
   std::string_view name;
@@ -35,6 +38,7 @@ constexpr Group kGroups[] = {
     {"map", map_command},
     {"scenario", scenario_command},
     {"bench", bench_command},
+    {"nir", nir_command},
 };
 
 }  // namespace

@@ -1,0 +1,216 @@
+// roboclean nir train --csv FILE -o MODEL [options]
+// roboclean nir classify --model MODEL --csv FILE [--json] [--input absorbance|reflectance]
+// One function per subcommand; add new ones to kSubcommands.
+#include <fmt/format.h>
+
+#include <charconv>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "daemon/cli/commands.hpp"
+#include "nir_sensor/spectral/allergen_model.hpp"
+#include "nir_sensor/spectral/spectra_csv.hpp"
+
+namespace roboclean::cli {
+namespace {
+
+using namespace roboclean::nir;
+
+constexpr const char* kUsage =
+    "usage: roboclean nir train --csv FILE -o MODEL [--input absorbance|reflectance]\n"
+    "           [--validation FILE] [--range LO HI] [--grid LO HI STEP]\n"
+    "           [--window N] [--polyorder N] [--deriv N] [--no-savgol] [--no-snv] [--trim N]\n"
+    "           [--components K] [--max-components K] [--folds F] [--reject-quantile Q]\n"
+    "       roboclean nir classify --model MODEL --csv FILE [--json]\n"
+    "           [--input absorbance|reflectance]";
+
+std::optional<double> to_number(Args& args, const std::string& name, const std::string& word) {
+  double v = 0;
+  auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), v);
+  if (ec != std::errc{} || end != word.data() + word.size()) {
+    args.error(name + ": '" + word + "' is not a number");
+    return std::nullopt;
+  }
+  return v;
+}
+
+// Reads an optional integer option into @p out.
+void int_option(Args& args, const std::string& name, int& out) {
+  if (auto w = args.value(name)) {
+    if (auto v = to_integer(args, name, *w)) out = static_cast<int>(*v);
+  }
+}
+
+InputKind input_option(Args& args) {
+  auto w = args.value("--input");
+  if (!w) return InputKind::Absorbance;
+  auto k = parse_input_kind(*w);
+  if (!k) {
+    args.error(k.error().message);
+    return InputKind::Absorbance;
+  }
+  return *k;
+}
+
+int report(const Error& e) {
+  std::cerr << "roboclean nir: " << e.message << "\n";
+  return kExitFailure;
+}
+
+int train(Args& args) {
+  auto csv = args.value("--csv");
+  auto out = args.value("-o");
+  if (!out) out = args.value("--output");
+  auto validation_path = args.value("--validation");
+  TrainOptions opt;
+  opt.input = input_option(args);
+  std::optional<std::pair<double, double>> range;
+  if (auto w = args.values("--range", 2)) {
+    auto lo = to_number(args, "--range", (*w)[0]), hi = to_number(args, "--range", (*w)[1]);
+    if (lo && hi) range = {*lo, *hi};
+  }
+  std::vector<double> grid;
+  if (auto w = args.values("--grid", 3)) {
+    auto lo = to_number(args, "--grid", (*w)[0]), hi = to_number(args, "--grid", (*w)[1]);
+    auto step = to_number(args, "--grid", (*w)[2]);
+    if (lo && hi && step) grid = uniform_grid(*lo, *hi, *step);
+    if (lo && hi && step && grid.size() < 2) args.error("--grid: needs LO < HI and STEP > 0");
+  }
+  int_option(args, "--window", opt.preprocess.savgol.window);
+  int_option(args, "--polyorder", opt.preprocess.savgol.polyorder);
+  int_option(args, "--deriv", opt.preprocess.savgol.deriv);
+  int_option(args, "--trim", opt.preprocess.trim);
+  int_option(args, "--components", opt.components);
+  int_option(args, "--max-components", opt.max_components);
+  int_option(args, "--folds", opt.folds);
+  if (args.flag("--no-savgol")) opt.preprocess.use_savgol = false;
+  if (args.flag("--no-snv")) opt.preprocess.use_snv = false;
+  if (auto w = args.value("--reject-quantile")) {
+    if (auto q = to_number(args, "--reject-quantile", *w)) {
+      if (*q > 0 && *q <= 1)
+        opt.reject_quantile = *q;
+      else
+        args.error("--reject-quantile: must be in (0, 1]");
+    }
+  }
+  if (!csv) args.error("missing --csv FILE");
+  if (!out) args.error("missing -o MODEL");
+  args.finish();
+  if (!args.ok()) return usage_error(args, kUsage);
+
+  auto shape = [&](Result<SpectraTable> t) -> Result<SpectraTable> {
+    if (t && range) t = crop(*t, range->first, range->second);
+    if (t && !grid.empty()) t = resample(*t, grid);
+    return t;
+  };
+  auto table = shape(read_spectra_csv(*csv));
+  if (!table) return report(table.error());
+  std::optional<SpectraTable> validation;
+  if (validation_path) {
+    auto v = shape(read_spectra_csv(*validation_path));
+    if (!v) return report(v.error());
+    validation = std::move(*v);
+  }
+  TrainReport rep;
+  auto model = AllergenModel::train(*table, opt, validation ? &*validation : nullptr, &rep);
+  if (!model) return report(model.error());
+  if (auto ok = model->save(*out); !ok) return report(ok.error());
+  const auto& g = model->wavelengths();
+  std::cout << fmt::format("{}: {} spectra, {} classes, {} points {}-{} nm\n", *csv, table->rows(),
+                           model->classes().size(), g.size(), g.front(), g.back());
+  std::cout << fmt::format("PCA-LDA: {} components, {}-fold cross-validated accuracy {:.1f}%\n",
+                           rep.components, opt.folds, 100 * rep.chosen_cv_accuracy);
+  std::cout << fmt::format("unknown-material limits ({} quantile of {}):\n", opt.reject_quantile,
+                           rep.limits_from);
+  for (const auto& c : model->classes()) {
+    std::cout << fmt::format("  {:<16} {:>4} spectra  distance <= {:.3f}  Q <= {:.4g}\n", c.label,
+                             c.training_rows, c.distance_limit, c.q_limit);
+  }
+  std::cout << "wrote " << *out << "\n";
+  return kExitOk;
+}
+
+int classify(Args& args) {
+  bool json = args.flag("--json");
+  auto model_path = args.value("--model");
+  auto csv = args.value("--csv");
+  InputKind kind = input_option(args);
+  if (!model_path) args.error("missing --model MODEL");
+  if (!csv) args.error("missing --csv FILE");
+  args.finish();
+  if (!args.ok()) return usage_error(args, kUsage);
+  auto model = AllergenModel::load(*model_path);
+  if (!model) return report(model.error());
+  auto table = read_spectra_csv(*csv);
+  if (!table) return report(table.error());
+
+  nlohmann::json rows = nlohmann::json::array();
+  int labelled = 0, correct = 0, unknown = 0;
+  if (!json) {
+    std::cout << fmt::format("{:>5} {:<16} {:<16} {:>7} {:>9}  {}\n", "line", "label", "predicted",
+                             "score", "distance", "status");
+  }
+  for (Eigen::Index i = 0; i < table->rows(); ++i) {
+    const int line = table->lines[static_cast<size_t>(i)];
+    const std::string& truth = table->labels[static_cast<size_t>(i)];
+    auto c = model->classify(table->spectrum(i), kind);
+    if (!c) {
+      std::cerr << fmt::format("{}:{}: {}\n", *csv, line, c.error().message);
+      return kExitFailure;
+    }
+    bool ok = !c->unknown && c->label == truth;
+    if (!truth.empty()) ++labelled, correct += ok;
+    unknown += c->unknown;
+    if (json) {
+      rows.push_back({{"line", line},
+                      {"label", truth.empty() ? nlohmann::json(nullptr) : nlohmann::json(truth)},
+                      {"predicted", c->label},
+                      {"score", c->score},
+                      {"distance", c->distance},
+                      {"q_residual", c->q_residual},
+                      {"unknown", c->unknown}});
+    } else {
+      std::string status = c->unknown ? "unknown material" : "";
+      if (!truth.empty() && !ok && !c->unknown) status = "wrong";
+      std::cout << fmt::format("{:>5} {:<16} {:<16} {:>7.4f} {:>9.3f}  {}\n", line, truth, c->label,
+                               c->score, c->distance, status);
+    }
+  }
+  double accuracy = labelled > 0 ? static_cast<double>(correct) / labelled : 0;
+  if (json) {
+    nlohmann::json doc = {{"model", *model_path}, {"csv", *csv},        {"rows", rows},
+                          {"labelled", labelled}, {"correct", correct}, {"unknown", unknown}};
+    doc["accuracy"] = labelled > 0 ? nlohmann::json(accuracy) : nlohmann::json(nullptr);
+    std::cout << doc.dump(1) << "\n";
+  } else if (labelled > 0) {
+    std::cout << fmt::format("accuracy: {}/{} = {:.1f}% ({} flagged unknown)\n", correct, labelled,
+                             100 * accuracy, unknown);
+  } else {
+    std::cout << fmt::format("{} spectra, {} flagged unknown\n", table->rows(), unknown);
+  }
+  return kExitOk;
+}
+
+struct Subcommand {
+  std::string_view name;
+  int (*run)(Args&);
+};
+
+constexpr Subcommand kSubcommands[] = {
+    {"train", train},
+    {"classify", classify},
+};
+
+}  // namespace
+
+int nir_command(Args& args) {
+  auto sub = args.next_positional();
+  for (const Subcommand& s : kSubcommands) {
+    if (sub && s.name == *sub) return s.run(args);
+  }
+  args.error(sub ? "unknown nir command '" + *sub + "'" : "missing nir command");
+  return usage_error(args, kUsage);
+}
+
+}  // namespace roboclean::cli

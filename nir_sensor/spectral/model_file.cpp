@@ -1,0 +1,265 @@
+// The model file: versioned JSON with the preprocessing, the wavelength grid and the matrices.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "nir_sensor/spectral/allergen_model.hpp"
+
+namespace roboclean::nir {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kFormat = "roboclean-nir-model";
+
+json to_json_vector(const Eigen::VectorXd& v) {
+  return json(std::vector<double>(v.begin(), v.end()));
+}
+
+json to_json_rows(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    rows.push_back(to_json_vector(m.row(i).transpose()));
+  return rows;
+}
+
+// Reads fields with errors that name the file and the field.
+struct Reader {
+  const std::string& path;
+
+  Error bad(const std::string& field, const std::string& why) const {
+    return Error{Errc::Invalid, fmt::format("{}: {}: {}", path, field, why)};
+  }
+  Result<const json*> member(const json& obj, const std::string& field, const char* key) const {
+    if (!obj.is_object() || !obj.contains(key)) return std::unexpected(bad(field, "missing"));
+    return &obj.at(key);
+  }
+  Result<double> number(const json& j, const std::string& field) const {
+    if (!j.is_number() || !std::isfinite(j.get<double>())) {
+      return std::unexpected(bad(field, "expected a finite number"));
+    }
+    return j.get<double>();
+  }
+  Result<int> integer(const json& j, const std::string& field) const {
+    if (!j.is_number_integer()) return std::unexpected(bad(field, "expected an integer"));
+    return j.get<int>();
+  }
+  Result<Eigen::VectorXd> vector(const json& j, const std::string& field, Eigen::Index size) const {
+    if (!j.is_array()) return std::unexpected(bad(field, "expected an array of numbers"));
+    if (size >= 0 && static_cast<Eigen::Index>(j.size()) != size) {
+      return std::unexpected(
+          bad(field, fmt::format("expected {} numbers, found {}", size, j.size())));
+    }
+    Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+    for (size_t i = 0; i < j.size(); ++i) {
+      auto x = number(j[i], fmt::format("{}[{}]", field, i));
+      if (!x) return std::unexpected(x.error());
+      v(static_cast<Eigen::Index>(i)) = *x;
+    }
+    return v;
+  }
+  Result<Eigen::MatrixXd> rows(const json& j, const std::string& field, Eigen::Index rows,
+                               Eigen::Index cols) const {
+    if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != rows) {
+      return std::unexpected(bad(field, fmt::format("expected {} rows", rows)));
+    }
+    Eigen::MatrixXd m(rows, cols);
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      auto v = vector(j[static_cast<size_t>(i)], fmt::format("{}[{}]", field, i), cols);
+      if (!v) return std::unexpected(v.error());
+      m.row(i) = v->transpose();
+    }
+    return m;
+  }
+};
+
+#define TRY_ASSIGN(var, expr)                            \
+  auto var##_r = (expr);                                 \
+  if (!var##_r) return std::unexpected(var##_r.error()); \
+  auto var = std::move(*var##_r)
+
+}  // namespace
+
+std::string AllergenModel::to_json() const {
+  const PreprocessParams& p = pre_->params();
+  json j;
+  j["format"] = kFormat;
+  j["version"] = kModelVersion;
+  j["input"] = "absorbance";
+  j["wavelengths_nm"] = grid_;
+  json pre;
+  if (p.use_savgol) {
+    pre["savgol"] = {{"window", p.savgol.window},
+                     {"polyorder", p.savgol.polyorder},
+                     {"deriv", p.savgol.deriv},
+                     {"delta_nm", p.savgol.delta}};
+  } else {
+    pre["savgol"] = nullptr;
+  }
+  pre["snv"] = p.use_snv;
+  pre["trim"] = p.trim;
+  j["preprocessing"] = pre;
+  j["mean_centring"] = to_json_vector(core_.mean);
+  j["pca_loadings"] = to_json_rows(core_.loadings.transpose());
+  j["lda_whitening"] = to_json_rows(core_.whitening);
+  json classes = json::array();
+  for (size_t c = 0; c < classes_.size(); ++c) {
+    classes.push_back(
+        {{"label", classes_[c].label},
+         {"training_rows", classes_[c].training_rows},
+         {"distance_limit", classes_[c].distance_limit},
+         {"q_limit", classes_[c].q_limit},
+         {"centroid",
+          to_json_vector(core_.centroids.row(static_cast<Eigen::Index>(c)).transpose())}});
+  }
+  j["classes"] = classes;
+  j["training"] = {{"components", report_.components},
+                   {"cv_accuracy_by_components", report_.cv_accuracy},
+                   {"limits_from", report_.limits_from}};
+  return j.dump(1) + "\n";
+}
+
+Result<AllergenModel> AllergenModel::from_json(std::string_view text, const std::string& path) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    size_t at = std::min(e.byte, text.size());
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i + 1 < at; ++i) {
+      if (text[i] == '\n')
+        ++line, col = 1;
+      else
+        ++col;
+    }
+    return fail(Errc::Invalid, fmt::format("{}:{}:{}: not valid JSON", path, line, col));
+  }
+  Reader r{path};
+  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat) {
+    return fail(Errc::Invalid,
+                path + ": not a RoboClean NIR model (\"format\" is not \"" + kFormat + "\")");
+  }
+  TRY_ASSIGN(version_j, r.member(j, "version", "version"));
+  TRY_ASSIGN(version, r.integer(*version_j, "version"));
+  if (version != kModelVersion) {
+    return fail(Errc::Unsupported,
+                fmt::format("{}: model version {} is not supported (this build reads version {}); "
+                            "retrain it with `roboclean nir train`",
+                            path, version, kModelVersion));
+  }
+  if (!j.contains("input") || j["input"] != "absorbance") {
+    return std::unexpected(r.bad("input", "must be \"absorbance\""));
+  }
+  AllergenModel m;
+  TRY_ASSIGN(grid_j, r.member(j, "wavelengths_nm", "wavelengths_nm"));
+  TRY_ASSIGN(grid, r.vector(*grid_j, "wavelengths_nm", -1));
+  m.grid_.assign(grid.begin(), grid.end());
+  if (auto ok = validate(Spectrum{m.grid_, m.grid_}, "wavelengths_nm"); !ok) {
+    return fail(Errc::Invalid, path + ": " + ok.error().message);
+  }
+  TRY_ASSIGN(pre_j, r.member(j, "preprocessing", "preprocessing"));
+  PreprocessParams p;
+  TRY_ASSIGN(sg_j, r.member(*pre_j, "preprocessing.savgol", "savgol"));
+  p.use_savgol = !sg_j->is_null();
+  if (p.use_savgol) {
+    const std::string f = "preprocessing.savgol.";
+    TRY_ASSIGN(w, r.member(*sg_j, f + "window", "window"));
+    TRY_ASSIGN(o, r.member(*sg_j, f + "polyorder", "polyorder"));
+    TRY_ASSIGN(d, r.member(*sg_j, f + "deriv", "deriv"));
+    TRY_ASSIGN(h, r.member(*sg_j, f + "delta_nm", "delta_nm"));
+    TRY_ASSIGN(wv, r.integer(*w, f + "window"));
+    TRY_ASSIGN(ov, r.integer(*o, f + "polyorder"));
+    TRY_ASSIGN(dv, r.integer(*d, f + "deriv"));
+    TRY_ASSIGN(hv, r.number(*h, f + "delta_nm"));
+    p.savgol = SavgolParams{wv, ov, dv, hv};
+  }
+  TRY_ASSIGN(snv_j, r.member(*pre_j, "preprocessing.snv", "snv"));
+  if (!snv_j->is_boolean())
+    return std::unexpected(r.bad("preprocessing.snv", "expected true/false"));
+  p.use_snv = snv_j->get<bool>();
+  TRY_ASSIGN(trim_j, r.member(*pre_j, "preprocessing.trim", "trim"));
+  TRY_ASSIGN(trim, r.integer(*trim_j, "preprocessing.trim"));
+  p.trim = trim;
+  auto pre = Preprocessor::make(p, static_cast<Eigen::Index>(m.grid_.size()));
+  if (!pre) return fail(Errc::Invalid, path + ": preprocessing: " + pre.error().message);
+  m.pre_ = std::move(*pre);
+  const Eigen::Index dims = m.pre_->output_size();
+
+  TRY_ASSIGN(mean_j, r.member(j, "mean_centring", "mean_centring"));
+  TRY_ASSIGN(mean, r.vector(*mean_j, "mean_centring", dims));
+  m.core_.mean = mean;
+  TRY_ASSIGN(load_j, r.member(j, "pca_loadings", "pca_loadings"));
+  if (!load_j->is_array() || load_j->empty()) {
+    return std::unexpected(r.bad("pca_loadings", "expected a non-empty array of components"));
+  }
+  const auto k = static_cast<Eigen::Index>(load_j->size());
+  TRY_ASSIGN(loadings, r.rows(*load_j, "pca_loadings", k, dims));
+  m.core_.loadings = loadings.transpose();
+  TRY_ASSIGN(white_j, r.member(j, "lda_whitening", "lda_whitening"));
+  TRY_ASSIGN(white, r.rows(*white_j, "lda_whitening", k, k));
+  m.core_.whitening = white;
+  TRY_ASSIGN(classes_j, r.member(j, "classes", "classes"));
+  if (!classes_j->is_array() || classes_j->size() < 2) {
+    return std::unexpected(r.bad("classes", "expected an array of at least 2 classes"));
+  }
+  m.core_.centroids.resize(static_cast<Eigen::Index>(classes_j->size()), k);
+  for (size_t c = 0; c < classes_j->size(); ++c) {
+    const json& cj = (*classes_j)[c];
+    const std::string f = fmt::format("classes[{}].", c);
+    ClassInfo info;
+    TRY_ASSIGN(label_j, r.member(cj, f + "label", "label"));
+    if (!label_j->is_string() || label_j->get<std::string>().empty()) {
+      return std::unexpected(r.bad(f + "label", "expected a non-empty string"));
+    }
+    info.label = label_j->get<std::string>();
+    TRY_ASSIGN(dl_j, r.member(cj, f + "distance_limit", "distance_limit"));
+    TRY_ASSIGN(dl, r.number(*dl_j, f + "distance_limit"));
+    TRY_ASSIGN(ql_j, r.member(cj, f + "q_limit", "q_limit"));
+    TRY_ASSIGN(ql, r.number(*ql_j, f + "q_limit"));
+    TRY_ASSIGN(cen_j, r.member(cj, f + "centroid", "centroid"));
+    TRY_ASSIGN(cen, r.vector(*cen_j, f + "centroid", k));
+    if (cj.contains("training_rows") && cj["training_rows"].is_number_integer()) {
+      info.training_rows = cj["training_rows"].get<int>();
+    }
+    info.distance_limit = dl;
+    info.q_limit = ql;
+    m.core_.centroids.row(static_cast<Eigen::Index>(c)) = cen.transpose();
+    m.classes_.push_back(std::move(info));
+  }
+  m.report_.components = static_cast<int>(k);
+  if (j.contains("training") && j["training"].is_object()) {
+    const json& t = j["training"];
+    if (t.contains("limits_from") && t["limits_from"].is_string()) {
+      m.report_.limits_from = t["limits_from"].get<std::string>();
+    }
+    if (t.contains("cv_accuracy_by_components") && t["cv_accuracy_by_components"].is_array()) {
+      for (const auto& v : t["cv_accuracy_by_components"]) {
+        if (v.is_number()) m.report_.cv_accuracy.push_back(v.get<double>());
+      }
+    }
+  }
+  return m;
+}
+
+Result<AllergenModel> AllergenModel::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(Errc::Io, path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return from_json(ss.str(), path);
+}
+
+Result<void> AllergenModel::save(const std::string& path) const {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return fail(Errc::Io, path + ": cannot write");
+  out << to_json();
+  out.close();
+  if (!out) return fail(Errc::Io, path + ": write failed");
+  return {};
+}
+
+}  // namespace roboclean::nir
