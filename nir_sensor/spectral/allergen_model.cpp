@@ -160,10 +160,12 @@ Result<AllergenModel> AllergenModel::train(const SpectraTable& training,
     rep.cv_accuracy.push_back(static_cast<double>(correct[static_cast<size_t>(k - 1)]) /
                               static_cast<double>(n));
   }
-  // The fewest components reaching the best held-out accuracy: more would fit noise.
-  int k = options.components > 0 ? max_k : 1;
+  // The fewest components reaching the best held-out accuracy (more would fit noise), but no
+  // fewer than the classes - 1 directions LDA can use: with fewer, the class differences left
+  // out of the subspace would all land in Q.
+  int k = options.components > 0 ? max_k : std::min(classes - 1, max_k);
   if (options.components <= 0) {
-    for (int j = 1; j <= max_k; ++j) {
+    for (int j = k; j <= max_k; ++j) {
       if (rep.cv_accuracy[static_cast<size_t>(j - 1)] > rep.cv_accuracy[static_cast<size_t>(k - 1)])
         k = j;
     }
