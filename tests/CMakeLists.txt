@@ -1,16 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# roboclean_test(<name> SOURCES ... DEPS ...): one gtest binary, every case visible to ctest.
+# roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f]): one gtest binary, every case visible
+# to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case requires.
 function(roboclean_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "FIXTURE" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     ROBOCLEAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  if(ARG_FIXTURE)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED ${ARG_FIXTURE})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  endif()
 endfunction()
 
 roboclean_test(agents_core_test
@@ -36,3 +42,5 @@ roboclean_test(cli_test
     daemon/scenario_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(cli_test roboclean)
+
+include(nir_sensor/spectral_tests.cmake)

@@ -46,8 +46,8 @@ const char* to_string(RereferenceReason r) {
 }
 
 std::optional<RereferenceReason> rereference_reason(const ReferencePolicy& policy,
-                                                    const std::optional<References>& refs,
-                                                    TimePoint now, double temperature_c) {
+                                                    const References* refs, TimePoint now,
+                                                    double temperature_c) {
   if (!refs) return RereferenceReason::Missing;
   TimePoint oldest = std::min(refs->dark.taken_at, refs->white.taken_at);
   if (now - oldest >= policy.max_age) return RereferenceReason::Expired;

@@ -29,7 +29,8 @@ struct References {
 Result<References> make_references(Scan dark, Scan white);
 
 /// When references go stale: after max_age, or when the sensor temperature has moved more than
-/// max_temperature_drift_c from the white reference's (the reference's 30 min / 2 degC defaults).
+/// max_temperature_drift_c from the white reference's (the NIR reference's 30 min / 2 degC
+/// defaults).
 struct ReferencePolicy {
   Duration max_age = std::chrono::minutes(30);
   double max_temperature_drift_c = 2.0;
@@ -39,10 +40,10 @@ enum class RereferenceReason { Missing, Expired, TemperatureDrift };
 const char* to_string(RereferenceReason r);
 
 /// Why the references must be re-taken before scanning at @p now and @p temperature_c, or
-/// nothing if they are still good.
+/// nothing if they are still good. @p refs is null before the first references.
 std::optional<RereferenceReason> rereference_reason(const ReferencePolicy& policy,
-                                                    const std::optional<References>& refs,
-                                                    TimePoint now, double temperature_c);
+                                                    const References* refs, TimePoint now,
+                                                    double temperature_c);
 
 /// R = (S - D) / (W - D) per wavelength. Fails if the grids differ.
 Result<Spectrum> reflectance(const Spectrum& sample, const References& refs);
