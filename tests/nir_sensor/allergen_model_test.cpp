@@ -249,8 +249,12 @@ TEST(NirCli, BadInputGetsClearErrors) {
   auto c = cli("classify --model " + kModel + " --csv " + bad);
   EXPECT_EQ(c.exit_code, 1);
   EXPECT_THAT(c.output, HasSubstr(bad + ":3:7: '0.x' is not a number (1552 nm)"));
-  auto narrow = cli("classify --model " + kModel + " --csv " + bad.substr(0, 0) + bad);
-  EXPECT_EQ(narrow.exit_code, 1);
+  std::string off = ::testing::TempDir() + "/off.csv";
+  std::ofstream(off) << "label,1600,1602\nx,0.1,0.2\n";
+  auto o = cli("classify --model " + kModel + " --csv " + off);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr(off + ":2: spectrum covers 1600-1602 nm but the model needs "
+                                        "1550-1950 nm"));
 }
 
 }  // namespace
