@@ -5,8 +5,11 @@ function(roboclean_bench name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE ROBOCLEAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
 endfunction()
 
 roboclean_bench(core_bench SOURCES core_bench.cpp DEPS roboclean_simulator)
 roboclean_bench(nir_hit_bench SOURCES nir_hit_bench.cpp DEPS roboclean_nir)
+roboclean_bench(nir_spectral_bench SOURCES nir_spectral_bench.cpp
+  DEPS roboclean_nir benchmark::benchmark_main)

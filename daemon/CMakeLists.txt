@@ -7,9 +7,11 @@ roboclean_component(roboclean_daemon
     cli/args.cpp
     cli/bench_command.cpp
     cli/map_command.cpp
+    cli/nir_command.cpp
+    cli/nir_model_command.cpp
+    cli/nir_sensor_command.cpp
     cli/scenario_command.cpp
     scenario/scenario_family.cpp
-    cli/nir_command.cpp
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp
     scenario/scenario_runner.cpp

@@ -29,7 +29,11 @@ constexpr const char* kTopUsage =
     "  nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR] [--noise X] [--seed "
     "N]\n"
     "                                       a NIRONE sensor emulator on a pty or socket\n"
-    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n";
+    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n"
+
+    "  nir train --csv FILE -o MODEL ...    train the allergen classifier on labelled spectra\n"
+    "  nir classify --model MODEL --csv FILE [--json]\n"
+    "                                       classify spectra, with accuracy if labelled\n";
 
 struct Group {
   std::string_view name;
