@@ -13,22 +13,24 @@ const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
   if (it != zones_.end()) return &it->second;
   auto entry = first_free_cell(*grid_, zone);
   if (!entry) return nullptr;
-  // One breadth-first search from the zone's entry answers every base at once; it also gives the
-  // sweep's detours, since the robot walks between consecutive sweep cells.
+  // One breadth-first search from the zone's entry answers every base at once (and which of the
+  // zone's cells are reachable); a second one from the sweep's last cell gives the way home.
   ZoneFacts f;
-  std::vector<int32_t> field = distance_field(*grid_, *entry);
-  for (Cell base : grid_->bases()) f.entry_to_base.push_back(field[grid_->index(base)]);
+  const std::vector<Cell>& bases = grid_->bases();
   std::vector<Cell> cells = sweep_order(*grid_, zone);
+  std::vector<Cell> targets = bases;
+  targets.insert(targets.end(), cells.begin(), cells.end());
+  std::vector<int32_t> from_entry = distances_to(*grid_, *entry, targets);
+  f.entry_to_base.assign(from_entry.begin(), from_entry.begin() + std::ptrdiff_t(bases.size()));
   Cell last = cells.front();
   for (size_t i = 0; i < cells.size(); ++i) {
-    if (field[grid_->index(cells[i])] == kUnreachable) continue;  // a walled-off pocket
+    if (from_entry[bases.size() + i] == kUnreachable) continue;  // a walled-off pocket
     int64_t hop = i == 0 ? 0 : manhattan(last, cells[i]);
     if (hop > 1) hop = routes_.distance(last, cells[i]).value_or(hop);
     f.sweep += kCleanStepsPerCell + (hop > 1 ? hop - 1 : 0);
     last = cells[i];
   }
-  std::vector<int32_t> from_exit = distance_field(*grid_, last);
-  for (Cell base : grid_->bases()) f.exit_to_base.push_back(from_exit[grid_->index(base)]);
+  f.exit_to_base = distances_to(*grid_, last, bases);
   return &zones_.emplace(zone, std::move(f)).first->second;
 }
 

@@ -11,22 +11,30 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 
 }  // namespace
 
-std::vector<int32_t> distance_field(const Grid& grid, Cell source) {
+namespace {
+
+// The search behind both entry points; stops early once `remaining` targets have been reached.
+std::vector<int32_t> breadth_first(const Grid& grid, Cell source, const std::vector<char>* is_target,
+                                   size_t remaining) {
   std::vector<int32_t> dist(grid.cell_count(), kUnreachable);
   if (!grid.passable(source)) return dist;
   // Index arithmetic with the coordinates carried in the queue: no division per cell.
   const int32_t w = grid.width(), h = grid.height();
   std::vector<Cell> queue;
-  queue.reserve(grid.cell_count() / 4 + 1);
-  dist[grid.index(source)] = 0;
+  queue.reserve(std::min<size_t>(grid.cell_count(), 1 << 16));
+  size_t start = grid.index(source);
+  dist[start] = 0;
   queue.push_back(source);
+  if (is_target != nullptr && (*is_target)[start] != 0 && --remaining == 0) return dist;
+  bool done = false;
   auto visit = [&](int32_t x, int32_t y, int32_t d) {
     size_t i = size_t(y) * size_t(w) + size_t(x);
     if (dist[i] != kUnreachable || grid.at_index(i) == CellKind::Obstacle) return;
     dist[i] = d;
     queue.push_back(Cell{x, y});
+    if (is_target != nullptr && (*is_target)[i] != 0 && --remaining == 0) done = true;
   };
-  for (size_t head = 0; head < queue.size(); ++head) {
+  for (size_t head = 0; head < queue.size() && !done; ++head) {
     Cell c = queue[head];
     int32_t next = dist[size_t(c.y) * size_t(w) + size_t(c.x)] + 1;
     if (c.x + 1 < w) visit(c.x + 1, c.y, next);
@@ -35,6 +43,28 @@ std::vector<int32_t> distance_field(const Grid& grid, Cell source) {
     if (c.y > 0) visit(c.x, c.y - 1, next);
   }
   return dist;
+}
+
+}  // namespace
+
+std::vector<int32_t> distance_field(const Grid& grid, Cell source) {
+  return breadth_first(grid, source, nullptr, 0);
+}
+
+std::vector<int32_t> distances_to(const Grid& grid, Cell source, const std::vector<Cell>& targets) {
+  std::vector<char> is_target(grid.cell_count(), 0);
+  size_t count = 0;
+  for (Cell t : targets) {
+    if (grid.contains(t) && is_target[grid.index(t)] == 0) {
+      is_target[grid.index(t)] = 1;
+      ++count;
+    }
+  }
+  std::vector<int32_t> field = breadth_first(grid, source, &is_target, count);
+  std::vector<int32_t> out;
+  out.reserve(targets.size());
+  for (Cell t : targets) out.push_back(grid.contains(t) ? field[grid.index(t)] : kUnreachable);
+  return out;
 }
 
 RouteFinder::RouteFinder(const Grid& grid)

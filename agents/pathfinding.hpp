@@ -14,6 +14,10 @@ inline constexpr int32_t kUnreachable = -1;
 // Breadth-first distances from `source` to every cell (kUnreachable where no route exists).
 std::vector<int32_t> distance_field(const Grid& grid, Cell source);
 
+// Breadth-first distances from `source` to each of `targets` (kUnreachable where no route
+// exists); the search stops as soon as every target is reached.
+std::vector<int32_t> distances_to(const Grid& grid, Cell source, const std::vector<Cell>& targets);
+
 // Reusable A* search; keeps its buffers between calls so repeated queries do not allocate.
 class RouteFinder {
  public:
