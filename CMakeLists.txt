@@ -42,6 +42,7 @@ find_package(tomlplusplus 3 REQUIRED)
 
 add_subdirectory(agents)
 add_subdirectory(simulator_backend)
+add_subdirectory(neato_client)
 add_subdirectory(nir_sensor)
 add_subdirectory(daemon)
 

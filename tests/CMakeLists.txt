@@ -46,3 +46,11 @@ roboclean_test(nir_link_test
 roboclean_test(nir_ble_test
   SOURCES nir_link/ble_transport_test.cpp nir_link/fake_bluez.cpp
   DEPS roboclean_nir)
+
+roboclean_test(neato_client_test
+  SOURCES
+    neato_client/signing_test.cpp
+    neato_client/state_parser_test.cpp
+    neato_client/neato_client_test.cpp
+    neato_client/neato_backend_test.cpp
+  DEPS roboclean_neato)

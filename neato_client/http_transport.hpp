@@ -1,0 +1,43 @@
+// The I/O boundary of the Neato client: one blocking HTTP exchange at a time per channel.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "agents/result.hpp"
+#include "agents/time.hpp"
+
+namespace roboclean::neato {
+
+using Headers = std::vector<std::pair<std::string, std::string>>;
+
+struct HttpRequest {
+  std::string method = "GET";
+  std::string url;
+  Headers headers;
+  std::string body;
+  // Requests on one channel share a long-lived connection (one per robot, one for Beehive).
+  std::string channel;
+};
+
+struct HttpResponse {
+  int32_t status = 0;
+  Headers headers;  // names lower-cased
+  std::string body;
+
+  // The first header named @p name (lower case), or "" when absent.
+  std::string header(std::string_view name) const;
+};
+
+/// Performs HTTP exchanges. Thread-safe; calls on different channels may run in parallel.
+class HttpTransport {
+ public:
+  virtual ~HttpTransport() = default;
+  /// Sends @p request and waits for the whole response.
+  /// @returns the response (any status), or Errc::Timeout / Errc::Transport when none came.
+  virtual Result<HttpResponse> perform(const HttpRequest& request) = 0;
+};
+
+}  // namespace roboclean::neato

@@ -1,0 +1,110 @@
+#include "neato_client/neato_backend.hpp"
+
+#include <fmt/format.h>
+
+namespace roboclean::neato {
+
+CurlOptions curl_options(const NeatoBackendConfig& config) {
+  return CurlOptions{config.timeouts, config.ca_file, config.pinned_public_key, config.user_agent,
+                     false};
+}
+
+NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config)
+    : executor_(executor),
+      owned_transport_(std::make_unique<CurlTransport>(curl_options(config))),
+      client_(std::make_unique<NeatoClient>(config, *owned_transport_, Environment::system())),
+      pool_(config.worker_threads) {
+  if (client_->config().factory_map)
+    estimator_ = std::make_unique<Estimator>(client_->config().factory_map->grid);
+}
+
+NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config, HttpTransport& transport,
+                           Environment env)
+    : executor_(executor),
+      client_(std::make_unique<NeatoClient>(config, transport, std::move(env))),
+      pool_(config.worker_threads) {
+  if (client_->config().factory_map)
+    estimator_ = std::make_unique<Estimator>(client_->config().factory_map->grid);
+}
+
+NeatoBackend::~NeatoBackend() {
+  alive_->store(false);
+  pool_.stop();
+}
+
+TransportStats NeatoBackend::transport_stats() const {
+  return owned_transport_ ? owned_transport_->stats() : TransportStats{};
+}
+
+template <class T>
+void NeatoBackend::run(RobotId robot, std::function<void(T)> done, std::function<T()> work) {
+  pool_.submit(fmt::format("robot:{}", robot),
+               [this, alive = alive_, done = std::move(done), work = std::move(work)]() mutable {
+                 T result = work();
+                 if (!alive->load()) return;
+                 executor_.post([alive, done = std::move(done), r = std::move(result)]() mutable {
+                   if (alive->load()) done(std::move(r));
+                 });
+               });
+}
+
+void NeatoBackend::discover(DiscoverCallback done) {
+  run<Result<std::vector<RobotInfo>>>(0, std::move(done), [this] { return client_->discover(); });
+}
+
+void NeatoBackend::query_status(RobotId robot, StatusCallback done) {
+  run<Result<RobotStatus>>(robot, std::move(done), [this, robot]() -> Result<RobotStatus> {
+    auto s = client_->state(robot);
+    if (!s) return std::unexpected(s.error());
+    return s->status;
+  });
+}
+
+void NeatoBackend::clean_zone(RobotId robot, const Zone& zone, CommandCallback done) {
+  run<Result<void>>(robot, std::move(done), [this, robot, zone]() -> Result<void> {
+    auto s = client_->clean_zone(robot, zone);
+    if (!s) return std::unexpected(s.error());
+    return {};
+  });
+}
+
+void NeatoBackend::command(RobotId robot, const char* cmd, CommandCallback done) {
+  run<Result<void>>(robot, std::move(done), [this, robot, cmd]() -> Result<void> {
+    auto s = client_->command(robot, cmd);
+    if (!s) return std::unexpected(s.error());
+    return {};
+  });
+}
+
+void NeatoBackend::stop(RobotId robot, CommandCallback done) {
+  command(robot, "stopCleaning", std::move(done));
+}
+void NeatoBackend::pause(RobotId robot, CommandCallback done) {
+  command(robot, "pauseCleaning", std::move(done));
+}
+void NeatoBackend::resume(RobotId robot, CommandCallback done) {
+  command(robot, "resumeCleaning", std::move(done));
+}
+void NeatoBackend::send_to_base(RobotId robot, CommandCallback done) {
+  command(robot, "sendToBase", std::move(done));
+}
+void NeatoBackend::find_me(RobotId robot, CommandCallback done) {
+  run<Result<void>>(robot, std::move(done), [this, robot] { return client_->find_me(robot); });
+}
+
+Result<Estimate> NeatoBackend::estimate(RobotId robot, const Zone& zone) {
+  if (!estimator_)
+    return fail(Errc::Unsupported, "estimates need the factory map in the neato config");
+  auto serial = client_->serial(robot);
+  if (!serial) return fail(Errc::NotFound, fmt::format("no Neato robot {}", robot));
+  for (const auto& p : client_->config().placements) {
+    if (p.serial != *serial) continue;
+    // A real robot cannot report its position: MoveTime is base -> zone only (DESIGN.md §2).
+    auto move = estimator_->base_to_zone(p.base_index, zone.rect);
+    if (!move) return std::unexpected(move.error());
+    return Estimate{*move, Estimator::clean_time(zone.rect)};
+  }
+  return fail(Errc::Unsupported, fmt::format("robot {} has no base on the factory map", *serial));
+}
+
+}  // namespace roboclean::neato

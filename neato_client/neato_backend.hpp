@@ -1,0 +1,57 @@
+// RobotBackend over the Neato cloud. HTTP runs on a small worker pool (one strand per robot),
+// completions come back through Executor::post.
+#pragma once
+
+#include <atomic>
+#include <memory>
+
+#include "agents/estimates.hpp"
+#include "agents/executor.hpp"
+#include "agents/robot_backend.hpp"
+#include "neato_client/curl_transport.hpp"
+#include "neato_client/neato_client.hpp"
+#include "neato_client/work_pool.hpp"
+
+namespace roboclean::neato {
+
+class NeatoBackend final : public RobotBackend {
+ public:
+  // Production: libcurl transport built from the config, the system clock.
+  NeatoBackend(Executor& executor, NeatoBackendConfig config);
+  // Tests: any transport and environment; @p transport must outlive the backend.
+  NeatoBackend(Executor& executor, NeatoBackendConfig config, HttpTransport& transport,
+               Environment env);
+  ~NeatoBackend() override;
+  NeatoBackend(const NeatoBackend&) = delete;
+  NeatoBackend& operator=(const NeatoBackend&) = delete;
+
+  void discover(DiscoverCallback done) override;
+  void query_status(RobotId robot, StatusCallback done) override;
+  void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override;
+  void stop(RobotId robot, CommandCallback done) override;
+  void pause(RobotId robot, CommandCallback done) override;
+  void resume(RobotId robot, CommandCallback done) override;
+  void send_to_base(RobotId robot, CommandCallback done) override;
+  Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
+
+  void find_me(RobotId robot, CommandCallback done);
+  NeatoClient& client() { return *client_; }
+  // Transport counters when the backend owns a CurlTransport (zeros otherwise).
+  TransportStats transport_stats() const;
+
+ private:
+  template <class T>
+  void run(RobotId robot, std::function<void(T)> done, std::function<T()> work);
+  void command(RobotId robot, const char* cmd, CommandCallback done);
+
+  Executor& executor_;
+  std::unique_ptr<CurlTransport> owned_transport_;
+  std::unique_ptr<NeatoClient> client_;
+  std::unique_ptr<Estimator> estimator_;
+  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
+  WorkPool pool_;  // last: its threads stop before the client goes away
+};
+
+CurlOptions curl_options(const NeatoBackendConfig& config);
+
+}  // namespace roboclean::neato

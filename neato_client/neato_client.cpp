@@ -1,0 +1,268 @@
+#include "neato_client/neato_client.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+namespace roboclean::neato {
+
+using nlohmann::json;
+
+NeatoClient::NeatoClient(NeatoBackendConfig config, HttpTransport& transport, Environment env)
+    : config_(std::move(config)),
+      env_(std::move(env)),
+      beehive_(config_, transport, env_),
+      nucleo_(config_, transport, env_),
+      bindings_(config_.zones) {
+  order_ = config_.robots;
+}
+
+uint64_t NeatoClient::list_fetches() const {
+  std::lock_guard g(mutex_);
+  return list_fetches_;
+}
+
+std::optional<std::string> NeatoClient::serial(RobotId robot) const {
+  std::lock_guard g(mutex_);
+  if (robot < 1 || size_t(robot) > order_.size()) return std::nullopt;
+  return order_[size_t(robot) - 1];
+}
+
+Result<std::vector<RobotInfo>> NeatoClient::refresh_locked() {
+  auto list = beehive_.robots();
+  std::lock_guard g(mutex_);
+  ++list_fetches_;
+  if (!list) return std::unexpected(list.error());
+  robots_.clear();
+  for (auto& r : *list) {
+    // Without a configured order, robots keep the number they were first given.
+    if (config_.robots.empty() && std::find(order_.begin(), order_.end(), r.serial) == order_.end())
+      order_.push_back(r.serial);
+    robots_[r.serial] = std::move(r);
+  }
+  listed_ = true;
+  stale_ = false;
+  not_found_.clear();
+  std::vector<RobotInfo> out;
+  for (size_t i = 0; i < order_.size(); ++i) {
+    auto it = robots_.find(order_[i]);
+    if (it == robots_.end()) {
+      spdlog::warn("neato: robot {} is not in the account's robot list", order_[i]);
+      continue;
+    }
+    out.push_back({RobotId(i + 1), it->second.name, it->second.model});
+  }
+  return out;
+}
+
+Result<std::vector<RobotInfo>> NeatoClient::discover() {
+  std::lock_guard g(list_mutex_);
+  return refresh_locked();
+}
+
+Result<NeatoRobot> NeatoClient::robot(RobotId id) {
+  bool fetch;
+  {
+    std::lock_guard g(mutex_);
+    fetch = !listed_ || stale_;
+  }
+  if (fetch) {
+    std::lock_guard g(list_mutex_);
+    bool still;
+    {
+      std::lock_guard g2(mutex_);
+      still = !listed_ || stale_;
+    }
+    if (still) {
+      if (auto r = refresh_locked(); !r) return std::unexpected(r.error());
+    }
+  }
+  std::lock_guard g(mutex_);
+  if (id < 1 || size_t(id) > order_.size())
+    return fail(Errc::NotFound, fmt::format("no Neato robot {}", id));
+  auto it = robots_.find(order_[size_t(id) - 1]);
+  if (it == robots_.end())
+    return fail(Errc::Offline,
+                fmt::format("robot {} is not in the account's robot list", order_[size_t(id) - 1]));
+  return it->second;
+}
+
+Result<json> NeatoClient::message(RobotId id, std::string_view cmd, const json& params) {
+  auto r = robot(id);
+  if (!r) return std::unexpected(r.error());
+  auto reply = nucleo_.send(*r, cmd, params);
+  std::lock_guard g(mutex_);
+  if (!reply && reply.error().code == Errc::Offline) {
+    // A changed secret key or nucleo_url also gives 404: after a few, read the list again.
+    if (++not_found_[r->serial] >= config_.retry.not_found_before_refresh) {
+      stale_ = true;
+      not_found_[r->serial] = 0;
+    }
+  } else if (reply) {
+    not_found_[r->serial] = 0;
+  }
+  return reply;
+}
+
+Result<NeatoState> NeatoClient::state_reply(RobotId id, const json& reply) {
+  auto serial = this->serial(id);
+  auto s = parse_state(reply, serial.value_or("?"));
+  if (!s) return s;
+  std::lock_guard g(mutex_);
+  if (!s->services.empty()) services_[*serial] = s->services;
+  if (!s->boundary_id.empty()) {
+    for (const auto& b : bindings_)
+      if (b.serial == *serial && b.boundary_id == s->boundary_id) s->status.zone = b.zone;
+  }
+  return s;
+}
+
+Result<NeatoState> NeatoClient::state(RobotId robot) {
+  auto reply = message(robot, "getRobotState");
+  if (!reply) return std::unexpected(reply.error());
+  return state_reply(robot, *reply);
+}
+
+Result<NeatoState> NeatoClient::command(RobotId robot, std::string_view cmd) {
+  json params = nullptr;
+  if (cmd == "startCleaning") {
+    auto p = house_clean_params(services(robot), config_.clean_mode, config_.navigation_mode);
+    if (!p) return std::unexpected(p.error());
+    params = *p;
+  }
+  auto reply = message(robot, cmd, params);
+  if (!reply) return std::unexpected(reply.error());
+  return state_reply(robot, *reply);
+}
+
+Result<void> NeatoClient::find_me(RobotId robot) {
+  auto reply = message(robot, "findMe");
+  if (!reply) return std::unexpected(reply.error());
+  return {};
+}
+
+Result<json> NeatoClient::get_map_boundaries(RobotId robot, const std::string& map_id) {
+  auto reply = message(robot, "getMapBoundaries", json{{"mapId", map_id}});
+  if (!reply) return std::unexpected(reply.error());
+  const json* b = nullptr;
+  if (auto d = reply->find("data");
+      d != reply->end() && d->is_object() && d->contains("boundaries"))
+    b = &(*d)["boundaries"];
+  if (b == nullptr || !b->is_array())
+    return fail(Errc::Protocol, "getMapBoundaries: reply has no data.boundaries array");
+  return *b;
+}
+
+Result<json> NeatoClient::set_map_boundaries(RobotId robot, const std::string& map_id,
+                                             const json& boundaries) {
+  auto reply =
+      message(robot, "setMapBoundaries", json{{"mapId", map_id}, {"boundaries", boundaries}});
+  if (!reply) return std::unexpected(reply.error());
+  return *reply;
+}
+
+Result<std::vector<PersistentMap>> NeatoClient::persistent_maps(RobotId id) {
+  auto r = robot(id);
+  if (!r) return std::unexpected(r.error());
+  return beehive_.persistent_maps(r->serial);
+}
+
+Services NeatoClient::services(RobotId id) {
+  auto serial = this->serial(id);
+  {
+    std::lock_guard g(mutex_);
+    if (serial) {
+      auto it = services_.find(*serial);
+      if (it != services_.end()) return it->second;
+    }
+  }
+  // Not polled yet: ask, so that the parameters match what the robot advertises.
+  if (auto s = state(id)) return s->services;
+  return {};
+}
+
+Result<ZoneBinding> NeatoClient::binding(RobotId id, const NeatoRobot& robot, const Zone& zone) {
+  {
+    std::lock_guard g(mutex_);
+    for (const auto& b : bindings_)
+      if (b.zone == zone.id && b.serial == robot.serial) return b;
+  }
+  if (!config_.create_boundaries)
+    return fail(Errc::Unsupported, fmt::format("no boundary configured for zone {} on robot {}",
+                                               zone.id, robot.serial));
+  return create_boundary(id, robot, zone);
+}
+
+Result<ZoneBinding> NeatoClient::create_boundary(RobotId id, const NeatoRobot& robot,
+                                                 const Zone& zone) {
+  const Services svc = services(id);
+  auto maps_version = svc.find("maps");
+  if (maps_version == svc.end() || maps_version->second != "basic-2")
+    return fail(
+        Errc::Unsupported,
+        fmt::format("robot {} cannot hold zones (maps service must be basic-2)", robot.serial));
+  if (!config_.factory_map)
+    return fail(Errc::Unsupported, "creating boundaries needs the factory map in the config");
+  auto maps = beehive_.persistent_maps(robot.serial);
+  if (!maps) return std::unexpected(maps.error());
+  if (maps->empty())
+    return fail(Errc::Unsupported, fmt::format("robot {} has no persistent map", robot.serial));
+  const std::string map_id = maps->front().id;
+  auto existing = get_map_boundaries(id, map_id);
+  if (!existing) return std::unexpected(existing.error());
+  const std::string name = boundary_name(zone);
+  auto find_named = [&](const json& list) -> std::string {
+    for (const auto& b : list)
+      if (b.is_object() && b.value("name", "") == name && b.value("type", "") == "polygon" &&
+          b.contains("id") && b["id"].is_string())
+        return b["id"];
+    return "";
+  };
+  std::string boundary_id = find_named(*existing);
+  if (boundary_id.empty()) {
+    json all = *existing;  // setMapBoundaries replaces the whole list
+    all.push_back(zone_boundary(zone, config_.factory_map->grid));
+    auto reply = set_map_boundaries(id, map_id, all);
+    if (!reply) return std::unexpected(reply.error());
+    auto after = get_map_boundaries(id, map_id);
+    if (!after) return std::unexpected(after.error());
+    boundary_id = find_named(*after);
+    if (boundary_id.empty())
+      return fail(Errc::Protocol, "setMapBoundaries: the new boundary did not appear");
+    spdlog::info("neato: created boundary '{}' for zone {} on robot {}", name, zone.id,
+                 robot.serial);
+  }
+  ZoneBinding b{zone.id, robot.serial, map_id, boundary_id};
+  std::lock_guard g(mutex_);
+  bindings_.push_back(b);
+  return b;
+}
+
+Result<NeatoState> NeatoClient::clean_zone(RobotId id, const Zone& zone) {
+  auto r = robot(id);
+  if (!r) return std::unexpected(r.error());
+  auto b = binding(id, *r, zone);
+  if (!b) return std::unexpected(b.error());
+  auto params = zone_clean_params(services(id), *b, config_.clean_mode, config_.navigation_mode);
+  if (!params) return std::unexpected(params.error());
+  // No fallback to category 2 (as pybotvac does): that would clean the whole floor.
+  auto reply = message(id, "startCleaning", *params);
+  if (!reply) return std::unexpected(reply.error());
+  auto s = state_reply(id, *reply);
+  if (s && s->status.alert.starts_with("nav_floorplan"))
+    return fail(Errc::Rejected, fmt::format("robot {}: zone clean refused: {} ({})", r->serial,
+                                            describe_code(s->status.alert), s->status.alert));
+  if (s && !s->status.zone) s->status.zone = zone.id;
+  return s;
+}
+
+std::optional<ZoneId> NeatoClient::zone_of(RobotId robot, const std::string& boundary_id) const {
+  auto serial = this->serial(robot);
+  std::lock_guard g(mutex_);
+  for (const auto& b : bindings_)
+    if (serial && b.serial == *serial && b.boundary_id == boundary_id) return b.zone;
+  return std::nullopt;
+}
+
+}  // namespace roboclean::neato

@@ -1,0 +1,118 @@
+#include "neato_client/neato_backend.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <thread>
+
+#include "tests/neato_client/test_support.hpp"
+
+namespace roboclean::neato {
+namespace {
+
+using nlohmann::json;
+using testing::FakeEnv;
+using testing::FakeTransport;
+using testing::json_response;
+using testing::PumpExecutor;
+
+json robot_entry(const std::string& serial) {
+  return {{"serial", serial},
+          {"name", "R " + serial},
+          {"model", "BotVacD7Connected"},
+          {"secret_key", "K" + serial},
+          {"linked_at", "2024-01-01T00:00:00Z"},
+          {"nucleo_url", "https://nucleo.test"}};
+}
+
+class NeatoBackendTest : public ::testing::Test {
+ protected:
+  NeatoBackendTest() {
+    config.auth = AuthMode::Token;
+    config.token = "t";
+    config.robots = {"SLOW", "FAST"};
+    config.worker_threads = 2;
+    transport.set_handler([this](const HttpRequest& r) -> Result<HttpResponse> {
+      if (r.url.ends_with("/users/me/robots"))
+        return json_response(
+            200, json::array({robot_entry("FAST"), robot_entry("SLOW"), robot_entry("OTHER")}));
+      if (r.url.find("/SLOW/") != std::string::npos) release.get_future().wait();
+      return json_response(200, {{"result", "ok"}, {"state", 1}, {"action", 0}});
+    });
+  }
+  NeatoBackendConfig config;
+  FakeTransport transport;
+  FakeEnv env;
+  PumpExecutor executor;
+  std::promise<void> release;
+};
+
+TEST_F(NeatoBackendTest, ConfiguredOrderGivesTheIds) {
+  NeatoBackend backend(executor, config, transport, env.env());
+  std::optional<Result<std::vector<RobotInfo>>> got;
+  backend.discover([&](Result<std::vector<RobotInfo>> r) { got = std::move(r); });
+  ASSERT_TRUE(executor.pump_until([&] { return got.has_value(); }));
+  ASSERT_TRUE(*got);
+  ASSERT_EQ((*got)->size(), 2u);
+  EXPECT_EQ((**got)[0].name, "R SLOW");
+  EXPECT_EQ((**got)[1].id, 2);
+  release.set_value();
+}
+
+TEST_F(NeatoBackendTest, OneSlowRobotDoesNotStallTheOthers) {
+  NeatoBackend backend(executor, config, transport, env.env());
+  std::atomic<bool> slow_done = false;
+  std::optional<Result<RobotStatus>> fast;
+  std::thread::id fast_thread;
+  bool inline_call = true;
+  backend.query_status(1, [&](Result<RobotStatus>) { slow_done = true; });
+  backend.query_status(2, [&](Result<RobotStatus> r) {
+    fast = std::move(r);
+    fast_thread = std::this_thread::get_id();
+  });
+  inline_call = fast.has_value();
+  ASSERT_TRUE(executor.pump_until([&] { return fast.has_value(); }));
+  EXPECT_FALSE(inline_call);
+  EXPECT_FALSE(slow_done);
+  ASSERT_TRUE(*fast) << fast->error().message;
+  EXPECT_EQ(fast_thread, std::this_thread::get_id());  // delivered on the executor's thread
+  release.set_value();
+  ASSERT_TRUE(executor.pump_until([&] { return slow_done.load(); }));
+}
+
+TEST_F(NeatoBackendTest, UnknownRobotIsNotFound) {
+  release.set_value();
+  NeatoBackend backend(executor, config, transport, env.env());
+  std::optional<Result<void>> got;
+  backend.stop(9, [&](Result<void> r) { got = std::move(r); });
+  ASSERT_TRUE(executor.pump_until([&] { return got.has_value(); }));
+  ASSERT_FALSE(*got);
+  EXPECT_EQ(got->error().code, Errc::NotFound);
+}
+
+TEST_F(NeatoBackendTest, EstimatesUseOnlyBaseToZone) {
+  release.set_value();
+  auto map = parse_factory_map("4 3 2 0\nBEEB\nEEEE\nEOEE\n", "t.map");
+  ASSERT_TRUE(map) << map.error().message;
+  config.factory_map = std::make_shared<FactoryMap>(*map);
+  config.placements = {{"SLOW", 0}, {"FAST", 1}};
+  NeatoBackend backend(executor, config, transport, env.env());
+  std::optional<Result<std::vector<RobotInfo>>> got;
+  backend.discover([&](auto r) { got = std::move(r); });
+  ASSERT_TRUE(executor.pump_until([&] { return got.has_value(); }));
+  Zone zone{1, "z", {}, {2, 2, 4, 3}};
+  auto e = backend.estimate(1, zone);
+  ASSERT_TRUE(e) << e.error().message;
+  EXPECT_EQ(e->move, 4);  // (0,0) -> (2,2)
+  EXPECT_EQ(e->clean, 20);
+  auto e2 = backend.estimate(2, zone);
+  ASSERT_TRUE(e2);
+  EXPECT_EQ(e2->move, 3);  // (3,0) -> (2,2)
+  config.factory_map.reset();
+  NeatoBackend no_map(executor, config, transport, env.env());
+  EXPECT_EQ(no_map.estimate(1, zone).error().code, Errc::Unsupported);
+}
+
+}  // namespace
+}  // namespace roboclean::neato
