@@ -10,9 +10,15 @@ roboclean_component(roboclean_neato
     neato_backend.cpp
     neato_client.cpp
     nucleo_client.cpp
+    recording_transport.cpp
     retry.cpp
     signing.cpp
     state_parser.cpp
     work_pool.cpp
   DEPS roboclean_agents PkgConfig::CURL OpenSSL::Crypto spdlog::spdlog
        nlohmann_json::nlohmann_json Threads::Threads)
+
+# Record mode for someone with real robots (not run by the tests).
+add_executable(neato-record record_main.cpp)
+target_compile_options(neato-record PRIVATE ${ROBOCLEAN_WARNINGS})
+target_link_libraries(neato-record PRIVATE roboclean_neato)

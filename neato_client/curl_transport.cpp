@@ -18,6 +18,11 @@ struct CurlTransport::Channel {
   std::unique_ptr<CURL, decltype(&curl_easy_cleanup)> handle{curl_easy_init(), &curl_easy_cleanup};
 };
 
+CurlOptions curl_options(const NeatoBackendConfig& config) {
+  return CurlOptions{config.timeouts, config.ca_file, config.pinned_public_key, config.user_agent,
+                     false};
+}
+
 CurlTransport::CurlTransport(CurlOptions options) : options_(std::move(options)) {}
 CurlTransport::~CurlTransport() = default;
 

@@ -48,4 +48,6 @@ class CurlTransport final : public HttpTransport {
   std::atomic<uint64_t> connections_{0};
 };
 
+CurlOptions curl_options(const NeatoBackendConfig& config);
+
 }  // namespace roboclean::neato

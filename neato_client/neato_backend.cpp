@@ -4,11 +4,6 @@
 
 namespace roboclean::neato {
 
-CurlOptions curl_options(const NeatoBackendConfig& config) {
-  return CurlOptions{config.timeouts, config.ca_file, config.pinned_public_key, config.user_agent,
-                     false};
-}
-
 NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config)
     : executor_(executor),
       owned_transport_(std::make_unique<CurlTransport>(curl_options(config))),

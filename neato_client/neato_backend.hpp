@@ -52,6 +52,4 @@ class NeatoBackend final : public RobotBackend {
   WorkPool pool_;  // last: its threads stop before the client goes away
 };
 
-CurlOptions curl_options(const NeatoBackendConfig& config);
-
 }  // namespace roboclean::neato

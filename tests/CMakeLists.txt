@@ -54,3 +54,8 @@ roboclean_test(neato_client_test
     neato_client/neato_client_test.cpp
     neato_client/neato_backend_test.cpp
   DEPS roboclean_neato)
+
+roboclean_test(neato_cassette_test
+  SOURCES neato_client/cassette_test.cpp neato_client/replay_server.cpp
+    neato_client/cassette_secrets_test.cpp
+  DEPS roboclean_neato roboclean_simulator)
