@@ -8,6 +8,7 @@ roboclean_component(roboclean_daemon
     cli/bench_command.cpp
     cli/map_command.cpp
     cli/scenario_command.cpp
+    cli/sim_command.cpp
     scenario/scenario_family.cpp
     cli/nir_command.cpp
     scenario/scenario_file.cpp

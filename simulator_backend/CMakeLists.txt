@@ -7,6 +7,8 @@ roboclean_component(roboclean_simulator
     sim_world.cpp
     simulator_backend.cpp
     neato_server/https_server.cpp
+    neato_server/neato_server.cpp
+    neato_server/neato_server_robot.cpp
     neato_server/tls_certs.cpp
   DEPS roboclean_agents PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto
        nlohmann_json::nlohmann_json Threads::Threads)

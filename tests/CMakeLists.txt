@@ -59,3 +59,7 @@ roboclean_test(neato_cassette_test
   SOURCES neato_client/cassette_test.cpp neato_client/replay_server.cpp
     neato_client/cassette_secrets_test.cpp
   DEPS roboclean_neato roboclean_simulator)
+
+roboclean_test(neato_sim_server_test
+  SOURCES neato_client/sim_server_e2e_test.cpp
+  DEPS roboclean_neato roboclean_simulator roboclean_daemon)

@@ -13,6 +13,7 @@ int map_command(Args& args);
 int scenario_command(Args& args);
 int bench_command(Args& args);
 int nir_command(Args& args);
+int sim_command(Args& args);
 
 // Prints the errors collected in `args` with the command's usage line; returns kExitUsage.
 int usage_error(const Args& args, const char* usage);

@@ -29,7 +29,9 @@ constexpr const char* kTopUsage =
     "  nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR] [--noise X] [--seed "
     "N]\n"
     "                                       a NIRONE sensor emulator on a pty or socket\n"
-    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n";
+    "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n"
+    "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
+    "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n";
 
 struct Group {
   std::string_view name;
@@ -41,6 +43,7 @@ constexpr Group kGroups[] = {
     {"scenario", scenario_command},
     {"bench", bench_command},
     {"nir", nir_command},
+    {"sim", sim_command},
 };
 
 }  // namespace

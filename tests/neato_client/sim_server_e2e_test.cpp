@@ -1,0 +1,193 @@
+// End to end: NeatoBackend (libcurl, TLS, signing) against `sim serve`'s server and simulator.
+#include <curl/curl.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <thread>
+
+#include "daemon/real_executor.hpp"
+#include "neato_client/neato_backend.hpp"
+#include "neato_client/signing.hpp"
+#include "simulator_backend/neato_server/neato_server.hpp"
+#include "tests/neato_client/test_support.hpp"
+
+namespace roboclean::neato {
+namespace {
+
+using nlohmann::json;
+
+class CurlEnvironment : public ::testing::Environment {
+  void SetUp() override { curl_global_init(CURL_GLOBAL_DEFAULT); }
+  void TearDown() override { curl_global_cleanup(); }
+};
+const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
+
+// Two robots on a small floor; one step of the simulator every 2 ms.
+constexpr const char* kMap =
+    "8 5 2 0\n"
+    "BEEEEEEB\n"
+    "EEEEEEEE\n"
+    "EEOOEEEE\n"
+    "EEEEEEEE\n"
+    "EEEEEEEE\n";
+
+class SimServerTest : public ::testing::Test {
+ public:
+  void SetUp() override {
+    auto map = parse_factory_map(kMap, "e2e.map");
+    ASSERT_TRUE(map) << map.error().message;
+    factory = std::make_shared<FactoryMap>(*map);
+    sim_loop.start_thread();
+    sim = std::make_unique<sim::SimulatorBackend>(
+        sim_loop, std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}), Duration{2});
+    sim_loop.post([this] { sim->start(); });
+    auto tls = sim::make_tls_material({"127.0.0.1"});
+    ASSERT_TRUE(tls);
+    dir = ::testing::TempDir() + "/e2e-" + std::to_string(::getpid());
+    std::filesystem::create_directories(dir);
+    ASSERT_TRUE(sim::write_tls_files(dir, *tls));
+    auto s = sim::NeatoServer::create(sim_loop, *sim, {Zone{1, "Line 1", {}, {4, 3, 6, 5}}}, *tls,
+                                      {{}, "neato", "2024-01-01T00:00:00Z", 7, false});
+    ASSERT_TRUE(s) << s.error().message;
+    server = std::move(*s);
+    ASSERT_TRUE(server->start());
+    config.beehive_url = server->base_url() + "/";
+    config.ca_file = dir + "/ca.pem";
+    config.email = server->email();
+    config.password = server->password();
+    config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
+    config.timeouts = {Duration{2000}, Duration{1500}, 1, Duration{1000}};
+    config.factory_map = factory;
+    config.create_boundaries = true;
+    config.zones = {{1, server->robots()[0].serial, "2024-01-01T00:00:00Z",
+                     "00000000-0000-4000-8000-000000000001"}};
+  }
+  void TearDown() override {
+    backend.reset();  // closes the client's connections before the server stops
+    if (server) server->stop();
+    sim_loop.post([this] { sim->halt(); });
+    sim_loop.stop();
+  }
+  NeatoBackend& make_backend() {
+    backend = std::make_unique<NeatoBackend>(agents, config);
+    return *backend;
+  }
+  template <class T>
+  T wait(const std::function<void(std::function<void(T)>)>& start) {
+    std::optional<T> got;
+    start([&](T r) { got = std::move(r); });
+    EXPECT_TRUE(agents.pump_until([&] { return got.has_value(); }));
+    return std::move(*got);
+  }
+  Result<RobotStatus> status(RobotId id) {
+    return wait<Result<RobotStatus>>([&](auto cb) { backend->query_status(id, cb); });
+  }
+
+  std::shared_ptr<FactoryMap> factory;
+  RealExecutor sim_loop;
+  std::unique_ptr<sim::SimulatorBackend> sim;
+  std::string dir;
+  std::unique_ptr<sim::NeatoServer> server;
+  NeatoBackendConfig config;
+  testing::PumpExecutor agents;
+  std::unique_ptr<NeatoBackend> backend;
+};
+
+// Runs a zone clean to the end: busy on that zone, then home and idle again.
+void clean_to_the_end(SimServerTest& t, NeatoBackend& b, RobotId id, const Zone& zone) {
+  auto started = t.wait<Result<void>>([&](auto cb) { b.clean_zone(id, zone, cb); });
+  ASSERT_TRUE(started) << started.error().message;
+  bool saw_zone = false;
+  for (int i = 0; i < 400; ++i) {
+    auto s = t.status(id);
+    ASSERT_TRUE(s) << s.error().message;
+    if (s->state == RobotState::Busy && s->zone == zone.id) saw_zone = true;
+    if (saw_zone && s->state == RobotState::Idle) {
+      EXPECT_TRUE(s->docked);
+      EXPECT_EQ(s->alert, "clean_completed_to_start");
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  FAIL() << "the robot never finished zone " << zone.id << " (saw it: " << saw_zone << ")";
+}
+
+TEST_F(SimServerTest, WholeZoneCleanThroughAConfiguredBoundary) {
+  config.auth = AuthMode::Password;
+  auto& b = make_backend();
+  auto robots = wait<Result<std::vector<RobotInfo>>>([&](auto cb) { b.discover(cb); });
+  ASSERT_TRUE(robots) << robots.error().message;
+  ASSERT_EQ(robots->size(), 2u);
+  clean_to_the_end(*this, b, 1, Zone{1, "Line 1", {}, {4, 3, 6, 5}});
+  int64_t cells = 0;
+  sim_loop.post([&] { cells = sim->world().stats(1).cleaned_cells; });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(cells, 4);
+  EXPECT_EQ(b.client().login_count(), 1u);
+  // Many polls, one connection per channel: handshakes stay near connections.
+  EXPECT_LE(server->handshakes(), 3u);
+}
+
+TEST_F(SimServerTest, ZoneCleanThroughABoundaryTheClientCreates) {
+  config.auth = AuthMode::Token;
+  config.token = server->token();
+  auto& b = make_backend();
+  clean_to_the_end(*this, b, 2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}});
+  EXPECT_EQ(b.estimate(2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}}).error().code, Errc::Unsupported);
+}
+
+TEST_F(SimServerTest, CloudRepliesForBadSignatureUnknownSerialAndOfflineRobot) {
+  config.auth = AuthMode::Token;
+  config.token = server->token();
+  CurlTransport curl(curl_options(config));
+  NeatoRobot robot{server->robots()[0].serial, "", "", "WRONGKEY", server->base_url(), {}};
+  const std::string body = nucleo_body("getRobotState", nullptr);
+  auto bad = curl.perform(nucleo_request(robot, "neato", body, http_date(TimePoint{})));
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 404);
+  EXPECT_NE(bad->body.find("Could not find robot_serial"), std::string::npos);
+  robot.serial = "OPS00000-000000000000";
+  auto unknown = curl.perform(nucleo_request(robot, "neato", body, http_date(TimePoint{})));
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 404);
+  robot = {server->robots()[0].serial, "", "", server->robots()[0].secret_key,
+           server->base_url(),         {}};
+  auto de_date = nucleo_request(robot, "neato", body, "Di, 15 Sep 2015 15:25:12 GMT");
+  auto localised = curl.perform(de_date);
+  ASSERT_TRUE(localised);
+  EXPECT_EQ(localised->status, 400);
+
+  make_backend();
+  sim_loop.post([&] { (void)sim->world().set_online(1, false); });
+  auto off = status(1);
+  ASSERT_FALSE(off);
+  EXPECT_EQ(off.error().code, Errc::Offline);
+  EXPECT_TRUE(status(2));
+}
+
+TEST_F(SimServerTest, InjectedFaults) {
+  config.auth = AuthMode::Token;
+  config.token = server->token();
+  auto& b = make_backend();
+  const std::string serial = server->robots()[0].serial;
+  ASSERT_TRUE(status(1));
+  server->inject({sim::Fault::Kind::Status, serial, 2, 0, 503});
+  EXPECT_TRUE(status(1));  // two 503s, then the third attempt works
+  server->inject({sim::Fault::Kind::Drop, serial, 1, 0, 0});
+  EXPECT_TRUE(status(1));  // a dropped connection is retried
+  server->inject({sim::Fault::Kind::Malformed, serial, 1, 0, 0});
+  auto m = status(1);
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().code, Errc::Protocol);
+  server->inject({sim::Fault::Kind::Status, serial, 3, 0, 500});
+  auto down = status(1);
+  ASSERT_FALSE(down);
+  EXPECT_EQ(down.error().code, Errc::Transport);
+  server->inject({sim::Fault::Kind::Delay, serial, 1, 100, 0});
+  EXPECT_TRUE(status(1));
+  (void)b;
+}
+
+}  // namespace
+}  // namespace roboclean::neato
