@@ -198,6 +198,11 @@ void NeatoServer::routes() {
               res.set_content(r.body.dump(), "application/json");
             });
   if (!options_.admin) return;
+  http.Get("/_sim/stats", [this](const httplib::Request& req, httplib::Response& res) {
+    if (req.get_header_value("Authorization") != "Bearer " + admin_token_)
+      return send(res, 401, {{"message", "Unauthorized"}});
+    send(res, 200, {{"handshakes", handshakes()}, {"requests", requests()}});
+  });
   http.Post("/_sim/faults", [this](const httplib::Request& req, httplib::Response& res) {
     if (req.get_header_value("Authorization") != "Bearer " + admin_token_)
       return send(res, 401, {{"message", "Unauthorized"}});

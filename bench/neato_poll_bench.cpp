@@ -1,0 +1,159 @@
+// neato_poll_bench: NeatoBackend polling 100 robots once a second against `roboclean sim serve`
+// over loopback TLS. Reports the client's CPU (% of one core), resident memory, and TLS
+// handshakes against connections and polls. Not run by ctest (it takes a minute).
+// usage: neato_poll_bench [--robots N] [--seconds S] [--roboclean PATH]
+#include <curl/curl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "daemon/real_executor.hpp"
+#include "neato_client/neato_backend.hpp"
+
+using namespace roboclean;
+using namespace std::chrono;
+
+namespace {
+
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
+}
+
+long status_kb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0) return std::stol(line.substr(std::strlen(key)));
+  return -1;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int robots = 100, seconds = 60;
+  std::string roboclean = ROBOCLEAN_BINARY_DIR "/daemon/roboclean";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--robots")
+      robots = std::atoi(argv[i + 1]);
+    else if (k == "--seconds")
+      seconds = std::atoi(argv[i + 1]);
+    else if (k == "--roboclean")
+      roboclean = argv[i + 1];
+  }
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("neato-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string map = (dir / "fleet.map").string(), creds = (dir / "creds.json").string();
+  {
+    std::ofstream m(map);
+    m << robots << " 10 " << robots << " 1000\n" << std::string(size_t(robots), 'B') << "\n";
+    for (int y = 1; y < 10; ++y)
+      m << std::string(size_t(robots), 'E') << "\n";
+  }
+  const std::string cmd = roboclean + " sim serve --map " + map + " --port 0 --admin" +
+                          " --credentials-out " + creds + " > " + (dir / "server.log").string() +
+                          " 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  long server_pid = 0;
+  if (p == nullptr || std::fscanf(p, "%ld", &server_pid) != 1) return 1;
+  pclose(p);
+  nlohmann::json c;
+  for (int i = 0; i < 100 && !c.is_object(); ++i) {
+    std::this_thread::sleep_for(milliseconds(50));
+    c = nlohmann::json::parse(read_file(creds), nullptr, false);
+  }
+  if (!c.is_object()) {
+    std::cerr << "sim serve did not start\n";
+    return 1;
+  }
+  std::ofstream(dir / "ca.pem") << c["ca_pem"].get<std::string>();
+
+  curl_global_init(CURL_GLOBAL_DEFAULT);
+  neato::NeatoBackendConfig config;
+  config.beehive_url = c["beehive_url"];
+  config.auth = neato::AuthMode::Token;
+  config.token = c["token"];
+  config.ca_file = (dir / "ca.pem").string();
+  config.worker_threads = 8;
+  RealExecutor agents;
+  agents.start_thread();
+  std::atomic<int64_t> ok = 0, failed = 0;
+  long rss_before = 0;
+  double cpu0 = 0;
+  steady_clock::time_point t0;
+  neato::TransportStats stats;
+  {
+    neato::NeatoBackend backend(agents, config);
+    std::atomic<bool> listed = false;
+    backend.discover([&](auto r) { listed = bool(r); });
+    while (!listed)
+      std::this_thread::sleep_for(milliseconds(10));
+    rss_before = status_kb("VmRSS:");
+    cpu0 = cpu_seconds();
+    t0 = steady_clock::now();
+    for (int s = 0; s < seconds; ++s) {
+      for (int r = 1; r <= robots; ++r)
+        backend.query_status(RobotId(r), [&](Result<RobotStatus> st) { (st ? ok : failed)++; });
+      std::this_thread::sleep_until(t0 + std::chrono::seconds(s + 1));
+    }
+    while (ok + failed < int64_t(robots) * seconds &&
+           steady_clock::now() < t0 + std::chrono::seconds(seconds + 10))
+      std::this_thread::sleep_for(milliseconds(10));
+    stats = backend.transport_stats();
+  }
+  const double wall = duration<double>(steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds() - cpu0;
+  const long rss = status_kb("VmRSS:"), hwm = status_kb("VmHWM:");
+  agents.stop();
+
+  neato::CurlTransport admin(neato::curl_options(config));
+  auto server_stats =
+      admin.perform({"GET",
+                     config.beehive_url + "_sim/stats",
+                     {{"Authorization", "Bearer " + c["admin_token"].get<std::string>()}},
+                     "",
+                     "admin"});
+  nlohmann::json ss =
+      server_stats ? nlohmann::json::parse(server_stats->body, nullptr, false) : nlohmann::json();
+  curl_global_cleanup();
+  ::kill(pid_t(server_pid), SIGTERM);
+
+  std::printf("neato_poll_bench: %d robots x %d s, %.1f s wall\n", robots, seconds, wall);
+  std::printf("  polls ok %lld, failed %lld\n", (long long)ok.load(), (long long)failed.load());
+  std::printf("  client CPU %.2f s = %.2f %% of one core\n", cpu, 100.0 * cpu / wall);
+  std::printf("  client RSS %ld KiB at start of polling, %ld KiB at end, peak %ld KiB\n",
+              rss_before, rss, hwm);
+  std::printf("  client requests %llu, new connections %llu\n", (unsigned long long)stats.requests,
+              (unsigned long long)stats.connections);
+  if (ss.is_object())
+    std::printf("  server TLS handshakes %llu (incl. this stats request), requests %llu\n",
+                (unsigned long long)ss["handshakes"].get<uint64_t>(),
+                (unsigned long long)ss["requests"].get<uint64_t>());
+  std::printf("  handshakes per poll %.4f\n",
+              ss.is_object() ? double(ss["handshakes"].get<uint64_t>()) / double(ok + failed) : -1);
+  std::filesystem::remove_all(dir);
+  return failed == 0 ? 0 : 1;
+}
