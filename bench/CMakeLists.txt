@@ -13,3 +13,6 @@ roboclean_bench(core_bench SOURCES core_bench.cpp DEPS roboclean_simulator)
 roboclean_bench(nir_hit_bench SOURCES nir_hit_bench.cpp DEPS roboclean_nir)
 roboclean_bench(nir_spectral_bench SOURCES nir_spectral_bench.cpp
   DEPS roboclean_nir benchmark::benchmark_main)
+roboclean_bench(neato_poll_bench SOURCES neato_poll_bench.cpp DEPS roboclean_neato roboclean_daemon)
+target_compile_definitions(neato_poll_bench PRIVATE ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(neato_poll_bench roboclean)

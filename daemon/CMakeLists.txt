@@ -11,6 +11,7 @@ roboclean_component(roboclean_daemon
     cli/nir_model_command.cpp
     cli/nir_sensor_command.cpp
     cli/scenario_command.cpp
+    cli/sim_command.cpp
     scenario/scenario_family.cpp
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp

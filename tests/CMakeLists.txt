@@ -54,3 +54,20 @@ roboclean_test(nir_ble_test
   DEPS roboclean_nir)
 
 include(nir_sensor/spectral_tests.cmake)
+
+roboclean_test(neato_client_test
+  SOURCES
+    neato_client/signing_test.cpp
+    neato_client/state_parser_test.cpp
+    neato_client/neato_client_test.cpp
+    neato_client/neato_backend_test.cpp
+  DEPS roboclean_neato)
+
+roboclean_test(neato_cassette_test
+  SOURCES neato_client/cassette_test.cpp neato_client/replay_server.cpp
+    neato_client/cassette_secrets_test.cpp
+  DEPS roboclean_neato roboclean_simulator)
+
+roboclean_test(neato_sim_server_test
+  SOURCES neato_client/sim_server_e2e_test.cpp
+  DEPS roboclean_neato roboclean_simulator roboclean_daemon)

@@ -30,10 +30,12 @@ constexpr const char* kTopUsage =
     "N]\n"
     "                                       a NIRONE sensor emulator on a pty or socket\n"
     "  nir scan --tty PATH [--json]         read one (raw) spectrum from a sensor\n"
-
     "  nir train --csv FILE -o MODEL ...    train the allergen classifier on labelled spectra\n"
     "  nir classify --model MODEL --csv FILE [--json]\n"
-    "                                       classify spectra, with accuracy if labelled\n";
+    "                                       classify spectra, with accuracy if labelled\n"
+
+    "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
+    "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n";
 
 struct Group {
   std::string_view name;
@@ -45,6 +47,7 @@ constexpr Group kGroups[] = {
     {"scenario", scenario_command},
     {"bench", bench_command},
     {"nir", nir_command},
+    {"sim", sim_command},
 };
 
 }  // namespace
