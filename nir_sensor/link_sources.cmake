@@ -8,4 +8,6 @@ set(NIR_LINK_SOURCES ${NIR_LINK_SOURCES}
   link/reconnect.cpp
   link/rfcomm_transport.cpp
   link/ble_transport.cpp
-  link/allergen_detector.cpp)
+  link/allergen_detector.cpp
+  # One sensor's loop over both halves (link + spectral): scans in, allergen hits out.
+  sensor_station.cpp)

@@ -54,3 +54,7 @@ roboclean_test(nir_ble_test
   DEPS roboclean_nir)
 
 include(nir_sensor/spectral_tests.cmake)
+
+roboclean_test(nir_station_test
+  SOURCES nir_sensor/sensor_station_test.cpp
+  DEPS roboclean_nir)

@@ -57,6 +57,11 @@ void MaterialLibrary::add(const std::string& name, MaterialSpectrum spectrum) {
   spectra_[name] = std::move(spectrum);
 }
 
+void MaterialLibrary::add_missing(const MaterialLibrary& other) {
+  for (const auto& [name, s] : other.spectra_)
+    spectra_.try_emplace(name, s);
+}
+
 std::vector<std::string> MaterialLibrary::names() const {
   std::vector<std::string> out;
   for (const auto& [name, s] : spectra_)

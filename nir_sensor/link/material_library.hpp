@@ -28,6 +28,9 @@ class MaterialLibrary {
   static Result<MaterialLibrary> load_csv(const std::string& path, Values values);
 
   void add(const std::string& name, MaterialSpectrum spectrum);
+  /// Adds the materials of @p other that this library lacks (e.g. the built-in floor dust under a
+  /// config/nir library).
+  void add_missing(const MaterialLibrary& other);
   bool contains(const std::string& name) const { return spectra_.contains(name); }
   std::vector<std::string> names() const;
   /// Reflectance at @p nm, linearly interpolated, held constant beyond the ends.

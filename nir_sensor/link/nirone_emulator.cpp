@@ -14,6 +14,8 @@ double white_signal(double nm) {  // lamp x detector response, peaking near 1720
   double u = (nm - 1720.0) / 260.0;
   return 0.85 - 0.35 * u * u;
 }
+constexpr double kWhiteTileReflectance = 0.99;  // sintered PTFE in the NIR
+
 double dark_signal(double nm) {
   return 0.02 + 0.005 * (nm - 1550.0) / 400.0;
 }
@@ -41,6 +43,16 @@ bool NironeEmulator::set_material(const std::string& name) {
 std::string NironeEmulator::material() const {
   std::lock_guard lock(mutex_);
   return config_.material;
+}
+
+void NironeEmulator::set_white_tile(bool present) {
+  std::lock_guard lock(mutex_);
+  white_tile_ = present;
+}
+
+bool NironeEmulator::white_tile() const {
+  std::lock_guard lock(mutex_);
+  return white_tile_;
 }
 
 void NironeEmulator::inject(const EmulatorFaults& faults) {
@@ -89,7 +101,7 @@ std::string NironeEmulator::scan_now() {
   last_scan_.clear();
   for (double nm : vector_) {
     double white = white_signal(nm) * lamp_ / 100.0;
-    double r = library_.reflectance(config_.material, nm);
+    double r = white_tile_ ? kWhiteTileReflectance : library_.reflectance(config_.material, nm);
     last_scan_.push_back(static_cast<float>(dark_signal(nm) + white * r + noise(rng_)));
   }
   ++scans_;

@@ -44,6 +44,11 @@ class NironeEmulator {
   /// What the sensor sees from now on; false if the library has no such material.
   bool set_material(const std::string& name);
   std::string material() const;
+  /// A white reference tile (PTFE, R = 0.99 flat) over the window, hiding the material while on:
+  /// how a robot's base or a fixed station presents its tile. Independent of set_material(), so
+  /// a simulator thread changing the powder cannot spoil a white reference.
+  void set_white_tile(bool present);
+  bool white_tile() const;
   void inject(const EmulatorFaults& faults);
   void set_temperature(double celsius);
   uint64_t scans() const;
@@ -61,6 +66,7 @@ class NironeEmulator {
   std::vector<double> vector_;
   std::vector<float> last_scan_;
   int lamp_ = 0;
+  bool white_tile_ = false;
   uint64_t scans_ = 0;
   EmulatorFaults faults_;
 };
