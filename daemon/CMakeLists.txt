@@ -9,6 +9,7 @@ roboclean_component(roboclean_daemon
     cli/map_command.cpp
     cli/nir_command.cpp
     cli/nir_model_command.cpp
+    cli/nir_scan_command.cpp
     cli/nir_sensor_command.cpp
     cli/scenario_command.cpp
     scenario/scenario_family.cpp

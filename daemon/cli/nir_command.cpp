@@ -16,7 +16,8 @@ constexpr const char* kUsage =
     "       roboclean nir classify --model MODEL --csv FILE [--json] [--input KIND]\n"
     "       roboclean nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR]\n"
     "                             [--noise X] [--seed N]\n"
-    "       roboclean nir scan --tty PATH [--json] [--points N]";
+    "       roboclean nir scan --tty PATH [--json] [--points N] [--raw]\n"
+    "                          [--white FILE | --white prompt] [--model FILE]";
 
 struct Subcommand {
   std::string_view name;

@@ -1,7 +1,6 @@
-// The sensor side of `roboclean nir`: the NIRONE emulator and reading a scan.
+// The sensor side of `roboclean nir`: the NIRONE emulator (scan: nir_scan_command.cpp).
 // roboclean nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR] [--noise X]
 //                       [--seed N]
-// roboclean nir scan --tty PATH [--json] [--points N]
 #include <fmt/format.h>
 #include <poll.h>
 #include <sys/stat.h>
@@ -25,8 +24,7 @@ using namespace roboclean::nir;
 
 constexpr const char* kUsage =
     "usage: roboclean nir emulate [--pty | --listen PATH] [--material NAME] [--library DIR]\n"
-    "           [--noise X] [--seed N]\n"
-    "       roboclean nir scan --tty PATH [--json] [--points N]";
+    "           [--noise X] [--seed N]";
 
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_stop_signal(int) {
@@ -63,6 +61,7 @@ int emulate(Args& args) {
   if (library_dir) {
     auto loaded = MaterialLibrary::load_directory(*library_dir);
     if (!loaded) return report(loaded.error());
+    loaded->add_missing(library);  // floor dust and the white reference tile
     library = std::move(*loaded);
   }
   auto names = library.names();
@@ -112,66 +111,10 @@ int emulate(Args& args) {
   return kExitOk;
 }
 
-// One raw spectrum (lamp on) and a dark scan (lamp off). Not calibrated: the white reference and
-// the spectral pipeline are not wired in here yet.
-int scan(Args& args) {
-  bool json = args.flag("--json");
-  auto tty = args.value("--tty");
-  auto points_word = args.value("--points");
-  if (!tty) args.error("missing --tty PATH");
-  NironeConfig config;
-  if (points_word) {
-    if (auto p = to_integer(args, "--points", *points_word)) config.points = static_cast<int>(*p);
-  }
-  args.finish();
-  if (!args.ok()) return usage_error(args, kUsage);
-  SystemClock clock;
-  struct stat st {};
-  std::unique_ptr<Transport> transport;
-  if (::stat(tty->c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) {
-    transport = std::make_unique<UnixSocketTransport>(*tty, clock);
-  } else {
-    transport = std::make_unique<TtyTransport>(*tty, clock);
-  }
-  NironeClient client(*transport, clock, config);
-  auto sample = client.scan(true);
-  if (!sample) return report(sample.error());
-  auto dark = client.scan(false);
-  if (!dark) return report(dark.error());
-  const SensorIdentity& id = *client.identity();
-  const char* note = "raw detector values, not calibrated (no white reference applied)";
-  if (json) {
-    nlohmann::json doc = {{"sensor",
-                           {{"type", id.type},
-                            {"serial", id.serial},
-                            {"firmware", id.firmware},
-                            {"min_nm", id.min_nm},
-                            {"max_nm", id.max_nm}}},
-                          {"calibrated", false},
-                          {"note", note},
-                          {"wavelengths_nm", sample->wavelengths_nm},
-                          {"raw", sample->values},
-                          {"dark", dark->values}};
-    doc["temperature_c"] =
-        sample->temperature_c ? nlohmann::json(*sample->temperature_c) : nlohmann::json(nullptr);
-    std::cout << doc.dump() << "\n";
-    return kExitOk;
-  }
-  std::cout << fmt::format("# {} serial {} firmware {}, {}..{} nm\n# {}\n", id.type, id.serial,
-                           id.firmware, id.min_nm, id.max_nm, note);
-  if (sample->temperature_c)
-    std::cout << fmt::format("# temperature {} C\n", *sample->temperature_c);
-  std::cout << "nm,raw,dark\n";
-  for (size_t i = 0; i < sample->values.size(); ++i) {
-    std::cout << fmt::format("{:.2f},{:.6f},{:.6f}\n", sample->wavelengths_nm[i], sample->values[i],
-                             dark->values[i]);
-  }
-  return kExitOk;
-}
-
 }  // namespace
 
-int nir_emulate(Args& args) { return emulate(args); }
-int nir_scan(Args& args) { return scan(args); }
+int nir_emulate(Args& args) {
+  return emulate(args);
+}
 
 }  // namespace roboclean::cli
