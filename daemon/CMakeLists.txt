@@ -1,6 +1,7 @@
 # Wiring: configuration, the command-line tool and (later) the robocleand service.
 roboclean_component(roboclean_daemon
   SOURCES
+    allergen_pipeline.cpp
     real_executor.cpp
     toml_errors.cpp
     zones_file.cpp

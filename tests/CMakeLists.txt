@@ -58,3 +58,7 @@ include(nir_sensor/spectral_tests.cmake)
 roboclean_test(nir_station_test
   SOURCES nir_sensor/sensor_station_test.cpp
   DEPS roboclean_nir)
+
+roboclean_test(allergen_pipeline_test
+  SOURCES daemon/allergen_pipeline_test.cpp
+  DEPS roboclean_daemon)

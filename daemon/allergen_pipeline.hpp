@@ -1,0 +1,155 @@
+// The allergen wiring of the daemon: one SensorStation per configured NIRONE sensor, hits into
+// the JSON-lines allergen log and, on the agents' executor, into AllergenTasks. In simulator mode
+// an emulated sensor rides on each simulated robot and sees the material of the cell it cleans.
+//
+// Threads: every station scans on its own thread; a hit is logged (fsync) there, then posted to
+// the executor, where the task is decided. create(), start(), stop() and the destructor are for
+// the executor thread (or before it runs / after it stopped); destroy the pipeline before the
+// fleet and the simulator backend it was given.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "agents/allergen_tasks.hpp"
+#include "agents/executor.hpp"
+#include "agents/fleet.hpp"
+#include "nir_sensor/link/allergen_detector.hpp"
+#include "nir_sensor/link/emulator_server.hpp"
+#include "nir_sensor/link/nirone_emulator.hpp"
+#include "nir_sensor/link/reconnect.hpp"
+#include "nir_sensor/sensor_station.hpp"
+#include "simulator_backend/sim_world.hpp"
+
+namespace roboclean::daemon {
+
+enum class SensorTransport : uint8_t { Emulated, Tty, UnixSocket, Ble, Rfcomm };
+Result<SensorTransport> parse_sensor_transport(const std::string& word);
+const char* to_string(SensorTransport t);
+
+/// One sensor, as the daemon's TOML config will describe it.
+struct AllergenSensorConfig {
+  std::string name;
+  SensorTransport transport = SensorTransport::Emulated;
+  std::string address;  ///< tty or socket path, BLE or RFCOMM device address; unused if emulated
+  int rfcomm_channel = 1;
+  std::optional<RobotId> robot;  ///< the robot carrying it ...
+  std::optional<ZoneId> zone;    ///< ... or the fixed zone it watches
+  std::string model_path;        ///< an allergen-model.json
+  int consecutive = 3;           ///< M
+  std::set<std::string> allergens{"peanut_flour", "wheat_flour", "milk_powder"};
+  double min_score = 0.0;
+  Duration scan_interval{1000};
+  nir::NironeConfig link;
+  nir::ReferencePolicy references;
+  nir::QualityLimits quality;
+  nir::BackoffPolicy backoff;
+  /// How this installation puts the white reference tile under a real sensor (a tile on the
+  /// robot's base, a shutter). Without one a real sensor cannot be calibrated and its station
+  /// reports that on every step. Emulated sensors use the emulator's tile.
+  nir::WhiteTarget white_tile;
+  /// Emulated only: a config/nir library directory (materials.csv); the built-in floor dust and
+  /// white reference are added to it. Empty: the built-in library alone.
+  std::string emulator_library;
+  /// Raw noise, as a fraction of the white peak. The config/nir model's unknown-material limits
+  /// come from spectra with 0.002 absorbance noise: above about 0.0007 here every emulated scan
+  /// is beyond them (the emulator does not model the sensor's own averaging).
+  double emulator_noise = 0.0005;
+  uint64_t emulator_seed = 1;
+};
+
+struct AllergenPipelineConfig {
+  std::vector<AllergenSensorConfig> sensors;
+  std::string log_path;                         ///< the JSON-lines allergen log
+  int32_t priority = 0;                         ///< of allergen tasks (smaller is more important)
+  Duration deadline{std::chrono::minutes(15)};  ///< from the hit
+  std::string floor_material = "dust";  ///< what an emulator sees on a cell without material
+  /// Errors, rejections and hits, one line each (the daemon sends them to the journal).
+  std::function<void(const std::string&)> log;
+};
+
+/// A hit after the task decision, on the executor; the steady times trace its way through.
+struct HandledHit {
+  nir::AllergenHit hit;
+  AllergenDecision decision;
+  std::chrono::steady_clock::time_point scanned;  ///< the scan completing the run was read
+  std::chrono::steady_clock::time_point logged;   ///< the log line was fsync'ed
+  std::chrono::steady_clock::time_point queued;   ///< AllergenTasks decided (task submitted)
+};
+
+struct SensorStatus {
+  std::string name;
+  std::string link;  ///< "tty /dev/pts/3"
+  nir::StationCounters counters;
+};
+
+class AllergenPipeline final : public FleetObserver {
+ public:
+  /// Loads the models, opens the log and, for emulated sensors, starts an emulator on a pty.
+  /// @p world: the simulated factory whose cleaned cells drive the emulators (simulator mode).
+  /// @p clock stamps scans and must be real time (the links poll against it).
+  static Result<std::unique_ptr<AllergenPipeline>> create(Executor& executor, FleetControl& fleet,
+                                                          const Clock& clock,
+                                                          AllergenPipelineConfig config,
+                                                          sim::SimWorld* world = nullptr);
+  ~AllergenPipeline() override;
+  AllergenPipeline(const AllergenPipeline&) = delete;
+  AllergenPipeline& operator=(const AllergenPipeline&) = delete;
+
+  /// Starts every station's scanning thread.
+  void start();
+  /// Stops and joins them (a scan in flight finishes first, bounded by the link timeouts).
+  void stop();
+
+  /// Called on the executor after each hit's task decision.
+  void on_hit_handled(std::function<void(const HandledHit&)> observer) {
+    observer_ = std::move(observer);
+  }
+
+  std::vector<SensorStatus> status() const;
+  /// The emulator of an emulated sensor (tests, the dashboard's simulator view), else null.
+  nir::NironeEmulator* emulator(const std::string& sensor);
+  nir::SensorStation* station(const std::string& sensor);
+  const AllergenTasks& tasks() const { return tasks_; }
+  /// The zone a robot is taken to be cleaning now (what a robot-mounted sensor's hit names).
+  std::optional<ZoneId> robot_zone(RobotId robot) const;
+
+  void on_robot_changed(const RobotView& robot) override;
+
+ private:
+  struct Sensor {
+    AllergenSensorConfig config;
+    std::unique_ptr<nir::NironeEmulator> emulator;
+    std::unique_ptr<nir::EmulatorServer> server;
+    std::unique_ptr<nir::SensorStation> station;
+  };
+
+  AllergenPipeline(Executor& executor, FleetControl& fleet, AllergenPipelineConfig config,
+                   nir::AllergenLog log, sim::SimWorld* world);
+  void on_cell_cleaned(const sim::CleanedCell& cell);
+  void show_material(RobotId robot, const std::string& material);
+  void handle_hit(const nir::StationHit& hit);  // on a station's thread
+  void log(const std::string& line) const;
+
+  Executor& executor_;
+  FleetControl& fleet_;
+  AllergenPipelineConfig config_;
+  sim::SimWorld* world_;
+  std::vector<Sensor> sensors_;
+  std::mutex log_mutex_;
+  nir::AllergenLog log_;
+  AllergenTasks tasks_;
+  mutable std::mutex zones_mutex_;
+  std::map<RobotId, ZoneId> robot_zone_;
+  std::function<void(const HandledHit&)> observer_;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace roboclean::daemon
