@@ -13,3 +13,4 @@ roboclean_bench(core_bench SOURCES core_bench.cpp DEPS roboclean_simulator)
 roboclean_bench(nir_hit_bench SOURCES nir_hit_bench.cpp DEPS roboclean_nir)
 roboclean_bench(nir_spectral_bench SOURCES nir_spectral_bench.cpp
   DEPS roboclean_nir benchmark::benchmark_main)
+roboclean_bench(allergen_pipeline_bench SOURCES allergen_pipeline_bench.cpp DEPS roboclean_daemon)
