@@ -16,3 +16,5 @@ roboclean_bench(nir_spectral_bench SOURCES nir_spectral_bench.cpp
 roboclean_bench(neato_poll_bench SOURCES neato_poll_bench.cpp DEPS roboclean_neato roboclean_daemon)
 target_compile_definitions(neato_poll_bench PRIVATE ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(neato_poll_bench roboclean)
+
+roboclean_bench(allergen_pipeline_bench SOURCES allergen_pipeline_bench.cpp DEPS roboclean_daemon)

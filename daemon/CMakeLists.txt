@@ -1,6 +1,7 @@
 # Wiring: configuration, the command-line tool and (later) the robocleand service.
 roboclean_component(roboclean_daemon
   SOURCES
+    allergen_pipeline.cpp
     real_executor.cpp
     toml_errors.cpp
     zones_file.cpp
@@ -9,6 +10,7 @@ roboclean_component(roboclean_daemon
     cli/map_command.cpp
     cli/nir_command.cpp
     cli/nir_model_command.cpp
+    cli/nir_scan_command.cpp
     cli/nir_sensor_command.cpp
     cli/scenario_command.cpp
     cli/sim_command.cpp

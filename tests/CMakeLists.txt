@@ -71,3 +71,11 @@ roboclean_test(neato_cassette_test
 roboclean_test(neato_sim_server_test
   SOURCES neato_client/sim_server_e2e_test.cpp
   DEPS roboclean_neato roboclean_simulator roboclean_daemon)
+
+roboclean_test(nir_station_test
+  SOURCES nir_sensor/sensor_station_test.cpp
+  DEPS roboclean_nir)
+
+roboclean_test(allergen_pipeline_test
+  SOURCES daemon/allergen_pipeline_test.cpp
+  DEPS roboclean_daemon)

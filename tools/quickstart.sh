@@ -39,7 +39,9 @@ case "${1:-}" in
     install_packages
     build build
     ctest --test-dir build -j "$JOBS" --output-on-failure
-    build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=Debug
+    # Optimised (-O2) with the sanitizers: the numeric tests would crawl at -O0.
+    build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_BUILD_BENCH=OFF \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
     ;;

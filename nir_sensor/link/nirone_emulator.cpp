@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "nir_sensor/link/nirone_client.hpp"
@@ -14,6 +16,8 @@ double white_signal(double nm) {  // lamp x detector response, peaking near 1720
   double u = (nm - 1720.0) / 260.0;
   return 0.85 - 0.35 * u * u;
 }
+constexpr double kWhiteTileReflectance = 0.99;  // sintered PTFE in the NIR
+
 double dark_signal(double nm) {
   return 0.02 + 0.005 * (nm - 1550.0) / 400.0;
 }
@@ -41,6 +45,16 @@ bool NironeEmulator::set_material(const std::string& name) {
 std::string NironeEmulator::material() const {
   std::lock_guard lock(mutex_);
   return config_.material;
+}
+
+void NironeEmulator::set_white_tile(bool present) {
+  std::lock_guard lock(mutex_);
+  white_tile_ = present;
+}
+
+bool NironeEmulator::white_tile() const {
+  std::lock_guard lock(mutex_);
+  return white_tile_;
 }
 
 void NironeEmulator::inject(const EmulatorFaults& faults) {
@@ -85,11 +99,11 @@ std::string NironeEmulator::feed(std::string_view bytes) {
 }
 
 std::string NironeEmulator::scan_now() {
-  std::normal_distribution<double> noise(0.0, config_.noise);
+  std::normal_distribution<double> noise(0.0, config_.noise / std::sqrt(double(averaging_)));
   last_scan_.clear();
   for (double nm : vector_) {
     double white = white_signal(nm) * lamp_ / 100.0;
-    double r = library_.reflectance(config_.material, nm);
+    double r = white_tile_ ? kWhiteTileReflectance : library_.reflectance(config_.material, nm);
     last_scan_.push_back(static_cast<float>(dark_signal(nm) + white * r + noise(rng_)));
   }
   ++scans_;
@@ -124,7 +138,15 @@ std::string NironeEmulator::handle(const std::string& cmd) {
     return line(fmt::format("Lamp intensity: {}", lamp_));
   }
   if (cmd.starts_with("LM")) return line("Light source mode: " + cmd.substr(2));
-  if (cmd.starts_with("V")) return line("Averaging: " + cmd.substr(1));
+  if (cmd.starts_with("V")) {
+    // "V<point>,<scan>": the sensor averages point x scan readings, so its noise falls by the
+    // square root of that.
+    int point = 1, scan = 1;
+    if (std::sscanf(cmd.c_str() + 1, "%d,%d", &point, &scan) >= 1) {
+      averaging_ = std::max(1, point) * std::max(1, scan);
+    }
+    return line("Averaging: " + cmd.substr(1));
+  }
   auto comma = cmd.find(',');
   if (cmd.starts_with("W") && comma != std::string::npos) {
     auto index = to_long(cmd.substr(1, comma - 1));

@@ -16,7 +16,9 @@ namespace roboclean::nir {
 
 struct EmulatorConfig {
   std::string material = "dust";
-  double noise = 0.002;  // standard deviation, in units of the full-lamp white signal peak (~0.85)
+  // Standard deviation of one reading, in units of the full-lamp white signal peak (~0.85); the
+  // scan's noise is this over the square root of the averaging the host sets (V command).
+  double noise = 0.002;
   uint64_t seed = 1;
   double min_nm = 1550.0;
   double max_nm = 1950.0;
@@ -44,6 +46,11 @@ class NironeEmulator {
   /// What the sensor sees from now on; false if the library has no such material.
   bool set_material(const std::string& name);
   std::string material() const;
+  /// A white reference tile (PTFE, R = 0.99 flat) over the window, hiding the material while on:
+  /// how a robot's base or a fixed station presents its tile. Independent of set_material(), so
+  /// a simulator thread changing the powder cannot spoil a white reference.
+  void set_white_tile(bool present);
+  bool white_tile() const;
   void inject(const EmulatorFaults& faults);
   void set_temperature(double celsius);
   uint64_t scans() const;
@@ -61,6 +68,8 @@ class NironeEmulator {
   std::vector<double> vector_;
   std::vector<float> last_scan_;
   int lamp_ = 0;
+  int averaging_ = 1;  // readings per scan, as set by the host
+  bool white_tile_ = false;
   uint64_t scans_ = 0;
   EmulatorFaults faults_;
 };
