@@ -1,9 +1,15 @@
-# Wiring: configuration, the command-line tool and (later) the robocleand service.
+# Wiring: configuration, the command-line tool and the robocleand service.
 roboclean_component(roboclean_daemon
   SOURCES
     real_executor.cpp
     toml_errors.cpp
     zones_file.cpp
+    config/config_backend.cpp
+    config/config_load.cpp
+    config/config_parse.cpp
+    config/config_reader.cpp
+    config/secrets.cpp
+    service/robocleand.cpp
     cli/args.cpp
     cli/bench_command.cpp
     cli/map_command.cpp
@@ -22,4 +28,10 @@ roboclean_component(roboclean_daemon
 add_executable(roboclean cli/main.cpp)
 target_compile_options(roboclean PRIVATE ${ROBOCLEAN_WARNINGS})
 target_link_libraries(roboclean PRIVATE roboclean_daemon)
+
+add_executable(robocleand robocleand_main.cpp)
+target_compile_options(robocleand PRIVATE ${ROBOCLEAN_WARNINGS})
+target_link_libraries(robocleand PRIVATE roboclean_daemon)
+
 install(TARGETS roboclean RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS robocleand RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

@@ -1,14 +1,18 @@
 #include "daemon/toml_errors.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace roboclean::config {
 
 void ErrorList::add(const toml::source_region& where, std::string_view key,
                     std::string_view reason) {
   std::string file = where.path ? std::string(*where.path) : source_;
+  if (where.begin.line == 0) {  // a key that is absent has no place of its own
+    errors_.push_back(fmt::format("{}: {}: {}", file, key, reason));
+    return;
+  }
   errors_.push_back(
       fmt::format("{}:{}:{}: {}: {}", file, where.begin.line, where.begin.column, key, reason));
 }
@@ -30,8 +34,8 @@ void reject_unknown_keys(const toml::table& table, std::initializer_list<std::st
                          std::string_view prefix, ErrorList& errors) {
   for (const auto& [key, node] : table) {
     if (std::find(known.begin(), known.end(), key.str()) == known.end()) {
-      std::string full = prefix.empty() ? std::string(key.str())
-                                        : fmt::format("{}.{}", prefix, key.str());
+      std::string full =
+          prefix.empty() ? std::string(key.str()) : fmt::format("{}.{}", prefix, key.str());
       errors.add(key.source(), full, "unknown key");
     }
   }

@@ -1,11 +1,11 @@
 // Collecting TOML validation errors as "file:line:column: key: reason".
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "agents/result.hpp"
 
@@ -19,6 +19,8 @@ class ErrorList {
   void add(const toml::node& node, std::string_view key, std::string_view reason) {
     add(node.source(), key, reason);
   }
+  // An error already formatted with its place (a syntax error of another file).
+  void add_line(std::string line) { errors_.push_back(std::move(line)); }
   bool empty() const { return errors_.empty(); }
   const std::vector<std::string>& errors() const { return errors_; }
   std::string joined() const;

@@ -71,3 +71,6 @@ roboclean_test(neato_cassette_test
 roboclean_test(neato_sim_server_test
   SOURCES neato_client/sim_server_e2e_test.cpp
   DEPS roboclean_neato roboclean_simulator roboclean_daemon)
+roboclean_test(daemon_config_test
+  SOURCES daemon/config_test.cpp
+  DEPS roboclean_daemon)

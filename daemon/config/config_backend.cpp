@@ -1,0 +1,270 @@
+// [backend], [factory], [[schedule]] and [[sensors]].
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "daemon/config/config_sections.hpp"
+#include "daemon/config/secrets.hpp"
+#include "daemon/zones_file.hpp"
+
+namespace roboclean::config {
+namespace {
+
+std::shared_ptr<const FactoryMap> load_map(Section& s, std::string_view key,
+                                           std::string& path_out) {
+  auto path = s.file_path(key);
+  if (!path) return nullptr;
+  path_out = *path;
+  auto text = read_text_file(*path);
+  if (!text) {
+    s.error(key, text.error().message);
+    return nullptr;
+  }
+  auto map = parse_factory_map(*text, *path);
+  if (!map) {
+    s.errors().add_line(map.error().message);
+    return nullptr;
+  }
+  return std::make_shared<const FactoryMap>(std::move(*map));
+}
+
+void parse_rates(Section& s, sim::SimulatorConfig& r) {
+  auto rate = [&](std::string_view key, double& field, double max) {
+    if (auto v = s.number(key, 0.0, max)) field = *v;
+  };
+  rate("drain_per_travel_step", r.drain_per_travel_step, 100);
+  rate("drain_per_clean_step", r.drain_per_clean_step, 100);
+  rate("charge_per_step", r.charge_per_step, 100);
+  rate("low_battery", r.low_battery, 100);
+  rate("start_reserve", r.start_reserve, 100);
+  rate("bin_capacity", r.bin_capacity, 1e12);
+  rate("dust_per_cell", r.dust_per_cell, 1e12);
+  rate("dirt_per_hour_per_1000_cells", r.dirt_per_hour_per_1000_cells, 1e12);
+  rate("dirt_units", r.dirt_units, 1e12);
+  if (auto v = s.integer("seed", 0, INT64_MAX)) r.seed = uint64_t(*v);
+}
+
+void parse_simulator(Section s, DaemonConfig& c) {
+  if (!s.present()) {
+    s.error("map", "missing: [backend.simulator] with map = \"...\" is required");
+    return;
+  }
+  if (!s.has("map")) s.error("map", "missing (the factory map file is required)");
+  c.factory_map = load_map(s, "map", c.simulator.map_path);
+  c.factory_map_path = c.simulator.map_path;
+  parse_rates(s, c.simulator.rates);
+  c.simulator.step_period = s.duration("step_period", Duration{1});
+  if (const toml::table* t = s.subtable("adhoc")) {
+    Section a(t, s.key_path("adhoc"), s.errors());
+    AdhocGenerator& g = c.simulator.adhoc;
+    g.enabled = a.boolean("enabled").value_or(true);
+    if (auto v = a.duration("mean_interval", Duration{10})) g.mean_interval = *v;
+    if (auto v = a.integer("seed", 0, INT64_MAX)) g.seed = uint64_t(*v);
+    if (auto v = a.integer("priority", 0, 1000)) g.priority = int32_t(*v);
+    if (auto v = a.duration("deadline")) g.deadline = *v;
+    a.reject_unknown();
+  }
+  s.reject_unknown();
+}
+
+SecretRef secret_ref(Section& s, const std::string& base, bool required) {
+  SecretRef ref;
+  ref.credential = s.string(base + "_credential").value_or("");
+  ref.file = s.file_path(base + "_file").value_or("");
+  if (!ref.credential.empty() && !ref.file.empty()) {
+    s.error(base + "_file", fmt::format("give {0}_credential or {0}_file, not both", base));
+  } else if (required && ref.credential.empty() && ref.file.empty()) {
+    s.error(base + "_credential",
+            fmt::format("missing: {0}_credential (systemd credential name) or {0}_file", base));
+  }
+  return ref;
+}
+
+Secret resolve(Section& s, const std::string& base, const SecretRef& ref, const Environment& env) {
+  if (ref.credential.empty() && ref.file.empty()) return {};
+  auto secret = read_secret(ref, env.credentials_directory);
+  if (!secret) {
+    s.error(base + (ref.credential.empty() ? "_file" : "_credential"), secret.error().message);
+    return {};
+  }
+  return *secret;
+}
+
+void check_url(Section& s, std::string_view key, const std::string& url) {
+  if (!url.empty() && !url.starts_with("https://")) s.error(key, "must be an https:// URL");
+}
+
+void parse_neato(Section s, const Environment& env, DaemonConfig& c) {
+  NeatoSettings& n = c.neato;
+  if (auto v = s.string("beehive_url")) n.beehive_url = *v;
+  if (auto v = s.string("nucleo_url")) n.nucleo_url = *v;
+  check_url(s, "beehive_url", n.beehive_url);
+  check_url(s, "nucleo_url", n.nucleo_url);
+  if (auto v = s.string("vendor")) n.vendor = *v;
+  auto auth = s.choice("auth", {"password", "token"}).value_or("password");
+  n.auth = auth == "token" ? NeatoSettings::Auth::Token : NeatoSettings::Auth::Password;
+  n.email = s.string("email").value_or("");
+  n.password_ref = secret_ref(s, "password", n.auth == NeatoSettings::Auth::Password);
+  n.token_ref = secret_ref(s, "token", n.auth == NeatoSettings::Auth::Token);
+  if (n.auth == NeatoSettings::Auth::Password && n.email.empty()) {
+    s.error("email", "missing (auth = \"password\" needs the account's e-mail)");
+  }
+  n.password = resolve(s, "password", n.password_ref, env);
+  n.token = resolve(s, "token", n.token_ref, env);
+  n.ca_file = s.file_path("ca_file").value_or("");
+  n.pinned_public_key = s.string("pinned_public_key").value_or("");
+  n.robots = s.strings("robots").value_or(std::vector<std::string>{});
+  n.create_boundaries = s.boolean("create_boundaries").value_or(false);
+  if (const toml::array* zones = s.table_array("zones")) {
+    for (size_t i = 0; i < zones->size(); ++i) {
+      Section z((*zones)[i].as_table(), fmt::format("{}.zones[{}]", s.path(), i), s.errors());
+      NeatoZoneBinding b;
+      b.zone = z.integer("zone", 0, INT64_MAX).value_or(0);
+      b.serial = z.string("serial").value_or("");
+      b.map_id = z.string("map_id").value_or("");
+      b.boundary_id = z.string("boundary_id").value_or("");
+      for (const char* key : {"zone", "serial", "map_id", "boundary_id"}) {
+        if (!z.has(key)) z.error(key, "missing");
+      }
+      z.reject_unknown();
+      n.zones.push_back(std::move(b));
+    }
+  }
+  s.reject_unknown();
+}
+
+}  // namespace
+
+void parse_backend(Section s, const Environment& env, DaemonConfig& c) {
+  auto kind = s.choice("kind", {"simulator", "neato"}).value_or("simulator");
+  c.backend = kind == "neato" ? BackendKind::Neato : BackendKind::Simulator;
+  const toml::table* sim = s.subtable("simulator");
+  const toml::table* neato = s.subtable("neato");
+  if (c.backend == BackendKind::Simulator) {
+    parse_simulator(Section(sim, s.key_path("simulator"), s.errors()), c);
+    if (neato != nullptr) s.error("neato", "set, but backend.kind is \"simulator\"");
+  } else {
+    parse_neato(Section(neato, s.key_path("neato"), s.errors()), env, c);
+    if (sim != nullptr) s.error("simulator", "set, but backend.kind is \"neato\"");
+  }
+  s.reject_unknown();
+}
+
+void parse_factory(Section s, DaemonConfig& c) {
+  if (s.has("map")) {
+    if (c.backend == BackendKind::Simulator) {
+      s.error("map",
+              "the simulator's map is backend.simulator.map; factory.map is for real "
+              "robots");
+      s.node("map");
+    } else {
+      c.factory_map = load_map(s, "map", c.factory_map_path);
+    }
+  }
+  if (auto path = s.file_path("zones_file")) {
+    auto text = read_text_file(*path);
+    if (!text) {
+      s.error("zones_file", text.error().message);
+    } else if (auto doc = parse_toml(*text, *path); !doc) {
+      s.errors().add_line(doc.error().message);
+    } else {
+      reject_unknown_keys(*doc, {"zones"}, "", s.errors());
+      c.zones = parse_zones(*doc, c.factory_map ? &c.factory_map->grid : nullptr, s.errors());
+    }
+  }
+  s.reject_unknown();
+}
+
+void parse_schedule(Section& top, DaemonConfig& c) {
+  const toml::array* list = top.table_array("schedule");
+  if (list == nullptr) return;
+  for (size_t i = 0; i < list->size(); ++i) {
+    Section s((*list)[i].as_table(), fmt::format("schedule[{}]", i), top.errors());
+    ScheduleEntry e;
+    if (const toml::node* z = s.node("zone")) {
+      if (z->is_integer()) {
+        e.zone = std::to_string(*z->value<int64_t>());
+      } else if (z->is_string()) {
+        e.zone = *z->value<std::string>();
+      } else {
+        s.error("zone", "must be a zone id, name or alias");
+      }
+      if (!e.zone.empty() && find_zone(c.zones, e.zone) == nullptr) {
+        s.error("zone", fmt::format("no zone \"{}\" (by id, name or alias)", e.zone));
+      }
+    } else {
+      s.error("zone", "missing");
+    }
+    if (auto times = s.strings("at")) {
+      for (const auto& t : *times) {
+        if (auto m = parse_time_of_day(t)) {
+          e.minutes.push_back(*m);
+        } else {
+          s.error("at", fmt::format("\"{}\" is not a time of day HH:MM", t));
+        }
+      }
+      if (times->empty()) s.error("at", "needs at least one time of day");
+    } else if (!s.has("at")) {
+      s.error("at", "missing (times of day such as [\"06:00\", \"14:00\"])");
+    }
+    if (auto v = s.duration("deadline")) e.deadline = *v;
+    if (auto v = s.integer("priority", 0, 1000)) e.priority = int32_t(*v);
+    s.reject_unknown();
+    c.schedule.push_back(std::move(e));
+  }
+}
+
+void parse_sensors(Section& top, DaemonConfig& c) {
+  const toml::array* list = top.table_array("sensors");
+  if (list == nullptr) return;
+  std::set<std::string> ids;
+  for (size_t i = 0; i < list->size(); ++i) {
+    Section s((*list)[i].as_table(), fmt::format("sensors[{}]", i), top.errors());
+    SensorSettings e;
+    e.id = s.string("id").value_or("");
+    if (e.id.empty()) s.error("id", "missing (a name for the sensor)");
+    if (!e.id.empty() && !ids.insert(e.id).second) s.error("id", "duplicate sensor id");
+    auto transport = s.choice("transport", {"ble", "rfcomm", "serial"});
+    if (!transport && !s.has("transport")) s.error("transport", "missing (ble, rfcomm or serial)");
+    e.transport = transport == "rfcomm"   ? SensorTransport::Rfcomm
+                  : transport == "serial" ? SensorTransport::Serial
+                                          : SensorTransport::Ble;
+    e.address = s.string("address").value_or("");
+    if (e.address.empty()) s.error("address", "missing (MAC address or serial device)");
+    if (auto r = s.integer("robot", 1, 10'000)) {
+      e.robot = RobotId(*r);
+      if (c.factory_map && *r > c.factory_map->robot_count) {
+        s.error("robot", fmt::format("robot {} is not on the map ({} robots)", *r,
+                                     c.factory_map->robot_count));
+      }
+    }
+    if (auto z = s.integer("zone", 0, INT64_MAX)) {
+      e.zone = *z;
+      if (find_zone(c.zones, std::to_string(*z)) == nullptr) {
+        s.error("zone", fmt::format("no zone {}", *z));
+      }
+    }
+    if (e.robot.has_value() == e.zone.has_value() && !s.has("robot") && !s.has("zone")) {
+      s.error("robot", "give the robot that carries the sensor or the zone it watches");
+    } else if (s.has("robot") && s.has("zone")) {
+      s.error("zone", "give robot or zone, not both");
+    }
+    if (auto m = s.file_path("model")) {
+      e.model_file = *m;
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(*m, ec)) {
+        s.error("model", fmt::format("{}: no such file", *m));
+      }
+    } else if (!s.has("model")) {
+      s.error("model", "missing (the allergen classifier model file)");
+    }
+    if (auto v = s.integer("priority", 0, 1000)) e.priority = int32_t(*v);
+    if (auto v = s.duration("deadline")) e.deadline = *v;
+    s.reject_unknown();
+    c.sensors.push_back(std::move(e));
+  }
+}
+
+}  // namespace roboclean::config

@@ -1,0 +1,145 @@
+// Validation of the merged document, section by section; backend sections are in
+// config_backend.cpp.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <set>
+
+#include "daemon/config/config_load.hpp"
+#include "daemon/config/config_reader.hpp"
+#include "daemon/config/config_sections.hpp"
+#include "daemon/zones_file.hpp"
+
+namespace roboclean::config {
+namespace {
+
+constexpr std::string_view kLevels[] = {"trace", "debug",    "info", "warn",
+                                        "error", "critical", "off"};
+constexpr std::string_view kComponents[] = {"daemon", "api",     "store",  "fleet",
+                                            "agents", "backend", "sensors"};
+
+bool valid_listen(const std::string& address) {
+  auto colon = address.rfind(':');
+  if (colon == std::string::npos || colon == 0) return false;
+  std::string_view port(address.data() + colon + 1, address.size() - colon - 1);
+  int value = -1;
+  auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+  return ec == std::errc() && end == port.data() + port.size() && value >= 0 && value <= 65535;
+}
+
+void parse_api(Section s, const Environment& env, DaemonConfig& c) {
+  if (auto listen = s.strings("listen")) {
+    for (const auto& a : *listen) {
+      if (!valid_listen(a)) {
+        s.error("listen", fmt::format("\"{}\" is not HOST:PORT (port 0-65535)", a));
+      }
+    }
+    c.api.listen = *listen;
+  }
+  if (s.has("socket")) {
+    c.api.socket = s.file_path("socket").value_or("");
+  } else if (!env.runtime_directory.empty()) {
+    c.api.socket = env.runtime_directory + "/api.sock";
+  }
+  if (auto token = s.file_path("token_file")) c.api.token_file = *token;
+  if (auto dir = s.file_path("static_dir")) c.api.static_dir = *dir;
+  if (c.api.listen.empty() && c.api.socket.empty()) {
+    s.error("listen", "the API needs a TCP address or a Unix socket");
+  }
+  s.reject_unknown();
+}
+
+void parse_paths(Section s, const Environment& env, DaemonConfig& c) {
+  c.state_dir = s.file_path("state_dir").value_or(env.state_directory);
+  c.logs_dir = s.file_path("logs_dir").value_or(env.logs_directory);
+  if (c.state_dir.empty()) {
+    s.error("state_dir",
+            "not set, and $STATE_DIRECTORY is empty (systemd sets it from "
+            "StateDirectory=)");
+  }
+  if (c.logs_dir.empty() && !c.state_dir.empty()) c.logs_dir = c.state_dir + "/logs";
+  if (c.api.token_file.empty() && !c.state_dir.empty())
+    c.api.token_file = c.state_dir + "/api-token";
+  s.reject_unknown();
+}
+
+void parse_log(Section s, DaemonConfig& c) {
+  if (auto level = s.choice("level", kLevels)) c.log.level = *level;
+  if (const toml::table* t = s.subtable("components")) {
+    Section comp(t, s.key_path("components"), s.errors());
+    for (const auto& [key, node] : *t) {
+      std::string name(key.str());
+      if (std::find(std::begin(kComponents), std::end(kComponents), name) ==
+          std::end(kComponents)) {
+        comp.errors().add(
+            key.source(), comp.key_path(name),
+            "unknown component (daemon, api, store, fleet, agents, backend, sensors)");
+        comp.node(name);
+        continue;
+      }
+      if (auto level = comp.choice(name, kLevels)) c.log.components[name] = *level;
+    }
+  }
+  s.reject_unknown();
+}
+
+void parse_fleet(Section s, DaemonConfig& c) {
+  if (auto v = s.string("strategy")) {
+    if (v->empty()) s.error("strategy", "must name a bid strategy, such as \"paper\"");
+    c.strategy = *v;
+  }
+  if (auto v = s.duration("poll_interval", Duration{100})) c.poll_interval = *v;
+  if (auto v = s.duration("bid_timeout", Duration{1})) c.bid_timeout = *v;
+  if (auto v = s.integer("seed", 0, INT64_MAX)) c.seed = uint64_t(*v);
+  if (auto v = s.duration("default_deadline", Duration{1000})) c.default_deadline = *v;
+  s.reject_unknown();
+}
+
+}  // namespace
+
+DaemonConfig parse_config(const toml::table& root, const Environment& env, ErrorList& errors) {
+  DaemonConfig c;
+  Section top(&root, "", errors);
+  if (!top.has("config_version")) {
+    top.error("config_version",
+              fmt::format("missing (config_version = {} is required)", kConfigVersion));
+    top.node("config_version");
+  } else if (auto v = top.integer("config_version", 0, INT64_MAX); v && *v != kConfigVersion) {
+    top.error("config_version", fmt::format("version {} is not supported; this robocleand reads "
+                                            "version {}",
+                                            *v, kConfigVersion));
+  }
+  parse_backend(Section(top.subtable("backend"), "backend", errors), env, c);
+  parse_factory(Section(top.subtable("factory"), "factory", errors), c);
+  // Inline zones join the zones file's; ids must stay unique across both.
+  if (const toml::node* zones = top.node("zones")) {
+    (void)zones;
+    const Grid* grid = c.factory_map ? &c.factory_map->grid : nullptr;
+    auto inline_zones = parse_zones(root, grid, errors);
+    for (auto& z : inline_zones) {
+      if (std::any_of(c.zones.begin(), c.zones.end(),
+                      [&](const Zone& o) { return o.id == z.id; })) {
+        errors.add(*zones, "zones", fmt::format("zone id {} is also in the zones file", z.id));
+      } else {
+        c.zones.push_back(std::move(z));
+      }
+    }
+  }
+  parse_fleet(Section(top.subtable("fleet"), "fleet", errors), c);
+  parse_schedule(top, c);
+  parse_sensors(top, c);
+  parse_api(Section(top.subtable("api"), "api", errors), env, c);
+  parse_paths(Section(top.subtable("paths"), "paths", errors), env, c);
+  parse_log(Section(top.subtable("log"), "log", errors), c);
+  {
+    Section stop(top.subtable("stop"), "stop", errors);
+    c.send_robots_home_on_stop = stop.boolean("send_robots_home").value_or(false);
+    stop.reject_unknown();
+  }
+  top.reject_unknown();
+  return c;
+}
+
+}  // namespace roboclean::config

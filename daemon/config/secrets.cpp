@@ -1,0 +1,60 @@
+#include "daemon/config/secrets.hpp"
+
+#include <fmt/format.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "daemon/zones_file.hpp"
+
+namespace roboclean::config {
+
+std::string SecretRef::describe() const {
+  if (!credential.empty()) return fmt::format("credential \"{}\"", credential);
+  if (!file.empty()) return fmt::format("file {}", file);
+  return "nothing";
+}
+
+Result<void> check_private_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    return fail(Errc::Io, fmt::format("{}: {}", path, std::strerror(errno)));
+  }
+  if ((st.st_mode & 077) != 0) {
+    return fail(Errc::Invalid,
+                fmt::format("{}: readable by group or others (mode {:04o}); chmod 0600 it or use "
+                            "LoadCredential=",
+                            path, st.st_mode & 07777));
+  }
+  return {};
+}
+
+Result<Secret> read_secret(const SecretRef& ref, const std::string& credentials_directory) {
+  std::string path;
+  if (!ref.credential.empty()) {
+    if (credentials_directory.empty()) {
+      return fail(Errc::NotFound,
+                  fmt::format("credential \"{}\": $CREDENTIALS_DIRECTORY is not set (add "
+                              "LoadCredential={}:<file> to the unit)",
+                              ref.credential, ref.credential));
+    }
+    if (ref.credential.find('/') != std::string::npos) {
+      return fail(Errc::Invalid,
+                  fmt::format("credential \"{}\": a name, not a path", ref.credential));
+    }
+    path = credentials_directory + "/" + ref.credential;
+  } else {
+    path = ref.file;
+    if (auto ok = check_private_file(path); !ok) return std::unexpected(ok.error());
+  }
+  auto text = read_text_file(path);
+  if (!text) return std::unexpected(text.error());
+  std::string value = std::move(*text);
+  while (!value.empty() && (value.back() == '\n' || value.back() == '\r'))
+    value.pop_back();
+  if (value.empty()) return fail(Errc::Invalid, fmt::format("{}: the secret is empty", path));
+  return Secret(std::move(value));
+}
+
+}  // namespace roboclean::config
