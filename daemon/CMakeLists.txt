@@ -1,4 +1,8 @@
 # Wiring: configuration, the command-line tool and the robocleand service.
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(spdlog REQUIRED)
 roboclean_component(roboclean_daemon
   SOURCES
     real_executor.cpp
@@ -10,6 +14,8 @@ roboclean_component(roboclean_daemon
     config/config_reader.cpp
     config/secrets.cpp
     service/robocleand.cpp
+    store/sqlite.cpp
+    store/sqlite_store.cpp
     cli/args.cpp
     cli/bench_command.cpp
     cli/map_command.cpp
@@ -22,8 +28,9 @@ roboclean_component(roboclean_daemon
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp
     scenario/scenario_runner.cpp
-  DEPS roboclean_agents roboclean_simulator roboclean_nir tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-    Threads::Threads)
+  DEPS roboclean_agents roboclean_simulator roboclean_nir tomlplusplus::tomlplusplus
+    nlohmann_json::nlohmann_json PkgConfig::SQLITE3 PkgConfig::HTTPLIB PkgConfig::LIBSYSTEMD
+    spdlog::spdlog Threads::Threads)
 
 add_executable(roboclean cli/main.cpp)
 target_compile_options(roboclean PRIVATE ${ROBOCLEAN_WARNINGS})

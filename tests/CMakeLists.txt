@@ -74,3 +74,7 @@ roboclean_test(neato_sim_server_test
 roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp
   DEPS roboclean_daemon)
+
+roboclean_test(daemon_store_test
+  SOURCES daemon/store_test.cpp
+  DEPS roboclean_daemon)

@@ -1,0 +1,368 @@
+// Store on SQLite: WAL journal, synchronous=FULL (a commit is on disk before the caller replies),
+// schema versioned through PRAGMA user_version with one migration per version.
+#include <fmt/format.h>
+
+#include <array>
+#include <nlohmann/json.hpp>
+
+#include "daemon/store/sqlite.hpp"
+#include "daemon/store/store.hpp"
+
+namespace roboclean::store {
+namespace {
+
+// Migration i takes the schema from version i to i + 1. Never edit a released one; add another.
+constexpr std::array<const char*, kSchemaVersion> kMigrations = {
+    R"(CREATE TABLE tasks(
+         id INTEGER PRIMARY KEY, zone INTEGER NOT NULL, deadline_ms INTEGER NOT NULL,
+         priority INTEGER NOT NULL, origin TEXT NOT NULL, arrival INTEGER NOT NULL,
+         state TEXT NOT NULL, manager INTEGER, robot INTEGER, submitted_ms INTEGER NOT NULL,
+         started_ms INTEGER, finished_ms INTEGER, auctions INTEGER NOT NULL DEFAULT 0,
+         note TEXT NOT NULL DEFAULT '');
+       CREATE INDEX tasks_state ON tasks(state);
+       CREATE TABLE task_history(
+         id INTEGER PRIMARY KEY, task INTEGER NOT NULL REFERENCES tasks(id),
+         at_ms INTEGER NOT NULL, state TEXT NOT NULL, robot INTEGER);
+       CREATE TABLE zones(
+         id INTEGER PRIMARY KEY, name TEXT NOT NULL, aliases TEXT NOT NULL,
+         x0 INTEGER NOT NULL, y0 INTEGER NOT NULL, x1 INTEGER NOT NULL, y1 INTEGER NOT NULL,
+         removed INTEGER NOT NULL DEFAULT 0);
+       CREATE TABLE alerts(
+         id INTEGER PRIMARY KEY, at_ms INTEGER NOT NULL, sensor TEXT NOT NULL,
+         allergen TEXT NOT NULL, confidence REAL NOT NULL, robot INTEGER, zone INTEGER,
+         task INTEGER, acknowledged_ms INTEGER, acknowledged_by TEXT NOT NULL DEFAULT '');
+       CREATE TABLE events(
+         id INTEGER PRIMARY KEY, at_ms INTEGER NOT NULL, kind TEXT NOT NULL,
+         data TEXT NOT NULL);)",
+    R"(CREATE INDEX task_history_task ON task_history(task);
+       CREATE INDEX alerts_open ON alerts(acknowledged_ms);)",
+};
+
+constexpr int64_t kEventsKept = 100'000;
+
+int64_t ms(TimePoint t) {
+  return t.time_since_epoch().count();
+}
+TimePoint at_ms(int64_t v) {
+  return TimePoint(Duration(v));
+}
+std::optional<int64_t> opt_ms(const std::optional<TimePoint>& t) {
+  return t ? std::optional<int64_t>(ms(*t)) : std::nullopt;
+}
+std::optional<TimePoint> opt_tp(const std::optional<int64_t>& v) {
+  return v ? std::optional<TimePoint>(at_ms(*v)) : std::nullopt;
+}
+
+constexpr const char* kTaskColumns =
+    "id, zone, deadline_ms, priority, origin, arrival, state, manager, robot, submitted_ms, "
+    "started_ms, finished_ms, auctions, note";
+
+TaskRecord read_task(const Statement& s) {
+  TaskRecord r;
+  r.task.id = s.integer(0);
+  r.task.zone = s.integer(1);
+  r.task.deadline = at_ms(s.integer(2));
+  r.task.priority = int32_t(s.integer(3));
+  r.task.origin = task_origin_from_string(s.text(4)).value_or(TaskOrigin::Operator);
+  r.task.arrival = uint64_t(s.integer(5));
+  r.task.state = task_state_from_string(s.text(6)).value_or(TaskState::Queued);
+  if (auto v = s.optional(7)) r.manager = RobotId(*v);
+  if (auto v = s.optional(8)) r.robot = RobotId(*v);
+  r.submitted = at_ms(s.integer(9));
+  r.started = opt_tp(s.optional(10));
+  r.finished = opt_tp(s.optional(11));
+  r.auctions = int32_t(s.integer(12));
+  r.note = s.text(13);
+  return r;
+}
+
+class SqliteStore final : public Store {
+ public:
+  explicit SqliteStore(Database db) : db_(std::move(db)) {}
+
+  Result<void> migrate() {
+    Statement v = db_.prepare("PRAGMA user_version");
+    auto row = v.step();
+    if (!row) return std::unexpected(row.error());
+    int64_t version = v.integer(0);
+    if (version > kSchemaVersion) {
+      return fail(Errc::Invalid, fmt::format("database schema version {} is newer than this "
+                                             "robocleand ({}); refusing to touch it",
+                                             version, kSchemaVersion));
+    }
+    for (int64_t i = version; i < kSchemaVersion; ++i) {
+      std::string sql = fmt::format("BEGIN; {}; PRAGMA user_version = {}; COMMIT;",
+                                    kMigrations[size_t(i)], i + 1);
+      if (auto ok = db_.exec(sql); !ok) {
+        (void)db_.exec("ROLLBACK");
+        return fail(Errc::Io, fmt::format("migration to schema {}: {}", i + 1, ok.error().message));
+      }
+    }
+    return {};
+  }
+
+  Result<void> save_task(const TaskRecord& r, TimePoint now) override {
+    if (auto ok = db_.exec("BEGIN IMMEDIATE"); !ok) return ok;
+    auto done = [&](Result<void> result) {
+      if (!result) {
+        (void)db_.exec("ROLLBACK");
+        return result;
+      }
+      return db_.exec("COMMIT");
+    };
+    Statement prev = db_.prepare("SELECT state, robot FROM tasks WHERE id = ?");
+    prev.bind(1, int64_t(r.task.id));
+    auto found = prev.step();
+    if (!found) return done(std::unexpected(found.error()));
+    bool changed = !*found || prev.text(0) != to_string(r.task.state) ||
+                   prev.optional(1) != (r.robot ? std::optional<int64_t>(*r.robot) : std::nullopt);
+    Statement up = db_.prepare(fmt::format(
+        "INSERT OR REPLACE INTO tasks({}) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)", kTaskColumns));
+    up.bind(1, int64_t(r.task.id))
+        .bind(2, int64_t(r.task.zone))
+        .bind(3, ms(r.task.deadline))
+        .bind(4, int64_t(r.task.priority))
+        .bind(5, std::string_view(to_string(r.task.origin)))
+        .bind(6, int64_t(r.task.arrival))
+        .bind(7, std::string_view(to_string(r.task.state)))
+        .bind(8, r.manager)
+        .bind(9, r.robot)
+        .bind(10, ms(r.submitted))
+        .bind(11, opt_ms(r.started))
+        .bind(12, opt_ms(r.finished))
+        .bind(13, int64_t(r.auctions))
+        .bind(14, std::string_view(r.note));
+    if (auto ok = up.run(); !ok) return done(ok);
+    if (changed) {
+      Statement h =
+          db_.prepare("INSERT INTO task_history(task, at_ms, state, robot) VALUES(?,?,?,?)");
+      h.bind(1, int64_t(r.task.id))
+          .bind(2, ms(now))
+          .bind(3, std::string_view(to_string(r.task.state)))
+          .bind(4, r.robot);
+      if (auto ok = h.run(); !ok) return done(ok);
+    }
+    return done({});
+  }
+
+  Result<std::vector<TaskRecord>> tasks(const TaskFilter& f) override {
+    std::string sql = fmt::format("SELECT {} FROM tasks WHERE 1", kTaskColumns);
+    if (f.state) sql += " AND state = ?1";
+    if (f.zone) sql += " AND zone = ?2";
+    if (f.robot) sql += " AND robot = ?3";
+    if (f.origin) sql += " AND origin = ?4";
+    if (f.unfinished_only) sql += " AND state NOT IN ('done', 'failed', 'cancelled')";
+    sql += " ORDER BY id DESC LIMIT ?5";
+    Statement s = db_.prepare(sql);
+    if (f.state) s.bind(1, std::string_view(to_string(*f.state)));
+    if (f.zone) s.bind(2, int64_t(*f.zone));
+    if (f.robot) s.bind(3, int64_t(*f.robot));
+    if (f.origin) s.bind(4, std::string_view(to_string(*f.origin)));
+    s.bind(5, int64_t(f.limit));
+    std::vector<TaskRecord> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) break;
+      out.push_back(read_task(s));
+    }
+    std::reverse(out.begin(), out.end());
+    return out;
+  }
+
+  Result<std::optional<TaskRecord>> task(TaskId id) override {
+    Statement s = db_.prepare(fmt::format("SELECT {} FROM tasks WHERE id = ?", kTaskColumns));
+    s.bind(1, int64_t(id));
+    auto row = s.step();
+    if (!row) return std::unexpected(row.error());
+    if (!*row) return std::optional<TaskRecord>();
+    return std::optional<TaskRecord>(read_task(s));
+  }
+
+  Result<std::vector<TaskHistoryEntry>> history(TaskId id) override {
+    Statement s =
+        db_.prepare("SELECT at_ms, state, robot FROM task_history WHERE task = ? ORDER BY id");
+    s.bind(1, int64_t(id));
+    std::vector<TaskHistoryEntry> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      TaskHistoryEntry e{
+          at_ms(s.integer(0)), task_state_from_string(s.text(1)).value_or(TaskState::Queued), {}};
+      if (auto r = s.optional(2)) e.robot = RobotId(*r);
+      out.push_back(e);
+    }
+  }
+
+  Result<TaskId> max_task_id() override {
+    Statement s = db_.prepare("SELECT COALESCE(MAX(id), 0) FROM tasks");
+    auto row = s.step();
+    if (!row) return std::unexpected(row.error());
+    return TaskId(s.integer(0));
+  }
+
+  Result<void> put_zone(const Zone& z) override {
+    Statement s = db_.prepare(
+        "INSERT OR REPLACE INTO zones(id, name, aliases, x0, y0, x1, y1, removed) "
+        "VALUES(?,?,?,?,?,?,?,0)");
+    s.bind(1, int64_t(z.id))
+        .bind(2, std::string_view(z.name))
+        .bind(3, std::string_view(nlohmann::json(z.aliases).dump()))
+        .bind(4, int64_t(z.rect.x0))
+        .bind(5, int64_t(z.rect.y0))
+        .bind(6, int64_t(z.rect.x1))
+        .bind(7, int64_t(z.rect.y1));
+    return s.run();
+  }
+
+  Result<void> remove_zone(ZoneId id) override {
+    Statement s = db_.prepare(
+        "INSERT INTO zones(id, name, aliases, x0, y0, x1, y1, removed) VALUES(?, '', '[]', 0, 0, "
+        "0, 0, 1) ON CONFLICT(id) DO UPDATE SET removed = 1");
+    s.bind(1, int64_t(id));
+    return s.run();
+  }
+
+  Result<ZoneChanges> zone_changes() override {
+    Statement s =
+        db_.prepare("SELECT id, name, aliases, x0, y0, x1, y1, removed FROM zones ORDER BY id");
+    ZoneChanges out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      if (s.integer(7) != 0) {
+        out.removed.push_back(s.integer(0));
+        continue;
+      }
+      Zone z;
+      z.id = s.integer(0);
+      z.name = s.text(1);
+      auto aliases = nlohmann::json::parse(s.text(2), nullptr, false);
+      if (aliases.is_array()) {
+        for (const auto& a : aliases) {
+          if (a.is_string()) z.aliases.push_back(a.get<std::string>());
+        }
+      }
+      z.rect = Rect{int32_t(s.integer(3)), int32_t(s.integer(4)), int32_t(s.integer(5)),
+                    int32_t(s.integer(6))};
+      out.added.push_back(std::move(z));
+    }
+  }
+
+  Result<int64_t> add_alert(const AllergenAlert& a) override {
+    Statement s = db_.prepare(
+        "INSERT INTO alerts(at_ms, sensor, allergen, confidence, robot, zone, task) "
+        "VALUES(?,?,?,?,?,?,?)");
+    s.bind(1, ms(a.at))
+        .bind(2, std::string_view(a.sensor))
+        .bind(3, std::string_view(a.allergen))
+        .bind(4, a.confidence)
+        .bind(5, a.robot)
+        .bind(6, a.zone)
+        .bind(7, a.task);
+    if (auto ok = s.run(); !ok) return std::unexpected(ok.error());
+    return int64_t(sqlite3_last_insert_rowid(db_.handle()));
+  }
+
+  Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) override {
+    Statement s = db_.prepare(
+        "UPDATE alerts SET acknowledged_ms = COALESCE(acknowledged_ms, ?), acknowledged_by = "
+        "CASE WHEN acknowledged_ms IS NULL THEN ? ELSE acknowledged_by END WHERE id = ?");
+    s.bind(1, ms(at)).bind(2, std::string_view(by)).bind(3, id);
+    if (auto ok = s.run(); !ok) return std::unexpected(ok.error());
+    return sqlite3_changes(db_.handle()) > 0;
+  }
+
+  Result<std::vector<AllergenAlert>> alerts(bool open_only, size_t limit) override {
+    Statement s = db_.prepare(fmt::format(
+        "SELECT id, at_ms, sensor, allergen, confidence, robot, zone, task, acknowledged_ms, "
+        "acknowledged_by FROM alerts {} ORDER BY id DESC LIMIT ?",
+        open_only ? "WHERE acknowledged_ms IS NULL" : ""));
+    s.bind(1, int64_t(limit));
+    std::vector<AllergenAlert> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      AllergenAlert a;
+      a.id = s.integer(0);
+      a.at = at_ms(s.integer(1));
+      a.sensor = s.text(2);
+      a.allergen = s.text(3);
+      a.confidence = s.real(4);
+      if (auto v = s.optional(5)) a.robot = RobotId(*v);
+      a.zone = s.optional(6);
+      a.task = s.optional(7);
+      a.acknowledged = opt_tp(s.optional(8));
+      a.acknowledged_by = s.text(9);
+      out.push_back(std::move(a));
+    }
+  }
+
+  Result<void> append_event(TimePoint at, std::string_view kind, std::string_view data) override {
+    Statement s = db_.prepare("INSERT INTO events(at_ms, kind, data) VALUES(?,?,?)");
+    s.bind(1, ms(at)).bind(2, kind).bind(3, data);
+    if (auto ok = s.run(); !ok) return ok;
+    // Keep the log bounded; pruning now and then is enough.
+    int64_t id = sqlite3_last_insert_rowid(db_.handle());
+    if (id % 1000 == 0) {
+      Statement prune = db_.prepare("DELETE FROM events WHERE id <= ?");
+      prune.bind(1, id - kEventsKept);
+      return prune.run();
+    }
+    return {};
+  }
+
+  Result<std::vector<StoredEvent>> events(int64_t after_id, size_t limit) override {
+    Statement s =
+        db_.prepare("SELECT id, at_ms, kind, data FROM events WHERE id > ? ORDER BY id LIMIT ?");
+    s.bind(1, after_id).bind(2, int64_t(limit));
+    std::vector<StoredEvent> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      out.push_back({s.integer(0), at_ms(s.integer(1)), s.text(2), s.text(3)});
+    }
+  }
+
+ private:
+  Database db_;
+};
+
+Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal) {
+  auto db = Database::open(path);
+  if (!db) return std::unexpected(db.error());
+  if (wal) {
+    Statement mode = db->prepare("PRAGMA journal_mode = WAL");
+    auto row = mode.step();
+    if (!row) return std::unexpected(row.error());
+    if (mode.text(0) != "wal") {
+      return fail(Errc::Io,
+                  fmt::format("{}: cannot switch to WAL (journal mode {})", path, mode.text(0)));
+    }
+  }
+  if (auto ok = db->exec("PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;"); !ok) {
+    return std::unexpected(ok.error());
+  }
+  auto store = std::make_unique<SqliteStore>(std::move(*db));
+  if (auto ok = store->migrate(); !ok) {
+    return fail(ok.error().code, fmt::format("{}: {}", path, ok.error().message));
+  }
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path) {
+  return open_at(path, true);
+}
+
+std::unique_ptr<Store> make_memory_store() {
+  auto store = open_at(":memory:", false);
+  return store ? std::move(*store) : nullptr;
+}
+
+}  // namespace roboclean::store

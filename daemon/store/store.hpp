@@ -1,0 +1,95 @@
+// What robocleand keeps across restarts: tasks and their history, zones changed at run time,
+// allergen alerts and an event log. One real implementation (SQLite) and one in memory for tests.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "agents/fleet.hpp"
+#include "agents/result.hpp"
+
+namespace roboclean::store {
+
+struct AllergenAlert {
+  int64_t id = 0;
+  TimePoint at{};
+  std::string sensor;
+  std::string allergen;
+  double confidence = 0.0;
+  std::optional<RobotId> robot;
+  std::optional<ZoneId> zone;
+  std::optional<TaskId> task;  // the cleaning task it caused
+  std::optional<TimePoint> acknowledged;
+  std::string acknowledged_by;
+};
+
+struct StoredEvent {
+  int64_t id = 0;
+  TimePoint at{};
+  std::string kind;
+  std::string data;  // JSON
+};
+
+struct TaskFilter {
+  std::optional<TaskState> state;
+  std::optional<ZoneId> zone;
+  std::optional<RobotId> robot;
+  std::optional<TaskOrigin> origin;
+  bool unfinished_only = false;
+  size_t limit = 1000;  // the newest ones
+};
+
+struct TaskHistoryEntry {
+  TimePoint at{};
+  TaskState state = TaskState::Queued;
+  std::optional<RobotId> robot;
+};
+
+struct ZoneChanges {
+  std::vector<Zone> added;      // added or replaced through the API
+  std::vector<ZoneId> removed;  // removed through the API (also zones of the config)
+};
+
+/// Durable state. Every write is committed before it returns, so a caller that acknowledges
+/// after a successful write never loses what it acknowledged.
+class Store {
+ public:
+  virtual ~Store() = default;
+
+  /// Inserts or updates a task; appends a history entry when its state changed.
+  virtual Result<void> save_task(const TaskRecord& task, TimePoint now) = 0;
+  /// Tasks matching @p filter, in id order.
+  virtual Result<std::vector<TaskRecord>> tasks(const TaskFilter& filter) = 0;
+  virtual Result<std::optional<TaskRecord>> task(TaskId id) = 0;
+  virtual Result<std::vector<TaskHistoryEntry>> history(TaskId id) = 0;
+  /// The largest task id ever stored (0 when none), so ids are never reused.
+  virtual Result<TaskId> max_task_id() = 0;
+
+  virtual Result<void> put_zone(const Zone& zone) = 0;
+  virtual Result<void> remove_zone(ZoneId id) = 0;
+  virtual Result<ZoneChanges> zone_changes() = 0;
+
+  /// @returns the new alert's id.
+  virtual Result<int64_t> add_alert(const AllergenAlert& alert) = 0;
+  /// @returns false when no alert has that id.
+  virtual Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) = 0;
+  /// Newest first.
+  virtual Result<std::vector<AllergenAlert>> alerts(bool unacknowledged_only, size_t limit) = 0;
+
+  virtual Result<void> append_event(TimePoint at, std::string_view kind, std::string_view data) = 0;
+  /// Events with an id above @p after_id, oldest first.
+  virtual Result<std::vector<StoredEvent>> events(int64_t after_id, size_t limit) = 0;
+};
+
+/// Opens (creating and migrating as needed) the SQLite database at @p path, in WAL mode.
+Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path);
+/// A Store that forgets everything at exit, for tests.
+std::unique_ptr<Store> make_memory_store();
+
+inline constexpr int kSchemaVersion = 2;
+
+}  // namespace roboclean::store
