@@ -13,7 +13,20 @@ roboclean_component(roboclean_daemon
     config/config_parse.cpp
     config/config_reader.cpp
     config/secrets.cpp
+    api/controller.cpp
+    api/event_hub.cpp
+    api/http_api.cpp
+    api/json.cpp
+    api/metrics.cpp
+    service/daemon.cpp
+    service/fleet_recorder.cpp
+    service/logging.cpp
+    service/planner.cpp
     service/robocleand.cpp
+    service/standby_fleet.cpp
+    service/task_intake.cpp
+    service/token.cpp
+    service/wiring.cpp
     store/sqlite.cpp
     store/sqlite_store.cpp
     cli/args.cpp

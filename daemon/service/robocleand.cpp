@@ -7,6 +7,7 @@
 #include <string>
 
 #include "daemon/config/config_load.hpp"
+#include "daemon/service/daemon.hpp"
 
 namespace roboclean::service {
 namespace {
@@ -58,8 +59,11 @@ int robocleand_main(int argc, char** argv) {
     std::cout << config::describe(*config) << "configuration OK\n";
     return kExitOk;
   }
-  std::cerr << "robocleand: service not implemented yet\n";
-  return kExitFailure;
+  // Before any thread exists, so that only the signalfd sees SIGTERM, SIGINT and SIGHUP.
+  Daemon::block_signals();
+  init_logging();
+  Daemon daemon(std::move(*config), options->load);
+  return daemon.run();
 }
 
 }  // namespace roboclean::service

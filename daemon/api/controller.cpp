@@ -1,0 +1,372 @@
+#include "daemon/api/controller.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <nlohmann/json.hpp>
+
+#include "daemon/api/json.hpp"
+#include "daemon/config/config_reader.hpp"
+#include "daemon/service/planner.hpp"
+
+namespace roboclean::api {
+
+using nlohmann::json;
+
+ApiReply error_reply(int status, std::string_view message) {
+  return {status, json{{"error", message}}.dump()};
+}
+
+int status_for(Errc code) {
+  switch (code) {
+    case Errc::Invalid:
+      return 400;
+    case Errc::NotFound:
+      return 404;
+    case Errc::Rejected:
+    case Errc::NotOnBase:
+      return 409;
+    case Errc::Unsupported:
+      return 501;
+    case Errc::Offline:
+    case Errc::Transport:
+    case Errc::Protocol:
+    case Errc::Timeout:
+      return 503;
+    case Errc::Io:
+      return 500;
+  }
+  return 500;
+}
+
+namespace {
+
+ApiReply ok(const json& body, int status = 200) {
+  return {status, body.dump()};
+}
+ApiReply failed(const Error& e) {
+  return error_reply(status_for(e.code), e.message);
+}
+
+std::optional<int64_t> to_int(std::string_view s) {
+  int64_t v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+// The body as a JSON object with only `allowed` keys; nullopt + reply on a problem.
+std::optional<json> object_body(const ApiRequest& r,
+                                std::initializer_list<std::string_view> allowed, ApiReply& reply) {
+  json body = json::parse(r.body, nullptr, false);
+  if (body.is_discarded() || !body.is_object()) {
+    reply = error_reply(400, "body: must be a JSON object");
+    return std::nullopt;
+  }
+  for (const auto& [key, value] : body.items()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      reply = error_reply(400, fmt::format("{}: unknown field", key));
+      return std::nullopt;
+    }
+  }
+  return body;
+}
+
+std::optional<int64_t> id_param(const ApiRequest& r, ApiReply& reply) {
+  auto it = r.params.find("id");
+  auto id = it != r.params.end() ? to_int(it->second) : std::nullopt;
+  if (!id) reply = error_reply(400, "id: must be an integer");
+  return id;
+}
+
+size_t limit_param(const ApiRequest& r, size_t fallback, ApiReply& reply, bool& bad) {
+  auto it = r.query.find("limit");
+  if (it == r.query.end()) return fallback;
+  auto v = to_int(it->second);
+  if (!v || *v < 1 || *v > 100'000) {
+    reply = error_reply(400, "limit: must be an integer from 1 to 100000");
+    bad = true;
+    return fallback;
+  }
+  return size_t(*v);
+}
+
+}  // namespace
+
+Controller::Controller(Clock& clock, FleetControl& fleet, store::Store& store,
+                       service::TaskIntake& intake, Metrics& metrics, const ServiceInfo& info,
+                       Duration default_deadline)
+    : clock_(clock),
+      fleet_(fleet),
+      store_(store),
+      intake_(intake),
+      metrics_(metrics),
+      info_(info),
+      default_deadline_(default_deadline) {}
+
+ApiReply Controller::status(const ApiRequest&) {
+  auto robots = fleet_.robots();
+  int online = 0;
+  for (const auto& r : robots)
+    online += r.status && r.last_error.empty() ? 1 : 0;
+  json tasks = json::object();
+  for (int s = 0; s <= int(TaskState::Cancelled); ++s)
+    tasks[to_string(TaskState(s))] = 0;
+  for (const auto& t : fleet_.tasks())
+    tasks[to_string(t.task.state)] = tasks[to_string(t.task.state)].get<int>() + 1;
+  auto open_alerts = store_.alerts(true, 10'000);
+  return ok({{"service", "robocleand"},
+             {"version", info_.version},
+             {"backend", info_.backend},
+             {"strategy", info_.strategy},
+             {"started", format_time(info_.started)},
+             {"now", format_time(clock_.now())},
+             {"robots", {{"total", robots.size()}, {"online", online}}},
+             {"tasks", tasks},
+             {"zones", fleet_.zones().size()},
+             {"open_alerts", open_alerts ? open_alerts->size() : 0},
+             {"api", info_.endpoints},
+             {"reloads", info_.reloads},
+             {"last_reload_error", info_.last_reload_error}});
+}
+
+ApiReply Controller::robots(const ApiRequest&) {
+  json out = json::array();
+  for (const auto& r : fleet_.robots())
+    out.push_back(to_json(r));
+  return ok(out);
+}
+
+ApiReply Controller::robot(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  for (const auto& v : fleet_.robots()) {
+    if (v.id == *id) return ok(to_json(v));
+  }
+  return error_reply(404, fmt::format("no robot {}", *id));
+}
+
+ApiReply Controller::zones(const ApiRequest&) {
+  json out = json::array();
+  for (const auto& z : fleet_.zones())
+    out.push_back(to_json(z));
+  return ok(out);
+}
+
+ApiReply Controller::add_zone(const ApiRequest& r) {
+  ApiReply reply;
+  auto body = object_body(r, {"id", "name", "aliases", "rect"}, reply);
+  if (!body) return reply;
+  auto zone = zone_from_json(*body);
+  if (!zone) return failed(zone.error());
+  if (auto added = fleet_.add_zone(*zone); !added) return failed(added.error());
+  if (auto saved = store_.put_zone(*zone); !saved) return failed(saved.error());
+  return ok(to_json(*zone), 201);
+}
+
+ApiReply Controller::delete_zone(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  if (auto removed = fleet_.remove_zone(*id); !removed) return failed(removed.error());
+  if (auto saved = store_.remove_zone(*id); !saved) return failed(saved.error());
+  return ok({{"removed", *id}});
+}
+
+ApiReply Controller::tasks(const ApiRequest& r) {
+  store::TaskFilter f;
+  ApiReply reply;
+  bool bad = false;
+  f.limit = limit_param(r, 1000, reply, bad);
+  if (bad) return reply;
+  for (const auto& [key, value] : r.query) {
+    if (key == "state") {
+      if (value == "unfinished") {
+        f.unfinished_only = true;
+      } else if (auto s = task_state_from_string(value)) {
+        f.state = s;
+      } else {
+        return error_reply(400, fmt::format("state: \"{}\" is not queued, announced, allocated, "
+                                            "running, done, failed, cancelled or unfinished",
+                                            value));
+      }
+    } else if (key == "origin") {
+      f.origin = task_origin_from_string(value);
+      if (!f.origin) {
+        return error_reply(400, fmt::format("origin: \"{}\" is not schedule, operator, speech or "
+                                            "allergen",
+                                            value));
+      }
+    } else if (key == "zone" || key == "robot") {
+      auto v = to_int(value);
+      if (!v) return error_reply(400, fmt::format("{}: must be an integer", key));
+      if (key == "zone") {
+        f.zone = *v;
+      } else {
+        f.robot = RobotId(*v);
+      }
+    } else if (key != "limit") {
+      return error_reply(
+          400, fmt::format("{}: unknown filter (state, zone, robot, origin, limit)", key));
+    }
+  }
+  auto found = store_.tasks(f);
+  if (!found) return failed(found.error());
+  json out = json::array();
+  for (const auto& t : *found)
+    out.push_back(to_json(t));
+  return ok(out);
+}
+
+ApiReply Controller::task(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  auto found = store_.task(*id);
+  if (!found) return failed(found.error());
+  if (!found->has_value()) return error_reply(404, fmt::format("no task {}", *id));
+  json out = to_json(**found);
+  json history = json::array();
+  if (auto h = store_.history(*id)) {
+    for (const auto& e : *h)
+      history.push_back(to_json(e));
+  }
+  out["history"] = history;
+  return ok(out);
+}
+
+ApiReply Controller::add_task(const ApiRequest& r) {
+  ApiReply reply;
+  auto body = object_body(r, {"zone", "deadline", "within", "priority", "note"}, reply);
+  if (!body) return reply;
+  TaskRequest req;
+  req.origin = TaskOrigin::Operator;
+  auto zones = fleet_.zones();
+  const json& zone = (*body)["zone"];
+  const Zone* z = nullptr;
+  if (zone.is_number_integer()) {
+    z = find_zone(zones, std::to_string(zone.get<int64_t>()));
+  } else if (zone.is_string()) {
+    z = find_zone(zones, zone.get<std::string>());
+  } else {
+    return error_reply(400, "zone: required, a zone id, name or alias");
+  }
+  if (z == nullptr) return error_reply(404, fmt::format("zone: no zone {}", zone.dump()));
+  req.zone = z->id;
+  TimePoint now = clock_.now();
+  req.deadline = now + default_deadline_;
+  if (body->contains("deadline") && body->contains("within")) {
+    return error_reply(400, "deadline: give deadline or within, not both");
+  }
+  if (auto d = body->find("deadline"); d != body->end()) {
+    std::optional<TimePoint> t;
+    if (d->is_string()) {
+      std::string s = d->get<std::string>();
+      if (auto minutes = config::parse_time_of_day(s)) {
+        t = service::Planner::next_occurrence(now, *minutes);
+      } else {
+        t = parse_time(s);
+      }
+    }
+    if (!t) {
+      return error_reply(400,
+                         "deadline: must be HH:MM (the next such time) or an ISO 8601 UTC "
+                         "time such as 2024-05-01T06:00:00Z");
+    }
+    req.deadline = *t;
+  }
+  if (auto w = body->find("within"); w != body->end()) {
+    auto d = w->is_string() ? config::parse_duration(w->get<std::string>()) : std::nullopt;
+    if (!d) return error_reply(400, "within: must be a duration such as \"90m\" or \"2h\"");
+    req.deadline = now + *d;
+  }
+  if (auto p = body->find("priority"); p != body->end()) {
+    if (!p->is_number_integer() || p->get<int64_t>() < 0 || p->get<int64_t>() > 1000) {
+      return error_reply(400, "priority: must be an integer from 0 (most urgent) to 1000");
+    }
+    req.priority = p->get<int32_t>();
+  }
+  if (auto n = body->find("note"); n != body->end()) {
+    if (!n->is_string()) return error_reply(400, "note: must be a string");
+    req.note = n->get<std::string>();
+  }
+  if (req.note.empty()) req.note = "operator " + r.client;
+  auto task = intake_.submit(req);
+  if (!task) return failed(task.error());
+  return ok(to_json(*task), 201);
+}
+
+ApiReply Controller::cancel_task(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  if (auto c = fleet_.cancel(*id); !c) return failed(c.error());
+  // The fleet reports the change to the recorder too; storing it here makes the reply durable.
+  if (auto t = fleet_.task(*id)) {
+    if (auto saved = store_.save_task(*t, clock_.now()); !saved) return failed(saved.error());
+    return ok(to_json(*t));
+  }
+  return ok({{"id", *id}, {"state", "cancelled"}});
+}
+
+ApiReply Controller::alerts(const ApiRequest& r) {
+  ApiReply reply;
+  bool bad = false;
+  size_t limit = limit_param(r, 100, reply, bad);
+  if (bad) return reply;
+  bool open_only = false;
+  if (auto it = r.query.find("open"); it != r.query.end()) {
+    if (it->second != "true" && it->second != "false") {
+      return error_reply(400, "open: must be true or false");
+    }
+    open_only = it->second == "true";
+  }
+  auto found = store_.alerts(open_only, limit);
+  if (!found) return failed(found.error());
+  json out = json::array();
+  for (const auto& a : *found)
+    out.push_back(to_json(a));
+  return ok(out);
+}
+
+ApiReply Controller::acknowledge_alert(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  auto done = store_.acknowledge_alert(*id, clock_.now(), r.client);
+  if (!done) return failed(done.error());
+  if (!*done) return error_reply(404, fmt::format("no alert {}", *id));
+  return ok({{"acknowledged", *id}});
+}
+
+ApiReply Controller::auctions(const ApiRequest& r) {
+  ApiReply reply;
+  bool bad = false;
+  size_t limit = limit_param(r, 50, reply, bad);
+  if (bad) return reply;
+  json out = json::array();
+  for (const auto& a : fleet_.recent_auctions(limit))
+    out.push_back(to_json(a));
+  return ok(out);
+}
+
+ApiReply Controller::speech(const ApiRequest& r) {
+  ApiReply reply;
+  auto body = object_body(r, {"phrase"}, reply);
+  if (!body) return reply;
+  auto phrase = body->find("phrase");
+  if (phrase == body->end() || !phrase->is_string() || phrase->get<std::string>().empty()) {
+    return error_reply(400, "phrase: required, what the person said");
+  }
+  auto task = intake_.speech(phrase->get<std::string>(), default_deadline_, 1);
+  if (!task) return failed(task.error());
+  return ok(to_json(*task), 201);
+}
+
+ApiReply Controller::metrics(const ApiRequest&) {
+  return {200, metrics_.render(fleet_.robots(), fleet_.tasks(), fleet_.zones().size()),
+          "text/plain; version=0.0.4"};
+}
+
+}  // namespace roboclean::api

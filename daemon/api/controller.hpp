@@ -1,0 +1,79 @@
+// The control API's handlers, free of HTTP: each takes a parsed request and returns a status and
+// a JSON body. They run on the agents' executor (HttpApi marshals every request there), so they
+// may call FleetControl and the Store directly.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "agents/executor.hpp"
+#include "agents/fleet.hpp"
+#include "daemon/api/metrics.hpp"
+#include "daemon/service/task_intake.hpp"
+#include "daemon/store/store.hpp"
+
+namespace roboclean::api {
+
+struct ApiRequest {
+  std::map<std::string, std::string> params;  // from the path: "id"
+  std::multimap<std::string, std::string> query;
+  std::string body;
+  std::string client;  // who asked, for the log and alert acknowledgements
+};
+
+struct ApiReply {
+  int status = 200;
+  std::string body;
+  std::string content_type = "application/json";
+};
+
+// Facts about the service that /status reports.
+struct ServiceInfo {
+  std::string version;
+  std::string backend;
+  std::string strategy;
+  TimePoint started{};
+  std::vector<std::string> endpoints;
+  uint64_t reloads = 0;
+  std::string last_reload_error;
+};
+
+ApiReply error_reply(int status, std::string_view message);
+int status_for(Errc code);
+
+class Controller {
+ public:
+  Controller(Clock& clock, FleetControl& fleet, store::Store& store, service::TaskIntake& intake,
+             Metrics& metrics, const ServiceInfo& info, Duration default_deadline);
+
+  ApiReply status(const ApiRequest& r);
+  ApiReply robots(const ApiRequest& r);
+  ApiReply robot(const ApiRequest& r);
+  ApiReply zones(const ApiRequest& r);
+  ApiReply add_zone(const ApiRequest& r);
+  ApiReply delete_zone(const ApiRequest& r);
+  ApiReply tasks(const ApiRequest& r);
+  ApiReply task(const ApiRequest& r);
+  ApiReply add_task(const ApiRequest& r);
+  ApiReply cancel_task(const ApiRequest& r);
+  ApiReply alerts(const ApiRequest& r);
+  ApiReply acknowledge_alert(const ApiRequest& r);
+  ApiReply auctions(const ApiRequest& r);
+  ApiReply speech(const ApiRequest& r);
+  ApiReply metrics(const ApiRequest& r);
+
+  void set_default_deadline(Duration d) { default_deadline_ = d; }
+
+ private:
+  Clock& clock_;
+  FleetControl& fleet_;
+  store::Store& store_;
+  service::TaskIntake& intake_;
+  Metrics& metrics_;
+  const ServiceInfo& info_;
+  Duration default_deadline_;
+};
+
+}  // namespace roboclean::api

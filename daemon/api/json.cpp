@@ -1,0 +1,158 @@
+#include "daemon/api/json.hpp"
+
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+
+namespace roboclean::api {
+
+using nlohmann::json;
+
+std::string format_time(TimePoint t) {
+  auto secs = std::chrono::floor<std::chrono::seconds>(t);
+  auto ms = (t - secs).count();
+  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03}Z", secs, ms);
+}
+
+std::optional<TimePoint> parse_time(std::string_view text) {
+  int y, mo, d, h, mi, s, ms = 0;
+  char tail = 0;
+  std::string str(text);
+  int n = std::sscanf(str.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3d%c", &y, &mo, &d, &h, &mi, &s, &ms,
+                      &tail);
+  if (n != 8) {
+    ms = 0;
+    n = std::sscanf(str.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &tail);
+    if (n != 7) return std::nullopt;
+  }
+  if (tail != 'Z') return std::nullopt;
+  std::chrono::year_month_day ymd{std::chrono::year(y), std::chrono::month(unsigned(mo)),
+                                  std::chrono::day(unsigned(d))};
+  if (!ymd.ok() || h > 23 || mi > 59 || s > 60) return std::nullopt;
+  return TimePoint(std::chrono::sys_days(ymd).time_since_epoch() + std::chrono::hours(h) +
+                   std::chrono::minutes(mi) + std::chrono::seconds(s) + Duration(ms));
+}
+
+json to_json(const Zone& z) {
+  return {{"id", z.id},
+          {"name", z.name},
+          {"aliases", z.aliases},
+          {"rect", {z.rect.x0, z.rect.y0, z.rect.x1, z.rect.y1}}};
+}
+
+namespace {
+template <class T>
+json opt(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+json opt_time(const std::optional<TimePoint>& t) {
+  return t ? json(format_time(*t)) : json(nullptr);
+}
+}  // namespace
+
+json to_json(const TaskRecord& r) {
+  return {{"id", r.task.id},
+          {"zone", r.task.zone},
+          {"deadline", format_time(r.task.deadline)},
+          {"priority", r.task.priority},
+          {"origin", to_string(r.task.origin)},
+          {"arrival", r.task.arrival},
+          {"state", to_string(r.task.state)},
+          {"manager", opt(r.manager)},
+          {"robot", opt(r.robot)},
+          {"submitted", format_time(r.submitted)},
+          {"started", opt_time(r.started)},
+          {"finished", opt_time(r.finished)},
+          {"auctions", r.auctions},
+          {"note", r.note}};
+}
+
+json to_json(const RobotView& v) {
+  json status = nullptr;
+  if (v.status) {
+    const RobotStatus& s = *v.status;
+    status = {{"state", to_string(s.state)},
+              {"action", to_string(s.action)},
+              {"charge", s.charge},
+              {"docked", s.docked},
+              {"charging", s.charging},
+              {"error", s.error},
+              {"alert", s.alert},
+              {"zone", opt(s.zone)},
+              {"serviceable", is_serviceable(s)}};
+  }
+  return {{"id", v.id},
+          {"name", v.name},
+          {"model", v.model},
+          {"agent", v.agent == AgentState::Allocated ? "allocated" : "unallocated"},
+          {"online", v.status.has_value() && v.last_error.empty()},
+          {"status", status},
+          {"last_error", v.last_error},
+          {"tasks", v.tasks},
+          {"running", opt(v.running)}};
+}
+
+json to_json(const AuctionRecord& a) {
+  json bids = json::array();
+  for (const auto& b : a.bids)
+    bids.push_back({{"robot", b.robot}, {"bid", opt(b.value)}});
+  return {{"id", a.id},
+          {"task", a.task},
+          {"manager", a.manager},
+          {"opened", format_time(a.opened)},
+          {"closed", format_time(a.closed)},
+          {"bids", bids},
+          {"winner", opt(a.winner)}};
+}
+
+json to_json(const store::AllergenAlert& a) {
+  return {{"id", a.id},
+          {"at", format_time(a.at)},
+          {"sensor", a.sensor},
+          {"allergen", a.allergen},
+          {"confidence", a.confidence},
+          {"robot", opt(a.robot)},
+          {"zone", opt(a.zone)},
+          {"task", opt(a.task)},
+          {"acknowledged", opt_time(a.acknowledged)},
+          {"acknowledged_by", a.acknowledged_by}};
+}
+
+json to_json(const store::TaskHistoryEntry& e) {
+  return {{"at", format_time(e.at)}, {"state", to_string(e.state)}, {"robot", opt(e.robot)}};
+}
+
+Result<Zone> zone_from_json(const json& body) {
+  if (!body.is_object()) return fail(Errc::Invalid, "body: must be a JSON object");
+  Zone z;
+  auto id = body.find("id");
+  if (id == body.end() || !id->is_number_integer() || id->get<int64_t>() < 0) {
+    return fail(Errc::Invalid, "id: required, a non-negative integer");
+  }
+  z.id = id->get<int64_t>();
+  auto name = body.find("name");
+  if (name != body.end() && !name->is_string())
+    return fail(Errc::Invalid, "name: must be a string");
+  z.name = name != body.end() ? name->get<std::string>() : fmt::format("Zone {}", z.id);
+  if (auto aliases = body.find("aliases"); aliases != body.end()) {
+    if (!aliases->is_array()) return fail(Errc::Invalid, "aliases: must be an array of strings");
+    for (const auto& a : *aliases) {
+      if (!a.is_string()) return fail(Errc::Invalid, "aliases: must be an array of strings");
+      z.aliases.push_back(a.get<std::string>());
+    }
+  }
+  auto rect = body.find("rect");
+  if (rect == body.end() || !rect->is_array() || rect->size() != 4) {
+    return fail(Errc::Invalid, "rect: required, four integers [X, Y, X1, Y1]");
+  }
+  for (const auto& v : *rect) {
+    if (!v.is_number_integer()) return fail(Errc::Invalid, "rect: must be four integers");
+  }
+  z.rect = Rect{(*rect)[0].get<int32_t>(), (*rect)[1].get<int32_t>(), (*rect)[2].get<int32_t>(),
+                (*rect)[3].get<int32_t>()};
+  return z;
+}
+
+}  // namespace roboclean::api

@@ -1,0 +1,150 @@
+#include "daemon/api/metrics.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+namespace roboclean::api {
+
+void Histogram::observe(double seconds) {
+  for (size_t i = 0; i < kBounds.size(); ++i) {
+    if (seconds <= kBounds[i]) ++buckets_[i];
+  }
+  ++count_;
+  sum_ += seconds;
+}
+
+void Histogram::render(std::string& out, const std::string& name, const std::string& labels) const {
+  std::string sep = labels.empty() ? "" : ",";
+  for (size_t i = 0; i < kBounds.size(); ++i) {
+    out +=
+        fmt::format("{}_bucket{{{}{}le=\"{}\"}} {}\n", name, labels, sep, kBounds[i], buckets_[i]);
+  }
+  out += fmt::format("{}_bucket{{{}{}le=\"+Inf\"}} {}\n", name, labels, sep, count_);
+  std::string braces = labels.empty() ? "" : "{" + labels + "}";
+  out += fmt::format("{}_sum{} {}\n{}_count{} {}\n", name, braces, sum_, name, braces, count_);
+}
+
+void Metrics::auction_closed(const AuctionRecord& a) {
+  std::lock_guard lock(mutex_);
+  ++auctions_;
+  if (!a.winner) ++auctions_unawarded_;
+  for (const auto& b : a.bids)
+    ++(b.value ? proposals_ : refusals_);
+  auction_duration_.observe(std::chrono::duration<double>(a.closed - a.opened).count());
+}
+
+void Metrics::poll(double seconds, bool ok) {
+  std::lock_guard lock(mutex_);
+  ++polls_;
+  if (!ok) ++poll_errors_;
+  poll_latency_.observe(seconds);
+}
+
+void Metrics::command(bool ok) {
+  std::lock_guard lock(mutex_);
+  ++commands_;
+  if (!ok) ++command_errors_;
+}
+
+void Metrics::allergen_hit() {
+  std::lock_guard lock(mutex_);
+  ++allergen_hits_;
+}
+
+void Metrics::api_request(const std::string& route, int status, double seconds) {
+  std::lock_guard lock(mutex_);
+  ++requests_[{route, status}];
+  api_latency_[route].observe(seconds);
+}
+
+void Metrics::task_submitted(TaskOrigin origin) {
+  std::lock_guard lock(mutex_);
+  ++submitted_[origin];
+}
+
+void Metrics::reload(bool ok) {
+  std::lock_guard lock(mutex_);
+  ++(ok ? reloads_ok_ : reloads_failed_);
+}
+
+namespace {
+void header(std::string& out, const char* name, const char* type, const char* help) {
+  out += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
+}
+}  // namespace
+
+std::string Metrics::render(const std::vector<RobotView>& robots,
+                            const std::vector<TaskRecord>& tasks, size_t zones) const {
+  std::string out;
+  header(out, "roboclean_robots", "gauge", "Robots by state (offline: the last poll failed).");
+  std::map<std::string, int> by_state{{"offline", 0}, {"unallocated", 0}};
+  for (RobotState s : {RobotState::Idle, RobotState::Busy, RobotState::Paused, RobotState::Error}) {
+    by_state[to_string(s)] = 0;
+  }
+  for (const auto& r : robots) {
+    if (!r.last_error.empty() || !r.status) {
+      ++by_state["offline"];
+    } else {
+      ++by_state[to_string(r.status->state)];
+    }
+    if (r.agent == AgentState::Unallocated) ++by_state["unallocated"];
+  }
+  for (const auto& [s, n] : by_state)
+    out += fmt::format("roboclean_robots{{state=\"{}\"}} {}\n", s, n);
+  header(out, "roboclean_tasks", "gauge", "Tasks the fleet holds, by state.");
+  std::map<std::string, int> tasks_by_state;
+  for (int s = 0; s <= int(TaskState::Cancelled); ++s)
+    tasks_by_state[to_string(TaskState(s))] = 0;
+  for (const auto& t : tasks)
+    ++tasks_by_state[to_string(t.task.state)];
+  for (const auto& [s, n] : tasks_by_state) {
+    out += fmt::format("roboclean_tasks{{state=\"{}\"}} {}\n", s, n);
+  }
+  header(out, "roboclean_zones", "gauge", "Cleaning zones known to the fleet.");
+  out += fmt::format("roboclean_zones {}\n", zones);
+
+  std::lock_guard lock(mutex_);
+  header(out, "roboclean_tasks_submitted_total", "counter", "Tasks accepted, by origin.");
+  for (int o = 0; o <= int(TaskOrigin::Allergen); ++o) {
+    auto it = submitted_.find(TaskOrigin(o));
+    out += fmt::format("roboclean_tasks_submitted_total{{origin=\"{}\"}} {}\n",
+                       to_string(TaskOrigin(o)), it != submitted_.end() ? it->second : 0);
+  }
+  header(out, "roboclean_auctions_total", "counter", "Contract-net auctions closed.");
+  out += fmt::format("roboclean_auctions_total {}\n", auctions_);
+  header(out, "roboclean_auctions_unawarded_total", "counter", "Auctions nobody could take.");
+  out += fmt::format("roboclean_auctions_unawarded_total {}\n", auctions_unawarded_);
+  header(out, "roboclean_bids_total", "counter", "Replies to calls for proposals.");
+  out += fmt::format("roboclean_bids_total{{kind=\"propose\"}} {}\n", proposals_);
+  out += fmt::format("roboclean_bids_total{{kind=\"refuse\"}} {}\n", refusals_);
+  header(out, "roboclean_auction_duration_seconds", "histogram", "From cfp to award.");
+  auction_duration_.render(out, "roboclean_auction_duration_seconds", "");
+  header(out, "roboclean_allergen_hits_total", "counter", "Allergen detections from sensors.");
+  out += fmt::format("roboclean_allergen_hits_total {}\n", allergen_hits_);
+  header(out, "roboclean_polls_total", "counter", "Robot status queries.");
+  out += fmt::format("roboclean_polls_total {}\n", polls_);
+  header(out, "roboclean_poll_errors_total", "counter", "Robot status queries that failed.");
+  out += fmt::format("roboclean_poll_errors_total {}\n", poll_errors_);
+  header(out, "roboclean_poll_duration_seconds", "histogram", "Robot status query latency.");
+  poll_latency_.render(out, "roboclean_poll_duration_seconds", "");
+  header(out, "roboclean_commands_total", "counter", "Robot commands sent.");
+  out += fmt::format("roboclean_commands_total {}\n", commands_);
+  header(out, "roboclean_command_errors_total", "counter", "Robot commands that failed.");
+  out += fmt::format("roboclean_command_errors_total {}\n", command_errors_);
+  header(out, "roboclean_config_reloads_total", "counter", "Configuration reloads.");
+  out += fmt::format("roboclean_config_reloads_total{{result=\"ok\"}} {}\n", reloads_ok_);
+  out += fmt::format("roboclean_config_reloads_total{{result=\"failed\"}} {}\n", reloads_failed_);
+  header(out, "roboclean_api_requests_total", "counter", "Control API requests.");
+  for (const auto& [key, n] : requests_) {
+    out += fmt::format("roboclean_api_requests_total{{route=\"{}\",code=\"{}\"}} {}\n", key.first,
+                       key.second, n);
+  }
+  header(out, "roboclean_api_request_duration_seconds", "histogram", "Control API latency.");
+  for (const auto& [route, h] : api_latency_) {
+    h.render(out, "roboclean_api_request_duration_seconds", fmt::format("route=\"{}\"", route));
+  }
+  return out;
+}
+
+}  // namespace roboclean::api

@@ -1,0 +1,332 @@
+#include "daemon/service/daemon.hpp"
+
+#include <fmt/format.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/signalfd.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <ctime>
+#include <nlohmann/json.hpp>
+
+#include "daemon/api/json.hpp"
+#include "daemon/service/metered_backend.hpp"
+#include "daemon/service/robocleand.hpp"
+#include "daemon/service/token.hpp"
+
+namespace roboclean::service {
+namespace {
+
+sigset_t handled_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGHUP);
+  return set;
+}
+
+uint64_t monotonic_usec() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return uint64_t(ts.tv_sec) * 1'000'000 + uint64_t(ts.tv_nsec) / 1000;
+}
+
+// Zones of the config, then the changes made through the API (kept in the store).
+std::vector<Zone> effective_zones(const std::vector<Zone>& configured,
+                                  const store::ZoneChanges& ch) {
+  std::vector<Zone> zones;
+  for (const auto& z : configured) {
+    if (std::find(ch.removed.begin(), ch.removed.end(), z.id) == ch.removed.end())
+      zones.push_back(z);
+  }
+  for (const auto& z : ch.added) {
+    std::erase_if(zones, [&](const Zone& o) { return o.id == z.id; });
+    zones.push_back(z);
+  }
+  return zones;
+}
+
+}  // namespace
+
+void Daemon::block_signals() {
+  sigset_t set = handled_signals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+Daemon::Daemon(config::DaemonConfig config, config::LoadOptions load)
+    : config_(std::move(config)), load_(std::move(load)), log_(logger("daemon")) {}
+
+Daemon::~Daemon() {
+  if (signal_thread_.joinable()) {
+    uint64_t one = 1;
+    (void)::write(wake_fd_, &one, sizeof one);
+    signal_thread_.join();
+  }
+  if (signal_fd_ >= 0) ::close(signal_fd_);
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+}
+
+void Daemon::notify(const std::string& message) const {
+  sd_notify(0, message.c_str());
+}
+
+void Daemon::signal_loop() {
+  pollfd fds[2] = {{signal_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+  for (;;) {
+    if (::poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;
+      return;
+    }
+    if (fds[1].revents != 0) return;
+    signalfd_siginfo info{};
+    if (::read(signal_fd_, &info, sizeof info) != ssize_t(sizeof info)) continue;
+    if (info.ssi_signo == SIGHUP) {
+      executor_.post([this] { reload(); });
+    } else {
+      executor_.post([this] { shutdown(); });
+    }
+  }
+}
+
+int Daemon::run() {
+  sigset_t set = handled_signals();
+  signal_fd_ = ::signalfd(-1, &set, SFD_CLOEXEC);
+  wake_fd_ = ::eventfd(0, EFD_CLOEXEC);
+  if (signal_fd_ < 0 || wake_fd_ < 0) {
+    log_->critical("signalfd/eventfd: {}", std::strerror(errno));
+    return kExitFailure;
+  }
+  signal_thread_ = std::thread([this] { signal_loop(); });
+  executor_.post([this] {
+    if (auto ok = start(); !ok) {
+      log_->critical("{}", ok.error().message);
+      notify(fmt::format("STATUS=failed to start: {}", ok.error().message));
+      exit_code_ = ok.error().code == Errc::Unsupported ? kExitConfig : kExitFailure;
+      executor_.stop();
+    }
+  });
+  executor_.run();
+  if (http_) http_->stop();
+  if (planner_) planner_->stop();
+  if (fleet_.control && recorder_) fleet_.control->remove_observer(recorder_.get());
+  log_->info("robocleand stopped");
+  return exit_code_;
+}
+
+Result<void> Daemon::start() {
+  apply_log_levels(config_.log);
+  info_.started = executor_.now();
+  info_.version = "0.1.0";
+  info_.backend = config::to_string(config_.backend);
+  info_.strategy = config_.strategy;
+  if (auto ok = make_directories(config_.state_dir, 0750); !ok) return ok;
+  if (auto ok = make_directories(config_.logs_dir, 0750); !ok) return ok;
+  auto store = store::open_sqlite_store(config_.state_dir + "/roboclean.db");
+  if (!store) return std::unexpected(store.error());
+  store_ = std::move(*store);
+  auto token = ensure_api_token(config_.api.token_file);
+  if (!token) return std::unexpected(token.error());
+  if (auto ok = allergen_log_.open(config_.logs_dir + "/allergens.jsonl"); !ok) return ok;
+
+  auto backend = make_backend(executor_, config_);
+  if (!backend) return std::unexpected(backend.error());
+  backend_ = std::move(*backend);
+  metered_ = std::make_unique<MeteredBackend>(*backend_.backend, metrics_);
+  auto changes = store_->zone_changes();
+  if (!changes) return std::unexpected(changes.error());
+  fleet_ = make_fleet(executor_, *metered_, config_, effective_zones(config_.zones, *changes));
+  recorder_ = std::make_unique<FleetRecorder>(executor_, *store_, hub_, metrics_);
+  fleet_.control->add_observer(recorder_.get());
+  intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
+  if (auto ok = intake_->init(); !ok) return ok;
+  backend_.start();
+  fleet_.start();
+  auto restored = intake_->restore();
+  if (!restored) return std::unexpected(restored.error());
+  planner_ = std::make_unique<Planner>(executor_, *fleet_.control, *intake_);
+  planner_->configure(config_.schedule, config_.backend == config::BackendKind::Simulator
+                                            ? config_.simulator.adhoc
+                                            : config::AdhocGenerator{});
+  start_sensors(executor_, config_, [this](const config::SensorSettings& s, const AllergenHit& h) {
+    auto alert = intake_->allergen_hit(s, h, &allergen_log_);
+    if (alert) recorder_->record("alert", api::to_json(*alert));
+  });
+
+  controller_ = std::make_unique<api::Controller>(executor_, *fleet_.control, *store_, *intake_,
+                                                  metrics_, info_, config_.default_deadline);
+  http_ = std::make_unique<api::HttpApi>(executor_, *controller_, hub_, metrics_, *token);
+  auto endpoints = http_->start(config_.api);
+  if (!endpoints) return std::unexpected(endpoints.error());
+  info_.endpoints = *endpoints;
+
+  uint64_t usec = 0;
+  if (sd_watchdog_enabled(0, &usec) > 0) {
+    watchdog_ = true;
+    heartbeat_period_ = std::min(heartbeat_period_, Duration(int64_t(usec / 2000)));
+  }
+  executor_.schedule_after(heartbeat_period_, [this] { heartbeat(); });
+  log_->info(
+      "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored; API "
+      "{}; {} log",
+      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored,
+      fmt::join(info_.endpoints, ", "), logging_to_journal() ? "journal" : "stderr");
+  recorder_->record("started", {{"restored", *restored}, {"api", info_.endpoints}});
+  notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
+                     fmt::join(info_.endpoints, " ")));
+  return {};
+}
+
+std::string Daemon::status_line() const {
+  auto robots = fleet_.control->robots();
+  int online = 0;
+  for (const auto& r : robots)
+    online += r.status && r.last_error.empty() ? 1 : 0;
+  int queued = 0, running = 0;
+  for (const auto& t : fleet_.control->tasks()) {
+    if (t.task.state == TaskState::Running) {
+      ++running;
+    } else if (!is_final(t.task.state)) {
+      ++queued;
+    }
+  }
+  std::string s = fmt::format("{}/{} robots online, {} tasks waiting, {} running; API {}", online,
+                              robots.size(), queued, running,
+                              info_.endpoints.empty() ? "-" : info_.endpoints.front());
+  if (!info_.last_reload_error.empty()) s += "; last reload rejected, previous config kept";
+  return s;
+}
+
+void Daemon::heartbeat() {
+  if (stopping_) return;
+  // Sent from the executor: if the agents' loop stalls, systemd's watchdog notices.
+  notify(fmt::format("{}STATUS={}", watchdog_ ? "WATCHDOG=1\n" : "", status_line()));
+  executor_.schedule_after(heartbeat_period_, [this] { heartbeat(); });
+}
+
+void Daemon::reload() {
+  if (stopping_) return;
+  notify(fmt::format("RELOADING=1\nMONOTONIC_USEC={}\nSTATUS=reloading the configuration",
+                     monotonic_usec()));
+  log_->info("SIGHUP: reloading {}", load_.path);
+  auto fresh = config::load_config(load_);
+  if (!fresh) {
+    metrics_.reload(false);
+    info_.last_reload_error = fresh.error().message;
+    log_->error("reload rejected; the running configuration stays:\n{}", fresh.error().message);
+    recorder_->record("reload", {{"ok", false}, {"errors", fresh.error().message}});
+    notify(fmt::format("READY=1\nSTATUS={}", status_line()));
+    return;
+  }
+  config::DaemonConfig next = std::move(*fresh);
+  std::vector<std::string> restart_needed;
+  auto keep = [&](bool changed, const char* what) {
+    if (changed) restart_needed.push_back(what);
+  };
+  keep(next.backend != config_.backend || next.factory_map_path != config_.factory_map_path ||
+           next.simulator.rates.seed != config_.simulator.rates.seed,
+       "backend");
+  keep(next.api.listen != config_.api.listen || next.api.socket != config_.api.socket ||
+           next.api.token_file != config_.api.token_file,
+       "api");
+  keep(next.state_dir != config_.state_dir || next.logs_dir != config_.logs_dir, "paths");
+  keep(next.strategy != config_.strategy || next.poll_interval != config_.poll_interval ||
+           next.bid_timeout != config_.bid_timeout || next.seed != config_.seed,
+       "fleet");
+  keep(next.sensors.size() != config_.sensors.size(), "sensors");
+  // What needs a restart keeps its running value, so config_ always says what is in effect.
+  next.backend = config_.backend;
+  auto adhoc = next.simulator.adhoc;
+  next.simulator = config_.simulator;
+  next.simulator.adhoc = adhoc;
+  next.factory_map = config_.factory_map;
+  next.factory_map_path = config_.factory_map_path;
+  next.neato = config_.neato;
+  next.api = config_.api;
+  next.state_dir = config_.state_dir;
+  next.logs_dir = config_.logs_dir;
+  next.strategy = config_.strategy;
+  next.poll_interval = config_.poll_interval;
+  next.bid_timeout = config_.bid_timeout;
+  next.seed = config_.seed;
+  next.sensors = config_.sensors;
+
+  apply_log_levels(next.log);
+  // Zones of the config: new and changed ones are added; ones dropped from the config go unless
+  // tasks still need them.
+  for (const auto& z : next.zones) {
+    auto old = std::find_if(config_.zones.begin(), config_.zones.end(),
+                            [&](const Zone& o) { return o.id == z.id; });
+    if (old == config_.zones.end() || old->name != z.name || old->aliases != z.aliases ||
+        old->rect != z.rect) {
+      if (auto ok = fleet_.control->add_zone(z); !ok) {
+        log_->warn("reload: zone {}: {}", z.id, ok.error().message);
+      }
+    }
+  }
+  for (const auto& z : config_.zones) {
+    bool gone = std::none_of(next.zones.begin(), next.zones.end(),
+                             [&](const Zone& n) { return n.id == z.id; });
+    if (gone) {
+      if (auto ok = fleet_.control->remove_zone(z.id); !ok) {
+        log_->warn("reload: zone {} stays: {}", z.id, ok.error().message);
+      }
+    }
+  }
+  planner_->configure(next.schedule, next.backend == config::BackendKind::Simulator
+                                         ? next.simulator.adhoc
+                                         : config::AdhocGenerator{});
+  controller_->set_default_deadline(next.default_deadline);
+  config_ = std::move(next);
+  metrics_.reload(true);
+  ++info_.reloads;
+  info_.last_reload_error.clear();
+  if (!restart_needed.empty()) {
+    log_->warn("reload: changes to {} take effect at the next restart",
+               fmt::join(restart_needed, ", "));
+  }
+  log_->info("configuration reloaded ({} zones, {} schedule entries)", config_.zones.size(),
+             config_.schedule.size());
+  recorder_->record("reload", {{"ok", true}, {"restart_needed", restart_needed}});
+  notify(fmt::format("READY=1\nSTATUS={}", status_line()));
+}
+
+void Daemon::shutdown() {
+  if (stopping_) return;
+  stopping_ = true;
+  notify("STOPPING=1\nSTATUS=stopping");
+  log_->info("stopping");
+  http_->begin_shutdown();
+  planner_->stop();
+  recorder_->record("stopping", {{"send_robots_home", config_.send_robots_home_on_stop}});
+  if (!config_.send_robots_home_on_stop) {
+    finish_shutdown();
+    return;
+  }
+  auto robots = fleet_.control->robots();
+  auto pending = std::make_shared<size_t>(robots.size());
+  auto finished = std::make_shared<bool>(false);
+  auto done = [this, finished] {
+    if (*finished) return;
+    *finished = true;
+    finish_shutdown();
+  };
+  for (const auto& r : robots) {
+    metered_->send_to_base(r.id, [this, pending, done, id = r.id](Result<void> result) {
+      if (!result) log_->warn("robot {} not sent home: {}", id, result.error().message);
+      if (--*pending == 0) done();
+    });
+  }
+  if (robots.empty()) done();
+  executor_.schedule_after(Duration(5000), done);  // a robot that never answers cannot hold us
+}
+
+void Daemon::finish_shutdown() {
+  if (backend_.halt) backend_.halt();
+  executor_.stop();
+}
+
+}  // namespace roboclean::service

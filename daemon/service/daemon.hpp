@@ -1,0 +1,70 @@
+// The running service: builds the parts from a validated config, runs the agents' executor on
+// the calling thread, and handles reload (SIGHUP) and stop (SIGTERM/SIGINT) from a signalfd.
+#pragma once
+
+#include <memory>
+#include <thread>
+
+#include "daemon/api/controller.hpp"
+#include "daemon/api/event_hub.hpp"
+#include "daemon/api/http_api.hpp"
+#include "daemon/api/metrics.hpp"
+#include "daemon/config/config_load.hpp"
+#include "daemon/real_executor.hpp"
+#include "daemon/service/fleet_recorder.hpp"
+#include "daemon/service/logging.hpp"
+#include "daemon/service/planner.hpp"
+#include "daemon/service/task_intake.hpp"
+#include "daemon/service/wiring.hpp"
+
+namespace roboclean::service {
+
+class Daemon {
+ public:
+  Daemon(config::DaemonConfig config, config::LoadOptions load);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Blocks SIGTERM, SIGINT and SIGHUP in every thread; call before any thread is made.
+  static void block_signals();
+  // Runs until stopped; returns the exit code.
+  int run();
+
+ private:
+  Result<void> start();
+  void reload();
+  void shutdown();
+  void finish_shutdown();
+  void heartbeat();
+  std::string status_line() const;
+  void notify(const std::string& message) const;
+  void signal_loop();
+
+  RealExecutor executor_;
+  config::DaemonConfig config_;
+  config::LoadOptions load_;
+  std::shared_ptr<spdlog::logger> log_;
+  api::Metrics metrics_;
+  api::EventHub hub_;
+  std::unique_ptr<store::Store> store_;
+  Backend backend_;
+  std::unique_ptr<RobotBackend> metered_;
+  Fleet fleet_;
+  std::unique_ptr<FleetRecorder> recorder_;
+  std::unique_ptr<TaskIntake> intake_;
+  std::unique_ptr<Planner> planner_;
+  api::ServiceInfo info_;
+  std::unique_ptr<api::Controller> controller_;
+  std::unique_ptr<api::HttpApi> http_;
+  JsonLinesLog allergen_log_;
+  Duration heartbeat_period_{5000};
+  bool watchdog_ = false;
+  bool stopping_ = false;
+  int exit_code_ = 0;
+  int signal_fd_ = -1;
+  int wake_fd_ = -1;
+  std::thread signal_thread_;
+};
+
+}  // namespace roboclean::service

@@ -1,0 +1,54 @@
+#include "daemon/service/fleet_recorder.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/api/json.hpp"
+#include "daemon/service/logging.hpp"
+
+namespace roboclean::service {
+
+FleetRecorder::FleetRecorder(Clock& clock, store::Store& store, api::EventHub& hub,
+                             api::Metrics& metrics)
+    : clock_(clock), store_(store), hub_(hub), metrics_(metrics), log_(logger("store")) {}
+
+void FleetRecorder::record(std::string_view kind, const nlohmann::json& data) {
+  std::string text = data.dump();
+  if (auto ok = store_.append_event(clock_.now(), kind, text); !ok) {
+    log_->error("event log: {}", ok.error().message);
+  }
+  hub_.publish(kind, text);
+}
+
+void FleetRecorder::on_task_changed(const TaskRecord& task) {
+  if (auto ok = store_.save_task(task, clock_.now()); !ok) {
+    log_->error("task {}: state {} not stored: {}", task.task.id, to_string(task.task.state),
+                ok.error().message);
+  }
+  record("task", api::to_json(task));
+}
+
+void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {
+  metrics_.auction_closed(auction);
+  record("auction", api::to_json(auction));
+}
+
+void FleetRecorder::on_robot_changed(const RobotView& robot) {
+  nlohmann::json j = api::to_json(robot);
+  hub_.publish("robot", j.dump());
+  std::string key = j["online"].dump() + j["agent"].dump() +
+                    (robot.status ? to_string(robot.status->state) : "") +
+                    (robot.status ? robot.status->alert : "");
+  auto& last = robot_state_[robot.id];
+  if (last != key) {
+    last = key;
+    if (auto ok = store_.append_event(clock_.now(), "robot", j.dump()); !ok) {
+      log_->error("event log: {}", ok.error().message);
+    }
+  }
+}
+
+void FleetRecorder::on_zones_changed() {
+  record("zones", nlohmann::json::object());
+}
+
+}  // namespace roboclean::service

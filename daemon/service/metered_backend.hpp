@@ -1,0 +1,57 @@
+// A RobotBackend that forwards to another and counts polls, poll errors, poll latency and
+// commands for /metrics. The callbacks still arrive on the executor, as the inner backend
+// delivers them.
+#pragma once
+
+#include <chrono>
+
+#include "agents/robot_backend.hpp"
+#include "daemon/api/metrics.hpp"
+
+namespace roboclean::service {
+
+class MeteredBackend final : public RobotBackend {
+ public:
+  MeteredBackend(RobotBackend& inner, api::Metrics& metrics) : inner_(inner), metrics_(metrics) {}
+
+  void discover(DiscoverCallback done) override { inner_.discover(std::move(done)); }
+  void query_status(RobotId robot, StatusCallback done) override {
+    auto t0 = std::chrono::steady_clock::now();
+    inner_.query_status(robot, [this, t0, done = std::move(done)](Result<RobotStatus> r) {
+      metrics_.poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    r.has_value());
+      done(std::move(r));
+    });
+  }
+  void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override {
+    inner_.clean_zone(robot, zone, counted(std::move(done)));
+  }
+  void stop(RobotId robot, CommandCallback done) override {
+    inner_.stop(robot, counted(std::move(done)));
+  }
+  void pause(RobotId robot, CommandCallback done) override {
+    inner_.pause(robot, counted(std::move(done)));
+  }
+  void resume(RobotId robot, CommandCallback done) override {
+    inner_.resume(robot, counted(std::move(done)));
+  }
+  void send_to_base(RobotId robot, CommandCallback done) override {
+    inner_.send_to_base(robot, counted(std::move(done)));
+  }
+  Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
+    return inner_.estimate(robot, zone);
+  }
+
+ private:
+  CommandCallback counted(CommandCallback done) {
+    return [this, done = std::move(done)](Result<void> r) {
+      metrics_.command(r.has_value());
+      done(std::move(r));
+    };
+  }
+
+  RobotBackend& inner_;
+  api::Metrics& metrics_;
+};
+
+}  // namespace roboclean::service

@@ -1,0 +1,94 @@
+#include "daemon/service/planner.hpp"
+
+#include <fmt/format.h>
+
+#include <ctime>
+
+namespace roboclean::service {
+
+Planner::Planner(Executor& executor, FleetControl& fleet, TaskIntake& intake)
+    : executor_(executor), fleet_(fleet), intake_(intake), log_(logger("fleet")) {}
+
+Planner::~Planner() {
+  stop();
+}
+
+void Planner::stop() {
+  for (auto id : timers_)
+    executor_.cancel(id);
+  timers_.clear();
+  *alive_ = false;
+  alive_ = std::make_shared<bool>(true);
+}
+
+TimePoint Planner::next_occurrence(TimePoint now, int32_t minutes) {
+  std::time_t t = std::chrono::system_clock::to_time_t(now);
+  std::tm local{};
+  localtime_r(&t, &local);
+  local.tm_hour = minutes / 60;
+  local.tm_min = minutes % 60;
+  local.tm_sec = 0;
+  local.tm_isdst = -1;
+  for (int day = 0; day < 3; ++day) {
+    std::tm candidate = local;
+    candidate.tm_mday += day;
+    std::time_t c = std::mktime(&candidate);
+    auto tp = std::chrono::time_point_cast<Duration>(std::chrono::system_clock::from_time_t(c));
+    if (tp > now) return tp;
+  }
+  return now + std::chrono::hours(24);
+}
+
+void Planner::configure(const std::vector<config::ScheduleEntry>& schedule,
+                        const config::AdhocGenerator& adhoc) {
+  stop();
+  schedule_ = schedule;
+  adhoc_ = adhoc;
+  for (size_t e = 0; e < schedule_.size(); ++e) {
+    for (size_t t = 0; t < schedule_[e].minutes.size(); ++t)
+      arm(e, t);
+  }
+  if (adhoc_.enabled) {
+    rng_.seed(adhoc_.seed);
+    arm_adhoc();
+  }
+}
+
+void Planner::arm(size_t entry, size_t time) {
+  std::weak_ptr<bool> alive = alive_;
+  TimePoint when = next_occurrence(executor_.now(), schedule_[entry].minutes[time]);
+  timers_.push_back(executor_.schedule_at(when, [this, alive, entry, time, when] {
+    if (alive.expired()) return;
+    const auto& e = schedule_[entry];
+    auto zones = fleet_.zones();
+    if (const Zone* z = find_zone(zones, e.zone)) {
+      auto r =
+          intake_.submit(TaskRequest{z->id, when + e.deadline, e.priority, TaskOrigin::Schedule,
+                                     std::nullopt, fmt::format("schedule {}", format_clock(when))});
+      if (!r) log_->error("scheduled task for zone {}: {}", e.zone, r.error().message);
+    } else {
+      log_->error("scheduled task: zone \"{}\" no longer exists", e.zone);
+    }
+    arm(entry, time);
+  }));
+}
+
+void Planner::arm_adhoc() {
+  std::exponential_distribution<double> gap(1.0 / double(adhoc_.mean_interval.count()));
+  auto delay = Duration(std::max<int64_t>(1, int64_t(gap(rng_))));
+  std::weak_ptr<bool> alive = alive_;
+  timers_.push_back(executor_.schedule_after(delay, [this, alive] {
+    if (alive.expired()) return;
+    auto zones = fleet_.zones();
+    if (!zones.empty()) {
+      const Zone& z = zones[std::uniform_int_distribution<size_t>(0, zones.size() - 1)(rng_)];
+      auto r =
+          intake_.submit(TaskRequest{z.id, executor_.now() + adhoc_.deadline, adhoc_.priority,
+                                     TaskOrigin::Speech, std::nullopt, "ad hoc task (generator)"});
+      if (!r) log_->error("ad hoc task: {}", r.error().message);
+    }
+    arm_adhoc();
+  }));
+}
+
+}  // namespace roboclean::service

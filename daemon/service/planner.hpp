@@ -1,0 +1,47 @@
+// Tasks that nobody asks for at the moment: the cleaning schedule (times of day, local time)
+// and, on the simulator, the random ad hoc generator. Both submit through TaskIntake.
+#pragma once
+
+#include <spdlog/logger.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "agents/executor.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/service/task_intake.hpp"
+
+namespace roboclean::service {
+
+class Planner {
+ public:
+  Planner(Executor& executor, FleetControl& fleet, TaskIntake& intake);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  // (Re)starts the schedule and the generator from `config`; earlier timers are dropped.
+  void configure(const std::vector<config::ScheduleEntry>& schedule,
+                 const config::AdhocGenerator& adhoc);
+  void stop();
+
+  // The next local time of day `minutes` after `now` (exposed for tests).
+  static TimePoint next_occurrence(TimePoint now, int32_t minutes);
+
+ private:
+  void arm(size_t entry, size_t time);
+  void arm_adhoc();
+
+  Executor& executor_;
+  FleetControl& fleet_;
+  TaskIntake& intake_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::vector<config::ScheduleEntry> schedule_;
+  config::AdhocGenerator adhoc_;
+  std::mt19937_64 rng_;
+  std::vector<Executor::TimerId> timers_;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace roboclean::service

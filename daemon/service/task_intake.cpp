@@ -1,0 +1,182 @@
+#include "daemon/service/task_intake.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <nlohmann/json.hpp>
+
+#include "daemon/api/json.hpp"
+
+namespace roboclean::service {
+namespace {
+
+std::string normalise(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    unsigned char u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) {
+      out += char(std::tolower(u));
+    } else if (!out.empty() && out.back() != ' ') {
+      out += ' ';
+    }
+  }
+  while (!out.empty() && out.back() == ' ')
+    out.pop_back();
+  return out;
+}
+
+bool contains_words(const std::string& haystack, const std::string& needle) {
+  if (needle.empty()) return false;
+  std::string h = " " + haystack + " ";
+  return h.find(" " + needle + " ") != std::string::npos;
+}
+
+}  // namespace
+
+const Zone* zone_for_phrase(const std::vector<Zone>& zones, std::string_view phrase) {
+  std::string p = normalise(phrase);
+  if (const Zone* z = find_zone(zones, p)) return z;
+  static constexpr std::string_view kFillers[] = {"please", "clean", "hoover", "vacuum", "sweep",
+                                                  "up",     "the",   "area",   "zone",   "near"};
+  std::string rest = p;
+  for (bool stripped = true; stripped;) {
+    stripped = false;
+    for (auto f : kFillers) {
+      if (rest.starts_with(std::string(f) + " ")) {
+        rest = rest.substr(f.size() + 1);
+        stripped = true;
+      }
+    }
+  }
+  if (const Zone* z = find_zone(zones, rest)) return z;
+  const Zone* best = nullptr;
+  size_t best_len = 0;
+  for (const auto& z : zones) {
+    std::vector<std::string> words{normalise(z.name)};
+    for (const auto& a : z.aliases)
+      words.push_back(normalise(a));
+    for (const auto& w : words) {
+      if (w.size() > best_len && contains_words(p, w)) {
+        best = &z;
+        best_len = w.size();
+      }
+    }
+  }
+  return best;
+}
+
+TaskIntake::TaskIntake(Executor& executor, FleetControl& fleet, store::Store& store,
+                       api::Metrics& metrics)
+    : executor_(executor), fleet_(fleet), store_(store), metrics_(metrics), log_(logger("fleet")) {}
+
+Result<void> TaskIntake::init() {
+  auto max = store_.max_task_id();
+  if (!max) return std::unexpected(max.error());
+  last_id_ = *max;
+  return {};
+}
+
+Result<TaskRecord> TaskIntake::submit(TaskRequest request) {
+  if (!request.id) request.id = ++last_id_;
+  last_id_ = std::max(last_id_, *request.id);
+  auto record = fleet_.submit(request);
+  if (!record) return record;
+  if (auto saved = store_.save_task(*record, executor_.now()); !saved) {
+    log_->error("task {} not stored, so refused: {}", record->task.id, saved.error().message);
+    (void)fleet_.cancel(record->task.id);
+    return fail(Errc::Io, "the task could not be stored: " + saved.error().message);
+  }
+  metrics_.task_submitted(record->task.origin);
+  log_->info("task {} accepted: zone {}, priority {}, deadline {}, from {}", record->task.id,
+             record->task.zone, record->task.priority, api::format_time(record->task.deadline),
+             to_string(record->task.origin));
+  return record;
+}
+
+Result<size_t> TaskIntake::restore() {
+  store::TaskFilter filter;
+  filter.unfinished_only = true;
+  filter.limit = 1'000'000;
+  auto open = store_.tasks(filter);
+  if (!open) return std::unexpected(open.error());
+  std::sort(open->begin(), open->end(), [](const TaskRecord& a, const TaskRecord& b) {
+    return a.task.arrival < b.task.arrival;
+  });
+  size_t restored = 0;
+  for (TaskRecord& old : *open) {
+    TaskRequest request{old.task.zone,   old.task.deadline, old.task.priority,
+                        old.task.origin, old.task.id,       old.note};
+    auto again = fleet_.submit(request);
+    if (!again) {
+      // The zone went away while we were down: the task cannot run, so it fails visibly.
+      log_->error("task {} cannot be restored: {}", old.task.id, again.error().message);
+      old.task.state = TaskState::Failed;
+      old.finished = executor_.now();
+      old.note += (old.note.empty() ? "" : "; ") + again.error().message;
+      if (auto ok = store_.save_task(old, executor_.now()); !ok) return std::unexpected(ok.error());
+      continue;
+    }
+    again->submitted = old.submitted;
+    again->auctions = std::max(again->auctions, old.auctions);
+    if (auto ok = store_.save_task(*again, executor_.now()); !ok) {
+      return std::unexpected(ok.error());
+    }
+    ++restored;
+  }
+  return restored;
+}
+
+Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline,
+                                      int32_t priority) {
+  auto zones = fleet_.zones();
+  const Zone* zone = zone_for_phrase(zones, phrase);
+  if (zone == nullptr) {
+    return fail(Errc::NotFound, fmt::format("no zone is called anything in \"{}\"", phrase));
+  }
+  return submit(TaskRequest{zone->id, executor_.now() + deadline, priority, TaskOrigin::Speech,
+                            std::nullopt, std::string(phrase)});
+}
+
+Result<store::AllergenAlert> TaskIntake::allergen_hit(const config::SensorSettings& sensor,
+                                                      const AllergenHit& hit, JsonLinesLog* log) {
+  metrics_.allergen_hit();
+  store::AllergenAlert alert;
+  alert.at = hit.at;
+  alert.sensor = hit.sensor;
+  alert.allergen = hit.allergen;
+  alert.confidence = hit.confidence;
+  alert.robot = sensor.robot;
+  alert.zone = sensor.zone;
+  if (!alert.zone && sensor.robot) {
+    // A sensor on a robot: the spill is in the zone that robot is cleaning now.
+    for (const auto& r : fleet_.robots()) {
+      if (r.id == *sensor.robot && r.status && r.status->zone) alert.zone = r.status->zone;
+    }
+  }
+  if (alert.zone) {
+    auto task = submit(TaskRequest{
+        *alert.zone, hit.at + sensor.deadline, sensor.priority, TaskOrigin::Allergen, std::nullopt,
+        fmt::format("{} seen by {} ({:.2f})", hit.allergen, hit.sensor, hit.confidence)});
+    if (task) {
+      alert.task = task->task.id;
+    } else {
+      log_->error("allergen {} from {}: no task: {}", hit.allergen, hit.sensor,
+                  task.error().message);
+    }
+  } else {
+    log_->error("allergen {} from {}: cannot tell which zone; no task made", hit.allergen,
+                hit.sensor);
+  }
+  auto id = store_.add_alert(alert);
+  if (!id) return std::unexpected(id.error());
+  alert.id = *id;
+  log_->warn("allergen alert {}: {} from sensor {}, zone {}", alert.id, alert.allergen,
+             alert.sensor, alert.zone ? std::to_string(*alert.zone) : "unknown");
+  if (log != nullptr) {
+    if (auto ok = log->write(api::to_json(alert)); !ok) log_->error("{}", ok.error().message);
+  }
+  return alert;
+}
+
+}  // namespace roboclean::service

@@ -1,0 +1,57 @@
+// Every way a task enters the fleet (API, speech, schedule, ad hoc generator, allergen hits, the
+// restart), each assigned a durable id and committed to the store before anyone is told "yes".
+#pragma once
+
+#include <spdlog/logger.h>
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "agents/executor.hpp"
+#include "agents/fleet.hpp"
+#include "daemon/api/metrics.hpp"
+#include "daemon/config/config.hpp"
+#include "daemon/service/logging.hpp"
+#include "daemon/store/store.hpp"
+
+namespace roboclean::service {
+
+struct AllergenHit {
+  std::string sensor;  // SensorSettings::id
+  std::string allergen;
+  double confidence = 0.0;
+  TimePoint at{};
+};
+
+class TaskIntake {
+ public:
+  TaskIntake(Executor& executor, FleetControl& fleet, store::Store& store, api::Metrics& metrics);
+
+  // Reads the highest id ever stored, so new ids never repeat an old one.
+  Result<void> init();
+  // Submits and stores; Errc::NotFound for an unknown zone, Errc::Io when the store fails
+  // (then the fleet forgets the task again).
+  Result<TaskRecord> submit(TaskRequest request);
+  // Announces the stored unfinished tasks again, with their ids; returns how many.
+  Result<size_t> restore();
+  // "clean next to the coffee roaster" -> a task for the zone with that alias.
+  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority);
+  // Records the alert (store and JSON-lines log) and makes an urgent task for the zone.
+  Result<store::AllergenAlert> allergen_hit(const config::SensorSettings& sensor,
+                                            const AllergenHit& hit, JsonLinesLog* log);
+
+ private:
+  Executor& executor_;
+  FleetControl& fleet_;
+  store::Store& store_;
+  api::Metrics& metrics_;
+  std::shared_ptr<spdlog::logger> log_;
+  TaskId last_id_ = 0;
+};
+
+// The zone a phrase names: whole phrase, then without the leading verbs, then the longest
+// name or alias inside it.
+const Zone* zone_for_phrase(const std::vector<Zone>& zones, std::string_view phrase);
+
+}  // namespace roboclean::service
