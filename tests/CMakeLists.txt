@@ -78,3 +78,8 @@ roboclean_test(daemon_config_test
 roboclean_test(daemon_store_test
   SOURCES daemon/store_test.cpp
   DEPS roboclean_daemon)
+
+roboclean_test(robocleand_test
+  SOURCES daemon/robocleand_test.cpp
+  DEPS roboclean_daemon)
+add_dependencies(robocleand_test robocleand)
