@@ -45,6 +45,7 @@ add_subdirectory(simulator_backend)
 add_subdirectory(neato_client)
 add_subdirectory(nir_sensor)
 add_subdirectory(daemon)
+add_subdirectory(systemd)
 
 if(ROBOCLEAN_BUILD_TESTS)
   enable_testing()

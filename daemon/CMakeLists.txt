@@ -23,7 +23,6 @@ roboclean_component(roboclean_daemon
     service/logging.cpp
     service/planner.cpp
     service/robocleand.cpp
-    service/standby_fleet.cpp
     service/task_intake.cpp
     service/token.cpp
     service/wiring.cpp

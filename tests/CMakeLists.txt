@@ -83,3 +83,8 @@ roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
   DEPS roboclean_daemon)
 add_dependencies(robocleand_test robocleand)
+
+roboclean_test(systemd_unit_test
+  SOURCES systemd/unit_test.cpp
+  DEPS roboclean_agents)
+add_dependencies(systemd_unit_test robocleand)

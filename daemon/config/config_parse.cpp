@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "agents/bid_strategy.hpp"
 #include "daemon/config/config_load.hpp"
 #include "daemon/config/config_reader.hpp"
 #include "daemon/config/config_sections.hpp"
@@ -87,7 +88,11 @@ void parse_log(Section s, DaemonConfig& c) {
 
 void parse_fleet(Section s, DaemonConfig& c) {
   if (auto v = s.string("strategy")) {
-    if (v->empty()) s.error("strategy", "must name a bid strategy, such as \"paper\"");
+    auto names = strategy_names();
+    if (std::find(names.begin(), names.end(), *v) == names.end()) {
+      s.error("strategy",
+              fmt::format("\"{}\" is not a bid strategy ({})", *v, fmt::join(names, ", ")));
+    }
     c.strategy = *v;
   }
   if (auto v = s.duration("poll_interval", Duration{100})) c.poll_interval = *v;

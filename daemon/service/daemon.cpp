@@ -138,7 +138,9 @@ Result<void> Daemon::start() {
   metered_ = std::make_unique<MeteredBackend>(*backend_.backend, metrics_);
   auto changes = store_->zone_changes();
   if (!changes) return std::unexpected(changes.error());
-  fleet_ = make_fleet(executor_, *metered_, config_, effective_zones(config_.zones, *changes));
+  auto fleet = make_fleet(executor_, *metered_, config_, effective_zones(config_.zones, *changes));
+  if (!fleet) return std::unexpected(fleet.error());
+  fleet_ = std::move(*fleet);
   recorder_ = std::make_unique<FleetRecorder>(executor_, *store_, hub_, metrics_);
   fleet_.control->add_observer(recorder_.get());
   intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
@@ -302,26 +304,27 @@ void Daemon::shutdown() {
   http_->begin_shutdown();
   planner_->stop();
   recorder_->record("stopping", {{"send_robots_home", config_.send_robots_home_on_stop}});
-  if (!config_.send_robots_home_on_stop) {
+  size_t robots = fleet_.control->robots().size();
+  uint64_t commands_before = metered_->completed_commands();
+  fleet_.shutdown(config_.send_robots_home_on_stop);
+  if (!config_.send_robots_home_on_stop || robots == 0) {
     finish_shutdown();
     return;
   }
-  auto robots = fleet_.control->robots();
-  auto pending = std::make_shared<size_t>(robots.size());
-  auto finished = std::make_shared<bool>(false);
-  auto done = [this, finished] {
-    if (*finished) return;
-    *finished = true;
-    finish_shutdown();
+  // Wait (boundedly) for the go-home commands to be answered before the backend goes away.
+  auto give_up = executor_.now() + Duration(5000);
+  auto check = std::make_shared<std::function<void()>>();
+  *check = [this, robots, commands_before, give_up, check] {
+    if (metered_->completed_commands() - commands_before >= robots || executor_.now() >= give_up) {
+      log_->info("{} of {} robots answered the go-home command",
+                 metered_->completed_commands() - commands_before, robots);
+      *check = nullptr;  // breaks the self-reference
+      finish_shutdown();
+      return;
+    }
+    executor_.schedule_after(Duration(20), *check);
   };
-  for (const auto& r : robots) {
-    metered_->send_to_base(r.id, [this, pending, done, id = r.id](Result<void> result) {
-      if (!result) log_->warn("robot {} not sent home: {}", id, result.error().message);
-      if (--*pending == 0) done();
-    });
-  }
-  if (robots.empty()) done();
-  executor_.schedule_after(Duration(5000), done);  // a robot that never answers cannot hold us
+  (*check)();
 }
 
 void Daemon::finish_shutdown() {

@@ -13,6 +13,7 @@
 #include "daemon/real_executor.hpp"
 #include "daemon/service/fleet_recorder.hpp"
 #include "daemon/service/logging.hpp"
+#include "daemon/service/metered_backend.hpp"
 #include "daemon/service/planner.hpp"
 #include "daemon/service/task_intake.hpp"
 #include "daemon/service/wiring.hpp"
@@ -49,7 +50,7 @@ class Daemon {
   api::EventHub hub_;
   std::unique_ptr<store::Store> store_;
   Backend backend_;
-  std::unique_ptr<RobotBackend> metered_;
+  std::unique_ptr<MeteredBackend> metered_;
   Fleet fleet_;
   std::unique_ptr<FleetRecorder> recorder_;
   std::unique_ptr<TaskIntake> intake_;

@@ -41,10 +41,13 @@ class MeteredBackend final : public RobotBackend {
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
   }
+  // Commands answered so far (either way); read on the executor.
+  uint64_t completed_commands() const { return completed_; }
 
  private:
   CommandCallback counted(CommandCallback done) {
     return [this, done = std::move(done)](Result<void> r) {
+      ++completed_;
       metrics_.command(r.has_value());
       done(std::move(r));
     };
@@ -52,6 +55,7 @@ class MeteredBackend final : public RobotBackend {
 
   RobotBackend& inner_;
   api::Metrics& metrics_;
+  uint64_t completed_ = 0;
 };
 
 }  // namespace roboclean::service

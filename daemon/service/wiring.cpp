@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include "agents/allocator_agent.hpp"
+#include "agents/bid_strategy.hpp"
+#include "agents/in_process_bus.hpp"
 #include "daemon/service/logging.hpp"
-#include "daemon/service/standby_fleet.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::service {
@@ -24,18 +26,27 @@ Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& con
               "backend.kind = \"neato\": the Neato client is not wired into this build yet");
 }
 
-Fleet make_fleet(Executor& executor, RobotBackend& backend, const config::DaemonConfig& config,
-                 std::vector<Zone> zones) {
-  // TODO(lead, issue 3): construct AllocatorAgent(executor, backend, AllocatorConfig{strategy,
-  // poll_interval, bid_timeout, seed}, zones) here and start() it. Until then the standby fleet
-  // polls the robots and keeps the queue, but allocates nothing.
-  std::shared_ptr<const Grid> grid;
-  if (config.factory_map)
-    grid = std::shared_ptr<const Grid>(config.factory_map, &config.factory_map->grid);
-  auto fleet = std::make_unique<StandbyFleet>(executor, backend, config.poll_interval,
-                                              std::move(zones), grid);
-  StandbyFleet* raw = fleet.get();
-  return Fleet{std::move(fleet), [raw] { raw->start(); }, "standby (no allocator yet)"};
+Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
+                         const config::DaemonConfig& config, std::vector<Zone> zones) {
+  auto strategy = make_strategy(config.strategy);
+  if (!strategy) return std::unexpected(strategy.error());
+  AllocatorConfig ac;
+  ac.seed = config.seed;
+  ac.grid = config.factory_map ? &config.factory_map->grid : nullptr;
+  ac.agent.poll_interval = config.poll_interval;
+  ac.agent.bid_timeout = config.bid_timeout;
+  // One estimate step in factory time: the simulator's step; for real robots one second.
+  ac.agent.step = config.backend == config::BackendKind::Simulator
+                      ? config.simulator.step_period.value_or(
+                            Duration(std::max<int32_t>(1, config.factory_map->step_ms)))
+                      : Duration(1000);
+  auto bus = std::make_unique<InProcessBus>(executor);
+  auto allocator = std::make_unique<AllocatorAgent>(executor, backend, *bus, std::move(*strategy),
+                                                    ac, std::move(zones));
+  AllocatorAgent* raw = allocator.get();
+  std::string kind = fmt::format("contract net, {} bids", raw->strategy().name());
+  return Fleet{std::move(bus), std::move(allocator), [raw] { raw->start(); },
+               [raw](bool home) { raw->shutdown(home); }, kind};
 }
 
 size_t start_sensors(Executor&, const config::DaemonConfig& config,

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "agents/bus.hpp"
 #include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "agents/robot_backend.hpp"
@@ -24,13 +25,17 @@ struct Backend {
 Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config);
 
 struct Fleet {
+  std::unique_ptr<Bus> bus;
   std::unique_ptr<FleetControl> control;
   std::function<void()> start;
+  std::function<void(bool send_robots_home)> shutdown;
   std::string kind;  // what runs, for /status and the log
 };
 
-Fleet make_fleet(Executor& executor, RobotBackend& backend, const config::DaemonConfig& config,
-                 std::vector<Zone> zones);
+// The allocator agent and its robot agents on an in-process bus. Errc::Invalid for an unknown
+// bid strategy (load_config has already checked the name).
+Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
+                         const config::DaemonConfig& config, std::vector<Zone> zones);
 
 // Starts the configured sensors, delivering hits through `on_hit` on the executor.
 // @returns how many run; sensors that cannot start are logged and skipped.

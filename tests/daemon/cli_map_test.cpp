@@ -1,10 +1,10 @@
 // Black-box tests of `roboclean map ...` through the real binary.
-#include <fstream>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tests/support/process.hpp"
 
@@ -18,10 +18,13 @@ CommandResult run(const std::string& args) {
   return roboclean::testing::run_command(roboclean::testing::roboclean_binary() + " " + args);
 }
 
-std::string config(const char* name) { return std::string(ROBOCLEAN_SOURCE_DIR) + "/config/" + name; }
+std::string config(const char* name) {
+  return std::string(ROBOCLEAN_SOURCE_DIR) + "/config/" + name;
+}
 
 TEST(CliMap, CheckSummarisesAValidMapAndZones) {
-  CommandResult r = run("map check " + config("factory.map") + " --zones " + config("factory.zones.toml"));
+  CommandResult r =
+      run("map check " + config("factory.map") + " --zones " + config("factory.zones.toml"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("ok: 60x40 cells, 3 robots"));
   EXPECT_THAT(r.output, HasSubstr("8 zones, all reachable"));
@@ -39,7 +42,8 @@ TEST(CliMap, CheckReportsFileLineColumnAndFails) {
 }
 
 TEST(CliMap, EstimatePrintsThePapersZoneTwoFigures) {
-  CommandResult r = run("map estimate " + config("factory.map") + " --robot 1 --zone 13 11 45 19 --json");
+  CommandResult r =
+      run("map estimate " + config("factory.map") + " --robot 1 --zone 13 11 45 19 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["move"], 14);
@@ -49,10 +53,10 @@ TEST(CliMap, EstimatePrintsThePapersZoneTwoFigures) {
 }
 
 TEST(CliMap, UsageErrorsExitTwo) {
-  EXPECT_EQ(run("map estimate " + config("factory.map") + " --robot x --zone 1 2 3").exit_code,
-            2);
+  EXPECT_EQ(run("map estimate " + config("factory.map") + " --robot x --zone 1 2 3").exit_code, 2);
   EXPECT_EQ(run("map frobnicate").exit_code, 2);
-  CommandResult bad_robot = run("map estimate " + config("factory.map") + " --robot 9 --zone 0 0 2 2");
+  CommandResult bad_robot =
+      run("map estimate " + config("factory.map") + " --robot 9 --zone 0 0 2 2");
   EXPECT_EQ(bad_robot.exit_code, 1);
   EXPECT_THAT(bad_robot.output, HasSubstr("robots 1..3"));
 }

@@ -1,10 +1,10 @@
 #include "daemon/real_executor.hpp"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <future>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace roboclean {
 namespace {

@@ -171,8 +171,9 @@ TEST_F(Robocleand, TasksByIdNameAliasAndSpeechAreStoredListedAndCancelled) {
   EXPECT_EQ(api()->Delete("/api/v1/tasks/999", auth())->status, 404);
   EXPECT_EQ(get("/api/v1/tasks?state=cancelled").size(), 1u);
   json one = get("/api/v1/tasks/" + std::to_string(a["id"].get<int>()));
-  ASSERT_EQ(one["history"].size(), 2u);
-  EXPECT_EQ(one["history"][1]["state"], "cancelled");
+  ASSERT_GE(one["history"].size(), 2u);
+  EXPECT_EQ(one["history"].front()["state"], "queued");
+  EXPECT_EQ(one["history"].back()["state"], "cancelled");
 
   // Zones at run time: added, refused when outside the map, deleted, and kept across a restart.
   auto z = api()->Post(
@@ -194,6 +195,41 @@ TEST_F(Robocleand, TasksByIdNameAliasAndSpeechAreStoredListedAndCancelled) {
   EXPECT_EQ(zones.size(), 8u);  // 8 configured - zone 8 + zone 40
   EXPECT_TRUE(std::any_of(zones.begin(), zones.end(), [](const json& j) { return j["id"] == 40; }));
   EXPECT_EQ(get("/api/v1/tasks?state=unfinished").size(), 3u);
+}
+
+TEST_F(Robocleand, ATaskIsAuctionedAllocatedAndCompletedOnTheSimulator) {
+  // Fast real time: 5 ms steps, and a 2x2 zone next to robot 1's base (3, 7).
+  std::string text = config_text(dir_,
+                                 "[[zones]]\nid = 60\nname = \"Base corner\"\n"
+                                 "rect = [4, 6, 6, 8]\n");
+  text.replace(text.find("\"20ms\""), 6, "\"5ms\"");
+  text.replace(text.find("\"200ms\""), 7, "\"100ms\"");
+  dir_.write("roboclean.toml", text);
+  ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
+  json t = post_task({{"zone", 60}, {"priority", 0}});
+  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
+  json now;
+  for (int i = 0; i < 250; ++i) {
+    now = get(path);
+    if (now["state"] == "done") break;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_EQ(now["state"], "done") << now.dump() << "\n" << daemon_->output();
+  EXPECT_EQ(now["robot"], 1);
+  EXPECT_FALSE(now["started"].is_null());
+  std::vector<std::string> states;
+  for (const auto& h : now["history"])
+    states.push_back(h["state"]);
+  EXPECT_THAT(states, ::testing::IsSupersetOf({"queued", "allocated", "running", "done"}));
+  json auctions = get("/api/v1/auctions");
+  ASSERT_GE(auctions.size(), 1u);
+  EXPECT_EQ(auctions.back()["task"], t["id"]);
+  EXPECT_EQ(auctions.back()["winner"], 1);
+  EXPECT_EQ(auctions.back()["bids"].size(), 3u);
+  auto metrics = api()->Get("/metrics");
+  EXPECT_THAT(metrics->body, HasSubstr("roboclean_auctions_total 1"));
+  EXPECT_THAT(metrics->body, HasSubstr("roboclean_tasks{state=\"done\"} 1"));
+  EXPECT_THAT(metrics->body, HasSubstr("roboclean_bids_total{kind=\"propose\"} 3"));
 }
 
 TEST_F(Robocleand, SighupAppliesAGoodConfigAndKeepsTheOldOneOnABadOne) {

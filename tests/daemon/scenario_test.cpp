@@ -1,17 +1,16 @@
-#include "daemon/scenario/scenario_runner.hpp"
-
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include "daemon/scenario/scenario_runner.hpp"
 #include "tests/support/process.hpp"
 
 namespace roboclean::scenario {
 namespace {
 
-using ::testing::HasSubstr;
 using roboclean::testing::source_path;
+using ::testing::HasSubstr;
 
 std::map<TaskId, RobotId> winners(const ScenarioResult& r) {
   std::map<TaskId, RobotId> w;
@@ -32,7 +31,8 @@ TEST(Scenario, PaperInitialAllocationComesOutAsPrinted) {
   EXPECT_EQ(winners(*r), (std::map<TaskId, RobotId>{{4, 1}, {2, 1}, {5, 2}, {3, 2}, {1, 3}}));
   ASSERT_EQ(r->auctions.size(), 5U);
   std::vector<TaskId> order;
-  for (const auto& a : r->auctions) order.push_back(a.task);
+  for (const auto& a : r->auctions)
+    order.push_back(a.task);
   EXPECT_EQ(order, (std::vector<TaskId>{4, 5, 1, 2, 3}));
   EXPECT_EQ(r->auctions[3].bids[0].value, 14.0 + 2560.0);  // the paper's bid of agent 1
   EXPECT_EQ(r->auctions[4].bids[0].value, (7.0 + 1680.0) * 2);
@@ -70,10 +70,9 @@ TEST(Scenario, ErrorsNameFileLineColumnAndKey) {
 }
 
 TEST(Scenario, CliPrintsJsonWithTheDocumentedKeys) {
-  auto run = roboclean::testing::run_command(roboclean::testing::roboclean_binary() +
-                                             " scenario run " +
-                                             source_path("config/scenarios/paper-initial.toml") +
-                                             " --until allocated --json");
+  auto run = roboclean::testing::run_command(
+      roboclean::testing::roboclean_binary() + " scenario run " +
+      source_path("config/scenarios/paper-initial.toml") + " --until allocated --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   auto j = nlohmann::json::parse(run.output);
   ASSERT_EQ(j["auctions"].size(), 5U);

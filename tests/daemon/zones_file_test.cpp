@@ -1,9 +1,9 @@
 #include "daemon/zones_file.hpp"
 
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include "agents/factory_map.hpp"
 
@@ -19,8 +19,8 @@ std::string write(const std::string& name, const std::string& text) {
 }
 
 TEST(ZonesFile, LoadsIdsNamesAliasesAndRects) {
-  auto zones = load_zones_file(std::string(ROBOCLEAN_SOURCE_DIR) + "/config/factory.zones.toml",
-                               nullptr);
+  auto zones =
+      load_zones_file(std::string(ROBOCLEAN_SOURCE_DIR) + "/config/factory.zones.toml", nullptr);
   ASSERT_TRUE(zones) << zones.error().message;
   ASSERT_GE(zones->size(), 4U);
   EXPECT_EQ((*zones)[1].rect, (Rect{13, 11, 45, 19}));
