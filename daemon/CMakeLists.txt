@@ -28,7 +28,9 @@ roboclean_component(roboclean_daemon
     service/wiring.cpp
     store/sqlite.cpp
     store/sqlite_store.cpp
+    cli/api_client.cpp
     cli/args.cpp
+    cli/operator_command.cpp
     cli/bench_command.cpp
     cli/map_command.cpp
     cli/nir_command.cpp

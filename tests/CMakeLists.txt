@@ -82,9 +82,13 @@ roboclean_test(daemon_store_test
 roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
   DEPS roboclean_daemon)
-add_dependencies(robocleand_test robocleand)
+add_dependencies(robocleand_test robocleand roboclean)
 
 roboclean_test(systemd_unit_test
   SOURCES systemd/unit_test.cpp
   DEPS roboclean_agents)
 add_dependencies(systemd_unit_test robocleand)
+
+roboclean_test(daemon_intake_test
+  SOURCES daemon/task_intake_test.cpp
+  DEPS roboclean_daemon)

@@ -5,7 +5,8 @@
 namespace roboclean::cli {
 
 Args::Args(int argc, char** argv, int first) {
-  for (int i = first; i < argc; ++i) words_.emplace_back(argv[i]);
+  for (int i = first; i < argc; ++i)
+    words_.emplace_back(argv[i]);
 }
 
 char& Args::taken(size_t i) {
@@ -40,7 +41,8 @@ std::optional<std::vector<std::string>> Args::values(const std::string& name, si
     if (i + count >= words_.size()) {
       errors_.push_back(name + ": expects " + std::to_string(count) + " value" +
                         (count == 1 ? "" : "s"));
-      for (size_t k = i + 1; k < words_.size(); ++k) taken(k) = 1;
+      for (size_t k = i + 1; k < words_.size(); ++k)
+        taken(k) = 1;
       return std::nullopt;
     }
     std::vector<std::string> out;

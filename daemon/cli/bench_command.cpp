@@ -1,8 +1,8 @@
 // roboclean bench allocation [--json] [--only NAME]: every bid strategy on the comparison family.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <map>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "agents/bid_strategy.hpp"
@@ -81,8 +81,7 @@ int allocation(Args& args) {
       if (!json) {
         std::cout << fmt::format("{:<18} {:<12} {:>5} {:>6} {:>10} {:>9} {:>8} {:>9} {:>7}\n",
                                  spec.name, name, t.done, t.missed_deadlines, t.total_lateness,
-                                 t.makespan, t.travel,
-                                 optimum ? std::to_string(*optimum) : "-",
+                                 t.makespan, t.travel, optimum ? std::to_string(*optimum) : "-",
                                  gap ? fmt::format("{:+.1f}%", 100 * *gap) : "-");
       }
     }
@@ -108,8 +107,8 @@ int allocation(Args& args) {
     std::cout << fmt::format(
         "  {:<12} done {}/{}  missed {:>4} ({:+.0f}% vs paper)  lateness {:>9}  makespan {:>8}  "
         "travel {:>8}  mean gap to optimum on small instances {:+.1f}%\n",
-        name, sum.done, sum.tasks, sum.missed, -100 * fewer, sum.lateness, sum.makespan,
-        sum.travel, sum.gaps ? 100 * sum.gap / sum.gaps : 0.0);
+        name, sum.done, sum.tasks, sum.missed, -100 * fewer, sum.lateness, sum.makespan, sum.travel,
+        sum.gaps ? 100 * sum.gap / sum.gaps : 0.0);
   }
   return kExitOk;
 }

@@ -14,6 +14,12 @@ int scenario_command(Args& args);
 int bench_command(Args& args);
 int nir_command(Args& args);
 int sim_command(Args& args);
+// Operator commands over robocleand's control API (operator_command.cpp).
+int status_command(Args& args);
+int robots_command(Args& args);
+int zones_command(Args& args);
+int tasks_command(Args& args);
+int alerts_command(Args& args);
 
 // Prints the errors collected in `args` with the command's usage line; returns kExitUsage.
 int usage_error(const Args& args, const char* usage);

@@ -35,7 +35,16 @@ constexpr const char* kTopUsage =
     "                                       classify spectra, with accuracy if labelled\n"
 
     "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
-    "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n";
+    "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n"
+    "operator commands (a running robocleand; [--api URL | --socket PATH] [--token-file F] "
+    "[--json]):\n"
+    "  status                               the service, robots, tasks and alerts in brief\n"
+    "  robots                               each robot: agent, state, charge, its task list\n"
+    "  zones                                the cleaning zones\n"
+    "  tasks [list [--state S] [--zone Z] [--robot R] [--origin O]]\n"
+    "  tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note TEXT]\n"
+    "  tasks cancel ID\n"
+    "  alerts [list [--open]] | alerts ack ID\n";
 
 struct Group {
   std::string_view name;
@@ -48,6 +57,11 @@ constexpr Group kGroups[] = {
     {"bench", bench_command},
     {"nir", nir_command},
     {"sim", sim_command},
+    {"status", status_command},
+    {"robots", robots_command},
+    {"zones", zones_command},
+    {"tasks", tasks_command},
+    {"alerts", alerts_command},
 };
 
 }  // namespace

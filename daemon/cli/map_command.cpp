@@ -1,8 +1,8 @@
 // roboclean map check FILE [--zones ZONES]
 // roboclean map estimate FILE --robot I --zone X Y X1 Y1 [--json]
-#include <iostream>
-
 #include <fmt/format.h>
+
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "agents/estimates.hpp"
@@ -36,10 +36,10 @@ int check(Args& args) {
   }
   const Grid& g = map->grid;
   size_t obstacles = 0;
-  for (size_t i = 0; i < g.cell_count(); ++i) obstacles += g.at(g.cell_at(i)) == CellKind::Obstacle;
-  std::cout << fmt::format("{}: ok: {}x{} cells, {} robots, {} obstacle cells, step {} ms\n",
-                           *path, g.width(), g.height(), map->robot_count, obstacles,
-                           map->step_ms);
+  for (size_t i = 0; i < g.cell_count(); ++i)
+    obstacles += g.at(g.cell_at(i)) == CellKind::Obstacle;
+  std::cout << fmt::format("{}: ok: {}x{} cells, {} robots, {} obstacle cells, step {} ms\n", *path,
+                           g.width(), g.height(), map->robot_count, obstacles, map->step_ms);
   for (size_t b = 0; b < g.bases().size(); ++b) {
     std::cout << fmt::format("  robot {} base at {}\n", b + 1, to_string(g.bases()[b]));
   }
@@ -79,7 +79,8 @@ int estimate(Args& args) {
   long long rect[4] = {};
   if (robot_word) robot = to_integer(args, "--robot", *robot_word);
   if (rect_words) {
-    for (size_t k = 0; k < 4; ++k) rect[k] = to_integer(args, "--zone", (*rect_words)[k]).value_or(0);
+    for (size_t k = 0; k < 4; ++k)
+      rect[k] = to_integer(args, "--zone", (*rect_words)[k]).value_or(0);
   }
   args.finish();
   if (!args.ok()) return usage_error(args, kUsage);
@@ -93,15 +94,14 @@ int estimate(Args& args) {
     std::cerr << fmt::format("--robot {}: the map has robots 1..{}\n", *robot, map->robot_count);
     return kExitFailure;
   }
-  Zone zone{0, "zone", {}, Rect{int32_t(rect[0]), int32_t(rect[1]), int32_t(rect[2]),
-                                int32_t(rect[3])}};
+  Zone zone{
+      0, "zone", {}, Rect{int32_t(rect[0]), int32_t(rect[1]), int32_t(rect[2]), int32_t(rect[3])}};
   if (auto valid = validate_zone(zone, map->grid); !valid) {
     std::cerr << "--zone: " << valid.error().message << "\n";
     return kExitFailure;
   }
   Estimator estimator(map->grid);
-  auto e = estimator.estimate(map->grid.bases()[size_t(*robot - 1)], size_t(*robot - 1),
-                              zone.rect);
+  auto e = estimator.estimate(map->grid.bases()[size_t(*robot - 1)], size_t(*robot - 1), zone.rect);
   if (!e) {
     std::cerr << e.error().message << "\n";
     return kExitFailure;

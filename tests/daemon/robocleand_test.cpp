@@ -305,6 +305,42 @@ TEST_F(Robocleand, NoAcknowledgedTaskIsLostToKillMinus9) {
   EXPECT_GT(next["id"].get<int64_t>(), *ids.rbegin());
 }
 
+TEST_F(Robocleand, OperatorCliSpeaksTheApi) {
+  ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
+  std::string cli = roboclean_binary() + " ";
+  std::string conn =
+      " --socket " + (dir_ / "api.sock") + " --token-file " + (dir_ / "state/api-token");
+  auto add =
+      run_command(cli + "tasks add 'next to the coffee roaster' --within 90m --priority 1" + conn);
+  EXPECT_EQ(add.exit_code, 0) << add.output;
+  EXPECT_THAT(add.output, HasSubstr("task 1 queued for zone 2"));
+  auto list = run_command(cli + "tasks list --zone 2" + conn);
+  EXPECT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_THAT(list.output, HasSubstr("ID  ZONE  STATE"));
+  auto as_json = run_command(cli + "tasks --json" + conn);
+  ASSERT_EQ(as_json.exit_code, 0) << as_json.output;
+  EXPECT_EQ(json::parse(as_json.output).size(), 1u);
+  auto status = run_command(cli + "status" + conn);
+  EXPECT_THAT(status.output, HasSubstr("robots: 3/3 online"));
+  auto robots = run_command(cli + "robots" + conn);
+  EXPECT_THAT(robots.output, HasSubstr("Sim Botvac 1"));
+  auto zones = run_command(cli + "zones --json" + conn);
+  EXPECT_EQ(json::parse(zones.output).size(), 8u);
+  EXPECT_EQ(run_command(cli + "alerts" + conn).exit_code, 0);
+  auto cancel = run_command(cli + "tasks cancel 1" + conn);
+  EXPECT_THAT(cancel.output, HasSubstr("task 1 cancelled"));
+  auto missing = run_command(cli + "tasks cancel 77" + conn);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.output, HasSubstr("(HTTP 404)"));
+  auto no_token = run_command(cli + "tasks add 2 --socket " + (dir_ / "api.sock") +
+                              " --token-file /nonexistent/token");
+  EXPECT_EQ(no_token.exit_code, 1);
+  EXPECT_THAT(no_token.output, HasSubstr("/nonexistent/token"));
+  auto down = run_command(cli + "status --api http://127.0.0.1:1");
+  EXPECT_EQ(down.exit_code, 1);
+  EXPECT_THAT(down.output, HasSubstr("cannot reach robocleand at http://127.0.0.1:1"));
+}
+
 TEST_F(Robocleand, EventStreamCarriesTaskChanges) {
   ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
   std::string received;

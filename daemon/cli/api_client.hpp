@@ -1,0 +1,42 @@
+// The CLI's connection to robocleand's control API: TCP (--api URL) or Unix socket (--socket),
+// with the bearer token read from --token-file for changes.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "agents/result.hpp"
+#include "daemon/cli/args.hpp"
+
+namespace roboclean::cli {
+
+struct ApiResponse {
+  int status = 0;
+  nlohmann::json body;
+};
+
+class ApiClient {
+ public:
+  // Takes --api, --socket and --token-file out of `args`.
+  static ApiClient from_args(Args& args);
+
+  Result<ApiResponse> get(const std::string& path);
+  Result<ApiResponse> post(const std::string& path, const nlohmann::json& body);
+  Result<ApiResponse> del(const std::string& path);
+  std::string where() const { return socket_.empty() ? url_ : "unix:" + socket_; }
+
+ private:
+  Result<ApiResponse> send(const std::string& method, const std::string& path,
+                           const std::string& body, bool change);
+
+  std::string url_ = "http://127.0.0.1:8377";
+  std::string socket_;
+  std::string token_file_ = "/var/lib/roboclean/api-token";
+};
+
+// "roboclean: <what the API said>" for a 4xx/5xx, with the status.
+std::string describe_failure(const ApiResponse& r);
+
+}  // namespace roboclean::cli

@@ -1,0 +1,233 @@
+// roboclean status | robots | zones | tasks | alerts: the operator's view of a running
+// robocleand, as tables or (--json) as the API's JSON.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "daemon/cli/api_client.hpp"
+#include "daemon/cli/commands.hpp"
+
+namespace roboclean::cli {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kConnection = "[--api URL | --socket PATH] [--token-file PATH] [--json]";
+
+std::string text(const json& v) {
+  if (v.is_null()) return "-";
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+void print_table(const std::vector<std::string>& head,
+                 const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> width(head.size());
+  for (size_t i = 0; i < head.size(); ++i)
+    width[i] = head[i].size();
+  for (const auto& r : rows) {
+    for (size_t i = 0; i < r.size(); ++i)
+      width[i] = std::max(width[i], r[i].size());
+  }
+  auto line = [&](const std::vector<std::string>& cells) {
+    std::string out;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      out += i + 1 == cells.size() ? cells[i] : fmt::format("{:<{}}  ", cells[i], width[i]);
+    }
+    std::cout << out << "\n";
+  };
+  line(head);
+  for (const auto& r : rows)
+    line(r);
+}
+
+// Runs one request; prints the JSON (--json) or hands it to `table`. Returns the exit code.
+int show(Result<ApiResponse> r, bool as_json, const std::function<void(const json&)>& table) {
+  if (!r) {
+    std::cerr << "roboclean: " << r.error().message << "\n";
+    return kExitFailure;
+  }
+  if (r->status >= 400) {
+    std::cerr << describe_failure(*r) << "\n";
+    return kExitFailure;
+  }
+  if (as_json) {
+    std::cout << r->body.dump(2) << "\n";
+  } else {
+    table(r->body);
+  }
+  return kExitOk;
+}
+
+void task_table(const json& tasks) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& t : tasks) {
+    rows.push_back({text(t["id"]), text(t["zone"]), text(t["state"]), text(t["robot"]),
+                    text(t["priority"]), text(t["deadline"]), text(t["origin"]), text(t["note"])});
+  }
+  print_table({"ID", "ZONE", "STATE", "ROBOT", "PRIO", "DEADLINE", "ORIGIN", "NOTE"}, rows);
+}
+
+}  // namespace
+
+int status_command(Args& args) {
+  static const std::string usage = std::string("usage: roboclean status ") + kConnection;
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  args.finish();
+  if (!args.ok()) return usage_error(args, usage.c_str());
+  return show(api.get("/api/v1/status"), as_json, [](const json& s) {
+    std::cout << fmt::format("robocleand {} ({} backend, {} bids), up since {}\n",
+                             text(s["version"]), text(s["backend"]), text(s["strategy"]),
+                             text(s["started"]));
+    std::cout << fmt::format("robots: {}/{} online; zones: {}; open allergen alerts: {}\n",
+                             text(s["robots"]["online"]), text(s["robots"]["total"]),
+                             text(s["zones"]), text(s["open_alerts"]));
+    std::string tasks;
+    for (const auto& [state, n] : s["tasks"].items()) {
+      if (n.get<int>() > 0)
+        tasks += fmt::format("{}{} {}", tasks.empty() ? "" : ", ", n.dump(), state);
+    }
+    std::cout << "tasks: " << (tasks.empty() ? "none" : tasks) << "\n";
+    if (!s["last_reload_error"].get<std::string>().empty()) {
+      std::cout << "last reload rejected:\n" << text(s["last_reload_error"]) << "\n";
+    }
+  });
+}
+
+int robots_command(Args& args) {
+  static const std::string usage = std::string("usage: roboclean robots ") + kConnection;
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  args.finish();
+  if (!args.ok()) return usage_error(args, usage.c_str());
+  return show(api.get("/api/v1/robots"), as_json, [](const json& robots) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& r : robots) {
+      const json& s = r["status"];
+      std::string tasks;
+      for (const auto& t : r["tasks"])
+        tasks += (tasks.empty() ? "" : ",") + t.dump();
+      rows.push_back({text(r["id"]), text(r["name"]), text(r["agent"]),
+                      s.is_null() ? "offline" : text(s["state"]),
+                      s.is_null() ? "-" : text(s["action"]),
+                      s.is_null() ? "-" : text(s["charge"]) + "%", text(r["running"]),
+                      tasks.empty() ? "-" : tasks});
+    }
+    print_table({"ID", "NAME", "AGENT", "STATE", "ACTION", "CHARGE", "RUNNING", "TASKS"}, rows);
+  });
+}
+
+int zones_command(Args& args) {
+  static const std::string usage = std::string("usage: roboclean zones ") + kConnection;
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  args.finish();
+  if (!args.ok()) return usage_error(args, usage.c_str());
+  return show(api.get("/api/v1/zones"), as_json, [](const json& zones) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& z : zones) {
+      std::string aliases;
+      for (const auto& a : z["aliases"])
+        aliases += (aliases.empty() ? "" : "; ") + text(a);
+      const json& r = z["rect"];
+      rows.push_back(
+          {text(z["id"]), text(z["name"]),
+           fmt::format("{} {} {} {}", r[0].dump(), r[1].dump(), r[2].dump(), r[3].dump()),
+           aliases});
+    }
+    print_table({"ID", "NAME", "RECT", "ALIASES"}, rows);
+  });
+}
+
+int tasks_command(Args& args) {
+  static const std::string usage =
+      std::string(
+          "usage: roboclean tasks [list] [--state S] [--zone Z] [--robot R] [--origin O] ") +
+      kConnection +
+      "\n       roboclean tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note "
+      "TEXT]\n       roboclean tasks cancel ID";
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  std::string verb = args.next_positional().value_or("list");
+  if (verb == "list") {
+    std::string query;
+    for (const char* key : {"state", "zone", "robot", "origin"}) {
+      if (auto v = args.value(std::string("--") + key)) {
+        query += fmt::format("{}{}={}", query.empty() ? "?" : "&", key, *v);
+      }
+    }
+    args.finish();
+    if (!args.ok()) return usage_error(args, usage.c_str());
+    return show(api.get("/api/v1/tasks" + query), as_json, task_table);
+  }
+  if (verb == "add") {
+    auto zone = args.next_positional();
+    json body;
+    if (auto v = args.value("--within")) body["within"] = *v;
+    if (auto v = args.value("--deadline")) body["deadline"] = *v;
+    if (auto v = args.value("--priority")) {
+      if (auto n = to_integer(args, "--priority", *v)) body["priority"] = *n;
+    }
+    if (auto v = args.value("--note")) body["note"] = *v;
+    if (!zone) args.error("tasks add: ZONE (id, name or alias) is required");
+    args.finish();
+    if (!args.ok()) return usage_error(args, usage.c_str());
+    bool numeric = !zone->empty() && zone->find_first_not_of("0123456789") == std::string::npos;
+    body["zone"] = numeric ? json(std::stoll(*zone)) : json(*zone);
+    return show(api.post("/api/v1/tasks", body), as_json, [](const json& t) {
+      std::cout << fmt::format("task {} queued for zone {} (deadline {})\n", text(t["id"]),
+                               text(t["zone"]), text(t["deadline"]));
+    });
+  }
+  if (verb == "cancel") {
+    auto id = args.next_positional();
+    if (!id) args.error("tasks cancel: ID is required");
+    args.finish();
+    if (!args.ok()) return usage_error(args, usage.c_str());
+    if (!to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
+    return show(api.del("/api/v1/tasks/" + *id), as_json, [](const json& t) {
+      std::cout << fmt::format("task {} {}\n", text(t["id"]), text(t["state"]));
+    });
+  }
+  args.error("tasks: unknown action '" + verb + "' (list, add, cancel)");
+  return usage_error(args, usage.c_str());
+}
+
+int alerts_command(Args& args) {
+  static const std::string usage = std::string("usage: roboclean alerts [list] [--open] ") +
+                                   kConnection + "\n       roboclean alerts ack ID";
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  std::string verb = args.next_positional().value_or("list");
+  if (verb == "list") {
+    bool open = args.flag("--open");
+    args.finish();
+    if (!args.ok()) return usage_error(args, usage.c_str());
+    return show(api.get(std::string("/api/v1/alerts") + (open ? "?open=true" : "")), as_json,
+                [](const json& alerts) {
+                  std::vector<std::vector<std::string>> rows;
+                  for (const auto& a : alerts) {
+                    rows.push_back({text(a["id"]), text(a["at"]), text(a["allergen"]),
+                                    text(a["sensor"]), text(a["zone"]), text(a["task"]),
+                                    a["acknowledged"].is_null() ? "open" : "acknowledged"});
+                  }
+                  print_table({"ID", "AT", "ALLERGEN", "SENSOR", "ZONE", "TASK", "STATE"}, rows);
+                });
+  }
+  if (verb == "ack") {
+    auto id = args.next_positional();
+    if (!id) args.error("alerts ack: ID is required");
+    args.finish();
+    if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
+    return show(api.post("/api/v1/alerts/" + *id + "/ack", json::object()), as_json,
+                [&](const json&) { std::cout << "alert " << *id << " acknowledged\n"; });
+  }
+  args.error("alerts: unknown action '" + verb + "' (list, ack)");
+  return usage_error(args, usage.c_str());
+}
+
+}  // namespace roboclean::cli

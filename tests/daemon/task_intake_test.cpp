@@ -1,0 +1,135 @@
+// TaskIntake on the real allocator in virtual time: speech phrases, allergen hits (alert, JSON
+// line, urgent task), and restoring stored tasks with their ids.
+#include "daemon/service/task_intake.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "agents/allocator_agent.hpp"
+#include "agents/in_process_bus.hpp"
+#include "agents/virtual_executor.hpp"
+#include "daemon/config/config_load.hpp"
+#include "daemon/service/fleet_recorder.hpp"
+#include "simulator_backend/simulator_backend.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace {
+
+using namespace roboclean;
+using namespace roboclean::service;
+using namespace std::chrono_literals;
+
+class TaskIntakeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config::LoadOptions o;
+    o.path = std::string(ROBOCLEAN_SOURCE_DIR) + "/config/roboclean.sim.toml";
+    o.env.state_directory = dir_.path();
+    auto c = config::load_config(o);
+    ASSERT_TRUE(c) << c.error().message;
+    config_ = std::move(*c);
+    start(store::make_memory_store());
+  }
+  void start(std::unique_ptr<store::Store> s) {
+    intake_.reset();
+    allocator_.reset();
+    if (s) store_ = std::move(s);
+    backend_ = std::make_unique<sim::SimulatorBackend>(
+        executor_, std::make_unique<sim::SimWorld>(*config_.factory_map, config_.simulator.rates),
+        Duration(1000));
+    AllocatorConfig ac;
+    ac.grid = &config_.factory_map->grid;
+    allocator_ = std::make_unique<AllocatorAgent>(
+        executor_, *backend_, bus_, std::move(*make_strategy("paper")), ac, config_.zones);
+    recorder_ = std::make_unique<FleetRecorder>(executor_, *store_, hub_, metrics_);
+    allocator_->add_observer(recorder_.get());  // persists every change, as in robocleand
+    intake_ = std::make_unique<TaskIntake>(executor_, *allocator_, *store_, metrics_);
+    ASSERT_TRUE(intake_->init());
+  }
+
+  roboclean::testing::TempDir dir_;
+  config::DaemonConfig config_;
+  VirtualExecutor executor_{TimePoint(std::chrono::hours(24 * 365 * 50))};
+  InProcessBus bus_{executor_};
+  api::Metrics metrics_;
+  api::EventHub hub_;
+  std::unique_ptr<store::Store> store_;
+  std::unique_ptr<FleetRecorder> recorder_;
+  std::unique_ptr<sim::SimulatorBackend> backend_;
+  std::unique_ptr<AllocatorAgent> allocator_;
+  std::unique_ptr<TaskIntake> intake_;
+};
+
+TEST_F(TaskIntakeTest, PhrasesFindZonesByAliasOrName) {
+  const auto& z = config_.zones;
+  EXPECT_EQ(zone_for_phrase(z, "clean next to the coffee roaster")->id, 2);
+  EXPECT_EQ(zone_for_phrase(z, "Please hoover the Packing aisle!")->id, 3);
+  EXPECT_EQ(zone_for_phrase(z, "there is flour by the flour silo again")->id, 6);
+  EXPECT_EQ(zone_for_phrase(z, "under the roaster")->id, 5);  // not zone 2's "coffee roaster"
+  EXPECT_EQ(zone_for_phrase(z, "sing me a song"), nullptr);
+  auto t = intake_->speech("clean next to the coffee roaster", 30min, 1);
+  ASSERT_TRUE(t) << t.error().message;
+  EXPECT_EQ(t->task.origin, TaskOrigin::Speech);
+  EXPECT_EQ(t->task.deadline, executor_.now() + 30min);
+  auto stored = store_->task(t->task.id);
+  ASSERT_TRUE(stored && stored->has_value());
+  EXPECT_EQ((*stored)->note, "clean next to the coffee roaster");
+  EXPECT_EQ(intake_->speech("sing me a song", 30min, 1).error().code, Errc::NotFound);
+}
+
+TEST_F(TaskIntakeTest, AnAllergenHitRecordsTheAlertLogsItAndMakesAnUrgentTask) {
+  JsonLinesLog log;
+  ASSERT_TRUE(log.open(dir_ / "allergens.jsonl"));
+  config::SensorSettings sensor;
+  sensor.id = "nir-line2";
+  sensor.zone = 2;
+  sensor.priority = 0;
+  sensor.deadline = 15min;
+  AllergenHit hit{"nir-line2", "gluten", 0.91, executor_.now()};
+  auto alert = intake_->allergen_hit(sensor, hit, &log);
+  ASSERT_TRUE(alert) << alert.error().message;
+  ASSERT_TRUE(alert->task.has_value());
+  auto task = allocator_->task(*alert->task);
+  ASSERT_TRUE(task);
+  EXPECT_EQ(task->task.origin, TaskOrigin::Allergen);
+  EXPECT_EQ(task->task.priority, 0);
+  EXPECT_EQ(task->task.zone, 2);
+  EXPECT_EQ(task->task.deadline, hit.at + 15min);
+  auto alerts = store_->alerts(true, 10);
+  ASSERT_EQ(alerts->size(), 1u);
+  EXPECT_EQ(alerts->front().allergen, "gluten");
+  std::ifstream in(dir_ / "allergens.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["allergen"], "gluten");
+  EXPECT_EQ(j["task"], *alert->task);
+  EXPECT_THAT(metrics_.render({}, {}, 0), ::testing::HasSubstr("roboclean_allergen_hits_total 1"));
+}
+
+TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
+  TimePoint deadline = executor_.now() + 2h;
+  ASSERT_TRUE(intake_->submit({2, deadline, 1, TaskOrigin::Operator, std::nullopt, "a"}));
+  auto b = intake_->submit({3, deadline, 2, TaskOrigin::Schedule, std::nullopt, "b"});
+  ASSERT_TRUE(b);
+  ASSERT_TRUE(allocator_->cancel(b->task.id));
+  auto c = intake_->submit({4, deadline, 1, TaskOrigin::Operator, std::nullopt, "c"});
+  ASSERT_TRUE(c);
+  executor_.run_until(executor_.now() + 10s);
+  // A "restart": a new allocator on the same store.
+  start(nullptr);
+  auto restored = intake_->restore();
+  ASSERT_TRUE(restored) << restored.error().message;
+  EXPECT_EQ(*restored, 2u);
+  ASSERT_TRUE(allocator_->task(1));
+  EXPECT_FALSE(allocator_->task(b->task.id));
+  EXPECT_EQ(allocator_->task(c->task.id)->note, "c");
+  auto next = intake_->submit({2, deadline, 1, TaskOrigin::Operator, std::nullopt, "d"});
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->task.id, 4);
+}
+
+}  // namespace
