@@ -1,9 +1,45 @@
 #!/bin/sh
 # What `tools/quickstart.sh demo` runs once the build is done: checks the bundled model factory,
-# then runs the paper's two examples as scenarios in virtual time (contract net on the simulator).
+# runs the paper's two examples as scenarios in virtual time, then starts the robocleand service
+# on config/roboclean.sim.toml (simulated factory, real time) and drives it through the CLI.
 set -eu
 BUILD="${1:-build}"
 R="$BUILD/daemon/roboclean"
+D="$BUILD/daemon/robocleand"
 "$R" map check config/factory.map --zones config/factory.zones.toml
 "$R" scenario run config/scenarios/paper-initial.toml
 "$R" scenario run config/scenarios/paper-additional.toml
+
+echo
+echo "== robocleand on the simulated factory (config/roboclean.sim.toml) =="
+TMP="$(mktemp -d)"
+mkdir -p "$TMP/conf.d" "$TMP/run"
+# A drop-in for the demo: any free port, so a robocleand already on 8377 does not clash.
+printf '[api]\nlisten = ["127.0.0.1:0"]\n' >"$TMP/conf.d/50-demo.toml"
+STATE_DIRECTORY="$TMP/state" LOGS_DIRECTORY="$TMP/logs" RUNTIME_DIRECTORY="$TMP/run" \
+  "$D" --config config/roboclean.sim.toml --conf-dir "$TMP/conf.d" 2>"$TMP/robocleand.log" &
+PID=$!
+trap 'kill "$PID" 2>/dev/null || true; rm -rf "$TMP"' EXIT
+i=0
+until [ -S "$TMP/run/api.sock" ] && [ -f "$TMP/state/api-token" ]; do
+  i=$((i + 1))
+  if [ "$i" -gt 100 ]; then cat "$TMP/robocleand.log"; exit 1; fi
+  sleep 0.05
+done
+C() { # C COMMAND ARGS...: the CLI, talking to this robocleand over its Unix socket
+  cmd="$1"
+  shift
+  "$R" "$cmd" "$@" --socket "$TMP/run/api.sock" --token-file "$TMP/state/api-token"
+}
+sleep 0.3 # the robot agents find their robots just after the service is ready
+C status
+C zones
+C tasks add "next to the coffee roaster" --within 2h
+C tasks add "Sieve corner" --priority 0 --within 30m
+sleep 2
+C robots
+C tasks
+kill -TERM "$PID"
+wait "$PID"
+echo "robocleand log:"
+cat "$TMP/robocleand.log"
