@@ -16,3 +16,8 @@ roboclean_bench(nir_spectral_bench SOURCES nir_spectral_bench.cpp
 roboclean_bench(neato_poll_bench SOURCES neato_poll_bench.cpp DEPS roboclean_neato roboclean_daemon)
 target_compile_definitions(neato_poll_bench PRIVATE ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(neato_poll_bench roboclean)
+
+# Load generator for the control API (bench/daemon_bench.sh); not a ctest test.
+add_executable(api_load api_load.cpp)
+target_compile_options(api_load PRIVATE ${ROBOCLEAN_WARNINGS})
+target_link_libraries(api_load PRIVATE PkgConfig::HTTPLIB Threads::Threads)
