@@ -2,7 +2,7 @@
 // four client threads, each request sent at its scheduled time (so a slow reply does not lower
 // the offered rate). Mix: 45% GET /api/v1/tasks, 45% GET /api/v1/status, 10% POST a task.
 // Prints the latency p50, p90, p99 and max in milliseconds.
-//   api_load HOST PORT TOKEN_FILE [RATE=200] [SECONDS=10]
+//   api_load HOST PORT TOKEN_FILE [RATE=200] [SECONDS=10] [POST_EVERY=10 (0: no POSTs)]
 #include <httplib.h>
 
 #include <algorithm>
@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::ifstream(argv[3]) >> token;
   double rate = argc > 4 ? std::stod(argv[4]) : 200.0;
   double seconds = argc > 5 ? std::stod(argv[5]) : 10.0;
+  size_t post_every = argc > 6 ? size_t(std::stoul(argv[6])) : 10;
   constexpr int kThreads = 4;
   size_t total = size_t(rate * seconds);
   std::vector<double> latencies;
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     threads.emplace_back([&, t] {
       httplib::Client c(host, port);
       c.set_keep_alive(true);
+      c.set_tcp_nodelay(true);
       httplib::Headers auth = {{"Authorization", "Bearer " + token}};
       for (size_t i = size_t(t); i < total; i += kThreads) {
         auto when = start + std::chrono::microseconds(int64_t(double(i) * 1e6 / rate));
@@ -58,8 +60,8 @@ int main(int argc, char** argv) {
     th.join();
   std::sort(latencies.begin(), latencies.end());
   auto pct = [&](double p) { return latencies[size_t(p * double(latencies.size() - 1))]; };
-  std::printf("api_load: %zu requests at %.0f/s for %.0f s, %d errors\n", latencies.size(), rate,
-              seconds, errors);
+  std::printf("api_load: %zu requests at %.0f/s for %.0f s (POST every %zu), %d errors\n",
+              latencies.size(), rate, seconds, post_every, errors);
   std::printf("latency ms: p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n", pct(0.5), pct(0.9), pct(0.99),
               latencies.back());
   return errors == 0 ? 0 : 1;

@@ -60,5 +60,8 @@ PORT="$(grep -o 'http://127.0.0.1:[0-9]*' "$TMP/log" | head -1 | cut -d: -f3)"
 if [ -z "$PORT" ]; then
   PORT="$(curl -s --unix-socket "$TMP/api.sock" http://x/api/v1/status | grep -o '127.0.0.1:[0-9]*' | cut -d: -f2)"
 fi
+t2="$(ticks)"
 "$BUILD/bench/api_load" 127.0.0.1 "$PORT" "$TMP/state/api-token" 200 10
-echo "after the load: RSS $(rss) kB"
+t3="$(ticks)"
+echo "during the load: CPU $(awk "BEGIN {printf \"%.1f\", ($t3 - $t2) * 100 / $HZ / 10.1}")% of one core;" \
+  "after it: RSS $(rss) kB"

@@ -9,6 +9,7 @@ cmake -S . -B "$DIR" -G Ninja -DCMAKE_INSTALL_PREFIX=/usr -DCMAKE_BUILD_TYPE=Rel
   -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" \
   -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF >/dev/null
 cmake --build "$DIR" -j "${JOBS:-2}"
+DIR="$(cd "$DIR" && pwd)"
 (cd "$DIR" && cpack -G DEB >/dev/null)
 DEB="$(ls "$DIR"/roboclean_*.deb | head -1)"
 CONTENTS="$(dpkg-deb -c "$DEB")"
@@ -22,10 +23,11 @@ for f in ./usr/bin/roboclean ./usr/sbin/robocleand ./lib/systemd/system/roboclea
     missing=1
   fi
 done
-dpkg-deb -I "$DEB" | grep -E "Package|Version|Depends"
-dpkg-deb -e "$DEB" "$DIR/control" && grep -q "systemd-sysusers" "$DIR/control/postinst"
+dpkg-deb -I "$DEB" | grep -E "^ (Package|Version|Depends|Installed-Size):"
+rm -rf "$DIR/control" && dpkg-deb -e "$DEB" "$DIR/control" && grep -q "systemd-sysusers" "$DIR/control/postinst" &&
+  grep -qx "/etc/roboclean/roboclean.toml" "$DIR/control/conffiles"
 # The packaged config must validate against the packaged map and zones.
-dpkg-deb -x "$DEB" "$DIR/root"
+rm -rf "$DIR/root" && dpkg-deb -x "$DEB" "$DIR/root"
 sed "s|/usr/share/roboclean|$DIR/root/usr/share/roboclean|g" "$DIR/root/etc/roboclean/roboclean.toml" \
   >"$DIR/check.toml"
 STATE_DIRECTORY=/tmp "$DIR/root/usr/sbin/robocleand" --config "$DIR/check.toml" --check-config

@@ -150,6 +150,9 @@ void HttpApi::install_routes(httplib::Server& s) {
           "application/json");
     }
   });
+  // httplib writes headers and body separately; without TCP_NODELAY a keep-alive client waits
+  // for the delayed ACK (about 40 ms) on every response.
+  s.set_tcp_nodelay(true);
   s.set_payload_max_length(64 * 1024);
   s.set_read_timeout(10, 0);
   s.set_write_timeout(10, 0);

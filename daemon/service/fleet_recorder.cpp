@@ -20,7 +20,7 @@ void FleetRecorder::record(std::string_view kind, const nlohmann::json& data) {
 }
 
 void FleetRecorder::on_task_changed(const TaskRecord& task) {
-  if (auto ok = store_.save_task(task, clock_.now()); !ok) {
+  if (auto ok = store_.save_task(task, clock_.now(), store::Sync::Normal); !ok) {
     log_->error("task {}: state {} not stored: {}", task.task.id, to_string(task.task.state),
                 ok.error().message);
   }

@@ -82,7 +82,7 @@ Result<TaskRecord> TaskIntake::submit(TaskRequest request) {
   last_id_ = std::max(last_id_, *request.id);
   auto record = fleet_.submit(request);
   if (!record) return record;
-  if (auto saved = store_.save_task(*record, executor_.now()); !saved) {
+  if (auto saved = store_.save_task(*record, executor_.now(), store::Sync::Durable); !saved) {
     log_->error("task {} not stored, so refused: {}", record->task.id, saved.error().message);
     (void)fleet_.cancel(record->task.id);
     return fail(Errc::Io, "the task could not be stored: " + saved.error().message);
@@ -114,12 +114,12 @@ Result<size_t> TaskIntake::restore() {
       old.task.state = TaskState::Failed;
       old.finished = executor_.now();
       old.note += (old.note.empty() ? "" : "; ") + again.error().message;
-      if (auto ok = store_.save_task(old, executor_.now()); !ok) return std::unexpected(ok.error());
+      if (auto ok = store_.save_task(old, executor_.now(), store::Sync::Durable); !ok) return std::unexpected(ok.error());
       continue;
     }
     again->submitted = old.submitted;
     again->auctions = std::max(again->auctions, old.auctions);
-    if (auto ok = store_.save_task(*again, executor_.now()); !ok) {
+    if (auto ok = store_.save_task(*again, executor_.now(), store::Sync::Normal); !ok) {
       return std::unexpected(ok.error());
     }
     ++restored;

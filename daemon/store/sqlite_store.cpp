@@ -1,4 +1,5 @@
-// Store on SQLite: WAL journal, synchronous=FULL (a commit is on disk before the caller replies),
+// Store on SQLite: WAL journal; synchronous=NORMAL (a commit survives kill -9) and FULL for the
+// writes the caller acknowledges (a commit survives a power cut before the caller replies);
 // schema versioned through PRAGMA user_version with one migration per version.
 #include <fmt/format.h>
 
@@ -101,7 +102,17 @@ class SqliteStore final : public Store {
     return {};
   }
 
-  Result<void> save_task(const TaskRecord& r, TimePoint now) override {
+  // Runs `write` with synchronous=FULL (the commit fsyncs the WAL, and so everything before it).
+  template <class F>
+  auto durably(F write) -> decltype(write()) {
+    if (auto ok = db_.exec("PRAGMA synchronous = FULL"); !ok) return std::unexpected(ok.error());
+    auto result = write();
+    (void)db_.exec("PRAGMA synchronous = NORMAL");
+    return result;
+  }
+
+  Result<void> save_task(const TaskRecord& r, TimePoint now, Sync sync) override {
+    if (sync == Sync::Durable) return durably([&] { return save_task(r, now, Sync::Normal); });
     if (auto ok = db_.exec("BEGIN IMMEDIATE"); !ok) return ok;
     auto done = [&](Result<void> result) {
       if (!result) {
@@ -203,6 +214,19 @@ class SqliteStore final : public Store {
   }
 
   Result<void> put_zone(const Zone& z) override {
+    return durably([&] { return put_zone_now(z); });
+  }
+  Result<void> remove_zone(ZoneId id) override {
+    return durably([&] { return remove_zone_now(id); });
+  }
+  Result<int64_t> add_alert(const AllergenAlert& a) override {
+    return durably([&] { return add_alert_now(a); });
+  }
+  Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) override {
+    return durably([&] { return acknowledge_now(id, at, by); });
+  }
+
+  Result<void> put_zone_now(const Zone& z) {
     Statement s = db_.prepare(
         "INSERT OR REPLACE INTO zones(id, name, aliases, x0, y0, x1, y1, removed) "
         "VALUES(?,?,?,?,?,?,?,0)");
@@ -216,7 +240,7 @@ class SqliteStore final : public Store {
     return s.run();
   }
 
-  Result<void> remove_zone(ZoneId id) override {
+  Result<void> remove_zone_now(ZoneId id) {
     Statement s = db_.prepare(
         "INSERT INTO zones(id, name, aliases, x0, y0, x1, y1, removed) VALUES(?, '', '[]', 0, 0, "
         "0, 0, 1) ON CONFLICT(id) DO UPDATE SET removed = 1");
@@ -251,7 +275,7 @@ class SqliteStore final : public Store {
     }
   }
 
-  Result<int64_t> add_alert(const AllergenAlert& a) override {
+  Result<int64_t> add_alert_now(const AllergenAlert& a) {
     Statement s = db_.prepare(
         "INSERT INTO alerts(at_ms, sensor, allergen, confidence, robot, zone, task) "
         "VALUES(?,?,?,?,?,?,?)");
@@ -266,7 +290,7 @@ class SqliteStore final : public Store {
     return int64_t(sqlite3_last_insert_rowid(db_.handle()));
   }
 
-  Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) override {
+  Result<bool> acknowledge_now(int64_t id, TimePoint at, const std::string& by) {
     Statement s = db_.prepare(
         "UPDATE alerts SET acknowledged_ms = COALESCE(acknowledged_ms, ?), acknowledged_by = "
         "CASE WHEN acknowledged_ms IS NULL THEN ? ELSE acknowledged_by END WHERE id = ?");
@@ -344,7 +368,7 @@ Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal) {
                   fmt::format("{}: cannot switch to WAL (journal mode {})", path, mode.text(0)));
     }
   }
-  if (auto ok = db->exec("PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;"); !ok) {
+  if (auto ok = db->exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON;"); !ok) {
     return std::unexpected(ok.error());
   }
   auto store = std::make_unique<SqliteStore>(std::move(*db));

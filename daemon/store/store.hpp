@@ -54,14 +54,19 @@ struct ZoneChanges {
   std::vector<ZoneId> removed;  // removed through the API (also zones of the config)
 };
 
+// How far a write must have gone when it returns. Both survive a crash of the process (kill -9);
+// Durable also survives a power cut (the WAL is fsynced), and costs an fsync.
+enum class Sync : uint8_t { Normal, Durable };
+
 /// Durable state. Every write is committed before it returns, so a caller that acknowledges
-/// after a successful write never loses what it acknowledged.
+/// after a successful write never loses what it acknowledged. Zones and alerts are always
+/// written Durable; tasks as the caller says.
 class Store {
  public:
   virtual ~Store() = default;
 
   /// Inserts or updates a task; appends a history entry when its state changed.
-  virtual Result<void> save_task(const TaskRecord& task, TimePoint now) = 0;
+  virtual Result<void> save_task(const TaskRecord& task, TimePoint now, Sync sync) = 0;
   /// Tasks matching @p filter, in id order.
   virtual Result<std::vector<TaskRecord>> tasks(const TaskFilter& filter) = 0;
   virtual Result<std::optional<TaskRecord>> task(TaskId id) = 0;

@@ -43,16 +43,16 @@ TEST(SqliteStore, TasksSurviveReopeningWithTheirHistory) {
   {
     auto s = open_sqlite_store(path);
     ASSERT_TRUE(s) << s.error().message;
-    ASSERT_TRUE((*s)->save_task(task(1, 2), at(10)));
-    ASSERT_TRUE((*s)->save_task(task(2, 3), at(11)));
+    ASSERT_TRUE((*s)->save_task(task(1, 2), at(10), Sync::Durable));
+    ASSERT_TRUE((*s)->save_task(task(2, 3), at(11), Sync::Durable));
     TaskRecord running = task(1, 2, TaskState::Running);
     running.robot = 3;
     running.manager = 1;
     running.started = at(20);
     running.auctions = 1;
-    ASSERT_TRUE((*s)->save_task(running, at(20)));
-    ASSERT_TRUE((*s)->save_task(running, at(21)));  // no change: no new history entry
-    ASSERT_TRUE((*s)->save_task(task(3, 2, TaskState::Done), at(30)));
+    ASSERT_TRUE((*s)->save_task(running, at(20), Sync::Durable));
+    ASSERT_TRUE((*s)->save_task(running, at(21), Sync::Durable));  // no change: no new history entry
+    ASSERT_TRUE((*s)->save_task(task(3, 2, TaskState::Done), at(30), Sync::Durable));
   }
   auto s = open_sqlite_store(path);
   ASSERT_TRUE(s) << s.error().message;
