@@ -18,3 +18,8 @@ target_compile_definitions(neato_poll_bench PRIVATE ROBOCLEAN_BINARY_DIR="${PROJ
 add_dependencies(neato_poll_bench roboclean)
 
 roboclean_bench(allergen_pipeline_bench SOURCES allergen_pipeline_bench.cpp DEPS roboclean_daemon)
+
+# Load generator for the control API (bench/daemon_bench.sh); not a ctest test.
+add_executable(api_load api_load.cpp)
+target_compile_options(api_load PRIVATE ${ROBOCLEAN_WARNINGS})
+target_link_libraries(api_load PRIVATE PkgConfig::HTTPLIB Threads::Threads)

@@ -79,3 +79,25 @@ roboclean_test(nir_station_test
 roboclean_test(allergen_pipeline_test
   SOURCES daemon/allergen_pipeline_test.cpp
   DEPS roboclean_daemon)
+
+roboclean_test(daemon_config_test
+  SOURCES daemon/config_test.cpp
+  DEPS roboclean_daemon)
+
+roboclean_test(daemon_store_test
+  SOURCES daemon/store_test.cpp
+  DEPS roboclean_daemon)
+
+roboclean_test(robocleand_test
+  SOURCES daemon/robocleand_test.cpp
+  DEPS roboclean_daemon)
+add_dependencies(robocleand_test robocleand roboclean)
+
+roboclean_test(systemd_unit_test
+  SOURCES systemd/unit_test.cpp
+  DEPS roboclean_agents)
+add_dependencies(systemd_unit_test robocleand)
+
+roboclean_test(daemon_intake_test
+  SOURCES daemon/task_intake_test.cpp
+  DEPS roboclean_daemon)
