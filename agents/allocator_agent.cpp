@@ -1,8 +1,8 @@
 #include "agents/allocator_agent.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace roboclean {
 
@@ -19,7 +19,8 @@ AllocatorAgent::AllocatorAgent(Executor& executor, RobotBackend& backend, Bus& b
       strategy_(std::move(strategy)),
       config_(config),
       rng_(config.seed) {
-  for (Zone& z : zones) zones_[z.id] = std::move(z);
+  for (Zone& z : zones)
+    zones_[z.id] = std::move(z);
   bus_.subscribe(kAllocatorAgent, [this](const Message& m) { on_message(m); });
 }
 
@@ -39,7 +40,8 @@ void AllocatorAgent::start() {
 void AllocatorAgent::shutdown(bool send_robots_home) {
   executor_.cancel(discover_timer_);
   started_ = false;
-  for (auto& [id, a] : agents_) a->shutdown(send_robots_home);
+  for (auto& [id, a] : agents_)
+    a->shutdown(send_robots_home);
 }
 
 void AllocatorAgent::discover() {
@@ -50,10 +52,9 @@ void AllocatorAgent::discover() {
         if (agents_.count(info.id) != 0) continue;  // a known robot keeps its agent
         RobotId id = info.id;
         AgentHost& host = *this;
-        agents_.emplace(id, std::make_unique<RobotAgent>(std::move(info), executor_, backend_,
-                                                         bus_, *strategy_, config_.agent, host));
-        participants_.insert(std::upper_bound(participants_.begin(), participants_.end(), id),
-                             id);
+        agents_.emplace(id, std::make_unique<RobotAgent>(std::move(info), executor_, backend_, bus_,
+                                                         *strategy_, config_.agent, host));
+        participants_.insert(std::upper_bound(participants_.begin(), participants_.end(), id), id);
         agents_.at(id)->activate();
       }
     }
@@ -130,7 +131,8 @@ void AllocatorAgent::schedule_pump() {
 
 void AllocatorAgent::unpark_all() {
   if (parked_.empty()) return;
-  for (TaskId id : parked_) queue_.insert(id);
+  for (TaskId id : parked_)
+    queue_.insert(id);
   parked_.clear();
   schedule_pump();
 }
@@ -165,9 +167,11 @@ void AllocatorAgent::auction_closed(AuctionRecord record) {
       set_state(r, TaskState::Queued);
     }
   }
-  for (FleetObserver* o : observers_) o->on_auction_closed(record);
+  for (FleetObserver* o : observers_)
+    o->on_auction_closed(record);
   auction_log_.push_back(std::move(record));
-  while (auction_log_.size() > config_.auction_log_size) auction_log_.pop_front();
+  while (auction_log_.size() > config_.auction_log_size)
+    auction_log_.pop_front();
   schedule_pump();
 }
 
@@ -203,8 +207,7 @@ Result<void> AllocatorAgent::cancel(TaskId id) {
   if (it == tasks_.end()) return fail(Errc::NotFound, fmt::format("task {}: no such task", id));
   TaskRecord& r = it->second;
   if (is_final(r.task.state)) {
-    return fail(Errc::Rejected,
-                fmt::format("task {}: already {}", id, to_string(r.task.state)));
+    return fail(Errc::Rejected, fmt::format("task {}: already {}", id, to_string(r.task.state)));
   }
   queue_.erase(id);
   parked_.erase(id);
@@ -222,7 +225,8 @@ void AllocatorAgent::set_state(TaskRecord& r, TaskState state) {
 }
 
 void AllocatorAgent::notify_task(const TaskRecord& r) {
-  for (FleetObserver* o : observers_) o->on_task_changed(r);
+  for (FleetObserver* o : observers_)
+    o->on_task_changed(r);
 }
 
 // ---- robots ------------------------------------------------------------------------------
@@ -240,7 +244,8 @@ void AllocatorAgent::robot_changed(RobotId robot) {
   RobotAgent* a = agent(robot);
   if (a == nullptr) return;
   RobotView v = a->view();
-  for (FleetObserver* o : observers_) o->on_robot_changed(v);
+  for (FleetObserver* o : observers_)
+    o->on_robot_changed(v);
 }
 
 // ---- queries -----------------------------------------------------------------------------
@@ -248,7 +253,8 @@ void AllocatorAgent::robot_changed(RobotId robot) {
 std::vector<TaskRecord> AllocatorAgent::tasks() const {
   std::vector<TaskRecord> out;
   out.reserve(tasks_.size());
-  for (const auto& [id, r] : tasks_) out.push_back(r);
+  for (const auto& [id, r] : tasks_)
+    out.push_back(r);
   std::sort(out.begin(), out.end(),
             [](const TaskRecord& a, const TaskRecord& b) { return a.task.id < b.task.id; });
   return out;
@@ -261,13 +267,15 @@ std::optional<TaskRecord> AllocatorAgent::task(TaskId id) const {
 
 std::vector<RobotView> AllocatorAgent::robots() const {
   std::vector<RobotView> out;
-  for (const auto& [id, a] : agents_) out.push_back(a->view());
+  for (const auto& [id, a] : agents_)
+    out.push_back(a->view());
   return out;
 }
 
 std::vector<Zone> AllocatorAgent::zones() const {
   std::vector<Zone> out;
-  for (const auto& [id, z] : zones_) out.push_back(z);
+  for (const auto& [id, z] : zones_)
+    out.push_back(z);
   return out;
 }
 
@@ -278,7 +286,8 @@ Result<void> AllocatorAgent::add_zone(const Zone& zone) {
     return fail(Errc::Invalid, fmt::format("zone {} is empty", zone.id));
   }
   zones_[zone.id] = zone;
-  for (FleetObserver* o : observers_) o->on_zones_changed();
+  for (FleetObserver* o : observers_)
+    o->on_zones_changed();
   return {};
 }
 
@@ -291,7 +300,8 @@ Result<void> AllocatorAgent::remove_zone(ZoneId id) {
     }
   }
   zones_.erase(id);
-  for (FleetObserver* o : observers_) o->on_zones_changed();
+  for (FleetObserver* o : observers_)
+    o->on_zones_changed();
   return {};
 }
 
@@ -300,7 +310,9 @@ std::vector<AuctionRecord> AllocatorAgent::recent_auctions(size_t limit) const {
   return {auction_log_.end() - std::ptrdiff_t(n), auction_log_.end()};
 }
 
-void AllocatorAgent::add_observer(FleetObserver* observer) { observers_.push_back(observer); }
+void AllocatorAgent::add_observer(FleetObserver* observer) {
+  observers_.push_back(observer);
+}
 
 void AllocatorAgent::remove_observer(FleetObserver* observer) {
   observers_.erase(std::remove(observers_.begin(), observers_.end(), observer), observers_.end());

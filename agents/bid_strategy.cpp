@@ -1,8 +1,8 @@
 #include "agents/bid_strategy.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace roboclean {
 namespace {
@@ -36,7 +36,8 @@ class Planner {
       charge_ = target;
     }
     int64_t remaining_out = std::max<int64_t>(0, out - already_done);
-    int64_t remaining_clean = std::max<int64_t>(0, clean - std::max<int64_t>(0, already_done - out));
+    int64_t remaining_clean =
+        std::max<int64_t>(0, clean - std::max<int64_t>(0, already_done - out));
     time_ += remaining_out + remaining_clean;
     int64_t finished = time_;
     time_ += back;
@@ -52,14 +53,18 @@ class Planner {
 };
 
 // The finer estimates when the backend has them, else the paper's.
-int64_t sweep_of(const Estimate& e) { return e.sweep > 0 ? e.sweep : e.clean; }
-int64_t back_of(const Estimate& e) { return e.sweep > 0 ? e.back : e.out; }
+int64_t sweep_of(const Estimate& e) {
+  return e.sweep > 0 ? e.sweep : e.clean;
+}
+int64_t back_of(const Estimate& e) {
+  return e.sweep > 0 ? e.back : e.out;
+}
 
 struct Outcome {
-  int64_t finish = 0;               // steps from now until the new task's zone is clean
-  int64_t lateness = 0;             // of the new task
+  int64_t finish = 0;                 // steps from now until the new task's zone is clean
+  int64_t lateness = 0;               // of the new task
   int64_t extra_lateness_behind = 0;  // added to the tasks it pushes back
-  int64_t end = 0;                  // when the robot's last zone would be clean
+  int64_t end = 0;                    // when the robot's last zone would be clean
 };
 
 // Plans the queue with and without the new task in its allocation-order place.
@@ -72,7 +77,8 @@ Outcome plan(const BidContext& c) {
     Planner p(c);
     bool placed = !with_new;
     int64_t late_behind = 0;
-    bool any_running = std::any_of(c.queue->begin(), c.queue->end(), [](auto& q) { return q.running; });
+    bool any_running =
+        std::any_of(c.queue->begin(), c.queue->end(), [](auto& q) { return q.running; });
     if (!c.docked && !any_running) p.return_home(c.estimate.move - c.out);
     for (const QueuedWork& q : *c.queue) {
       if (!placed && !q.running && allocated_before(*c.task, q.task)) {
@@ -118,7 +124,9 @@ class DeadlineStrategy final : public BidStrategy {
 
 }  // namespace
 
-std::unique_ptr<BidStrategy> make_paper_strategy() { return std::make_unique<PaperStrategy>(); }
+std::unique_ptr<BidStrategy> make_paper_strategy() {
+  return std::make_unique<PaperStrategy>();
+}
 std::unique_ptr<BidStrategy> make_finish_time_strategy() {
   return std::make_unique<FinishTimeStrategy>();
 }
@@ -126,7 +134,9 @@ std::unique_ptr<BidStrategy> make_deadline_strategy() {
   return std::make_unique<DeadlineStrategy>();
 }
 
-std::vector<std::string> strategy_names() { return {"paper", "finish_time", "deadline"}; }
+std::vector<std::string> strategy_names() {
+  return {"paper", "finish_time", "deadline"};
+}
 
 Result<std::unique_ptr<BidStrategy>> make_strategy(std::string_view name) {
   if (name == "paper") return make_paper_strategy();

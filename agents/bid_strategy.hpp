@@ -24,20 +24,20 @@ struct BatteryModel {
 // One task already on the robot's list, as the strategy sees it.
 struct QueuedWork {
   Task task;
-  int64_t out = 0;     // base -> zone's first free cell
-  int64_t clean = 0;   // time to sweep the zone
-  int64_t back = 0;    // zone -> base
+  int64_t out = 0;    // base -> zone's first free cell
+  int64_t clean = 0;  // time to sweep the zone
+  int64_t back = 0;   // zone -> base
   bool running = false;
   int64_t elapsed = 0;  // steps since it started, when running
 };
 
 struct BidContext {
   const Task* task = nullptr;
-  Estimate estimate;          // MoveTime from the robot's position, and CleanTime
-  int64_t out = 0;            // base -> zone part of MoveTime
-  bool available = true;      // online, no error, in service
+  Estimate estimate;      // MoveTime from the robot's position, and CleanTime
+  int64_t out = 0;        // base -> zone part of MoveTime
+  bool available = true;  // online, no error, in service
   const std::vector<QueuedWork>* queue = nullptr;  // unfinished tasks in execution order
-  double charge = 100.0;      // percent
+  double charge = 100.0;                           // percent
   bool docked = true;
   int64_t steps_to_deadline = 0;  // from now; negative when already late
   int64_t step_ms = 1000;

@@ -58,8 +58,8 @@ Result<int64_t> Estimator::to_base(Cell position, size_t base_index) {
   Cell base = grid_->bases()[base_index];
   auto d = routes_.distance(position, base);
   if (!d) {
-    return fail(Errc::Invalid, fmt::format("no route from {} to base {}", to_string(position),
-                                           base_index + 1));
+    return fail(Errc::Invalid,
+                fmt::format("no route from {} to base {}", to_string(position), base_index + 1));
   }
   return *d;
 }

@@ -7,15 +7,24 @@ namespace roboclean {
 
 const char* to_string(Performative p) {
   switch (p) {
-    case Performative::Cfp: return "cfp";
-    case Performative::Propose: return "propose";
-    case Performative::Refuse: return "refuse";
-    case Performative::AcceptProposal: return "accept-proposal";
-    case Performative::RejectProposal: return "reject-proposal";
-    case Performative::InformDone: return "inform-done";
-    case Performative::Failure: return "failure";
-    case Performative::RobotOnline: return "robot-online";
-    case Performative::RobotOffline: return "robot-offline";
+    case Performative::Cfp:
+      return "cfp";
+    case Performative::Propose:
+      return "propose";
+    case Performative::Refuse:
+      return "refuse";
+    case Performative::AcceptProposal:
+      return "accept-proposal";
+    case Performative::RejectProposal:
+      return "reject-proposal";
+    case Performative::InformDone:
+      return "inform-done";
+    case Performative::Failure:
+      return "failure";
+    case Performative::RobotOnline:
+      return "robot-online";
+    case Performative::RobotOffline:
+      return "robot-offline";
   }
   return "?";
 }
@@ -62,11 +71,10 @@ void InProcessBus::drain() {
       // A handler may subscribe or unsubscribe agents; then the walk resumes after the last id
       // served rather than at a position that moved.
       AgentId last = kAllocatorAgent;
-      size_t i = size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
-                                         [](AgentId id, const auto& inbox) {
-                                           return id < inbox.first;
-                                         }) -
-                        inboxes_.begin());
+      size_t i =
+          size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
+                                  [](AgentId id, const auto& inbox) { return id < inbox.first; }) -
+                 inboxes_.begin());
       while (i < inboxes_.size()) {
         last = inboxes_[i].first;
         uint64_t generation = generation_;
@@ -75,11 +83,10 @@ void InProcessBus::drain() {
         if (generation == generation_) {
           ++i;
         } else {
-          i = size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
-                                      [](AgentId id, const auto& inbox) {
-                                        return id < inbox.first;
-                                      }) -
-                     inboxes_.begin());
+          i = size_t(
+              std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
+                               [](AgentId id, const auto& inbox) { return id < inbox.first; }) -
+              inboxes_.begin());
         }
       }
     } else if (auto it = find_inbox(inboxes_, m.receiver);

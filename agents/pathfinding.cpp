@@ -14,8 +14,8 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 namespace {
 
 // The search behind both entry points; stops early once `remaining` targets have been reached.
-std::vector<int32_t> breadth_first(const Grid& grid, Cell source, const std::vector<char>* is_target,
-                                   size_t remaining) {
+std::vector<int32_t> breadth_first(const Grid& grid, Cell source,
+                                   const std::vector<char>* is_target, size_t remaining) {
   std::vector<int32_t> dist(grid.cell_count(), kUnreachable);
   if (!grid.passable(source)) return dist;
   // Index arithmetic with the coordinates carried in the queue: no division per cell.
@@ -63,7 +63,8 @@ std::vector<int32_t> distances_to(const Grid& grid, Cell source, const std::vect
   std::vector<int32_t> field = breadth_first(grid, source, &is_target, count);
   std::vector<int32_t> out;
   out.reserve(targets.size());
-  for (Cell t : targets) out.push_back(grid.contains(t) ? field[grid.index(t)] : kUnreachable);
+  for (Cell t : targets)
+    out.push_back(grid.contains(t) ? field[grid.index(t)] : kUnreachable);
   return out;
 }
 

@@ -1,8 +1,8 @@
 #include "agents/robot_agent.hpp"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 namespace roboclean {
 namespace {
@@ -31,7 +31,8 @@ RobotAgent::~RobotAgent() {
   *alive_ = false;
   bus_.unsubscribe(info_.id);
   executor_.cancel(poll_timer_);
-  for (auto& [id, a] : auctions_) executor_.cancel(a.timer);
+  for (auto& [id, a] : auctions_)
+    executor_.cancel(a.timer);
 }
 
 void RobotAgent::activate() {
@@ -67,17 +68,25 @@ int64_t RobotAgent::steps_between(TimePoint a, TimePoint b) const {
 
 void RobotAgent::on_message(const Message& m) {
   switch (m.performative) {
-    case Performative::Cfp: on_cfp(m); break;
-    case Performative::AcceptProposal: on_accept(m); break;
-    case Performative::RejectProposal: break;  // nothing was reserved for a bid
+    case Performative::Cfp:
+      on_cfp(m);
+      break;
+    case Performative::AcceptProposal:
+      on_accept(m);
+      break;
+    case Performative::RejectProposal:
+      break;  // nothing was reserved for a bid
     case Performative::Propose:
-    case Performative::Refuse: on_reply(m); break;
+    case Performative::Refuse:
+      on_reply(m);
+      break;
     case Performative::InformDone:
     case Performative::Failure:
       host_.task_finished(m.task, m.sender, m.performative == Performative::InformDone, m.reason);
       break;
     case Performative::RobotOnline:
-    case Performative::RobotOffline: break;  // for the allocator
+    case Performative::RobotOffline:
+      break;  // for the allocator
   }
 }
 
@@ -439,7 +448,8 @@ void RobotAgent::hand_back_all(const std::string& reason) {
   running_.reset();
   command_in_flight_ = false;
   ++epoch_;
-  for (TaskId t : tasks) report_to_manager(t, false, reason);
+  for (TaskId t : tasks)
+    report_to_manager(t, false, reason);
 }
 
 void RobotAgent::go_offline(const std::string& reason) {

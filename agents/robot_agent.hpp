@@ -71,7 +71,7 @@ class RobotAgent {
   struct Auction {
     uint64_t id = 0;
     TaskId task = 0;
-    std::vector<AgentId> expected;  // ascending ids
+    std::vector<AgentId> expected;            // ascending ids
     std::vector<std::optional<double>> bids;  // parallel to `expected`
     std::vector<char> replied;
     size_t reply_count = 0;

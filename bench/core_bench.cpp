@@ -1,9 +1,8 @@
 // Core figures of issues 2 and 3: a 1000x1000 factory with 200 robots (estimates, an hour of
 // simulation) and the contract net at scale (10,000 tasks among 1,000 robots, one auction among
 // 100). Peak memory is reported as the counter `peak_rss_mb` (getrusage, whole process so far).
-#include <sys/resource.h>
-
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <string>
 
@@ -24,8 +23,8 @@ double peak_rss_mb() {
 // A W x H hall with conveyor lines every 20 rows (gaps every 50 cells) and `robots` bases
 // spread along the top row.
 std::string factory_text(int w, int h, int robots) {
-  std::string text = std::to_string(w) + " " + std::to_string(h) + " " + std::to_string(robots) +
-                     " 0\n";
+  std::string text =
+      std::to_string(w) + " " + std::to_string(h) + " " + std::to_string(robots) + " 0\n";
   text.reserve(text.size() + size_t(w + 1) * size_t(h));
   int spacing = w / robots;
   for (int y = 0; y < h; ++y) {
@@ -67,7 +66,8 @@ void BM_Estimates200RobotsBy100Zones(benchmark::State& state) {
   Estimator estimator(map->grid);
   auto zones = zones_on(1000, 1000, 100);
   int64_t sum = 0;
-  for (const Zone& z : zones) sum += estimator.base_to_zone(0, z.rect).value_or(0);  // prepare
+  for (const Zone& z : zones)
+    sum += estimator.base_to_zone(0, z.rect).value_or(0);  // prepare
   for (auto _ : state) {
     for (size_t r = 0; r < 200; ++r) {
       for (const Zone& z : zones) {
@@ -86,7 +86,8 @@ void BM_PrepareEstimates100Zones(benchmark::State& state) {
   auto zones = zones_on(1000, 1000, 100);
   for (auto _ : state) {
     Estimator estimator(map->grid);
-    for (const Zone& z : zones) benchmark::DoNotOptimize(estimator.base_to_zone(0, z.rect));
+    for (const Zone& z : zones)
+      benchmark::DoNotOptimize(estimator.base_to_zone(0, z.rect));
   }
   state.counters["peak_rss_mb"] = peak_rss_mb();
 }
@@ -101,7 +102,8 @@ void BM_SimulateOneHour200Robots(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     sim::SimWorld world(*map, config);
-    for (const Zone& z : zones) world.prepare_zone(z);  // loading the zones, timed separately
+    for (const Zone& z : zones)
+      world.prepare_zone(z);  // loading the zones, timed separately
     state.ResumeTiming();
     size_t next = 0;
     for (int step = 0; step < 3600; ++step) {
@@ -133,7 +135,8 @@ void allocate(benchmark::State& state, int robots, int tasks, const char* strate
     InProcessBus bus(ex);
     sim::SimulatorBackend backend(ex, std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}),
                                   std::chrono::seconds(1));
-    for (const Zone& z : zones) backend.world().prepare_zone(z);  // loading the zones
+    for (const Zone& z : zones)
+      backend.world().prepare_zone(z);  // loading the zones
     AllocatorConfig config;
     config.agent.poll_interval = std::chrono::hours(1);
     AllocatorAgent allocator(ex, backend, bus, *make_strategy(strategy), config, zones);

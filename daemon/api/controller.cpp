@@ -304,7 +304,8 @@ ApiReply Controller::cancel_task(const ApiRequest& r) {
   if (auto c = fleet_.cancel(*id); !c) return failed(c.error());
   // The fleet reports the change to the recorder too; storing it here makes the reply durable.
   if (auto t = fleet_.task(*id)) {
-    if (auto saved = store_.save_task(*t, clock_.now(), store::Sync::Durable); !saved) return failed(saved.error());
+    if (auto saved = store_.save_task(*t, clock_.now(), store::Sync::Durable); !saved)
+      return failed(saved.error());
     return ok(to_json(*t));
   }
   return ok({{"id", *id}, {"state", "cancelled"}});
