@@ -99,11 +99,15 @@ void clean_to_the_end(SimServerTest& t, NeatoBackend& b, RobotId id, const Zone&
   auto started = t.wait<Result<void>>([&](auto cb) { b.clean_zone(id, zone, cb); });
   ASSERT_TRUE(started) << started.error().message;
   bool saw_zone = false;
-  for (int i = 0; i < 400; ++i) {
+  // Bounded by time, not by a count of polls: under the sanitizers a poll is many times slower.
+  // A run that ends between two polls still shows its run-end alert, as the agents rely on.
+  auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < give_up) {
     auto s = t.status(id);
     ASSERT_TRUE(s) << s.error().message;
     if (s->state == RobotState::Busy && s->zone == zone.id) saw_zone = true;
-    if (saw_zone && s->state == RobotState::Idle) {
+    bool finished = saw_zone || s->alert == "clean_completed_to_start";
+    if (finished && s->state == RobotState::Idle) {
       EXPECT_TRUE(s->docked);
       EXPECT_EQ(s->alert, "clean_completed_to_start");
       return;
