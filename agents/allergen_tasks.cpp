@@ -4,8 +4,9 @@
 
 namespace roboclean {
 
-AllergenTasks::AllergenTasks(FleetControl& fleet, AllergenTaskConfig config)
-    : fleet_(fleet), config_(config) {
+AllergenTasks::AllergenTasks(FleetControl& fleet, AllergenTaskConfig config, Submit submit)
+    : fleet_(fleet), config_(config), submit_(std::move(submit)) {
+  if (!submit_) submit_ = [this](const TaskRequest& r) { return fleet_.submit(r); };
   fleet_.add_observer(this);
 }
 
@@ -30,12 +31,12 @@ AllergenDecision AllergenTasks::on_hit(const AllergenSighting& hit) {
   }
   TaskRequest request;
   request.zone = hit.zone;
-  request.deadline = hit.time + config_.deadline;
-  request.priority = config_.priority;
+  request.deadline = hit.time + hit.deadline.value_or(config_.deadline);
+  request.priority = hit.priority.value_or(config_.priority);
   request.origin = TaskOrigin::Allergen;
   request.note = fmt::format("allergen {} (score {:.2f}) seen by {}{}", hit.material, hit.score,
                              hit.sensor, hit.robot ? fmt::format(" on robot {}", *hit.robot) : "");
-  auto submitted = fleet_.submit(request);
+  auto submitted = submit_(request);
   if (!submitted) {
     return {AllergenOutcome::Failed, std::nullopt,
             fmt::format("zone {}: {}", hit.zone, submitted.error().message)};

@@ -2,6 +2,7 @@
 // allergen priority and a deadline counted from the hit. Pure: runs on the agents' executor.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -23,6 +24,8 @@ struct AllergenSighting {
   TimePoint time{};
   std::string sensor;
   std::optional<RobotId> robot;
+  std::optional<int32_t> priority;   // the sensor's own, else AllergenTaskConfig's
+  std::optional<Duration> deadline;  // likewise
 };
 
 enum class AllergenOutcome : uint8_t { Submitted, AlreadyPending, Failed };
@@ -35,7 +38,10 @@ struct AllergenDecision {
 
 class AllergenTasks final : public FleetObserver {
  public:
-  AllergenTasks(FleetControl& fleet, AllergenTaskConfig config);
+  /// How a task enters the fleet: FleetControl::submit, or the daemon's durable intake.
+  using Submit = std::function<Result<TaskRecord>(const TaskRequest&)>;
+
+  AllergenTasks(FleetControl& fleet, AllergenTaskConfig config, Submit submit = {});
   ~AllergenTasks() override;
   AllergenTasks(const AllergenTasks&) = delete;
   AllergenTasks& operator=(const AllergenTasks&) = delete;
@@ -47,6 +53,7 @@ class AllergenTasks final : public FleetObserver {
  private:
   FleetControl& fleet_;
   AllergenTaskConfig config_;
+  Submit submit_;
   std::map<ZoneId, TaskId> pending_;
 };
 

@@ -44,7 +44,7 @@ roboclean_component(roboclean_daemon
     scenario/scenario_file.cpp
     scenario/scenario_report.cpp
     scenario/scenario_runner.cpp
-  DEPS roboclean_agents roboclean_simulator roboclean_nir tomlplusplus::tomlplusplus
+  DEPS roboclean_agents roboclean_simulator roboclean_nir roboclean_neato tomlplusplus::tomlplusplus
     nlohmann_json::nlohmann_json PkgConfig::SQLITE3 PkgConfig::HTTPLIB PkgConfig::LIBSYSTEMD
     spdlog::spdlog Threads::Threads)
 

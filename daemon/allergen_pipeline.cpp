@@ -91,7 +91,7 @@ AllergenPipeline::AllergenPipeline(Executor& executor, FleetControl& fleet,
       config_(std::move(config)),
       world_(world),
       log_(std::move(log)),
-      tasks_(fleet, AllergenTaskConfig{config_.priority, config_.deadline}) {}
+      tasks_(fleet, AllergenTaskConfig{config_.priority, config_.deadline}, config_.submit) {}
 
 Result<std::unique_ptr<AllergenPipeline>> AllergenPipeline::create(Executor& executor,
                                                                    FleetControl& fleet,
@@ -151,6 +151,14 @@ Result<std::unique_ptr<AllergenPipeline>> AllergenPipeline::create(Executor& exe
       s.server->start();
       white = [emu = s.emulator.get()](bool on) -> Result<void> {
         emu->set_white_tile(on);
+        return {};
+      };
+    } else if (!white && c.white_tile_on_base && c.robot) {
+      white = [self = p.get(), robot = *c.robot](bool on) -> Result<void> {
+        if (on && !self->robot_docked(robot)) {
+          return fail(Errc::NotOnBase,
+                      fmt::format("robot {} is not on its base, where the white tile is", robot));
+        }
         return {};
       };
     }
@@ -216,6 +224,13 @@ nir::NironeEmulator* AllergenPipeline::emulator(const std::string& sensor) {
   return nullptr;
 }
 
+const AllergenSensorConfig* AllergenPipeline::sensor_config(const std::string& sensor) const {
+  for (const Sensor& s : sensors_) {
+    if (s.config.name == sensor) return &s.config;
+  }
+  return nullptr;
+}
+
 nir::SensorStation* AllergenPipeline::station(const std::string& sensor) {
   for (Sensor& s : sensors_) {
     if (s.config.name == sensor) return s.station.get();
@@ -228,6 +243,11 @@ std::optional<ZoneId> AllergenPipeline::robot_zone(RobotId robot) const {
   auto it = robot_zone_.find(robot);
   if (it == robot_zone_.end()) return std::nullopt;
   return it->second;
+}
+
+bool AllergenPipeline::robot_docked(RobotId robot) const {
+  std::lock_guard lock(zones_mutex_);
+  return docked_.contains(robot);
 }
 
 void AllergenPipeline::show_material(RobotId robot, const std::string& material) {
@@ -261,6 +281,11 @@ void AllergenPipeline::on_robot_changed(const RobotView& robot) {
   }
   {
     std::lock_guard lock(zones_mutex_);
+    if (robot.status && robot.status->docked) {
+      docked_.insert(robot.id);
+    } else {
+      docked_.erase(robot.id);
+    }
     if (zone) {
       robot_zone_[robot.id] = *zone;
     } else {
@@ -283,8 +308,10 @@ void AllergenPipeline::handle_hit(const nir::StationHit& h) {
     if (!*alive) return;
     HandledHit done{h.hit, {}, h.scanned, logged, {}};
     if (h.hit.zone) {
-      done.decision = tasks_.on_hit(
-          {*h.hit.zone, h.hit.material, h.hit.score, h.hit.time, h.hit.sensor, h.hit.robot});
+      const AllergenSensorConfig* c = sensor_config(h.hit.sensor);
+      done.decision = tasks_.on_hit({*h.hit.zone, h.hit.material, h.hit.score, h.hit.time,
+                                     h.hit.sensor, h.hit.robot, c ? c->priority : std::nullopt,
+                                     c ? c->deadline : std::nullopt});
     } else {
       done.decision.error = "the hit has no zone (robot not in a zone); alert only";
     }

@@ -21,6 +21,7 @@
 #include "agents/allergen_tasks.hpp"
 #include "agents/executor.hpp"
 #include "agents/fleet.hpp"
+#include "daemon/allergen_sensor_config.hpp"
 #include "nir_sensor/link/allergen_detector.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
 #include "nir_sensor/link/nirone_emulator.hpp"
@@ -30,47 +31,14 @@
 
 namespace roboclean::daemon {
 
-enum class SensorTransport : uint8_t { Emulated, Tty, UnixSocket, Ble, Rfcomm };
-Result<SensorTransport> parse_sensor_transport(const std::string& word);
-const char* to_string(SensorTransport t);
-
-/// One sensor, as the daemon's TOML config will describe it.
-struct AllergenSensorConfig {
-  std::string name;
-  SensorTransport transport = SensorTransport::Emulated;
-  std::string address;  ///< tty or socket path, BLE or RFCOMM device address; unused if emulated
-  int rfcomm_channel = 1;
-  std::optional<RobotId> robot;  ///< the robot carrying it ...
-  std::optional<ZoneId> zone;    ///< ... or the fixed zone it watches
-  std::string model_path;        ///< an allergen-model.json
-  int consecutive = 3;           ///< M
-  std::set<std::string> allergens{"peanut_flour", "wheat_flour", "milk_powder"};
-  double min_score = 0.0;
-  Duration scan_interval{1000};
-  nir::NironeConfig link;
-  nir::ReferencePolicy references;
-  nir::QualityLimits quality;
-  nir::BackoffPolicy backoff;
-  /// How this installation puts the white reference tile under a real sensor (a tile on the
-  /// robot's base, a shutter). Without one a real sensor cannot be calibrated and its station
-  /// reports that on every step. Emulated sensors use the emulator's tile.
-  nir::WhiteTarget white_tile;
-  /// Emulated only: a config/nir library directory (materials.csv); the built-in floor dust and
-  /// white reference are added to it. Empty: the built-in library alone.
-  std::string emulator_library;
-  /// Noise of one raw reading, as a fraction of the white peak; the emulator divides it by the
-  /// square root of the averaging the client sets. The config/nir model's unknown-material
-  /// limits come from spectra with 0.002 absorbance noise, so scans must stay below that.
-  double emulator_noise = 0.0005;
-  uint64_t emulator_seed = 1;
-};
-
 struct AllergenPipelineConfig {
   std::vector<AllergenSensorConfig> sensors;
   std::string log_path;                         ///< the JSON-lines allergen log
   int32_t priority = 0;                         ///< of allergen tasks (smaller is more important)
   Duration deadline{std::chrono::minutes(15)};  ///< from the hit
   std::string floor_material = "dust";  ///< what an emulator sees on a cell without material
+  /// How allergen tasks are submitted (the daemon: its durable intake); empty: the fleet.
+  AllergenTasks::Submit submit;
   /// Errors, rejections and hits, one line each (the daemon sends them to the journal).
   std::function<void(const std::string&)> log;
 };
@@ -117,9 +85,12 @@ class AllergenPipeline final : public FleetObserver {
   /// The emulator of an emulated sensor (tests, the dashboard's simulator view), else null.
   nir::NironeEmulator* emulator(const std::string& sensor);
   nir::SensorStation* station(const std::string& sensor);
+  const AllergenSensorConfig* sensor_config(const std::string& sensor) const;
   const AllergenTasks& tasks() const { return tasks_; }
   /// The zone a robot is taken to be cleaning now (what a robot-mounted sensor's hit names).
   std::optional<ZoneId> robot_zone(RobotId robot) const;
+  /// Whether the robot sits on its base, as last polled (for white_tile_on_base).
+  bool robot_docked(RobotId robot) const;
 
   void on_robot_changed(const RobotView& robot) override;
 
@@ -148,6 +119,7 @@ class AllergenPipeline final : public FleetObserver {
   AllergenTasks tasks_;
   mutable std::mutex zones_mutex_;
   std::map<RobotId, ZoneId> robot_zone_;
+  std::set<RobotId> docked_;
   std::function<void(const HandledHit&)> observer_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -13,6 +13,7 @@
 #include "agents/task.hpp"
 #include "agents/time.hpp"
 #include "agents/zone.hpp"
+#include "daemon/allergen_sensor_config.hpp"
 #include "simulator_backend/sim_config.hpp"
 
 namespace roboclean::config {
@@ -62,8 +63,7 @@ struct NeatoZoneBinding {
   std::string boundary_id;
 };
 
-// The Neato cloud. TODO(lead, issue 6/neato): turn into neato::NeatoBackendConfig in
-// daemon/service/backend_factory.cpp once neato_client/ is on main.
+// The Neato cloud; make_backend (daemon/service/wiring.cpp) turns it into a NeatoBackendConfig.
 struct NeatoSettings {
   std::string beehive_url = "https://beehive.neatocloud.com/";
   std::string nucleo_url;  // empty: each robot's own nucleo_url
@@ -88,21 +88,6 @@ struct ScheduleEntry {
   std::vector<int32_t> minutes;  // times of day, minutes after local midnight
   Duration deadline{7'200'000};  // after the start time
   int32_t priority = 2;
-};
-
-enum class SensorTransport : uint8_t { Ble, Rfcomm, Serial };
-
-// A NIRONE sensor. TODO(lead, nir/nirlink): build the transport and classifier from this in
-// daemon/service/sensor_wiring.cpp; the allergen path (alert, log, task) is already in place.
-struct SensorSettings {
-  std::string id;
-  SensorTransport transport = SensorTransport::Ble;
-  std::string address;  // BLE/RFCOMM MAC address or serial device path
-  std::optional<RobotId> robot;
-  std::optional<ZoneId> zone;
-  std::string model_file;
-  int32_t priority = 0;  // of the cleaning task an allergen hit makes
-  Duration deadline{900'000};
 };
 
 struct ApiSettings {
@@ -135,7 +120,7 @@ struct DaemonConfig {
   Duration default_deadline{3'600'000};  // for API tasks that give none
 
   std::vector<ScheduleEntry> schedule;
-  std::vector<SensorSettings> sensors;
+  std::vector<daemon::AllergenSensorConfig> sensors;
   ApiSettings api;
   std::string state_dir;
   std::string logs_dir;
@@ -144,6 +129,5 @@ struct DaemonConfig {
 };
 
 const char* to_string(BackendKind kind);
-const char* to_string(SensorTransport transport);
 
 }  // namespace roboclean::config

@@ -116,6 +116,9 @@ void parse_neato(Section s, const Environment& env, DaemonConfig& c) {
   n.ca_file = s.file_path("ca_file").value_or("");
   n.pinned_public_key = s.string("pinned_public_key").value_or("");
   n.robots = s.strings("robots").value_or(std::vector<std::string>{});
+  if (n.robots.empty()) {
+    s.error("robots", "missing: the robots' serials, in the order of their bases on factory.map");
+  }
   n.create_boundaries = s.boolean("create_boundaries").value_or(false);
   if (const toml::array* zones = s.table_array("zones")) {
     for (size_t i = 0; i < zones->size(); ++i) {
@@ -161,7 +164,14 @@ void parse_factory(Section s, DaemonConfig& c) {
       s.node("map");
     } else {
       c.factory_map = load_map(s, "map", c.factory_map_path);
+      size_t bases = c.factory_map ? c.factory_map->grid.bases().size() : 0;
+      if (c.factory_map && c.neato.robots.size() > bases) {
+        s.error("map", fmt::format("{} robots are configured but the map has {} bases",
+                                   c.neato.robots.size(), bases));
+      }
     }
+  } else if (c.backend == BackendKind::Neato) {
+    s.error("map", "missing: real robots bid with estimates from the factory map");
   }
   if (auto path = s.file_path("zones_file")) {
     auto text = read_text_file(*path);
@@ -217,22 +227,36 @@ void parse_schedule(Section& top, DaemonConfig& c) {
 }
 
 void parse_sensors(Section& top, DaemonConfig& c) {
+  using daemon::SensorTransport;
   const toml::array* list = top.table_array("sensors");
   if (list == nullptr) return;
   std::set<std::string> ids;
   for (size_t i = 0; i < list->size(); ++i) {
     Section s((*list)[i].as_table(), fmt::format("sensors[{}]", i), top.errors());
-    SensorSettings e;
-    e.id = s.string("id").value_or("");
-    if (e.id.empty()) s.error("id", "missing (a name for the sensor)");
-    if (!e.id.empty() && !ids.insert(e.id).second) s.error("id", "duplicate sensor id");
-    auto transport = s.choice("transport", {"ble", "rfcomm", "serial"});
-    if (!transport && !s.has("transport")) s.error("transport", "missing (ble, rfcomm or serial)");
-    e.transport = transport == "rfcomm"   ? SensorTransport::Rfcomm
-                  : transport == "serial" ? SensorTransport::Serial
-                                          : SensorTransport::Ble;
+    daemon::AllergenSensorConfig e;
+    e.name = s.string("id").value_or("");
+    if (e.name.empty()) s.error("id", "missing (a name for the sensor)");
+    if (!e.name.empty() && !ids.insert(e.name).second) s.error("id", "duplicate sensor id");
+    auto transport = s.choice("transport", {"ble", "rfcomm", "serial", "unix", "emulated"});
+    if (!transport && !s.has("transport")) {
+      s.error("transport", "missing (ble, rfcomm, serial, unix or emulated)");
+    }
+    e.transport = transport == "rfcomm"     ? SensorTransport::Rfcomm
+                  : transport == "serial"   ? SensorTransport::Tty
+                  : transport == "unix"     ? SensorTransport::UnixSocket
+                  : transport == "emulated" ? SensorTransport::Emulated
+                                            : SensorTransport::Ble;
+    const bool emulated = e.transport == SensorTransport::Emulated;
+    if (emulated && c.backend != BackendKind::Simulator) {
+      s.error("transport",
+              "\"emulated\" sensors ride on simulated robots: backend.kind must be "
+              "\"simulator\"");
+    }
     e.address = s.string("address").value_or("");
-    if (e.address.empty()) s.error("address", "missing (MAC address or serial device)");
+    if (e.address.empty() && !emulated) {
+      s.error("address", "missing (MAC address, serial device or socket path)");
+    }
+    if (auto ch = s.integer("rfcomm_channel", 1, 30)) e.rfcomm_channel = int(*ch);
     if (auto r = s.integer("robot", 1, 10'000)) {
       e.robot = RobotId(*r);
       if (c.factory_map && *r > c.factory_map->robot_count) {
@@ -246,13 +270,15 @@ void parse_sensors(Section& top, DaemonConfig& c) {
         s.error("zone", fmt::format("no zone {}", *z));
       }
     }
-    if (e.robot.has_value() == e.zone.has_value() && !s.has("robot") && !s.has("zone")) {
+    if (!s.has("robot") && !s.has("zone")) {
       s.error("robot", "give the robot that carries the sensor or the zone it watches");
     } else if (s.has("robot") && s.has("zone")) {
       s.error("zone", "give robot or zone, not both");
+    } else if (emulated && !s.has("robot")) {
+      s.error("zone", "an emulated sensor rides on a simulated robot: give robot, not zone");
     }
     if (auto m = s.file_path("model")) {
-      e.model_file = *m;
+      e.model_path = *m;
       std::error_code ec;
       if (!std::filesystem::is_regular_file(*m, ec)) {
         s.error("model", fmt::format("{}: no such file", *m));
@@ -260,8 +286,29 @@ void parse_sensors(Section& top, DaemonConfig& c) {
     } else if (!s.has("model")) {
       s.error("model", "missing (the allergen classifier model file)");
     }
-    if (auto v = s.integer("priority", 0, 1000)) e.priority = int32_t(*v);
-    if (auto v = s.duration("deadline")) e.deadline = *v;
+    e.priority = int32_t(s.integer("priority", 0, 1000).value_or(0));
+    e.deadline = s.duration("deadline").value_or(Duration(900'000));
+    if (auto v = s.integer("consecutive", 1, 100)) e.consecutive = int(*v);
+    if (auto v = s.strings("allergens")) {
+      if (v->empty()) s.error("allergens", "needs at least one material the model knows");
+      e.allergens = {v->begin(), v->end()};
+    }
+    if (auto v = s.number("min_score", 0.0, 1.0)) e.min_score = *v;
+    if (auto v = s.duration("scan_interval", Duration{10})) e.scan_interval = *v;
+    if (auto w = s.choice("white_tile", {"base", "none"})) {
+      e.white_tile_on_base = *w == "base";
+      if (e.white_tile_on_base && !e.robot) s.error("white_tile", "\"base\" needs robot = N");
+    } else {
+      e.white_tile_on_base = e.robot.has_value();
+    }
+    if (auto d = s.file_path("emulator_library")) e.emulator_library = *d;
+    if (auto v = s.number("emulator_noise", 0.0, 0.1)) e.emulator_noise = *v;
+    if (auto v = s.integer("emulator_seed", 0, INT64_MAX)) e.emulator_seed = uint64_t(*v);
+    if (!emulated) {
+      for (const char* key : {"emulator_library", "emulator_noise", "emulator_seed"}) {
+        if (s.has(key)) s.error(key, "only for transport = \"emulated\"");
+      }
+    }
     s.reject_unknown();
     c.sensors.push_back(std::move(e));
   }

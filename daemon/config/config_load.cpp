@@ -127,18 +127,6 @@ const char* to_string(BackendKind kind) {
   return kind == BackendKind::Simulator ? "simulator" : "neato";
 }
 
-const char* to_string(SensorTransport transport) {
-  switch (transport) {
-    case SensorTransport::Ble:
-      return "ble";
-    case SensorTransport::Rfcomm:
-      return "rfcomm";
-    case SensorTransport::Serial:
-      return "serial";
-  }
-  return "?";
-}
-
 std::string describe(const DaemonConfig& c) {
   std::string out;
   out += fmt::format("files: {}\n", fmt::join(c.files, ", "));

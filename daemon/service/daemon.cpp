@@ -110,6 +110,7 @@ int Daemon::run() {
     }
   });
   executor_.run();
+  sensors_.reset();  // its threads post to the executor and it watches the fleet
   if (http_) http_->stop();
   if (planner_) planner_->stop();
   if (fleet_.control && recorder_) fleet_.control->remove_observer(recorder_.get());
@@ -130,7 +131,6 @@ Result<void> Daemon::start() {
   store_ = std::move(*store);
   auto token = ensure_api_token(config_.api.token_file);
   if (!token) return std::unexpected(token.error());
-  if (auto ok = allergen_log_.open(config_.logs_dir + "/allergens.jsonl"); !ok) return ok;
 
   auto backend = make_backend(executor_, config_);
   if (!backend) return std::unexpected(backend.error());
@@ -153,10 +153,12 @@ Result<void> Daemon::start() {
   planner_->configure(config_.schedule, config_.backend == config::BackendKind::Simulator
                                             ? config_.simulator.adhoc
                                             : config::AdhocGenerator{});
-  start_sensors(executor_, config_, [this](const config::SensorSettings& s, const AllergenHit& h) {
-    auto alert = intake_->allergen_hit(s, h, &allergen_log_);
-    if (alert) recorder_->record("alert", api::to_json(*alert));
-  });
+  auto sensors = make_sensors(executor_, *fleet_.control, executor_, config_, backend_.world,
+                              [this](const TaskRequest& r) { return intake_->submit(r); });
+  if (!sensors) return std::unexpected(sensors.error());
+  sensors_ = std::move(*sensors);
+  sensors_->on_hit_handled([this](const daemon::HandledHit& h) { record_alert(h); });
+  sensors_->start();
 
   controller_ = std::make_unique<api::Controller>(executor_, *fleet_.control, *store_, *intake_,
                                                   metrics_, info_, config_.default_deadline);
@@ -180,6 +182,23 @@ Result<void> Daemon::start() {
   notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
                      fmt::join(info_.endpoints, " ")));
   return {};
+}
+
+void Daemon::record_alert(const daemon::HandledHit& h) {
+  store::AllergenAlert alert;
+  alert.at = h.hit.time;
+  alert.sensor = h.hit.sensor;
+  alert.allergen = h.hit.material;
+  alert.confidence = h.hit.score;
+  alert.robot = h.hit.robot;
+  alert.zone = h.hit.zone;
+  alert.task = h.decision.task;
+  auto stored = intake_->record_alert(std::move(alert));
+  if (!stored) {
+    log_->error("allergen alert from {} not stored: {}", h.hit.sensor, stored.error().message);
+    return;
+  }
+  recorder_->record("alert", api::to_json(*stored));
 }
 
 std::string Daemon::status_line() const {

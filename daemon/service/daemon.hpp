@@ -38,6 +38,7 @@ class Daemon {
   void shutdown();
   void finish_shutdown();
   void heartbeat();
+  void record_alert(const daemon::HandledHit& hit);
   std::string status_line() const;
   void notify(const std::string& message) const;
   void signal_loop();
@@ -58,7 +59,7 @@ class Daemon {
   api::ServiceInfo info_;
   std::unique_ptr<api::Controller> controller_;
   std::unique_ptr<api::HttpApi> http_;
-  JsonLinesLog allergen_log_;
+  std::unique_ptr<daemon::AllergenPipeline> sensors_;
   Duration heartbeat_period_{5000};
   bool watchdog_ = false;
   bool stopping_ = false;

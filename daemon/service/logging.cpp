@@ -5,10 +5,8 @@
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
 
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
-#include <nlohmann/json.hpp>
+#include <mutex>
 
 namespace roboclean::service {
 namespace {
@@ -60,30 +58,6 @@ std::shared_ptr<spdlog::logger> logger(const std::string& component) {
   init_logging();
   auto l = spdlog::get(component);
   return l != nullptr ? l : spdlog::get("daemon");
-}
-
-JsonLinesLog::~JsonLinesLog() {
-  if (file_ != nullptr) std::fclose(file_);
-}
-
-Result<void> JsonLinesLog::open(const std::string& path) {
-  std::lock_guard lock(mutex_);
-  std::FILE* f = std::fopen(path.c_str(), "a");
-  if (f == nullptr) return fail(Errc::Io, fmt::format("{}: {}", path, std::strerror(errno)));
-  if (file_ != nullptr) std::fclose(file_);
-  file_ = f;
-  path_ = path;
-  return {};
-}
-
-Result<void> JsonLinesLog::write(const nlohmann::json& record) {
-  std::lock_guard lock(mutex_);
-  if (file_ == nullptr) return fail(Errc::Io, "allergen log is not open");
-  std::string line = record.dump() + "\n";
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0) {
-    return fail(Errc::Io, fmt::format("{}: {}", path_, std::strerror(errno)));
-  }
-  return {};
 }
 
 }  // namespace roboclean::service

@@ -1,5 +1,7 @@
 #include "daemon/service/robocleand.hpp"
 
+#include <curl/curl.h>
+
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -62,8 +64,10 @@ int robocleand_main(int argc, char** argv) {
   // Before any thread exists, so that only the signalfd sees SIGTERM, SIGINT and SIGHUP.
   Daemon::block_signals();
   init_logging();
-  Daemon daemon(std::move(*config), options->load);
-  return daemon.run();
+  curl_global_init(CURL_GLOBAL_DEFAULT);  // the Neato client's libcurl, before its threads
+  int code = Daemon(std::move(*config), options->load).run();
+  curl_global_cleanup();
+  return code;
 }
 
 }  // namespace roboclean::service

@@ -114,7 +114,8 @@ Result<size_t> TaskIntake::restore() {
       old.task.state = TaskState::Failed;
       old.finished = executor_.now();
       old.note += (old.note.empty() ? "" : "; ") + again.error().message;
-      if (auto ok = store_.save_task(old, executor_.now(), store::Sync::Durable); !ok) return std::unexpected(ok.error());
+      if (auto ok = store_.save_task(old, executor_.now(), store::Sync::Durable); !ok)
+        return std::unexpected(ok.error());
       continue;
     }
     again->submitted = old.submitted;
@@ -138,44 +139,15 @@ Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline
                             std::nullopt, std::string(phrase)});
 }
 
-Result<store::AllergenAlert> TaskIntake::allergen_hit(const config::SensorSettings& sensor,
-                                                      const AllergenHit& hit, JsonLinesLog* log) {
+Result<store::AllergenAlert> TaskIntake::record_alert(store::AllergenAlert alert) {
   metrics_.allergen_hit();
-  store::AllergenAlert alert;
-  alert.at = hit.at;
-  alert.sensor = hit.sensor;
-  alert.allergen = hit.allergen;
-  alert.confidence = hit.confidence;
-  alert.robot = sensor.robot;
-  alert.zone = sensor.zone;
-  if (!alert.zone && sensor.robot) {
-    // A sensor on a robot: the spill is in the zone that robot is cleaning now.
-    for (const auto& r : fleet_.robots()) {
-      if (r.id == *sensor.robot && r.status && r.status->zone) alert.zone = r.status->zone;
-    }
-  }
-  if (alert.zone) {
-    auto task = submit(TaskRequest{
-        *alert.zone, hit.at + sensor.deadline, sensor.priority, TaskOrigin::Allergen, std::nullopt,
-        fmt::format("{} seen by {} ({:.2f})", hit.allergen, hit.sensor, hit.confidence)});
-    if (task) {
-      alert.task = task->task.id;
-    } else {
-      log_->error("allergen {} from {}: no task: {}", hit.allergen, hit.sensor,
-                  task.error().message);
-    }
-  } else {
-    log_->error("allergen {} from {}: cannot tell which zone; no task made", hit.allergen,
-                hit.sensor);
-  }
   auto id = store_.add_alert(alert);
   if (!id) return std::unexpected(id.error());
   alert.id = *id;
-  log_->warn("allergen alert {}: {} from sensor {}, zone {}", alert.id, alert.allergen,
-             alert.sensor, alert.zone ? std::to_string(*alert.zone) : "unknown");
-  if (log != nullptr) {
-    if (auto ok = log->write(api::to_json(alert)); !ok) log_->error("{}", ok.error().message);
-  }
+  log_->warn("allergen alert {}: {} ({:.2f}) from sensor {}, zone {}, task {}", alert.id,
+             alert.allergen, alert.confidence, alert.sensor,
+             alert.zone ? std::to_string(*alert.zone) : "unknown",
+             alert.task ? std::to_string(*alert.task) : "none");
   return alert;
 }
 

@@ -11,18 +11,10 @@
 #include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "daemon/api/metrics.hpp"
-#include "daemon/config/config.hpp"
 #include "daemon/service/logging.hpp"
 #include "daemon/store/store.hpp"
 
 namespace roboclean::service {
-
-struct AllergenHit {
-  std::string sensor;  // SensorSettings::id
-  std::string allergen;
-  double confidence = 0.0;
-  TimePoint at{};
-};
 
 class TaskIntake {
  public:
@@ -37,9 +29,8 @@ class TaskIntake {
   Result<size_t> restore();
   // "clean next to the coffee roaster" -> a task for the zone with that alias.
   Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority);
-  // Records the alert (store and JSON-lines log) and makes an urgent task for the zone.
-  Result<store::AllergenAlert> allergen_hit(const config::SensorSettings& sensor,
-                                            const AllergenHit& hit, JsonLinesLog* log);
+  // Stores an allergen alert (its task, if any, was submitted through submit()); counts it.
+  Result<store::AllergenAlert> record_alert(store::AllergenAlert alert);
 
  private:
   Executor& executor_;

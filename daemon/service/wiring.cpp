@@ -6,9 +6,34 @@
 #include "agents/bid_strategy.hpp"
 #include "agents/in_process_bus.hpp"
 #include "daemon/service/logging.hpp"
+#include "neato_client/neato_backend.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::service {
+
+neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config) {
+  const config::NeatoSettings& n = config.neato;
+  neato::NeatoBackendConfig c;
+  c.beehive_url = n.beehive_url;
+  c.nucleo_url = n.nucleo_url;
+  c.vendor = n.vendor;
+  c.auth = n.auth == config::NeatoSettings::Auth::Token ? neato::AuthMode::Token
+                                                        : neato::AuthMode::Password;
+  c.email = n.email;
+  c.password = n.password.reveal();
+  c.token = n.token.reveal();
+  c.ca_file = n.ca_file;
+  c.pinned_public_key = n.pinned_public_key;
+  c.robots = n.robots;
+  for (const auto& z : n.zones)
+    c.zones.push_back({z.zone, z.serial, z.map_id, z.boundary_id});
+  c.create_boundaries = n.create_boundaries;
+  c.factory_map = config.factory_map;
+  // The Nth robot charges at the Nth base of the factory map (checked by load_config).
+  for (size_t i = 0; i < n.robots.size(); ++i)
+    c.placements.push_back({n.robots[i], i});
+  return c;
+}
 
 Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config) {
   if (config.backend == config::BackendKind::Simulator) {
@@ -17,13 +42,10 @@ Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& con
         Duration(std::max<int32_t>(1, config.factory_map->step_ms)));
     auto sim = std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);
     sim::SimulatorBackend* raw = sim.get();
-    return Backend{std::move(sim), [raw] { raw->start(); }, [raw] { raw->halt(); }};
+    return Backend{std::move(sim), [raw] { raw->start(); }, [raw] { raw->halt(); }, &raw->world()};
   }
-  // TODO(lead, neato): build neato::NeatoBackendConfig from config.neato (secrets already read:
-  // config.neato.password / .token; zone bindings; config.factory_map for estimates) and return
-  // the Neato backend here.
-  return fail(Errc::Unsupported,
-              "backend.kind = \"neato\": the Neato client is not wired into this build yet");
+  auto neato = std::make_unique<neato::NeatoBackend>(executor, neato_config(config));
+  return Backend{std::move(neato), [] {}, [] {}, nullptr};
 }
 
 Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
@@ -49,16 +71,15 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
                [raw](bool home) { raw->shutdown(home); }, kind};
 }
 
-size_t start_sensors(Executor&, const config::DaemonConfig& config,
-                     std::function<void(const config::SensorSettings&, const AllergenHit&)>) {
-  // TODO(lead, nir/nirlink): for each config.sensors entry open the transport (BLE GATT bridge,
-  // RFCOMM or serial), load the model file and deliver classified hits through on_hit on the
-  // executor. TaskIntake::allergen_hit already stores the alert, logs it and makes the task.
-  for (const auto& s : config.sensors) {
-    logger("sensors")->warn("sensor {} ({} {}): NIR sensors are not wired into this build yet",
-                            s.id, config::to_string(s.transport), s.address);
-  }
-  return 0;
+Result<std::unique_ptr<daemon::AllergenPipeline>> make_sensors(
+    Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
+    sim::SimWorld* world, AllergenTasks::Submit submit) {
+  daemon::AllergenPipelineConfig pc;
+  pc.sensors = config.sensors;
+  pc.log_path = config.logs_dir + "/allergens.jsonl";
+  pc.submit = std::move(submit);
+  pc.log = [log = logger("sensors")](const std::string& line) { log->warn("{}", line); };
+  return daemon::AllergenPipeline::create(executor, fleet, clock, std::move(pc), world);
 }
 
 }  // namespace roboclean::service

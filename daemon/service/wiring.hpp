@@ -1,5 +1,5 @@
 // Where the configuration becomes parts: the backend (simulator or Neato), the fleet (the agents)
-// and the allergen sensors. The seams for the parts still being built are marked TODO(lead).
+// and the allergen sensors.
 #pragma once
 
 #include <functional>
@@ -10,8 +10,9 @@
 #include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "agents/robot_backend.hpp"
+#include "daemon/allergen_pipeline.hpp"
 #include "daemon/config/config.hpp"
-#include "daemon/service/task_intake.hpp"
+#include "neato_client/neato_config.hpp"
 
 namespace roboclean::service {
 
@@ -19,9 +20,12 @@ struct Backend {
   std::unique_ptr<RobotBackend> backend;
   std::function<void()> start;  // begin stepping the simulation / connecting to the cloud
   std::function<void()> halt;
+  sim::SimWorld* world = nullptr;  // the simulated factory (simulator only)
 };
 
-// Errc::Unsupported for a backend this build cannot make yet.
+// The Neato client's settings from the config (secrets included: never log the result).
+neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config);
+// The simulator on the config's map, or the Neato cloud client (libcurl: curl_global_init first).
 Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config);
 
 struct Fleet {
@@ -37,9 +41,10 @@ struct Fleet {
 Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
                          const config::DaemonConfig& config, std::vector<Zone> zones);
 
-// Starts the configured sensors, delivering hits through `on_hit` on the executor.
-// @returns how many run; sensors that cannot start are logged and skipped.
-size_t start_sensors(Executor& executor, const config::DaemonConfig& config,
-                     std::function<void(const config::SensorSettings&, const AllergenHit&)> on_hit);
+// The allergen pipeline of the configured sensors (not started), its log in the logs directory,
+// tasks through `submit`. @p world: the simulated factory emulated sensors look at, or null.
+Result<std::unique_ptr<daemon::AllergenPipeline>> make_sensors(
+    Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
+    sim::SimWorld* world, AllergenTasks::Submit submit);
 
 }  // namespace roboclean::service

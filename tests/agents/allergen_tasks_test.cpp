@@ -15,7 +15,8 @@ Zone zone(ZoneId id) {
 }
 
 AllergenSighting sighting(ZoneId z, int64_t minute = 0) {
-  return {z, "peanut_flour", 0.97, TimePoint{std::chrono::minutes(minute)}, "nir-1", RobotId{2}};
+  return {z,       "peanut_flour", 0.97, TimePoint{std::chrono::minutes(minute)},
+          "nir-1", RobotId{2},     {},   {}};
 }
 
 class AllergenTasksTest : public ::testing::Test {
@@ -68,6 +69,23 @@ TEST_F(AllergenTasksTest, FailedOrCancelledTaskFreesTheZone) {
   ASSERT_EQ(b.outcome, AllergenOutcome::Submitted);
   fleet_.records[*b.task].task.state = TaskState::Cancelled;  // the notification was missed
   EXPECT_EQ(tasks.on_hit(sighting(5)).outcome, AllergenOutcome::Submitted);
+}
+
+TEST_F(AllergenTasksTest, TheSensorsPriorityAndDeadlineWinAndTheSubmitHookIsUsed) {
+  std::vector<TaskRequest> through_hook;
+  AllergenTasks tasks(fleet_, {.priority = 0, .deadline = std::chrono::minutes(10)},
+                      [&](const TaskRequest& r) {
+                        through_hook.push_back(r);
+                        return fleet_.submit(r);
+                      });
+  AllergenSighting s = sighting(5, 60);
+  s.priority = 1;
+  s.deadline = std::chrono::minutes(3);
+  ASSERT_EQ(tasks.on_hit(s).outcome, AllergenOutcome::Submitted);
+  ASSERT_EQ(through_hook.size(), 1u);
+  EXPECT_EQ(through_hook[0].priority, 1);
+  EXPECT_EQ(through_hook[0].deadline, TimePoint{std::chrono::minutes(63)});
+  EXPECT_EQ(fleet_.submitted.size(), 1u);
 }
 
 TEST_F(AllergenTasksTest, UnknownZoneIsAnErrorNotACrash) {

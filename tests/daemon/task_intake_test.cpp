@@ -1,13 +1,11 @@
-// TaskIntake on the real allocator in virtual time: speech phrases, allergen hits (alert, JSON
-// line, urgent task), and restoring stored tasks with their ids.
+// TaskIntake on the real allocator in virtual time: speech phrases, allergen hits (durable urgent
+// task, stored alert), and restoring stored tasks with their ids.
 #include "daemon/service/task_intake.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-
+#include "agents/allergen_tasks.hpp"
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
 #include "agents/virtual_executor.hpp"
@@ -80,33 +78,36 @@ TEST_F(TaskIntakeTest, PhrasesFindZonesByAliasOrName) {
   EXPECT_EQ(intake_->speech("sing me a song", 30min, 1).error().code, Errc::NotFound);
 }
 
-TEST_F(TaskIntakeTest, AnAllergenHitRecordsTheAlertLogsItAndMakesAnUrgentTask) {
-  JsonLinesLog log;
-  ASSERT_TRUE(log.open(dir_ / "allergens.jsonl"));
-  config::SensorSettings sensor;
-  sensor.id = "nir-line2";
-  sensor.zone = 2;
-  sensor.priority = 0;
-  sensor.deadline = 15min;
-  AllergenHit hit{"nir-line2", "gluten", 0.91, executor_.now()};
-  auto alert = intake_->allergen_hit(sensor, hit, &log);
-  ASSERT_TRUE(alert) << alert.error().message;
-  ASSERT_TRUE(alert->task.has_value());
-  auto task = allocator_->task(*alert->task);
+TEST_F(TaskIntakeTest, AnAllergenHitMakesAStoredUrgentTaskAndAStoredAlert) {
+  // The daemon's allergen path: AllergenTasks submits through the intake, then the alert is kept.
+  AllergenTasks tasks(*allocator_, {.priority = 0, .deadline = 15min},
+                      [this](const TaskRequest& r) { return intake_->submit(r); });
+  AllergenSighting hit{2, "wheat_flour", 0.91, executor_.now(), "nir-line2", std::nullopt, {}, {}};
+  auto decision = tasks.on_hit(hit);
+  ASSERT_EQ(decision.outcome, AllergenOutcome::Submitted) << decision.error;
+  auto task = allocator_->task(*decision.task);
   ASSERT_TRUE(task);
   EXPECT_EQ(task->task.origin, TaskOrigin::Allergen);
   EXPECT_EQ(task->task.priority, 0);
   EXPECT_EQ(task->task.zone, 2);
-  EXPECT_EQ(task->task.deadline, hit.at + 15min);
+  EXPECT_EQ(task->task.deadline, hit.time + 15min);
+  auto stored_task = store_->task(*decision.task);
+  ASSERT_TRUE(stored_task && stored_task->has_value()) << "the allergen task must be durable";
+
+  store::AllergenAlert alert;
+  alert.at = hit.time;
+  alert.sensor = hit.sensor;
+  alert.allergen = hit.material;
+  alert.confidence = hit.score;
+  alert.zone = hit.zone;
+  alert.task = decision.task;
+  auto recorded = intake_->record_alert(alert);
+  ASSERT_TRUE(recorded) << recorded.error().message;
+  EXPECT_GT(recorded->id, 0);
   auto alerts = store_->alerts(true, 10);
   ASSERT_EQ(alerts->size(), 1u);
-  EXPECT_EQ(alerts->front().allergen, "gluten");
-  std::ifstream in(dir_ / "allergens.jsonl");
-  std::string line;
-  ASSERT_TRUE(std::getline(in, line));
-  auto j = nlohmann::json::parse(line);
-  EXPECT_EQ(j["allergen"], "gluten");
-  EXPECT_EQ(j["task"], *alert->task);
+  EXPECT_EQ(alerts->front().allergen, "wheat_flour");
+  EXPECT_EQ(alerts->front().task, decision.task);
   EXPECT_THAT(metrics_.render({}, {}, 0), ::testing::HasSubstr("roboclean_allergen_hits_total 1"));
 }
 
