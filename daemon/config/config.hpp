@@ -49,11 +49,19 @@ struct AdhocGenerator {
   Duration deadline{3'600'000};  // after the task is made
 };
 
+// Powder on the simulated floor at start, e.g. peanut flour for the emulated NIR sensors to find.
+struct SimulatedSpill {
+  std::string material;
+  Rect rect;
+  double units = 5.0;  // dust units per cell
+};
+
 struct SimulatorSettings {
   std::string map_path;
   sim::SimulatorConfig rates;
   std::optional<Duration> step_period;  // default: the map's STEP_MS
   AdhocGenerator adhoc;
+  std::vector<SimulatedSpill> spills;
 };
 
 struct NeatoZoneBinding {

@@ -46,6 +46,39 @@ void parse_rates(Section& s, sim::SimulatorConfig& r) {
   if (auto v = s.integer("seed", 0, INT64_MAX)) r.seed = uint64_t(*v);
 }
 
+void parse_spills(Section& sim, DaemonConfig& c) {
+  const toml::array* list = sim.table_array("spills");
+  if (list == nullptr) return;
+  for (size_t i = 0; i < list->size(); ++i) {
+    Section s((*list)[i].as_table(), fmt::format("{}.spills[{}]", sim.path(), i), sim.errors());
+    SimulatedSpill spill;
+    spill.material = s.string("material").value_or("");
+    if (spill.material.empty()) s.error("material", "missing (e.g. \"peanut_flour\")");
+    if (auto v = s.number("units", 0.001, 1e6)) spill.units = *v;
+    const toml::node* rect = s.node("rect");
+    const toml::array* r = rect != nullptr ? rect->as_array() : nullptr;
+    if (rect == nullptr) {
+      s.error("rect", "missing (rect = [X, Y, X1, Y1])");
+    } else if (r == nullptr || r->size() != 4 ||
+               !std::all_of(r->begin(), r->end(), [](const auto& n) { return n.is_integer(); })) {
+      s.error_at(*rect, "rect", "must be four integers [X, Y, X1, Y1]");
+    } else {
+      auto at = [&](size_t k) { return int32_t(*(*r)[k].value<int64_t>()); };
+      spill.rect = Rect{at(0), at(1), at(2), at(3)};
+      const Grid* grid = c.factory_map ? &c.factory_map->grid : nullptr;
+      if (spill.rect.area() == 0) {
+        s.error_at(*rect, "rect", "empty: X1 must exceed X and Y1 must exceed Y");
+      } else if (grid && (spill.rect.x0 < 0 || spill.rect.y0 < 0 || spill.rect.x1 > grid->width() ||
+                          spill.rect.y1 > grid->height())) {
+        s.error_at(*rect, "rect",
+                   fmt::format("outside the {}x{} map", grid->width(), grid->height()));
+      }
+    }
+    s.reject_unknown();
+    c.simulator.spills.push_back(std::move(spill));
+  }
+}
+
 void parse_simulator(Section s, DaemonConfig& c) {
   if (!s.present()) {
     s.error("map", "missing: [backend.simulator] with map = \"...\" is required");
@@ -66,6 +99,7 @@ void parse_simulator(Section s, DaemonConfig& c) {
     if (auto v = a.duration("deadline")) g.deadline = *v;
     a.reject_unknown();
   }
+  parse_spills(s, c);
   s.reject_unknown();
 }
 

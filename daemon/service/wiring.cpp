@@ -38,6 +38,13 @@ neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config) {
 Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config) {
   if (config.backend == config::BackendKind::Simulator) {
     auto world = std::make_unique<sim::SimWorld>(*config.factory_map, config.simulator.rates);
+    for (const auto& spill : config.simulator.spills) {
+      sim::MaterialId material = world->material(spill.material);
+      for (int32_t y = spill.rect.y0; y < spill.rect.y1; ++y) {
+        for (int32_t x = spill.rect.x0; x < spill.rect.x1; ++x)
+          world->add_dirt(Cell{x, y}, spill.units, material);
+      }
+    }
     Duration step = config.simulator.step_period.value_or(
         Duration(std::max<int32_t>(1, config.factory_map->step_ms)));
     auto sim = std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);

@@ -1,0 +1,249 @@
+// Black-box tests of the parts robocleand wires from its config: emulated NIRONE sensors riding
+// on simulated robots, and the Neato cloud backend talking HTTPS to `roboclean sim serve`.
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "tests/support/daemon_process.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+using namespace roboclean::testing;
+using namespace std::chrono_literals;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Polls `probe` every 20 ms until it is true or `timeout` has passed.
+bool eventually(const std::function<bool()>& probe, std::chrono::milliseconds timeout) {
+  auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (probe()) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return probe();
+}
+
+class Wired : public ::testing::Test {
+ protected:
+  std::string token() const {
+    std::ifstream in(dir_ / "state/api-token");
+    std::string t;
+    in >> t;
+    return t;
+  }
+  json get(const std::string& path) {
+    auto r = unix_client(dir_ / "api.sock")->Get(path);
+    if (!r || r->status != 200) return {};
+    return json::parse(r->body);
+  }
+  json post_task(const json& body) {
+    auto r = unix_client(dir_ / "api.sock")
+                 ->Post("/api/v1/tasks", {{"Authorization", "Bearer " + token()}}, body.dump(),
+                        "application/json");
+    EXPECT_TRUE(r);
+    if (!r) return {};
+    EXPECT_EQ(r->status, 201) << r->body;
+    return json::parse(r->body);
+  }
+  std::string common(const std::string& fleet_poll) const {
+    return "[fleet]\npoll_interval = \"" + fleet_poll +
+           "\"\n"
+           "[api]\nlisten = [\"127.0.0.1:0\"]\nsocket = \"" +
+           (dir_ / "api.sock") + "\"\n[paths]\nstate_dir = \"" + (dir_ / "state") +
+           "\"\nlogs_dir = \"" + (dir_ / "logs") + "\"\n";
+  }
+
+  TempDir dir_;
+};
+
+TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllergenTask) {
+  // Peanut flour on a 4x4 zone next to robot 1's base (3, 7); robot 1 carries an emulated
+  // NIRONE with the shipped model. Cleaning the zone must raise one alert and one allergen task.
+  std::string config =
+      "config_version = 1\n"
+      "[backend.simulator]\nmap = \"" +
+      source_path("config/factory.map") +
+      "\"\nstep_period = \"10ms\"\n"
+      "[[backend.simulator.spills]]\nmaterial = \"peanut_flour\"\n"
+      "rect = [4, 4, 8, 8]\n"
+      "[factory]\nzones_file = \"" +
+      source_path("config/factory.zones.toml") +
+      "\"\n[[zones]]\nid = 60\nname = \"Mixer apron\"\nrect = [4, 4, 8, 8]\n"
+      "[[sensors]]\nid = \"nir-r1\"\ntransport = \"emulated\"\nrobot = 1\n"
+      "model = \"" +
+      source_path("config/nir/allergen-model.json") + "\"\nemulator_library = \"" +
+      source_path("config/nir") +
+      "\"\nscan_interval = \"15ms\"\npriority = 0\ndeadline = \"10m\"\n" + common("100ms");
+  DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
+  ASSERT_THAT(daemon.start_ready(), HasSubstr("READY=1")) << daemon.output();
+  json cleaning = post_task({{"zone", 60}, {"priority", 1}});
+  ASSERT_TRUE(cleaning.contains("id"));
+
+  json alerts;
+  ASSERT_TRUE(eventually(
+      [&] {
+        alerts = get("/api/v1/alerts");
+        return alerts.is_array() && !alerts.empty();
+      },
+      30s))
+      << daemon.output();
+  const json& alert = alerts.front();
+  EXPECT_EQ(alert["allergen"], "peanut_flour");
+  EXPECT_EQ(alert["sensor"], "nir-r1");
+  EXPECT_EQ(alert["robot"], 1);
+  EXPECT_EQ(alert["zone"], 60);
+  ASSERT_TRUE(alert["task"].is_number()) << alert.dump();
+  json task = get("/api/v1/tasks/" + std::to_string(alert["task"].get<int>()));
+  EXPECT_EQ(task["origin"], "allergen");
+  EXPECT_EQ(task["priority"], 0);
+  EXPECT_EQ(task["zone"], 60);
+
+  // The hit is also a JSON line in the logs directory, and every later hit in the same zone
+  // while that task is pending makes no second task.
+  std::string lines = read_file(dir_ / "logs/allergens.jsonl");
+  EXPECT_THAT(lines, HasSubstr("\"peanut_flour\"")) << lines;
+  json allergen_tasks = get("/api/v1/tasks?origin=allergen");
+  if (allergen_tasks.is_array()) {
+    int unfinished = 0;
+    for (const auto& t : allergen_tasks)
+      unfinished += t["state"] != "done" && t["state"] != "failed" && t["state"] != "cancelled";
+    EXPECT_LE(unfinished, 1) << allergen_tasks.dump();
+  }
+  auto metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr("roboclean_allergen_hits_total 0")));
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
+TEST_F(Wired, ABadSensorConfigIsRefusedWithThePlace) {
+  std::string config = "config_version = 1\n[backend.simulator]\nmap = \"" +
+                       source_path("config/factory.map") +
+                       "\"\n[[sensors]]\nid = \"nir-x\"\ntransport = \"ble\"\nzone = 1\n"
+                       "model = \"/nonexistent/model.json\"\nemulator_seed = 3\n" +
+                       common("1s");
+  std::string path = dir_.write("roboclean.toml", config);
+  auto r = run_command(robocleand_binary() + " --config " + path + " --check-config");
+  EXPECT_EQ(r.exit_code, 78) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("sensors[0].address"));
+  EXPECT_THAT(r.output, HasSubstr("sensors[0].model"));
+  EXPECT_THAT(r.output, HasSubstr("sensors[0].emulator_seed"));
+  EXPECT_THAT(r.output, HasSubstr("sensors[0].zone"));  // no zone 1 without a zones file
+  EXPECT_THAT(r.output, HasSubstr(path + ":"));
+}
+
+// `roboclean sim serve` in the background: a Neato-compatible cloud over loopback HTTPS.
+class SimServe {
+ public:
+  SimServe(const TempDir& dir) : dir_(dir) {
+    std::string out = dir_ / "sim-serve.log";
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::string map = source_path("config/factory.map");
+      std::string zones = source_path("config/factory.zones.toml");
+      std::string creds = dir_ / "cloud.json";
+      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "serve", "--map", map.c_str(),
+              "--zones", zones.c_str(), "--port", "0", "--credentials-out", creds.c_str(), "--seed",
+              "5", "--step-ms", "5", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~SimServe() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  // The credentials file once the server listens (null on timeout).
+  json wait_ready() {
+    json creds;
+    eventually(
+        [&] {
+          if (read_file(dir_ / "sim-serve.log").find("credentials") == std::string::npos)
+            return false;
+          creds = json::parse(read_file(dir_ / "cloud.json"), nullptr, false);
+          return !creds.is_discarded();
+        },
+        10s);
+    return creds;
+  }
+  std::string output() const { return read_file(dir_ / "sim-serve.log"); }
+
+ private:
+  const TempDir& dir_;
+  pid_t pid_ = -1;
+};
+
+TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
+  SimServe cloud(dir_);
+  json creds = cloud.wait_ready();
+  ASSERT_TRUE(creds.contains("beehive_url")) << cloud.output();
+  dir_.write("ca.pem", creds["ca_pem"].get<std::string>());
+  dir_.write("neato-password", creds["password"].get<std::string>(), 0600);
+  std::vector<std::string> serials;
+  for (const auto& r : creds["robots"])
+    serials.push_back(r["serial"]);
+  std::string config =
+      "config_version = 1\n[backend]\nkind = \"neato\"\n[backend.neato]\n"
+      "beehive_url = \"" +
+      creds["beehive_url"].get<std::string>() + "\"\nnucleo_url = \"" +
+      creds["nucleo_url"].get<std::string>() + "\"\nemail = \"" +
+      creds["email"].get<std::string>() + "\"\npassword_file = \"" + (dir_ / "neato-password") +
+      "\"\nca_file = \"" + (dir_ / "ca.pem") + "\"\nrobots = " + json(serials).dump() +
+      "\ncreate_boundaries = true\n"
+      "[factory]\nmap = \"" +
+      source_path("config/factory.map") + "\"\nzones_file = \"" +
+      source_path("config/factory.zones.toml") +
+      "\"\n[[zones]]\nid = 60\nname = \"Base corner\"\nrect = [4, 6, 6, 8]\n" + common("200ms");
+  DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
+  ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+
+  json robots;
+  ASSERT_TRUE(eventually(
+      [&] {
+        robots = get("/api/v1/robots");
+        return robots.is_array() && robots.size() == serials.size();
+      },
+      15s))
+      << robots.dump() << "\n"
+      << daemon.output();
+  json t = post_task({{"zone", 60}, {"priority", 0}});
+  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
+  json now;
+  ASSERT_TRUE(eventually(
+      [&] {
+        now = get(path);
+        return now.is_object() && now["state"] == "done";
+      },
+      30s))
+      << now.dump() << "\n"
+      << daemon.output() << "\n"
+      << cloud.output();
+  EXPECT_EQ(now["robot"], 1);  // robot 1's base (3, 7) is next to the zone
+  // The password never reaches the log.
+  EXPECT_THAT(daemon.output(), ::testing::Not(HasSubstr(creds["password"].get<std::string>())));
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
+}  // namespace
