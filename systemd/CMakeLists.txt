@@ -18,6 +18,10 @@ string(REPLACE "map = \"factory.map\"" "map = \"${ROBOCLEAN_DATADIR}/factory.map
        "${sim_config}")
 string(REPLACE "zones_file = \"factory.zones.toml\""
        "zones_file = \"${ROBOCLEAN_DATADIR}/factory.zones.toml\"" sim_config "${sim_config}")
+string(REPLACE "model = \"nir/allergen-model.json\""
+       "model = \"${ROBOCLEAN_DATADIR}/nir/allergen-model.json\"" sim_config "${sim_config}")
+string(REPLACE "emulator_library = \"nir\"" "emulator_library = \"${ROBOCLEAN_DATADIR}/nir\""
+       sim_config "${sim_config}")
 string(REPLACE "step_period = \"100ms\"" "step_period = \"1s\"" sim_config "${sim_config}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/roboclean.toml "${sim_config}")
 
@@ -30,6 +34,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/roboclean.toml DESTINATION /etc/robocl
 install(FILES ${PROJECT_SOURCE_DIR}/config/factory.map ${PROJECT_SOURCE_DIR}/config/factory.zones.toml
               ${PROJECT_SOURCE_DIR}/config/paper-10x10.map
         DESTINATION ${CMAKE_INSTALL_DATADIR}/roboclean)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/nir DESTINATION ${CMAKE_INSTALL_DATADIR}/roboclean)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/roboclean
         OPTIONAL)
 install(FILES ${PROJECT_SOURCE_DIR}/config/roboclean.sim.toml ${PROJECT_SOURCE_DIR}/config/roboclean.neato.toml

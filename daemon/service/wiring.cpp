@@ -85,7 +85,7 @@ Result<std::unique_ptr<daemon::AllergenPipeline>> make_sensors(
   pc.sensors = config.sensors;
   pc.log_path = config.logs_dir + "/allergens.jsonl";
   pc.submit = std::move(submit);
-  pc.log = [log = logger("sensors")](const std::string& line) { log->warn("{}", line); };
+  pc.log = [log = logger("sensors")](const std::string& line) { log->info("{}", line); };
   return daemon::AllergenPipeline::create(executor, fleet, clock, std::move(pc), world);
 }
 

@@ -55,6 +55,21 @@ TEST(Config, ShippedSimulatorExampleLoads) {
   EXPECT_EQ(c->state_dir, dir / "state");
   EXPECT_EQ(c->api.token_file, dir / "state/api-token");
   EXPECT_TRUE(c->api.socket.empty());
+  ASSERT_EQ(c->simulator.spills.size(), 1u);
+  EXPECT_EQ(c->simulator.spills[0].material, "peanut_flour");
+  EXPECT_EQ(c->simulator.spills[0].rect, (roboclean::Rect{8, 15, 13, 17}));
+  ASSERT_EQ(c->sensors.size(), 3u);
+  const auto& s = c->sensors[0];
+  EXPECT_EQ(s.name, "nir-robot-1");
+  EXPECT_EQ(s.transport, roboclean::daemon::SensorTransport::Emulated);
+  EXPECT_EQ(s.robot, roboclean::RobotId{1});
+  EXPECT_EQ(s.model_path, source("config/nir/allergen-model.json"));
+  EXPECT_EQ(s.emulator_library, source("config/nir"));
+  EXPECT_EQ(s.consecutive, 3);
+  EXPECT_EQ(s.scan_interval, Duration{500});
+  EXPECT_EQ(s.priority, 0);
+  EXPECT_EQ(s.deadline, Duration{15 * 60'000});
+  EXPECT_TRUE(s.allergens.contains("peanut_flour"));
 }
 
 TEST(Config, ShippedNeatoExampleLoadsWithItsCredential) {
