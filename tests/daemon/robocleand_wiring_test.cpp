@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -62,6 +63,17 @@ class Wired : public ::testing::Test {
     EXPECT_EQ(r->status, 201) << r->body;
     return json::parse(r->body);
   }
+  // Waits until the fleet knows `count` robots, all online (so every one of them bids).
+  bool robots_online(size_t count) {
+    return eventually(
+        [&] {
+          json robots = get("/api/v1/robots");
+          return robots.is_array() && robots.size() == count &&
+                 std::all_of(robots.begin(), robots.end(),
+                             [](const json& r) { return r["online"] == true; });
+        },
+        15s);
+  }
   std::string common(const std::string& fleet_poll) const {
     return "[fleet]\npoll_interval = \"" + fleet_poll +
            "\"\n"
@@ -93,6 +105,7 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
       "\"\nscan_interval = \"15ms\"\npriority = 0\ndeadline = \"10m\"\n" + common("100ms");
   DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
   ASSERT_THAT(daemon.start_ready(), HasSubstr("READY=1")) << daemon.output();
+  ASSERT_TRUE(robots_online(3)) << daemon.output();
   json cleaning = post_task({{"zone", 60}, {"priority", 1}});
   ASSERT_TRUE(cleaning.contains("id"));
 
@@ -218,15 +231,7 @@ TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
   DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
   ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
 
-  json robots;
-  ASSERT_TRUE(eventually(
-      [&] {
-        robots = get("/api/v1/robots");
-        return robots.is_array() && robots.size() == serials.size();
-      },
-      15s))
-      << robots.dump() << "\n"
-      << daemon.output();
+  ASSERT_TRUE(robots_online(serials.size())) << daemon.output();
   json t = post_task({{"zone", 60}, {"priority", 0}});
   std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
   json now;
@@ -239,7 +244,8 @@ TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
       << now.dump() << "\n"
       << daemon.output() << "\n"
       << cloud.output();
-  EXPECT_EQ(now["robot"], 1);  // robot 1's base (3, 7) is next to the zone
+  // Robot 1's base (3, 7) is next to the zone; all bid 0 (no tasks yet), the tie goes to 1.
+  EXPECT_EQ(now["robot"], 1) << get("/api/v1/auctions").dump();
   // The password never reaches the log.
   EXPECT_THAT(daemon.output(), ::testing::Not(HasSubstr(creds["password"].get<std::string>())));
   daemon.kill(SIGTERM);
