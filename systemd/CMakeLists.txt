@@ -22,6 +22,8 @@ string(REPLACE "model = \"nir/allergen-model.json\""
        "model = \"${ROBOCLEAN_DATADIR}/nir/allergen-model.json\"" sim_config "${sim_config}")
 string(REPLACE "emulator_library = \"nir\"" "emulator_library = \"${ROBOCLEAN_DATADIR}/nir\""
        sim_config "${sim_config}")
+string(REPLACE "static_dir = \"../dashboard\"" "static_dir = \"${ROBOCLEAN_DATADIR}/www\""
+       sim_config "${sim_config}")
 string(REPLACE "step_period = \"100ms\"" "step_period = \"1s\"" sim_config "${sim_config}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/roboclean.toml "${sim_config}")
 
@@ -41,7 +43,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/config/roboclean.sim.toml ${PROJECT_SOURCE_D
               ${PROJECT_SOURCE_DIR}/config/factory.map ${PROJECT_SOURCE_DIR}/config/factory.zones.toml
         DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-# TODO(issue: dashboard): install the dashboard's static assets to ${ROBOCLEAN_DATADIR}/www.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/dashboard/ DESTINATION ${CMAKE_INSTALL_DATADIR}/roboclean/www)
 
 configure_file(postinst.in ${CMAKE_CURRENT_BINARY_DIR}/debian/postinst @ONLY)
 configure_file(prerm.in ${CMAKE_CURRENT_BINARY_DIR}/debian/prerm @ONLY)

@@ -93,6 +93,11 @@ roboclean_test(robocleand_test
   DEPS roboclean_daemon)
 add_dependencies(robocleand_test robocleand roboclean)
 
+roboclean_test(dashboard_test
+  SOURCES daemon/dashboard_test.cpp
+  DEPS roboclean_daemon)
+add_dependencies(dashboard_test robocleand)
+
 roboclean_test(robocleand_wiring_test
   SOURCES daemon/robocleand_wiring_test.cpp
   DEPS roboclean_daemon)

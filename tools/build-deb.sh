@@ -17,7 +17,7 @@ missing=0
 for f in ./usr/bin/roboclean ./usr/sbin/robocleand ./lib/systemd/system/robocleand.service \
   ./usr/lib/sysusers.d/roboclean.conf ./usr/lib/tmpfiles.d/roboclean.conf \
   ./etc/roboclean/roboclean.toml ./usr/share/roboclean/factory.map \
-  ./usr/share/roboclean/factory.zones.toml ./usr/share/roboclean/nir/allergen-model.json \
+  ./usr/share/roboclean/factory.zones.toml ./usr/share/roboclean/nir/allergen-model.json ./usr/share/roboclean/www/index.html \
   ./usr/share/doc/roboclean/examples/roboclean.neato.toml; do
   if ! echo "$CONTENTS" | grep -q " $f\$"; then
     echo "build-deb: $f is missing from $DEB" >&2

@@ -1,8 +1,8 @@
 #!/bin/sh
 # RoboClean quick start on Debian 12, as root (or with sudo):
 #   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
-#   tools/quickstart.sh test   install what is missing, build, run the whole test suite
-#                              (a normal build and an ASan/UBSan build)
+#   tools/quickstart.sh test   install what is missing, build with ASan/UBSan, run the whole
+#                              test suite
 set -eu
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-2}"
@@ -37,11 +37,9 @@ case "${1:-}" in
     ;;
   test)
     install_packages
-    build build
-    ctest --test-dir build -j "$JOBS" --output-on-failure
-    # Optimised (-O2) with the sanitizers: the numeric tests would crawl at -O0.
-    build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_BUILD_BENCH=OFF \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    # One build, with AddressSanitizer and UndefinedBehaviorSanitizer, optimised (-O2: the
+    # numeric tests would crawl at -O0); the benchmarks are compiled too, so they cannot rot.
+    build build-asan -DROBOCLEAN_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
     ;;

@@ -104,6 +104,43 @@ Controller::Controller(Clock& clock, FleetControl& fleet, store::Store& store,
       info_(info),
       default_deadline_(default_deadline) {}
 
+ApiReply Controller::map(const ApiRequest&) {
+  if (!info_.map) return error_reply(404, "no factory map is configured");
+  const Grid& g = info_.map->grid;
+  json rows = json::array();
+  for (int32_t y = 0; y < g.height(); ++y) {
+    std::string row(size_t(g.width()), 'E');
+    for (int32_t x = 0; x < g.width(); ++x) {
+      CellKind k = g.at(Cell{x, y});
+      row[size_t(x)] = k == CellKind::Obstacle ? 'O' : k == CellKind::Base ? 'B' : 'E';
+    }
+    rows.push_back(std::move(row));
+  }
+  json bases = json::array();
+  for (size_t i = 0; i < g.bases().size(); ++i)
+    bases.push_back({{"robot", i + 1}, {"x", g.bases()[i].x}, {"y", g.bases()[i].y}});
+  return ok({{"width", g.width()}, {"height", g.height()}, {"rows", rows}, {"bases", bases}});
+}
+
+ApiReply Controller::sensors(const ApiRequest&) {
+  json out = json::array();
+  if (!info_.sensors) return ok(out);
+  for (const auto& s : info_.sensors()) {
+    const auto& c = s.counters;
+    out.push_back({{"id", s.name},
+                   {"link", s.link},
+                   {"scans", c.scans},
+                   {"references", c.references},
+                   {"rejected", c.rejected},
+                   {"unknown", c.unknown},
+                   {"positives", c.positives},
+                   {"errors", c.errors},
+                   {"hits", c.hits},
+                   {"labels", c.labels}});
+  }
+  return ok(out);
+}
+
 ApiReply Controller::status(const ApiRequest&) {
   auto robots = fleet_.robots();
   int online = 0;

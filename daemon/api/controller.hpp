@@ -5,11 +5,14 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "agents/executor.hpp"
+#include "agents/factory_map.hpp"
 #include "agents/fleet.hpp"
+#include "daemon/allergen_pipeline.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/service/task_intake.hpp"
 #include "daemon/store/store.hpp"
@@ -38,6 +41,8 @@ struct ServiceInfo {
   std::vector<std::string> endpoints;
   uint64_t reloads = 0;
   std::string last_reload_error;
+  std::shared_ptr<const FactoryMap> map;  // the factory map, for /map (null: none configured)
+  std::function<std::vector<daemon::SensorStatus>()> sensors;  // thread-safe; empty: none
 };
 
 ApiReply error_reply(int status, std::string_view message);
@@ -62,6 +67,8 @@ class Controller {
   ApiReply acknowledge_alert(const ApiRequest& r);
   ApiReply auctions(const ApiRequest& r);
   ApiReply speech(const ApiRequest& r);
+  ApiReply map(const ApiRequest& r);
+  ApiReply sensors(const ApiRequest& r);
   ApiReply metrics(const ApiRequest& r);
 
   void set_default_deadline(Duration d) { default_deadline_ = d; }

@@ -113,11 +113,22 @@ void HttpApi::install_routes(httplib::Server& s) {
       &Controller::acknowledge_alert, true);
   add("GET", "/api/v1/auctions", "/api/v1/auctions", &Controller::auctions, false);
   add("POST", "/api/v1/speech", "/api/v1/speech", &Controller::speech, true);
+  add("GET", "/api/v1/map", "/api/v1/map", &Controller::map, false);
+  add("GET", "/api/v1/sensors", "/api/v1/sensors", &Controller::sensors, false);
   add("GET", "/metrics", "/metrics", &Controller::metrics, false);
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content("{\"ok\":true}", "application/json");
   });
-  // TODO(issue: dashboard): serve config::ApiSettings::static_dir here (set_mount_point).
+  if (!static_dir_.empty()) {
+    // The dashboard: static files only; everything it shows comes from the API above.
+    s.set_mount_point("/", static_dir_);
+    s.set_file_request_handler([](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Content-Security-Policy",
+                     "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
+      res.set_header("X-Content-Type-Options", "nosniff");
+      res.set_header("Cache-Control", "no-cache");
+    });
+  }
 
   s.Get("/api/v1/events", [this](const httplib::Request&, httplib::Response& res) {
     auto sub = hub_.subscribe();
@@ -160,6 +171,7 @@ void HttpApi::install_routes(httplib::Server& s) {
 
 Result<std::vector<std::string>> HttpApi::start(const config::ApiSettings& settings) {
   std::vector<std::string> endpoints;
+  static_dir_ = settings.static_dir;
   auto give_up = [&](std::string message) -> Result<std::vector<std::string>> {
     stop();
     return fail(Errc::Io, std::move(message));

@@ -52,6 +52,7 @@ class HttpApi {
   EventHub& hub_;
   Metrics& metrics_;
   std::string token_;
+  std::string static_dir_;  // the dashboard's files; empty: no dashboard
   std::shared_ptr<spdlog::logger> log_;
   std::atomic<bool> stopping_{false};
   std::vector<std::unique_ptr<Listener>> listeners_;

@@ -102,7 +102,7 @@ struct ApiSettings {
   std::vector<std::string> listen{"127.0.0.1:8377"};  // host:port; port 0 = any free port
   std::string socket;                                 // Unix socket path; empty = none
   std::string token_file;                             // default <state_dir>/api-token
-  std::string static_dir;  // TODO(issue: dashboard): serve the web dashboard from here
+  std::string static_dir;  // the web dashboard's files, served at /; empty = no dashboard
 };
 
 struct LogSettings {

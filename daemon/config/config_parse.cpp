@@ -45,7 +45,13 @@ void parse_api(Section s, const Environment& env, DaemonConfig& c) {
     c.api.socket = env.runtime_directory + "/api.sock";
   }
   if (auto token = s.file_path("token_file")) c.api.token_file = *token;
-  if (auto dir = s.file_path("static_dir")) c.api.static_dir = *dir;
+  if (auto dir = s.file_path("static_dir")) {
+    c.api.static_dir = *dir;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*dir + "/index.html", ec)) {
+      s.error("static_dir", fmt::format("{}: no index.html there (the dashboard's files)", *dir));
+    }
+  }
   if (c.api.listen.empty() && c.api.socket.empty()) {
     s.error("listen", "the API needs a TCP address or a Unix socket");
   }

@@ -124,6 +124,7 @@ Result<void> Daemon::start() {
   info_.version = "0.1.0";
   info_.backend = config::to_string(config_.backend);
   info_.strategy = config_.strategy;
+  info_.map = config_.factory_map;
   if (auto ok = make_directories(config_.state_dir, 0750); !ok) return ok;
   if (auto ok = make_directories(config_.logs_dir, 0750); !ok) return ok;
   auto store = store::open_sqlite_store(config_.state_dir + "/roboclean.db");
@@ -159,6 +160,7 @@ Result<void> Daemon::start() {
   sensors_ = std::move(*sensors);
   sensors_->on_hit_handled([this](const daemon::HandledHit& h) { record_alert(h); });
   sensors_->start();
+  info_.sensors = [this] { return sensors_->status(); };
 
   controller_ = std::make_unique<api::Controller>(executor_, *fleet_.control, *store_, *intake_,
                                                   metrics_, info_, config_.default_deadline);

@@ -1,0 +1,134 @@
+// A real Chromium, headless, driven over the DevTools protocol on a pipe (--remote-debugging-pipe:
+// JSON messages separated by NUL bytes on fds 3 and 4), for black-box tests of the dashboard.
+#pragma once
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace roboclean::testing {
+
+class HeadlessBrowser {
+ public:
+  // @p profile: an empty directory for the browser's profile.
+  explicit HeadlessBrowser(const std::string& profile) {
+    int to_browser[2], from_browser[2];
+    if (::pipe2(to_browser, O_CLOEXEC) != 0 || ::pipe2(from_browser, O_CLOEXEC) != 0) {
+      throw std::runtime_error("pipe2 failed");
+    }
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(to_browser[0], 3);    // the browser reads commands from fd 3 ...
+      ::dup2(from_browser[1], 4);  // ... and writes replies and events to fd 4
+      int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      std::string dir = "--user-data-dir=" + profile;
+      ::execlp("chromium", "chromium", "--headless", "--no-sandbox", "--disable-gpu",
+               "--no-first-run", "--remote-debugging-pipe", dir.c_str(), "about:blank",
+               static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::close(to_browser[0]);
+    ::close(from_browser[1]);
+    out_ = to_browser[1];
+    in_ = from_browser[0];
+  }
+  ~HeadlessBrowser() {
+    if (out_ >= 0) ::close(out_);
+    if (in_ >= 0) ::close(in_);
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  HeadlessBrowser(const HeadlessBrowser&) = delete;
+  HeadlessBrowser& operator=(const HeadlessBrowser&) = delete;
+
+  // Sends one command and returns its "result"; throws on a protocol error or a 20 s timeout.
+  nlohmann::json call(const std::string& method, nlohmann::json params = nlohmann::json::object(),
+                      const std::string& session = "") {
+    nlohmann::json msg = {{"id", ++last_id_}, {"method", method}, {"params", std::move(params)}};
+    if (!session.empty()) msg["sessionId"] = session;
+    std::string text = msg.dump();
+    text.push_back('\0');
+    if (::write(out_, text.data(), text.size()) != ssize_t(text.size())) {
+      throw std::runtime_error("cannot write to the browser");
+    }
+    auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      nlohmann::json reply = next_message(end);
+      if (!reply.contains("id") || reply["id"] != last_id_) continue;  // an event
+      if (reply.contains("error")) throw std::runtime_error(method + ": " + reply["error"].dump());
+      return reply["result"];
+    }
+  }
+
+  // Opens @p url in a new tab; returns the session for evaluate().
+  std::string open(const std::string& url) {
+    auto target = call("Target.createTarget", {{"url", url}});
+    auto attached =
+        call("Target.attachToTarget", {{"targetId", target["targetId"]}, {"flatten", true}});
+    return attached["sessionId"];
+  }
+
+  // Runs JavaScript in the page and returns its value (promises are awaited).
+  nlohmann::json evaluate(const std::string& session, const std::string& expression) {
+    auto r = call("Runtime.evaluate",
+                  {{"expression", expression}, {"returnByValue", true}, {"awaitPromise", true}},
+                  session);
+    if (r.contains("exceptionDetails")) {
+      throw std::runtime_error("page threw: " + r["exceptionDetails"].dump());
+    }
+    return r["result"].value("value", nlohmann::json());
+  }
+
+  // Evaluates @p condition every 50 ms until it is true; false after @p timeout.
+  bool wait_for(const std::string& session, const std::string& condition,
+                std::chrono::milliseconds timeout) {
+    auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      if (evaluate(session, "!!(" + condition + ")") == true) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+
+ private:
+  nlohmann::json next_message(std::chrono::steady_clock::time_point end) {
+    for (;;) {
+      if (auto nul = buffer_.find('\0'); nul != std::string::npos) {
+        std::string text = buffer_.substr(0, nul);
+        buffer_.erase(0, nul + 1);
+        return nlohmann::json::parse(text);
+      }
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          end - std::chrono::steady_clock::now());
+      pollfd p{in_, POLLIN, 0};
+      if (left.count() <= 0 || ::poll(&p, 1, int(left.count())) <= 0) {
+        throw std::runtime_error("the browser did not answer");
+      }
+      char chunk[65536];
+      ssize_t n = ::read(in_, chunk, sizeof chunk);
+      if (n <= 0) throw std::runtime_error("the browser went away (is chromium installed?)");
+      buffer_.append(chunk, size_t(n));
+    }
+  }
+
+  pid_t pid_ = -1;
+  int out_ = -1;
+  int in_ = -1;
+  int last_id_ = 0;
+  std::string buffer_;
+};
+
+}  // namespace roboclean::testing
