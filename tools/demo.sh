@@ -1,7 +1,9 @@
 #!/bin/sh
 # What `tools/quickstart.sh demo` runs once the build is done: checks the bundled model factory,
 # runs the paper's two examples as scenarios in virtual time, then starts the robocleand service
-# on config/roboclean.sim.toml (simulated factory, real time) and drives it through the CLI.
+# on config/roboclean.sim.toml (simulated factory in real time, emulated NIR sensors on the
+# robots, the web dashboard), drives it through the CLI and keeps it running until Ctrl-C
+# (or for DEMO_SECONDS seconds, then prints the alerts and tasks and stops).
 set -eu
 BUILD="${1:-build}"
 R="$BUILD/daemon/roboclean"
@@ -39,7 +41,21 @@ C tasks add "Sieve corner" --priority 0 --within 30m
 sleep 2
 C robots
 C tasks
-kill -TERM "$PID"
-wait "$PID"
+URL="$(C status | sed -n 's/^api: \(http:[^,]*\).*/\1/p')"
+echo
+echo "== dashboard: $URL/  (token for changes: $TMP/state/api-token) =="
+echo "   The sieve corner has peanut flour on it: when the robot cleaning it passes over, its"
+echo "   emulated NIRONE raises an allergen alert and an urgent task for the zone."
+if [ -n "${DEMO_SECONDS:-}" ]; then
+  sleep "$DEMO_SECONDS"
+  C alerts
+  C tasks
+else
+  echo "   Ctrl-C stops robocleand."
+  trap 'echo' INT
+  wait "$PID" || true
+fi
+kill -TERM "$PID" 2>/dev/null || true
+wait "$PID" 2>/dev/null || true
 echo "robocleand log:"
 cat "$TMP/robocleand.log"

@@ -92,6 +92,10 @@ int status_command(Args& args) {
         tasks += fmt::format("{}{} {}", tasks.empty() ? "" : ", ", n.dump(), state);
     }
     std::cout << "tasks: " << (tasks.empty() ? "none" : tasks) << "\n";
+    std::vector<std::string> endpoints;
+    for (const auto& e : s["api"])
+      endpoints.push_back(text(e));
+    std::cout << "api: " << fmt::format("{}", fmt::join(endpoints, ", ")) << "\n";
     if (!s["last_reload_error"].get<std::string>().empty()) {
       std::cout << "last reload rejected:\n" << text(s["last_reload_error"]) << "\n";
     }
