@@ -154,6 +154,7 @@ Result<void> Daemon::start() {
   planner_->configure(config_.schedule, config_.backend == config::BackendKind::Simulator
                                             ? config_.simulator.adhoc
                                             : config::AdhocGenerator{});
+  size_t caught_up = planner_->catch_up(*store_);
   auto sensors = make_sensors(executor_, *fleet_.control, executor_, config_, backend_.world,
                               [this](const TaskRequest& r) { return intake_->submit(r); });
   if (!sensors) return std::unexpected(sensors.error());
@@ -176,11 +177,13 @@ Result<void> Daemon::start() {
   }
   executor_.schedule_after(heartbeat_period_, [this] { heartbeat(); });
   log_->info(
-      "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored; API "
-      "{}; {} log",
-      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored,
+      "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored, {} missed "
+      "scheduled tasks made; API {}; {} log",
+      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored, caught_up,
       fmt::join(info_.endpoints, ", "), logging_to_journal() ? "journal" : "stderr");
-  recorder_->record("started", {{"restored", *restored}, {"api", info_.endpoints}});
+  recorder_->record(
+      "started",
+      {{"restored", *restored}, {"schedule_caught_up", caught_up}, {"api", info_.endpoints}});
   notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
                      fmt::join(info_.endpoints, " ")));
   return {};

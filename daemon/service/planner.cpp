@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <ctime>
 
 namespace roboclean::service {
@@ -39,6 +40,60 @@ TimePoint Planner::next_occurrence(TimePoint now, int32_t minutes) {
   return now + std::chrono::hours(24);
 }
 
+TimePoint Planner::last_occurrence(TimePoint now, int32_t minutes) {
+  // The next one after a day ago, stepped back a day if it is still ahead (DST-safe enough:
+  // mktime normalises the wall-clock time).
+  TimePoint next = next_occurrence(now - std::chrono::hours(24), minutes);
+  return next <= now ? next : next - std::chrono::hours(24);
+}
+
+Result<TaskRecord> Planner::make(const config::ScheduleEntry& e, TimePoint when, bool late) {
+  auto zones = fleet_.zones();
+  const Zone* z = find_zone(zones, e.zone);
+  if (z == nullptr)
+    return fail(Errc::NotFound, fmt::format("zone \"{}\" no longer exists", e.zone));
+  return intake_.submit(TaskRequest{z->id, when + e.deadline, e.priority, TaskOrigin::Schedule,
+                                    std::nullopt,
+                                    fmt::format("schedule {}{}", format_clock(when),
+                                                late ? " (made late: robocleand was down)" : "")});
+}
+
+size_t Planner::catch_up(store::Store& store) {
+  const TimePoint now = executor_.now();
+  size_t made = 0;
+  for (const auto& e : schedule_) {
+    for (int32_t minutes : e.minutes) {
+      TimePoint when = last_occurrence(now, minutes);
+      if (when + e.deadline <= now) continue;  // too late to be of use: it stays missed
+      auto zones = fleet_.zones();
+      const Zone* z = find_zone(zones, e.zone);
+      if (z == nullptr) continue;
+      store::TaskFilter filter;
+      filter.origin = TaskOrigin::Schedule;
+      filter.zone = z->id;
+      filter.limit = 100;
+      auto stored = store.tasks(filter);
+      if (!stored) {
+        log_->error("schedule catch-up: {}", stored.error().message);
+        return made;
+      }
+      bool done = std::any_of(stored->begin(), stored->end(),
+                              [&](const TaskRecord& r) { return r.submitted >= when; });
+      if (done) continue;
+      if (auto r = make(e, when, true); r) {
+        ++made;
+        log_->warn(
+            "scheduled task for zone {} at {} was missed while robocleand was down; made "
+            "task {} now",
+            e.zone, format_clock(when), r->task.id);
+      } else {
+        log_->error("missed scheduled task for zone {}: {}", e.zone, r.error().message);
+      }
+    }
+  }
+  return made;
+}
+
 void Planner::configure(const std::vector<config::ScheduleEntry>& schedule,
                         const config::AdhocGenerator& adhoc) {
   stop();
@@ -59,15 +114,8 @@ void Planner::arm(size_t entry, size_t time) {
   TimePoint when = next_occurrence(executor_.now(), schedule_[entry].minutes[time]);
   timers_.push_back(executor_.schedule_at(when, [this, alive, entry, time, when] {
     if (alive.expired()) return;
-    const auto& e = schedule_[entry];
-    auto zones = fleet_.zones();
-    if (const Zone* z = find_zone(zones, e.zone)) {
-      auto r =
-          intake_.submit(TaskRequest{z->id, when + e.deadline, e.priority, TaskOrigin::Schedule,
-                                     std::nullopt, fmt::format("schedule {}", format_clock(when))});
-      if (!r) log_->error("scheduled task for zone {}: {}", e.zone, r.error().message);
-    } else {
-      log_->error("scheduled task: zone \"{}\" no longer exists", e.zone);
+    if (auto r = make(schedule_[entry], when, false); !r) {
+      log_->error("scheduled task for zone {}: {}", schedule_[entry].zone, r.error().message);
     }
     arm(entry, time);
   }));

@@ -11,6 +11,7 @@
 #include "agents/executor.hpp"
 #include "daemon/config/config.hpp"
 #include "daemon/service/task_intake.hpp"
+#include "daemon/store/store.hpp"
 
 namespace roboclean::service {
 
@@ -25,12 +26,18 @@ class Planner {
   void configure(const std::vector<config::ScheduleEntry>& schedule,
                  const config::AdhocGenerator& adhoc);
   void stop();
+  // After a restart: makes each scheduled task whose time passed while robocleand was down and
+  // whose deadline is still ahead, unless the store shows it was made. Returns how many.
+  size_t catch_up(store::Store& store);
 
   // The next local time of day `minutes` after `now` (exposed for tests).
   static TimePoint next_occurrence(TimePoint now, int32_t minutes);
+  // The latest one at or before `now`.
+  static TimePoint last_occurrence(TimePoint now, int32_t minutes);
 
  private:
   void arm(size_t entry, size_t time);
+  Result<TaskRecord> make(const config::ScheduleEntry& entry, TimePoint when, bool late);
   void arm_adhoc();
 
   Executor& executor_;

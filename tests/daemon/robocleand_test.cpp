@@ -116,6 +116,20 @@ TEST_F(Robocleand, StartsToReadyWithinASecondAndServesTcpAndUnix) {
   EXPECT_EQ(daemon_->output().find(token()), std::string::npos);
 }
 
+TEST_F(Robocleand, PetsTheWatchdogFromItsMainLoopWhenSystemdAsks) {
+  // WatchdogSec=400ms as systemd would pass it: WATCHDOG=1 every 200 ms (without it the
+  // heartbeat is every 5 s, so three beats a second apart could not come).
+  daemon_.reset();  // its notify socket has the same path
+  daemon_ = std::make_unique<DaemonProcess>(
+      config_, dir_.path(), std::map<std::string, std::string>{{"WATCHDOG_USEC", "400000"}});
+  ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
+  for (int beat = 0; beat < 3; ++beat) {
+    ASSERT_THAT(daemon_->notify().wait_for("WATCHDOG=1", 1s), HasSubstr("STATUS="))
+        << "beat " << beat << "\n"
+        << daemon_->output();
+  }
+}
+
 TEST_F(Robocleand, ChangesNeedTheTokenAndBadRequestsSayWhatIsWrong) {
   ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
   auto c = api();

@@ -1,9 +1,12 @@
-// TaskIntake on the real allocator in virtual time: speech phrases, allergen hits (durable urgent
-// task, stored alert), and restoring stored tasks with their ids.
+// TaskIntake and the Planner on the real allocator in virtual time: speech phrases, allergen hits
+// (durable urgent task, stored alert), restoring stored tasks with their ids, and scheduled tasks
+// missed while robocleand was down.
 #include "daemon/service/task_intake.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <ctime>
 
 #include "agents/allergen_tasks.hpp"
 #include "agents/allocator_agent.hpp"
@@ -11,6 +14,7 @@
 #include "agents/virtual_executor.hpp"
 #include "daemon/config/config_load.hpp"
 #include "daemon/service/fleet_recorder.hpp"
+#include "daemon/service/planner.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -131,6 +135,49 @@ TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
   auto next = intake_->submit({2, deadline, 1, TaskOrigin::Operator, std::nullopt, "d"});
   ASSERT_TRUE(next);
   EXPECT_EQ(next->task.id, 4);
+}
+
+int32_t local_minutes(TimePoint t) {
+  std::time_t c = std::chrono::system_clock::to_time_t(
+      std::chrono::system_clock::time_point(t.time_since_epoch()));
+  std::tm local{};
+  localtime_r(&c, &local);
+  return local.tm_hour * 60 + local.tm_min;
+}
+
+TEST_F(TaskIntakeTest, ScheduledTasksMissedWhileDownAreMadeOnceIfTheirDeadlineIsAhead) {
+  const TimePoint now = executor_.now();
+  config::ScheduleEntry missed{"Line 2", {local_minutes(now - 30min)}, 2h, 2};
+  config::ScheduleEntry too_late{"Packing aisle", {local_minutes(now - 3h)}, 2h, 2};
+  Planner planner(executor_, *allocator_, *intake_);
+  planner.configure({missed, too_late}, {});
+
+  EXPECT_EQ(planner.catch_up(*store_), 1u);
+  store::TaskFilter filter;
+  filter.origin = TaskOrigin::Schedule;
+  auto made = store_->tasks(filter);
+  ASSERT_TRUE(made);
+  ASSERT_EQ(made->size(), 1u);
+  EXPECT_EQ(made->front().task.zone, 2);
+  TimePoint when = Planner::last_occurrence(now, missed.minutes[0]);
+  EXPECT_LE(now - when, 31min);
+  EXPECT_EQ(made->front().task.deadline, when + 2h);
+  EXPECT_NE(made->front().note.find("made late"), std::string::npos);
+
+  // Restarted again: the store shows the task was made, so nothing is made twice.
+  EXPECT_EQ(planner.catch_up(*store_), 0u);
+}
+
+TEST_F(TaskIntakeTest, OccurrencesOfATimeOfDayAreTheNextAndTheLastOne) {
+  const TimePoint now = executor_.now();
+  int32_t minutes = local_minutes(now + 90min);
+  TimePoint next = Planner::next_occurrence(now, minutes);
+  TimePoint last = Planner::last_occurrence(now, minutes);
+  EXPECT_GT(next, now);
+  EXPECT_LE(next - now, 91min);
+  EXPECT_LE(last, now);
+  EXPECT_GE(next - last, 23h);  // a day apart, give or take a DST shift
+  EXPECT_LE(next - last, 25h);
 }
 
 }  // namespace
