@@ -109,6 +109,7 @@ Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
   r.submitted = executor_.now();
   r.note = request.note;
   tasks_.emplace(id, r);
+  rearm_reauctions();
   enqueue(id);
   notify_task(tasks_.at(id));
   return tasks_.at(id);
@@ -139,7 +140,11 @@ void AllocatorAgent::unpark_all() {
 
 // One auction at a time, in queue order, so each bid sees the previous awards.
 void AllocatorAgent::pump() {
-  if (auctioning_ || queue_.empty() || agents_.empty()) return;
+  if (auctioning_ || agents_.empty()) return;
+  if (queue_.empty()) {
+    start_reauction();
+    return;
+  }
   TaskId id = *queue_.begin();
   queue_.erase(queue_.begin());
   TaskRecord& r = tasks_.at(id);
@@ -152,11 +157,87 @@ void AllocatorAgent::pump() {
   agent(*r.manager)->announce(id, next_auction_++);
 }
 
+// ---- recontracting ----------------------------------------------------------------------
+
+// Something changed (new work, a task done or handed back, a robot came or went): the awards
+// made so far may no longer be the best ones.
+void AllocatorAgent::rearm_reauctions() {
+  if (!strategy_->recontracts()) return;
+  reauctions_armed_ = true;
+  reauction_rounds_ = 0;
+  reauction_moved_ = false;
+  reauctioned_.clear();
+  schedule_pump();
+}
+
+// Re-announces the first allocated, not yet running task (in queue order) not re-auctioned in
+// this round. A round in which nothing moved ends the re-auctions until the next change; so do
+// kMaxRounds rounds, as bids with lateness penalties need not settle.
+void AllocatorAgent::start_reauction() {
+  constexpr int32_t kMaxRounds = 4;
+  while (reauctions_armed_) {
+    const TaskRecord* next = nullptr;
+    for (const auto& [id, r] : tasks_) {
+      if (r.task.state != TaskState::Allocated || !r.robot || !r.manager) continue;
+      if (reauctioned_.count(id) != 0 || agent(*r.robot) == nullptr ||
+          agent(*r.manager) == nullptr) {
+        continue;
+      }
+      if (next == nullptr || allocated_before(r.task, next->task)) next = &r;
+    }
+    if (next != nullptr) {
+      TaskRecord& r = tasks_.at(next->task.id);
+      reauctioned_.insert(r.task.id);
+      reauction_holder_ = r.robot;
+      auctioning_ = r.task.id;
+      ++r.auctions;
+      agent(*r.manager)->announce(r.task.id, next_auction_++);
+      return;
+    }
+    if (!reauction_moved_ || ++reauction_rounds_ >= kMaxRounds) {
+      reauctions_armed_ = false;
+      break;
+    }
+    reauction_moved_ = false;
+    reauctioned_.clear();
+  }
+}
+
+// The task moves only if it is still allocated to the same robot, another robot bid strictly
+// less than that robot, and the holder can let it go (it has not started it meanwhile).
+void AllocatorAgent::close_reauction(AuctionRecord& record, TaskRecord& r) {
+  RobotId holder = *reauction_holder_;
+  auto bid_of = [&](RobotId robot) -> std::optional<double> {
+    for (const Bid& b : record.bids) {
+      if (b.robot == robot) return b.value;
+    }
+    return std::nullopt;
+  };
+  std::optional<double> held = bid_of(holder);
+  std::optional<double> won = record.winner ? bid_of(*record.winner) : std::nullopt;
+  bool better = won && record.winner != holder && (!held || *won < *held);
+  bool same_holder = r.task.state == TaskState::Allocated && r.robot == holder;
+  RobotAgent* from = agent(holder);
+  if (!better || !same_holder || from == nullptr || !from->release(r.task.id)) {
+    // The log shows who holds the task after the auction.
+    record.winner = same_holder ? std::optional(holder) : r.robot;
+    return;
+  }
+  r.robot = record.winner;
+  reauction_moved_ = true;
+  notify_task(r);
+  robot_changed(holder);
+}
+
 void AllocatorAgent::auction_closed(AuctionRecord record) {
   TaskId id = record.task;
+  bool reauction = reauction_holder_ && auctioning_ == id;
   if (auctioning_ == id) auctioning_.reset();
   auto it = tasks_.find(id);
-  if (it != tasks_.end() && !is_final(it->second.task.state)) {
+  if (reauction) {
+    if (it != tasks_.end()) close_reauction(record, it->second);
+    reauction_holder_.reset();
+  } else if (it != tasks_.end() && !is_final(it->second.task.state)) {
     TaskRecord& r = it->second;
     if (record.winner) {
       r.robot = record.winner;
@@ -189,6 +270,7 @@ void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
   // no task is done twice.
   if (it == tasks_.end() || is_final(it->second.task.state) || it->second.robot != robot) return;
   TaskRecord& r = it->second;
+  rearm_reauctions();
   if (done) {
     r.finished = executor_.now();
     set_state(r, TaskState::Done);
@@ -233,8 +315,10 @@ void AllocatorAgent::notify_task(const TaskRecord& r) {
 
 void AllocatorAgent::on_message(const Message& m) {
   if (m.performative == Performative::RobotOnline) {
+    rearm_reauctions();
     unpark_all();
   } else if (m.performative == Performative::RobotOffline) {
+    rearm_reauctions();
     robot_changed(m.sender);  // its agent is now `unallocated`; its tasks were handed back
   }
 }

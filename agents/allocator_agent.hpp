@@ -79,6 +79,9 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void schedule_pump();
   void pump();
   void unpark_all();
+  void start_reauction();
+  void rearm_reauctions();
+  void close_reauction(AuctionRecord& record, TaskRecord& r);
   void set_state(TaskRecord& r, TaskState state);
   void notify_task(const TaskRecord& r);
   RobotAgent* agent(RobotId id);
@@ -95,6 +98,13 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::set<TaskId, QueueOrder> queue_{QueueOrder{this}};  // waiting for an auction
   std::set<TaskId> parked_;  // no robot could take them; wait for a change in the fleet
   std::optional<TaskId> auctioning_;
+  // Recontracting (strategies that ask for it): while the queue is empty, each allocated task
+  // that has not started is re-auctioned once per round; another round follows while tasks move.
+  std::optional<RobotId> reauction_holder_;  // set while the current auction is a re-auction
+  std::set<TaskId> reauctioned_;             // this round's
+  int32_t reauction_rounds_ = 0;
+  bool reauction_moved_ = false;
+  bool reauctions_armed_ = false;
   bool pump_scheduled_ = false;
   uint64_t next_auction_ = 1;
   uint64_t arrivals_ = 0;

@@ -1,6 +1,7 @@
 #include "agents/bid_strategy.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 
@@ -111,7 +112,7 @@ class FinishTimeStrategy final : public BidStrategy {
   }
 };
 
-class DeadlineStrategy final : public BidStrategy {
+class DeadlineStrategy : public BidStrategy {
  public:
   static constexpr double kLatenessWeight = 4.0;
   std::string_view name() const override { return "deadline"; }
@@ -120,6 +121,12 @@ class DeadlineStrategy final : public BidStrategy {
     Outcome o = plan(c);
     return double(o.end) + kLatenessWeight * double(o.lateness + o.extra_lateness_behind);
   }
+};
+
+class RecontractStrategy final : public DeadlineStrategy {
+ public:
+  std::string_view name() const override { return "recontract"; }
+  bool recontracts() const override { return true; }
 };
 
 }  // namespace
@@ -134,16 +141,21 @@ std::unique_ptr<BidStrategy> make_deadline_strategy() {
   return std::make_unique<DeadlineStrategy>();
 }
 
+std::unique_ptr<BidStrategy> make_recontract_strategy() {
+  return std::make_unique<RecontractStrategy>();
+}
+
 std::vector<std::string> strategy_names() {
-  return {"paper", "finish_time", "deadline"};
+  return {"paper", "finish_time", "deadline", "recontract"};
 }
 
 Result<std::unique_ptr<BidStrategy>> make_strategy(std::string_view name) {
   if (name == "paper") return make_paper_strategy();
   if (name == "finish_time") return make_finish_time_strategy();
   if (name == "deadline") return make_deadline_strategy();
-  return fail(Errc::Invalid,
-              fmt::format("unknown bid strategy '{}' (known: paper, finish_time, deadline)", name));
+  if (name == "recontract") return make_recontract_strategy();
+  return fail(Errc::Invalid, fmt::format("unknown bid strategy '{}' (known: {})", name,
+                                         fmt::join(strategy_names(), ", ")));
 }
 
 }  // namespace roboclean

@@ -50,6 +50,8 @@ class BidStrategy {
   virtual ~BidStrategy() = default;
   virtual std::string_view name() const = 0;
   virtual std::optional<double> bid(const BidContext& context) const = 0;
+  /// Whether the allocator re-auctions allocated tasks that have not started (recontracting).
+  virtual bool recontracts() const { return false; }
 };
 
 // "paper": exactly the paper's bid, (MoveTime + CleanTime) x AllocatedTasks.
@@ -61,6 +63,10 @@ std::unique_ptr<BidStrategy> make_finish_time_strategy();
 // that is already loaded bids high), plus four times the lateness the award would cause to this
 // task and to the tasks it pushes back.
 std::unique_ptr<BidStrategy> make_deadline_strategy();
+// "recontract": the "deadline" bid, and while no new task waits the allocator re-auctions every
+// allocated task that has not started; a robot that bids strictly less than the holder takes it
+// over. The greedy one-pass auction cannot undo an early award that later tasks make a poor one.
+std::unique_ptr<BidStrategy> make_recontract_strategy();
 
 std::vector<std::string> strategy_names();
 Result<std::unique_ptr<BidStrategy>> make_strategy(std::string_view name);

@@ -55,12 +55,20 @@ Result<int64_t> Estimator::to_base(Cell position, size_t base_index) {
   if (base_index >= grid_->bases().size()) {
     return fail(Errc::NotFound, fmt::format("no base number {}", base_index + 1));
   }
+  // Bids come in bursts (one per auction) while a robot stands still: remember its last answer.
+  if (last_to_base_.size() != grid_->bases().size()) {
+    last_to_base_.assign(grid_->bases().size(), {Cell{-1, -1}, -1});
+  }
+  auto& [last_position, last_distance] = last_to_base_[base_index];
+  if (last_distance >= 0 && last_position == position) return last_distance;
   Cell base = grid_->bases()[base_index];
   auto d = routes_.distance(position, base);
   if (!d) {
     return fail(Errc::Invalid,
                 fmt::format("no route from {} to base {}", to_string(position), base_index + 1));
   }
+  last_position = position;
+  last_distance = *d;
   return *d;
 }
 

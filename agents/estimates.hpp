@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "agents/grid.hpp"
@@ -55,6 +56,7 @@ class Estimator {
   const Grid* grid_;
   RouteFinder routes_;
   std::unordered_map<Rect, ZoneFacts, RectHash> zones_;
+  std::vector<std::pair<Cell, int64_t>> last_to_base_;  // per base: last position asked, answer
 };
 
 }  // namespace roboclean

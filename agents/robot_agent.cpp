@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <iterator>
 
 namespace roboclean {
 namespace {
@@ -150,7 +151,16 @@ void RobotAgent::on_cfp(const Message& m) {
   } else if (auto estimate = backend_.estimate(info_.id, *zone); !estimate) {
     reply.reason = estimate.error().message;
   } else {
-    value = strategy_.bid(bid_context(record->task, *estimate));
+    BidContext c = bid_context(record->task, *estimate);
+    // A re-auction of a task this robot holds: price it as if it were not on the list yet, so
+    // the bid compares with the other robots' on equal terms.
+    std::vector<QueuedWork> others;
+    if (std::find(tasks_.begin(), tasks_.end(), m.task) != tasks_.end()) {
+      std::copy_if(c.queue->begin(), c.queue->end(), std::back_inserter(others),
+                   [&](const QueuedWork& q) { return q.task.id != m.task; });
+      c.queue = &others;
+    }
+    value = strategy_.bid(c);
     if (!value) reply.reason = "strategy refused";
   }
   reply.performative = value ? Performative::Propose : Performative::Refuse;
@@ -174,6 +184,9 @@ void RobotAgent::on_accept(const Message& m) {
   const TaskRecord* record = host_.find_task(m.task);
   if (record == nullptr || is_final(record->task.state)) return;  // cancelled meanwhile
   if (std::find(tasks_.begin(), tasks_.end(), m.task) != tasks_.end()) return;
+  // The allocator records every award before the accept arrives; an accept for a task it gave
+  // to another robot (a re-auction it did not carry out) is void.
+  if (record->robot != info_.id) return;
   if (!available()) {
     report_to_manager(m.task, false, "robot became unavailable before the award arrived");
     return;
@@ -314,6 +327,16 @@ void RobotAgent::withdraw(TaskId task) {
   tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
   work_dirty_ = true;
   host_.robot_changed(info_.id);
+}
+
+bool RobotAgent::release(TaskId task) {
+  auto it = std::find(tasks_.begin(), tasks_.end(), task);
+  if (it == tasks_.end() || running_ == task) return false;
+  if (command_in_flight_ && it == tasks_.begin()) return false;  // the robot may be starting it
+  tasks_.erase(it);
+  work_dirty_ = true;
+  host_.robot_changed(info_.id);
+  return true;
 }
 
 void RobotAgent::shutdown(bool send_home) {

@@ -60,6 +60,9 @@ class RobotAgent {
   void announce(TaskId task, uint64_t auction_id);
   // The task was cancelled: drop it, stopping the robot if it is running it.
   void withdraw(TaskId task);
+  // A re-auction moved the task to another robot: drop it unless the robot is running or
+  // starting it (then it stays here and the move is off).
+  bool release(TaskId task);
   // The daemon is stopping: optionally send a robot that is out home.
   void shutdown(bool send_home);
 
