@@ -207,6 +207,7 @@ void AllocatorAgent::start_reauction() {
 // less than that robot, and the holder can let it go (it has not started it meanwhile).
 void AllocatorAgent::close_reauction(AuctionRecord& record, TaskRecord& r) {
   RobotId holder = *reauction_holder_;
+  record.held_by = holder;
   auto bid_of = [&](RobotId robot) -> std::optional<double> {
     for (const Bid& b : record.bids) {
       if (b.robot == robot) return b.value;

@@ -60,7 +60,8 @@ struct AuctionRecord {
   TimePoint opened{};
   TimePoint closed{};
   std::vector<Bid> bids;
-  std::optional<RobotId> winner;
+  std::optional<RobotId> winner;   // who holds the task after the auction
+  std::optional<RobotId> held_by;  // a re-auction (recontracting): who held the task before
 };
 
 /// Receives changes as they happen, on the agents' executor.

@@ -21,10 +21,10 @@ std::string bid_text(const std::optional<double>& v) {
 }  // namespace
 
 std::string format_report(const Scenario& s, const ScenarioResult& r) {
-  std::string out = fmt::format(
-      "scenario {}: {}x{} map, {} robots, {} zones, {} tasks, strategy {}, seed {}\n", s.name,
-      s.map.grid.width(), s.map.grid.height(), s.map.robot_count, s.zones.size(), s.tasks.size(),
-      r.strategy, s.seed);
+  std::string out =
+      fmt::format("scenario {}: {}x{} map, {} robots, {} zones, {} tasks, strategy {}, seed {}\n",
+                  s.name, s.map.grid.width(), s.map.grid.height(), s.map.robot_count,
+                  s.zones.size(), s.tasks.size(), r.strategy, s.seed);
   out += "\nauctions\n";
   for (size_t i = 0; i < r.auctions.size(); ++i) {
     const AuctionRecord& a = r.auctions[i];
@@ -32,9 +32,11 @@ std::string format_report(const Scenario& s, const ScenarioResult& r) {
     for (const Bid& b : a.bids) {
       bids += fmt::format("{}robot {} {}", bids.empty() ? "" : ", ", b.robot, bid_text(b.value));
     }
-    out += fmt::format("  #{:<3} step {:>6}  task {:<4} manager robot {}  bids: {}  -> {}\n", a.id,
-                       r.auction_steps[i], a.task, a.manager, bids,
-                       a.winner ? fmt::format("robot {}", *a.winner) : "no winner");
+    out +=
+        fmt::format("  #{:<3} step {:>6}  task {:<4} manager robot {}  bids: {}  -> {}{}\n", a.id,
+                    r.auction_steps[i], a.task, a.manager, bids,
+                    a.winner ? fmt::format("robot {}", *a.winner) : "no winner",
+                    a.held_by ? fmt::format("  (re-auction; held by robot {})", *a.held_by) : "");
   }
   out += "\ntasks\n";
   for (const TaskOutcome& t : r.tasks) {
@@ -42,9 +44,8 @@ std::string format_report(const Scenario& s, const ScenarioResult& r) {
         "  task {:<4} zone {:<3} prio {}  {:<9} robot {:<3} start {:<10} finish {:<10} "
         "deadline {}  {}\n",
         t.spec.id, t.spec.zone, t.spec.priority, to_string(t.state),
-        t.robot ? std::to_string(*t.robot) : "-",
-        t.start ? clock_at(s, *t.start) : "-", t.finish ? clock_at(s, *t.finish) : "-",
-        clock_at(s, t.spec.deadline_step),
+        t.robot ? std::to_string(*t.robot) : "-", t.start ? clock_at(s, *t.start) : "-",
+        t.finish ? clock_at(s, *t.finish) : "-", clock_at(s, t.spec.deadline_step),
         t.late ? fmt::format("LATE by {} steps", t.lateness) : "on time");
   }
   const Totals& x = r.totals;
@@ -70,7 +71,8 @@ nlohmann::json to_json(const Scenario& s, const ScenarioResult& r) {
                         {"task", a.task},
                         {"manager", a.manager},
                         {"bids", bids},
-                        {"winner", a.winner ? json(*a.winner) : json(nullptr)}});
+                        {"winner", a.winner ? json(*a.winner) : json(nullptr)},
+                        {"held_by", a.held_by ? json(*a.held_by) : json(nullptr)}});
   }
   json tasks = json::array();
   for (const TaskOutcome& t : r.tasks) {

@@ -73,5 +73,29 @@ TEST(BidStrategy, DeadlinePenalisesLatenessItCauses) {
   EXPECT_EQ(make_strategy("fastest").error().code, Errc::Invalid);
 }
 
+TEST(BidStrategy, RecontractBidsTheDeadlineBidAndAsksForReauctions) {
+  Fixture f;
+  auto recontract = make_recontract_strategy();
+  QueuedWork q;
+  q.task.priority = 1;
+  q.out = 20;
+  q.clean = 200;
+  q.back = 20;
+  f.queue.push_back(q);
+  f.task.priority = 2;  // after the queued task
+  BidContext c = f.context(10, 100, 10);
+  c.steps_to_deadline = 300;
+  // The queued zone ends at 240 with the robot home; ours is clean at 240 + 10 + 100 = 350, 50
+  // steps late, and the robot is home at 360: 360 + 4 x 50.
+  EXPECT_EQ(recontract->bid(c), 360.0 + 4.0 * 50);
+  EXPECT_EQ(recontract->bid(c), make_deadline_strategy()->bid(c));
+  c.available = false;
+  EXPECT_FALSE(recontract->bid(c));
+  EXPECT_TRUE(recontract->recontracts());
+  EXPECT_FALSE(make_deadline_strategy()->recontracts());
+  EXPECT_FALSE(make_paper_strategy()->recontracts());
+  EXPECT_EQ((*make_strategy("recontract"))->name(), "recontract");
+}
+
 }  // namespace
 }  // namespace roboclean

@@ -1,9 +1,10 @@
 // The contract net end to end on the simulator, in virtual time: awards, refusals, timeouts,
 // robots dropping out at every stage, cancellation. The invariant checked throughout: every task
 // ends done exactly once and none is lost.
-#include <map>
-
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
@@ -53,8 +54,8 @@ class ContractNet : public ::testing::Test {
                                {2, "middle", {}, Rect{4, 2, 8, 5}},
                                {3, "right", {}, Rect{8, 2, 12, 5}},
                                {4, "bottom", {}, Rect{0, 5, 12, 6}}};
-    allocator_ = std::make_unique<AllocatorAgent>(ex_, *backend_, bus_,
-                                                  *make_strategy(strategy), config, zones);
+    allocator_ = std::make_unique<AllocatorAgent>(ex_, *backend_, bus_, *make_strategy(strategy),
+                                                  config, zones);
     allocator_->add_observer(&ledger_);
     backend_->start();
     allocator_->start();
@@ -97,7 +98,8 @@ TEST_F(ContractNet, PaperBidsSpreadTasksAndTiesGoToTheLowestId) {
   run(0);
   ASSERT_EQ(ledger_.auctions.size(), 3U);
   // Every idle robot bids 0 on the first task: robot 1 wins the tie.
-  for (const Bid& bid : ledger_.auctions[0].bids) EXPECT_EQ(bid.value, 0.0);
+  for (const Bid& bid : ledger_.auctions[0].bids)
+    EXPECT_EQ(bid.value, 0.0);
   EXPECT_EQ(ledger_.auctions[0].winner, 1);
   EXPECT_EQ(ledger_.auctions[1].winner, 2);
   EXPECT_EQ(ledger_.auctions[2].winner, 3);
@@ -127,9 +129,8 @@ TEST_F(ContractNet, TasksRunOneAfterAnotherInAllocationOrder) {
 
 TEST_F(ContractNet, SilentBidderCountsAsRefusalAfterTheTimeout) {
   build();
-  bus_.set_filter([](const Message& m) {
-    return m.sender == 2 && m.performative == Performative::Propose;
-  });
+  bus_.set_filter(
+      [](const Message& m) { return m.sender == 2 && m.performative == Performative::Propose; });
   TimePoint before = ex_.now();
   TaskId t = submit(2);
   run(5);
@@ -141,7 +142,8 @@ TEST_F(ContractNet, SilentBidderCountsAsRefusalAfterTheTimeout) {
 
 TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
   build();
-  for (RobotId r = 1; r <= 3; ++r) ASSERT_TRUE(world().set_online(r, false));
+  for (RobotId r = 1; r <= 3; ++r)
+    ASSERT_TRUE(world().set_online(r, false));
   run(2);
   TaskId t = submit(1);
   run(60);
@@ -207,7 +209,8 @@ TEST_F(ContractNet, BinFullMidCleanHandsTheTaskToAnotherRobot) {
 
 TEST_F(ContractNet, CancelWithdrawsQueuedAllocatedAndRunningTasks) {
   build();
-  for (RobotId r = 2; r <= 3; ++r) ASSERT_TRUE(world().set_online(r, false));
+  for (RobotId r = 2; r <= 3; ++r)
+    ASSERT_TRUE(world().set_online(r, false));
   run(2);
   TaskId running = submit(1);
   TaskId waiting = submit(2);
@@ -241,11 +244,110 @@ TEST_F(ContractNet, UnknownZoneAndZonesInUseAreRefused) {
   EXPECT_TRUE(allocator_->remove_zone(1));
 }
 
+// Robot 1, alone, is given three tasks (it starts the first); then robot 3 comes online.
+class Recontract : public ContractNet {
+ protected:
+  void give_robot_one_three_tasks(const std::string& strategy) {
+    build(strategy);
+    for (RobotId r = 2; r <= 3; ++r)
+      ASSERT_TRUE(world().set_online(r, false));
+    run(2);
+    first_ = submit(1);
+    right_ = submit(3);
+    middle_ = submit(2);
+    run(5);
+    ASSERT_EQ(record(first_).task.state, TaskState::Running);
+    ASSERT_EQ(record(right_).robot, 1);
+    ASSERT_EQ(record(middle_).robot, 1);
+    auctions_before_ = ledger_.auctions.size();
+    ASSERT_TRUE(world().set_online(3, true));
+    run(3);
+  }
+  TaskId first_ = 0, right_ = 0, middle_ = 0;
+  size_t auctions_before_ = 0;
+};
+
+TEST_F(Recontract, AnUnstartedTaskMovesToARobotThatComesOnline) {
+  give_robot_one_three_tasks("recontract");
+  EXPECT_EQ(record(first_).robot, 1);  // running: never moved
+  EXPECT_EQ(record(right_).robot, 3);  // the zone beside robot 3's base
+  ASSERT_GT(ledger_.auctions.size(), auctions_before_);
+  const AuctionRecord& again = ledger_.auctions[auctions_before_];
+  EXPECT_EQ(again.task, right_);
+  EXPECT_EQ(again.held_by, 1);
+  EXPECT_EQ(again.winner, 3);
+  EXPECT_FALSE(ledger_.auctions[0].held_by);  // the first award is no re-auction
+  ASSERT_TRUE(again.bids[0].value && again.bids[2].value);
+  EXPECT_LT(*again.bids[2].value, *again.bids[0].value);
+  auto robots = allocator_->robots();
+  EXPECT_EQ(std::count(robots[0].tasks.begin(), robots[0].tasks.end(), right_), 0);
+  EXPECT_EQ(std::count(robots[2].tasks.begin(), robots[2].tasks.end(), right_), 1);
+  run(3000);
+  expect_all_done_once();
+  EXPECT_EQ(record(right_).robot, 3);
+}
+
+TEST_F(Recontract, TheDeadlineStrategyNeverReauctions) {
+  give_robot_one_three_tasks("deadline");
+  EXPECT_EQ(ledger_.auctions.size(), auctions_before_);
+  EXPECT_EQ(record(right_).robot, 1);
+  run(3000);
+  expect_all_done_once();
+}
+
+// The holder prices a re-auctioned task as if it did not hold it: with robot 1 alone, its bid
+// equals the bid it made when the task was first announced.
+TEST_F(Recontract, TheHolderBidsAsIfItDidNotHoldTheTask) {
+  build("recontract");
+  for (RobotId r = 2; r <= 3; ++r)
+    ASSERT_TRUE(world().set_online(r, false));
+  run(2);
+  TaskId running = submit(1);
+  run(5);
+  ASSERT_EQ(record(running).task.state, TaskState::Running);
+  TaskId queued = submit(3);
+  run(0);
+  // Its award, then (the queue being empty) its re-auction.
+  std::vector<const AuctionRecord*> rounds;
+  for (const AuctionRecord& a : ledger_.auctions) {
+    if (a.task == queued) rounds.push_back(&a);
+  }
+  ASSERT_EQ(rounds.size(), 2U);
+  ASSERT_TRUE(rounds[0]->bids[0].value);
+  EXPECT_GT(*rounds[0]->bids[0].value, 0.0);
+  EXPECT_EQ(rounds[1]->bids[0].value, rounds[0]->bids[0].value);
+  EXPECT_FALSE(rounds[1]->bids[2].value);  // robot 3 is offline
+  EXPECT_EQ(rounds[1]->winner, 1);
+  EXPECT_EQ(record(queued).robot, 1);
+  run(3000);
+  expect_all_done_once();
+}
+
+TEST_F(ContractNet, RecontractKeepsEveryTaskDoneOnceUnderRandomDropOuts) {
+  build("recontract");
+  uint64_t x = 7;
+  auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
+  for (int i = 0; i < 30; ++i)
+    submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+  for (int round = 0; round < 40; ++round) {
+    RobotId r = RobotId(1 + next() % 3);
+    (void)world().set_online(r, false);
+    run(int(next() % 60));
+    if (next() % 3 == 0) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+    (void)world().set_online(r, true);
+    run(int(next() % 60));
+  }
+  run(20000);
+  expect_all_done_once();
+  EXPECT_GT(ledger_.auctions.size(), allocator_->tasks().size());  // re-auctions happened
+}
+
 TEST_F(ContractNet, ManyTasksWithRandomDropOutsAreAllDoneOnce) {
   build("deadline");
   uint64_t x = 42;
   auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
-  for (int i = 0; i < 30; ++i) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+  for (int i = 0; i < 30; ++i)
+    submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
   for (int round = 0; round < 40; ++round) {
     RobotId r = RobotId(1 + next() % 3);
     (void)world().set_online(r, false);
