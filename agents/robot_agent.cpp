@@ -155,7 +155,8 @@ void RobotAgent::on_cfp(const Message& m) {
     // A re-auction of a task this robot holds: price it as if it were not on the list yet, so
     // the bid compares with the other robots' on equal terms.
     std::vector<QueuedWork> others;
-    if (std::find(tasks_.begin(), tasks_.end(), m.task) != tasks_.end()) {
+    if (record->robot == info_.id &&
+        std::find(tasks_.begin(), tasks_.end(), m.task) != tasks_.end()) {
       std::copy_if(c.queue->begin(), c.queue->end(), std::back_inserter(others),
                    [&](const QueuedWork& q) { return q.task.id != m.task; });
       c.queue = &others;
