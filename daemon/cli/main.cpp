@@ -52,15 +52,9 @@ struct Group {
 };
 
 constexpr Group kGroups[] = {
-    {"map", map_command},
-    {"scenario", scenario_command},
-    {"bench", bench_command},
-    {"nir", nir_command},
-    {"sim", sim_command},
-    {"status", status_command},
-    {"robots", robots_command},
-    {"zones", zones_command},
-    {"tasks", tasks_command},
+    {"map", map_command},       {"scenario", scenario_command}, {"bench", bench_command},
+    {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
+    {"robots", robots_command}, {"zones", zones_command},       {"tasks", tasks_command},
     {"alerts", alerts_command},
 };
 

@@ -51,7 +51,8 @@ TEST(SqliteStore, TasksSurviveReopeningWithTheirHistory) {
     running.started = at(20);
     running.auctions = 1;
     ASSERT_TRUE((*s)->save_task(running, at(20), Sync::Durable));
-    ASSERT_TRUE((*s)->save_task(running, at(21), Sync::Durable));  // no change: no new history entry
+    ASSERT_TRUE(
+        (*s)->save_task(running, at(21), Sync::Durable));  // no change: no new history entry
     ASSERT_TRUE((*s)->save_task(task(3, 2, TaskState::Done), at(30), Sync::Durable));
   }
   auto s = open_sqlite_store(path);
