@@ -12,7 +12,7 @@ namespace roboclean::daemon {
 namespace {
 
 constexpr std::pair<SensorTransport, const char*> kTransportNames[] = {
-    {SensorTransport::Emulated, "emulated"}, {SensorTransport::Tty, "tty"},
+    {SensorTransport::Emulated, "emulated"}, {SensorTransport::Tty, "serial"},
     {SensorTransport::UnixSocket, "unix"},   {SensorTransport::Ble, "ble"},
     {SensorTransport::Rfcomm, "rfcomm"},
 };
@@ -71,9 +71,8 @@ Result<SensorTransport> parse_sensor_transport(const std::string& word) {
   for (auto [t, name] : kTransportNames) {
     if (word == name) return t;
   }
-  return fail(Errc::Invalid, fmt::format("transport '{}': expected emulated, tty, unix, ble or "
-                                         "rfcomm",
-                                         word));
+  return fail(Errc::Invalid,
+              fmt::format("\"{}\" is not ble, rfcomm, serial, unix or emulated", word));
 }
 
 const char* to_string(SensorTransport t) {

@@ -72,6 +72,11 @@ namespace {
 void header(std::string& out, const char* name, const char* type, const char* help) {
   out += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
 }
+// A counter without labels.
+void counter(std::string& out, const char* name, const char* help, uint64_t value) {
+  header(out, name, "counter", help);
+  out += fmt::format("{} {}\n", name, value);
+}
 }  // namespace
 
 std::string Metrics::render(const std::vector<RobotView>& robots,
@@ -111,27 +116,22 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
     out += fmt::format("roboclean_tasks_submitted_total{{origin=\"{}\"}} {}\n",
                        to_string(TaskOrigin(o)), it != submitted_.end() ? it->second : 0);
   }
-  header(out, "roboclean_auctions_total", "counter", "Contract-net auctions closed.");
-  out += fmt::format("roboclean_auctions_total {}\n", auctions_);
-  header(out, "roboclean_auctions_unawarded_total", "counter", "Auctions nobody could take.");
-  out += fmt::format("roboclean_auctions_unawarded_total {}\n", auctions_unawarded_);
+  counter(out, "roboclean_auctions_total", "Contract-net auctions closed.", auctions_);
+  counter(out, "roboclean_auctions_unawarded_total", "Auctions nobody could take.",
+          auctions_unawarded_);
   header(out, "roboclean_bids_total", "counter", "Replies to calls for proposals.");
   out += fmt::format("roboclean_bids_total{{kind=\"propose\"}} {}\n", proposals_);
   out += fmt::format("roboclean_bids_total{{kind=\"refuse\"}} {}\n", refusals_);
   header(out, "roboclean_auction_duration_seconds", "histogram", "From cfp to award.");
   auction_duration_.render(out, "roboclean_auction_duration_seconds", "");
-  header(out, "roboclean_allergen_hits_total", "counter", "Allergen detections from sensors.");
-  out += fmt::format("roboclean_allergen_hits_total {}\n", allergen_hits_);
-  header(out, "roboclean_polls_total", "counter", "Robot status queries.");
-  out += fmt::format("roboclean_polls_total {}\n", polls_);
-  header(out, "roboclean_poll_errors_total", "counter", "Robot status queries that failed.");
-  out += fmt::format("roboclean_poll_errors_total {}\n", poll_errors_);
+  counter(out, "roboclean_allergen_hits_total", "Allergen detections from sensors.",
+          allergen_hits_);
+  counter(out, "roboclean_polls_total", "Robot status queries.", polls_);
+  counter(out, "roboclean_poll_errors_total", "Robot status queries that failed.", poll_errors_);
   header(out, "roboclean_poll_duration_seconds", "histogram", "Robot status query latency.");
   poll_latency_.render(out, "roboclean_poll_duration_seconds", "");
-  header(out, "roboclean_commands_total", "counter", "Robot commands sent.");
-  out += fmt::format("roboclean_commands_total {}\n", commands_);
-  header(out, "roboclean_command_errors_total", "counter", "Robot commands that failed.");
-  out += fmt::format("roboclean_command_errors_total {}\n", command_errors_);
+  counter(out, "roboclean_commands_total", "Robot commands sent.", commands_);
+  counter(out, "roboclean_command_errors_total", "Robot commands that failed.", command_errors_);
   header(out, "roboclean_config_reloads_total", "counter", "Configuration reloads.");
   out += fmt::format("roboclean_config_reloads_total{{result=\"ok\"}} {}\n", reloads_ok_);
   out += fmt::format("roboclean_config_reloads_total{{result=\"failed\"}} {}\n", reloads_failed_);

@@ -14,6 +14,7 @@
 #include "agents/time.hpp"
 #include "agents/zone.hpp"
 #include "daemon/allergen_sensor_config.hpp"
+#include "neato_client/neato_config.hpp"
 #include "simulator_backend/sim_config.hpp"
 
 namespace roboclean::config {
@@ -64,13 +65,6 @@ struct SimulatorSettings {
   std::vector<SimulatedSpill> spills;
 };
 
-struct NeatoZoneBinding {
-  ZoneId zone = 0;
-  std::string serial;
-  std::string map_id;
-  std::string boundary_id;
-};
-
 // The Neato cloud; make_backend (daemon/service/wiring.cpp) turns it into a NeatoBackendConfig.
 struct NeatoSettings {
   std::string beehive_url = "https://beehive.neatocloud.com/";
@@ -85,7 +79,7 @@ struct NeatoSettings {
   std::string ca_file;
   std::string pinned_public_key;
   std::vector<std::string> robots;  // serials, become robots 1..N
-  std::vector<NeatoZoneBinding> zones;
+  std::vector<neato::ZoneBinding> zones;
   bool create_boundaries = false;
 };
 

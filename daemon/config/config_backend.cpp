@@ -157,7 +157,7 @@ void parse_neato(Section s, const Environment& env, DaemonConfig& c) {
   if (const toml::array* zones = s.table_array("zones")) {
     for (size_t i = 0; i < zones->size(); ++i) {
       Section z((*zones)[i].as_table(), fmt::format("{}.zones[{}]", s.path(), i), s.errors());
-      NeatoZoneBinding b;
+      neato::ZoneBinding b;
       b.zone = z.integer("zone", 0, INT64_MAX).value_or(0);
       b.serial = z.string("serial").value_or("");
       b.map_id = z.string("map_id").value_or("");
@@ -271,15 +271,16 @@ void parse_sensors(Section& top, DaemonConfig& c) {
     e.name = s.string("id").value_or("");
     if (e.name.empty()) s.error("id", "missing (a name for the sensor)");
     if (!e.name.empty() && !ids.insert(e.name).second) s.error("id", "duplicate sensor id");
-    auto transport = s.choice("transport", {"ble", "rfcomm", "serial", "unix", "emulated"});
-    if (!transport && !s.has("transport")) {
+    if (auto word = s.string("transport")) {
+      auto transport = daemon::parse_sensor_transport(*word);
+      if (transport) {
+        e.transport = *transport;
+      } else {
+        s.error("transport", transport.error().message);
+      }
+    } else if (!s.has("transport")) {
       s.error("transport", "missing (ble, rfcomm, serial, unix or emulated)");
     }
-    e.transport = transport == "rfcomm"     ? SensorTransport::Rfcomm
-                  : transport == "serial"   ? SensorTransport::Tty
-                  : transport == "unix"     ? SensorTransport::UnixSocket
-                  : transport == "emulated" ? SensorTransport::Emulated
-                                            : SensorTransport::Ble;
     const bool emulated = e.transport == SensorTransport::Emulated;
     if (emulated && c.backend != BackendKind::Simulator) {
       s.error("transport",

@@ -190,15 +190,7 @@ Result<void> Daemon::start() {
 }
 
 void Daemon::record_alert(const daemon::HandledHit& h) {
-  store::AllergenAlert alert;
-  alert.at = h.hit.time;
-  alert.sensor = h.hit.sensor;
-  alert.allergen = h.hit.material;
-  alert.confidence = h.hit.score;
-  alert.robot = h.hit.robot;
-  alert.zone = h.hit.zone;
-  alert.task = h.decision.task;
-  auto stored = intake_->record_alert(std::move(alert));
+  auto stored = intake_->record_alert(h.hit, h.decision.task);
   if (!stored) {
     log_->error("allergen alert from {} not stored: {}", h.hit.sensor, stored.error().message);
     return;

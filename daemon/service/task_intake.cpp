@@ -139,8 +139,17 @@ Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline
                             std::nullopt, std::string(phrase)});
 }
 
-Result<store::AllergenAlert> TaskIntake::record_alert(store::AllergenAlert alert) {
+Result<store::AllergenAlert> TaskIntake::record_alert(const nir::AllergenHit& hit,
+                                                      std::optional<TaskId> task) {
   metrics_.allergen_hit();
+  store::AllergenAlert alert;
+  alert.at = hit.time;
+  alert.sensor = hit.sensor;
+  alert.allergen = hit.material;
+  alert.confidence = hit.score;
+  alert.robot = hit.robot;
+  alert.zone = hit.zone;
+  alert.task = task;
   auto id = store_.add_alert(alert);
   if (!id) return std::unexpected(id.error());
   alert.id = *id;

@@ -13,6 +13,7 @@
 #include "daemon/api/metrics.hpp"
 #include "daemon/service/logging.hpp"
 #include "daemon/store/store.hpp"
+#include "nir_sensor/link/allergen_detector.hpp"
 
 namespace roboclean::service {
 
@@ -29,8 +30,10 @@ class TaskIntake {
   Result<size_t> restore();
   // "clean next to the coffee roaster" -> a task for the zone with that alias.
   Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority);
-  // Stores an allergen alert (its task, if any, was submitted through submit()); counts it.
-  Result<store::AllergenAlert> record_alert(store::AllergenAlert alert);
+  // Stores the alert for a sensor's hit and the task it caused (submitted through submit(), or
+  // none); counts it.
+  Result<store::AllergenAlert> record_alert(const nir::AllergenHit& hit,
+                                            std::optional<TaskId> task);
 
  private:
   Executor& executor_;

@@ -25,8 +25,7 @@ neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config) {
   c.ca_file = n.ca_file;
   c.pinned_public_key = n.pinned_public_key;
   c.robots = n.robots;
-  for (const auto& z : n.zones)
-    c.zones.push_back({z.zone, z.serial, z.map_id, z.boundary_id});
+  c.zones = n.zones;
   c.create_boundaries = n.create_boundaries;
   c.factory_map = config.factory_map;
   // The Nth robot charges at the Nth base of the factory map (checked by load_config).

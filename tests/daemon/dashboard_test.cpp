@@ -105,7 +105,7 @@ TEST_F(Dashboard, ShowsTheFleetGoesLiveAndAddsASpokenTaskWithTheToken) {
       << browser.evaluate(tab, rows_js("tasks")).dump();
   json auctions = browser.evaluate(tab, rows_js("auctions"));
   ASSERT_GE(auctions.size(), 1u);
-  EXPECT_THAT(auctions.back().get<std::string>(), HasSubstr("|1"));  // robot 1 won
+  EXPECT_THAT(auctions.back().get<std::string>(), ::testing::EndsWith("|1"));  // robot 1 won
 }
 
 }  // namespace

@@ -133,12 +133,11 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
   std::string lines = read_file(dir_ / "logs/allergens.jsonl");
   EXPECT_THAT(lines, HasSubstr("\"peanut_flour\"")) << lines;
   json allergen_tasks = get("/api/v1/tasks?origin=allergen");
-  if (allergen_tasks.is_array()) {
-    int unfinished = 0;
-    for (const auto& t : allergen_tasks)
-      unfinished += t["state"] != "done" && t["state"] != "failed" && t["state"] != "cancelled";
-    EXPECT_LE(unfinished, 1) << allergen_tasks.dump();
-  }
+  ASSERT_TRUE(allergen_tasks.is_array()) << allergen_tasks.dump();
+  int unfinished = 0;
+  for (const auto& t : allergen_tasks)
+    unfinished += t["state"] != "done" && t["state"] != "failed" && t["state"] != "cancelled";
+  EXPECT_LE(unfinished, 1) << allergen_tasks.dump();
   auto metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr("roboclean_allergen_hits_total 0")));
@@ -150,8 +149,10 @@ TEST_F(Wired, ABadSensorConfigIsRefusedWithThePlace) {
   std::string config = "config_version = 1\n[backend.simulator]\nmap = \"" +
                        source_path("config/factory.map") +
                        "\"\n[[sensors]]\nid = \"nir-x\"\ntransport = \"ble\"\nzone = 1\n"
-                       "model = \"/nonexistent/model.json\"\nemulator_seed = 3\n" +
-                       common("1s");
+                       "model = \"/nonexistent/model.json\"\nemulator_seed = 3\n"
+                       "[[sensors]]\nid = \"nir-y\"\ntransport = \"wifi\"\nrobot = 1\n"
+                       "address = \"/dev/ttyUSB0\"\nmodel = \"" +
+                       source_path("config/nir/allergen-model.json") + "\"\n" + common("1s");
   std::string path = dir_.write("roboclean.toml", config);
   auto r = run_command(robocleand_binary() + " --config " + path + " --check-config");
   EXPECT_EQ(r.exit_code, 78) << r.output;
@@ -159,6 +160,7 @@ TEST_F(Wired, ABadSensorConfigIsRefusedWithThePlace) {
   EXPECT_THAT(r.output, HasSubstr("sensors[0].model"));
   EXPECT_THAT(r.output, HasSubstr("sensors[0].emulator_seed"));
   EXPECT_THAT(r.output, HasSubstr("sensors[0].zone"));  // no zone 1 without a zones file
+  EXPECT_THAT(r.output, HasSubstr("sensors[1].transport: \"wifi\" is not ble, rfcomm, serial"));
   EXPECT_THAT(r.output, HasSubstr(path + ":"));
 }
 

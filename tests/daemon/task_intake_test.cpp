@@ -98,20 +98,16 @@ TEST_F(TaskIntakeTest, AnAllergenHitMakesAStoredUrgentTaskAndAStoredAlert) {
   auto stored_task = store_->task(*decision.task);
   ASSERT_TRUE(stored_task && stored_task->has_value()) << "the allergen task must be durable";
 
-  store::AllergenAlert alert;
-  alert.at = hit.time;
-  alert.sensor = hit.sensor;
-  alert.allergen = hit.material;
-  alert.confidence = hit.score;
-  alert.zone = hit.zone;
-  alert.task = decision.task;
-  auto recorded = intake_->record_alert(alert);
+  nir::AllergenHit seen{hit.sensor, std::nullopt, hit.zone, hit.material, hit.score, hit.time, 3};
+  auto recorded = intake_->record_alert(seen, decision.task);
   ASSERT_TRUE(recorded) << recorded.error().message;
   EXPECT_GT(recorded->id, 0);
   auto alerts = store_->alerts(true, 10);
   ASSERT_EQ(alerts->size(), 1u);
   EXPECT_EQ(alerts->front().allergen, "wheat_flour");
   EXPECT_EQ(alerts->front().task, decision.task);
+  EXPECT_EQ(alerts->front().zone, ZoneId{2});
+  EXPECT_EQ(alerts->front().sensor, "nir-line2");
   EXPECT_THAT(metrics_.render({}, {}, 0), ::testing::HasSubstr("roboclean_allergen_hits_total 1"));
 }
 
