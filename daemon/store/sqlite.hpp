@@ -31,6 +31,16 @@ class Statement {
   // SQLITE_ROW: true; SQLITE_DONE: false; errors: an Error naming the statement.
   Result<bool> step();
   Result<void> run();  // steps to completion
+  // Steps through every row, calling on_row(*this) for each; stops at the first error.
+  template <class F>
+  Result<void> each_row(F&& on_row) {
+    for (;;) {
+      auto row = step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return {};
+      on_row(*this);
+    }
+  }
 
   int64_t integer(int column) const { return sqlite3_column_int64(stmt_, column); }
   double real(int column) const { return sqlite3_column_double(stmt_, column); }

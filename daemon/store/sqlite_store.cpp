@@ -171,11 +171,8 @@ class SqliteStore final : public Store {
     if (f.origin) s.bind(4, std::string_view(to_string(*f.origin)));
     s.bind(5, int64_t(f.limit));
     std::vector<TaskRecord> out;
-    for (;;) {
-      auto row = s.step();
-      if (!row) return std::unexpected(row.error());
-      if (!*row) break;
-      out.push_back(read_task(s));
+    if (auto ok = s.each_row([&](Statement& r) { out.push_back(read_task(r)); }); !ok) {
+      return std::unexpected(ok.error());
     }
     std::reverse(out.begin(), out.end());
     return out;
@@ -195,15 +192,14 @@ class SqliteStore final : public Store {
         db_.prepare("SELECT at_ms, state, robot FROM task_history WHERE task = ? ORDER BY id");
     s.bind(1, int64_t(id));
     std::vector<TaskHistoryEntry> out;
-    for (;;) {
-      auto row = s.step();
-      if (!row) return std::unexpected(row.error());
-      if (!*row) return out;
+    auto ok = s.each_row([&](Statement& r) {
       TaskHistoryEntry e{
-          at_ms(s.integer(0)), task_state_from_string(s.text(1)).value_or(TaskState::Queued), {}};
-      if (auto r = s.optional(2)) e.robot = RobotId(*r);
+          at_ms(r.integer(0)), task_state_from_string(r.text(1)).value_or(TaskState::Queued), {}};
+      if (auto robot = r.optional(2)) e.robot = RobotId(*robot);
       out.push_back(e);
-    }
+    });
+    if (!ok) return std::unexpected(ok.error());
+    return out;
   }
 
   Result<TaskId> max_task_id() override {
@@ -306,23 +302,22 @@ class SqliteStore final : public Store {
         open_only ? "WHERE acknowledged_ms IS NULL" : ""));
     s.bind(1, int64_t(limit));
     std::vector<AllergenAlert> out;
-    for (;;) {
-      auto row = s.step();
-      if (!row) return std::unexpected(row.error());
-      if (!*row) return out;
+    auto ok = s.each_row([&](Statement& r) {
       AllergenAlert a;
-      a.id = s.integer(0);
-      a.at = at_ms(s.integer(1));
-      a.sensor = s.text(2);
-      a.allergen = s.text(3);
-      a.confidence = s.real(4);
-      if (auto v = s.optional(5)) a.robot = RobotId(*v);
-      a.zone = s.optional(6);
-      a.task = s.optional(7);
-      a.acknowledged = opt_tp(s.optional(8));
-      a.acknowledged_by = s.text(9);
+      a.id = r.integer(0);
+      a.at = at_ms(r.integer(1));
+      a.sensor = r.text(2);
+      a.allergen = r.text(3);
+      a.confidence = r.real(4);
+      if (auto v = r.optional(5)) a.robot = RobotId(*v);
+      a.zone = r.optional(6);
+      a.task = r.optional(7);
+      a.acknowledged = opt_tp(r.optional(8));
+      a.acknowledged_by = r.text(9);
       out.push_back(std::move(a));
-    }
+    });
+    if (!ok) return std::unexpected(ok.error());
+    return out;
   }
 
   Result<void> append_event(TimePoint at, std::string_view kind, std::string_view data) override {
@@ -344,12 +339,11 @@ class SqliteStore final : public Store {
         db_.prepare("SELECT id, at_ms, kind, data FROM events WHERE id > ? ORDER BY id LIMIT ?");
     s.bind(1, after_id).bind(2, int64_t(limit));
     std::vector<StoredEvent> out;
-    for (;;) {
-      auto row = s.step();
-      if (!row) return std::unexpected(row.error());
-      if (!*row) return out;
-      out.push_back({s.integer(0), at_ms(s.integer(1)), s.text(2), s.text(3)});
-    }
+    auto ok = s.each_row([&](Statement& r) {
+      out.push_back({r.integer(0), at_ms(r.integer(1)), r.text(2), r.text(3)});
+    });
+    if (!ok) return std::unexpected(ok.error());
+    return out;
   }
 
  private:
