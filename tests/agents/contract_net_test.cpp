@@ -76,6 +76,25 @@ class ContractNet : public ::testing::Test {
   sim::SimWorld& world() { return backend_->world(); }
   TaskRecord record(TaskId id) { return *allocator_->task(id); }
 
+  // 30 tasks, then 40 rounds of a random robot dropping out for a while and coming back
+  // (seeded), each pause `min_pause` + up to `pause_span` steps; optionally a new task in some
+  // rounds; then time to finish everything.
+  void run_with_random_drop_outs(uint64_t seed, int min_pause, int pause_span, bool more_tasks) {
+    uint64_t x = seed;
+    auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
+    for (int i = 0; i < 30; ++i)
+      submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+    for (int round = 0; round < 40; ++round) {
+      RobotId r = RobotId(1 + next() % 3);
+      (void)world().set_online(r, false);
+      run(min_pause + int(next() % uint64_t(pause_span)));
+      if (more_tasks && next() % 3 == 0) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
+      (void)world().set_online(r, true);
+      run(min_pause + int(next() % uint64_t(pause_span)));
+    }
+    run(20000);
+  }
+
   void expect_all_done_once() {
     for (const auto& r : allocator_->tasks()) {
       EXPECT_EQ(r.task.state, TaskState::Done) << "task " << r.task.id;
@@ -325,37 +344,14 @@ TEST_F(Recontract, TheHolderBidsAsIfItDidNotHoldTheTask) {
 
 TEST_F(ContractNet, RecontractKeepsEveryTaskDoneOnceUnderRandomDropOuts) {
   build("recontract");
-  uint64_t x = 7;
-  auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
-  for (int i = 0; i < 30; ++i)
-    submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
-  for (int round = 0; round < 40; ++round) {
-    RobotId r = RobotId(1 + next() % 3);
-    (void)world().set_online(r, false);
-    run(int(next() % 60));
-    if (next() % 3 == 0) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
-    (void)world().set_online(r, true);
-    run(int(next() % 60));
-  }
-  run(20000);
+  run_with_random_drop_outs(7, 0, 60, true);
   expect_all_done_once();
   EXPECT_GT(ledger_.auctions.size(), allocator_->tasks().size());  // re-auctions happened
 }
 
 TEST_F(ContractNet, ManyTasksWithRandomDropOutsAreAllDoneOnce) {
   build("deadline");
-  uint64_t x = 42;
-  auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
-  for (int i = 0; i < 30; ++i)
-    submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
-  for (int round = 0; round < 40; ++round) {
-    RobotId r = RobotId(1 + next() % 3);
-    (void)world().set_online(r, false);
-    run(int(10 + next() % 200));
-    (void)world().set_online(r, true);
-    run(int(10 + next() % 200));
-  }
-  run(20000);
+  run_with_random_drop_outs(42, 10, 200, false);
   expect_all_done_once();
 }
 
