@@ -9,6 +9,14 @@ struct Fixture {
   BatteryModel battery;
   Task task;
   std::vector<QueuedWork> queue;
+  void queue_task(int32_t priority, int64_t out, int64_t clean, int64_t back) {
+    QueuedWork q;
+    q.task.priority = priority;
+    q.out = out;
+    q.clean = clean;
+    q.back = back;
+    queue.push_back(q);
+  }
   BidContext context(int64_t move, int64_t clean, int64_t out) {
     BidContext c;
     c.task = &task;
@@ -36,12 +44,7 @@ TEST(BidStrategy, FinishTimeCountsQueuedWorkAndReturns) {
   Fixture f;
   auto finish = make_finish_time_strategy();
   EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 110.0);
-  QueuedWork q;
-  q.task.priority = 1;
-  q.out = 20;
-  q.clean = 200;
-  q.back = 20;
-  f.queue.push_back(q);
+  f.queue_task(1, 20, 200, 20);
   f.task.priority = 2;  // after the queued task: out 20 + clean 200 + back 20, then ours
   EXPECT_EQ(finish->bid(f.context(10, 100, 10)), 240.0 + 110.0);
   f.task.priority = 0;  // ahead of it
@@ -76,12 +79,7 @@ TEST(BidStrategy, DeadlinePenalisesLatenessItCauses) {
 TEST(BidStrategy, RecontractBidsTheDeadlineBidAndAsksForReauctions) {
   Fixture f;
   auto recontract = make_recontract_strategy();
-  QueuedWork q;
-  q.task.priority = 1;
-  q.out = 20;
-  q.clean = 200;
-  q.back = 20;
-  f.queue.push_back(q);
+  f.queue_task(1, 20, 200, 20);
   f.task.priority = 2;  // after the queued task
   BidContext c = f.context(10, 100, 10);
   c.steps_to_deadline = 300;
