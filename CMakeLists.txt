@@ -10,43 +10,51 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(ROBOCLEAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ROBOCLEAN_WERROR "Treat compiler warnings in our own code as errors (CI, developers)" OFF)
 option(ROBOCLEAN_BUILD_TESTS "Build the test suite" ON)
 option(ROBOCLEAN_BUILD_BENCH "Build the benchmarks" ON)
 
 include(GNUInstallDirs)
 
-# Warnings are errors in our own code only.
+# Warnings in our own code only; errors only where we choose (CI, developers): a user's or
+# packager's compiler may know warnings ours does not.
 set(ROBOCLEAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-qual
-    -Wimplicit-fallthrough -Werror
-    # GCC 12 reports false positives through std::expected and std::optional.
-    -Wno-maybe-uninitialized)
+    -Wimplicit-fallthrough
+    # GCC 12 reports false positives through std::expected and std::optional, and -Wrestrict
+    # ones inside std::string at -O3 (GCC bug 105329).
+    -Wno-maybe-uninitialized -Wno-restrict)
+if(ROBOCLEAN_WERROR)
+  list(APPEND ROBOCLEAN_WARNINGS -Werror)
+endif()
 if(ROBOCLEAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Every component library: roboclean_component(<name> SOURCES ... DEPS ...)
-function(roboclean_component name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
-  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
-endfunction()
+include(cmake/components.cmake)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
 
+# Bottom up: each component uses only those above it here.
+add_subdirectory(base)
 add_subdirectory(agents)
 add_subdirectory(simulator_backend)
 add_subdirectory(neato_client)
 add_subdirectory(nir_sensor)
 add_subdirectory(daemon)
 add_subdirectory(systemd)
+roboclean_write_component_graph()
 
+# Tests and benchmarks include their helpers as "tests/...": a root that holds tests/ alone.
+set(ROBOCLEAN_TEST_INCLUDE_ROOT ${ROBOCLEAN_INCLUDE_ROOTS}/tests)
+file(MAKE_DIRECTORY ${ROBOCLEAN_TEST_INCLUDE_ROOT})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/tests ${ROBOCLEAN_TEST_INCLUDE_ROOT}/tests SYMBOLIC)
 if(ROBOCLEAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,6 +1,6 @@
-# The pure core: domain types, ports, estimates and (later) the contract net. No I/O here.
-find_package(fmt REQUIRED)
-roboclean_component(roboclean_agents
+# The pure core: domain types, ports, estimates and the contract net. No I/O here.
+roboclean_component(agents DIR agents PURE
+  USES base
   SOURCES
     allergen_tasks.cpp
     estimates.cpp
@@ -10,10 +10,8 @@ roboclean_component(roboclean_agents
     grid.cpp
     in_process_bus.cpp
     pathfinding.cpp
-    result.cpp
     robot_agent.cpp
     robot_status.cpp
     task.cpp
-    virtual_executor.cpp
     zone.cpp
-  DEPS fmt::fmt)
+  LINKS fmt::fmt)

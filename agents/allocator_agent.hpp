@@ -13,10 +13,10 @@
 
 #include "agents/bid_strategy.hpp"
 #include "agents/bus.hpp"
-#include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "agents/robot_agent.hpp"
 #include "agents/robot_backend.hpp"
+#include "base/executor.hpp"
 
 namespace roboclean {
 

@@ -1,4 +1,4 @@
-// How a robot agent prices a task in the contract net (DESIGN.md section 3).
+// How a robot agent prices a task in the contract net (docs/architecture.md, "The contract net").
 #pragma once
 
 #include <memory>
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "agents/estimates.hpp"
-#include "agents/result.hpp"
 #include "agents/task.hpp"
+#include "base/result.hpp"
 
 namespace roboclean {
 

@@ -1,4 +1,4 @@
-// Agent messages (FIPA contract net, DESIGN.md section 3) and the port they travel over.
+// Agent messages (FIPA contract net, docs/architecture.md) and the port they travel over.
 #pragma once
 
 #include <cstdint>
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "agents/task.hpp"
-#include "agents/time.hpp"
+#include "base/time.hpp"
 
 namespace roboclean {
 

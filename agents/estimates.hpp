@@ -8,7 +8,7 @@
 
 #include "agents/grid.hpp"
 #include "agents/pathfinding.hpp"
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean {
 

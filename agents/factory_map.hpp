@@ -1,4 +1,4 @@
-// The paper's map text format (DESIGN.md section 2).
+// The paper's map text format (docs/architecture.md, "The factory model").
 #pragma once
 
 #include <cstdint>
@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "agents/grid.hpp"
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean {
 

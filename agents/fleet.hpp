@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "agents/result.hpp"
 #include "agents/robot_status.hpp"
 #include "agents/task.hpp"
-#include "agents/time.hpp"
 #include "agents/zone.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 
 namespace roboclean {
 

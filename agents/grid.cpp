@@ -15,4 +15,13 @@ Grid::Grid(int32_t width, int32_t height, std::vector<CellKind> cells)
   }
 }
 
+std::string to_string(Cell c) {
+  return "(" + std::to_string(c.x) + "," + std::to_string(c.y) + ")";
+}
+
+std::string to_string(const Rect& r) {
+  return std::to_string(r.x0) + " " + std::to_string(r.y0) + " " + std::to_string(r.x1) + " " +
+         std::to_string(r.y1);
+}
+
 }  // namespace roboclean

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "agents/bus.hpp"
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 
 namespace roboclean {
 

@@ -60,9 +60,8 @@ RobotView RobotAgent::view() const {
   return v;
 }
 
-int64_t RobotAgent::steps_between(TimePoint a, TimePoint b) const {
-  auto step = std::max<int64_t>(1, config_.step.count());
-  return (b - a).count() / step;
+int64_t RobotAgent::steps_in(Duration d) const {
+  return d.count() / std::max<int64_t>(1, config_.step.count());
 }
 
 // ---- messages ----------------------------------------------------------------------------
@@ -115,7 +114,7 @@ const std::vector<QueuedWork>& RobotAgent::work() {
   if (!work_.empty()) {
     QueuedWork& first = work_.front();
     first.running = running_ == first.task.id;
-    first.elapsed = first.running ? steps_between(run_started_, executor_.now()) : 0;
+    first.elapsed = first.running ? steps_in(executor_.steady_now() - run_started_) : 0;
   }
   return work_;
 }
@@ -129,7 +128,7 @@ BidContext RobotAgent::bid_context(const Task& task, Estimate estimate) {
   c.charge = status_ ? status_->charge : 0;
   c.docked = status_ && status_->docked;
   c.step_ms = std::max<int64_t>(1, config_.step.count());
-  c.steps_to_deadline = steps_between(executor_.now(), task.deadline);
+  c.steps_to_deadline = steps_in(task.deadline - executor_.now());
   c.battery = &config_.battery;
   c.queue = &work();
   return c;
@@ -320,7 +319,7 @@ void RobotAgent::withdraw(TaskId task) {
     running_.reset();
     ++epoch_;
     command_in_flight_ = false;
-    backend_.stop(info_.id, [this, alive = alive_](Result<void>) {
+    backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void>) {
       if (!*alive) return;
       backend_.send_to_base(info_.id, [](Result<void>) {});
     });
@@ -439,7 +438,7 @@ void RobotAgent::try_start() {
     if (std::find(tasks_.begin(), tasks_.end(), task) == tasks_.end()) return;  // withdrawn
     if (r) {
       running_ = task;
-      run_started_ = executor_.now();
+      run_started_ = executor_.steady_now();
       run_seen_busy_ = false;
       if (status_) status_->alert.clear();  // the last run's alert no longer applies
       host_.task_started(task, info_.id);

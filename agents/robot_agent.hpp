@@ -10,9 +10,9 @@
 
 #include "agents/bid_strategy.hpp"
 #include "agents/bus.hpp"
-#include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "agents/robot_backend.hpp"
+#include "base/executor.hpp"
 
 namespace roboclean {
 
@@ -98,7 +98,7 @@ class RobotAgent {
   void insert_task(TaskId task);
   BidContext bid_context(const Task& task, Estimate estimate);
   const std::vector<QueuedWork>& work();
-  int64_t steps_between(TimePoint a, TimePoint b) const;
+  int64_t steps_in(Duration d) const;
 
   RobotInfo info_;
   Executor& executor_;
@@ -117,7 +117,7 @@ class RobotAgent {
 
   std::vector<TaskId> tasks_;  // execution order; tasks_[0] is the running one when running_
   std::optional<TaskId> running_;
-  TimePoint run_started_{};
+  SteadyTime run_started_{};
   bool run_seen_busy_ = false;
   bool command_in_flight_ = false;
   uint64_t epoch_ = 0;  // bumps when the task list is reset, to ignore stale command replies

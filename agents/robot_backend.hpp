@@ -1,13 +1,15 @@
-// The port through which agents query and command robots (DESIGN.md section 1).
+// The port through which agents query and command robots (docs/architecture.md).
 #pragma once
 
 #include <functional>
 #include <vector>
 
 #include "agents/estimates.hpp"
-#include "agents/result.hpp"
+#include "agents/floor_view.hpp"
 #include "agents/robot_status.hpp"
 #include "agents/zone.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 
 namespace roboclean {
 
@@ -20,8 +22,15 @@ class RobotBackend {
   using DiscoverCallback = std::function<void(Result<std::vector<RobotInfo>>)>;
   using StatusCallback = std::function<void(Result<RobotStatus>)>;
   using CommandCallback = std::function<void(Result<void>)>;
+  using StoppedCallback = std::function<void()>;
 
   virtual ~RobotBackend() = default;
+
+  /// Begins work: the simulator starts stepping its world. Once, on the executor.
+  virtual void start() = 0;
+  /// Takes no new work and runs @p stopped on the executor once every call in flight has been
+  /// answered, or after @p grace at the latest (answers after that are dropped).
+  virtual void stop(Duration grace, StoppedCallback stopped) = 0;
 
   /// Lists the robots the backend can reach (online or not).
   virtual void discover(DiscoverCallback done) = 0;
@@ -29,7 +38,7 @@ class RobotBackend {
   virtual void query_status(RobotId robot, StatusCallback done) = 0;
   /// Starts cleaning @p zone: travel from the base, reverse-S sweep, return to base.
   virtual void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) = 0;
-  virtual void stop(RobotId robot, CommandCallback done) = 0;
+  virtual void stop_cleaning(RobotId robot, CommandCallback done) = 0;
   virtual void pause(RobotId robot, CommandCallback done) = 0;
   virtual void resume(RobotId robot, CommandCallback done) = 0;
   virtual void send_to_base(RobotId robot, CommandCallback done) = 0;
@@ -38,6 +47,9 @@ class RobotBackend {
   /// computed from the factory map, not asked of the robot.
   /// @returns an Errc::Invalid error when the zone cannot be reached.
   virtual Result<Estimate> estimate(RobotId robot, const Zone& zone) = 0;
+
+  /// The simulated floor, for emulated sensors; null for real robots.
+  virtual FloorView* floor_view() { return nullptr; }
 };
 
 }  // namespace roboclean

@@ -1,12 +1,12 @@
-// Cleaning tasks (DESIGN.md section 2).
+// Cleaning tasks (docs/architecture.md, "The factory model").
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <string_view>
 
-#include "agents/time.hpp"
 #include "agents/zone.hpp"
+#include "base/time.hpp"
 
 namespace roboclean {
 

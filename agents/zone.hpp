@@ -1,4 +1,4 @@
-// Cleaning zones (DESIGN.md section 2).
+// Cleaning zones (docs/architecture.md, "The factory model").
 #pragma once
 
 #include <cstdint>
@@ -9,7 +9,7 @@
 
 #include "agents/geometry.hpp"
 #include "agents/grid.hpp"
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean {
 

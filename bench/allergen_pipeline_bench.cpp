@@ -14,9 +14,9 @@
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "daemon/allergen_pipeline.hpp"
-#include "daemon/real_executor.hpp"
-#include "nir_sensor/link/system_clock.hpp"
+#include "base/clock.hpp"
+#include "base/real_executor.hpp"
+#include "daemon/service/allergen_pipeline.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace {
@@ -38,26 +38,26 @@ void BM_ScanToQueuedTask(benchmark::State& state) {
   ac.grid = &backend.world().grid();
   AllocatorAgent allocator(ex, backend, bus, std::move(*make_strategy("paper")), ac,
                            {{1, "hopper", {}, Rect{0, 1, 4, 2}}});
-  daemon::AllergenSensorConfig s;
+  nir::AllergenSensorConfig s;
   s.name = "nir-hopper";
   s.zone = ZoneId{1};  // a fixed sensor: the hit's zone needs no robot
   s.model_path = ROBOCLEAN_SOURCE_DIR "/config/nir/allergen-model.json";
   s.emulator_library = ROBOCLEAN_SOURCE_DIR "/config/nir";
   s.scan_interval = milliseconds(0);
-  daemon::AllergenPipelineConfig pc;
+  service::AllergenPipelineConfig pc;
   pc.sensors = {s};
   pc.log_path = log_path;
   pc.log = [](const std::string&) {};
-  nir::SystemClock clock;
-  auto pipeline = daemon::AllergenPipeline::create(ex, allocator, clock, pc);
+  SystemClock clock;
+  auto pipeline = service::AllergenPipeline::create(ex, allocator, clock, pc);
   if (!pipeline) {
     state.SkipWithError(pipeline.error().message.c_str());
     return;
   }
   std::mutex m;
   std::condition_variable cv;
-  std::deque<daemon::HandledHit> hits;
-  (*pipeline)->on_hit_handled([&](const daemon::HandledHit& h) {
+  std::deque<service::HandledHit> hits;
+  (*pipeline)->on_hit_handled([&](const service::HandledHit& h) {
     std::lock_guard lock(m);
     hits.push_back(h);
     cv.notify_all();

@@ -8,7 +8,7 @@
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "agents/virtual_executor.hpp"
+#include "base/virtual_executor.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean {

@@ -19,7 +19,7 @@
 #include <string>
 #include <thread>
 
-#include "daemon/real_executor.hpp"
+#include "base/real_executor.hpp"
 #include "neato_client/neato_backend.hpp"
 
 using namespace roboclean;

@@ -8,11 +8,11 @@
 #include <filesystem>
 
 #include "agents/allergen_tasks.hpp"
+#include "base/clock.hpp"
 #include "nir_sensor/link/allergen_detector.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 #include "tests/agents/fake_fleet.hpp"
 
 namespace {

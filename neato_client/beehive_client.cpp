@@ -55,7 +55,7 @@ uint64_t BeehiveClient::login_count() const {
 }
 
 Result<void> BeehiveClient::login_locked() {
-  if (failed_at_ && env_.now() - *failed_at_ < config_.retry.login_cooldown)
+  if (failed_at_ && env_.steady_now() - *failed_at_ < config_.retry.login_cooldown)
     return std::unexpected(login_error_);
   static constexpr char kHex[] = "0123456789abcdef";
   std::string device_token;
@@ -98,7 +98,7 @@ Result<void> BeehiveClient::login_locked() {
     return {};
   }();
   if (!result) {
-    failed_at_ = env_.now();
+    failed_at_ = env_.steady_now();
     login_error_ = result.error();
     spdlog::warn("neato: {}", result.error().message);
   } else {
@@ -150,7 +150,7 @@ Result<HttpResponse> BeehiveClient::get(const std::string& path) {
     if (attempt == 1) {
       // A brand-new session refused too: stop logging in until the cooldown has passed.
       std::lock_guard g(mutex_);
-      failed_at_ = env_.now();
+      failed_at_ = env_.steady_now();
       login_error_ = Error{Errc::Rejected,
                            fmt::format("Beehive refused a fresh session (HTTP {})", r->status)};
       return std::unexpected(login_error_);

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "neato_client/http_transport.hpp"
 #include "neato_client/neato_config.hpp"
 #include "neato_client/retry.hpp"
@@ -52,7 +52,7 @@ class BeehiveClient {
   std::string session_;       // secret
   uint64_t generation_ = 0;
   uint64_t logins_ = 0;
-  std::optional<TimePoint> failed_at_;
+  std::optional<SteadyTime> failed_at_;
   Error login_error_;
 };
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "agents/grid.hpp"
-#include "agents/result.hpp"
 #include "agents/zone.hpp"
+#include "base/result.hpp"
 #include "neato_client/neato_config.hpp"
 
 namespace roboclean::neato {

@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "agents/result.hpp"
-#include "agents/time.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::neato {
 

@@ -8,6 +8,7 @@ NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config)
     : executor_(executor),
       owned_transport_(std::make_unique<CurlTransport>(curl_options(config))),
       client_(std::make_unique<NeatoClient>(config, *owned_transport_, Environment::system())),
+      in_flight_(executor),
       pool_(config.worker_threads) {
   if (client_->config().factory_map)
     estimator_ = std::make_unique<Estimator>(client_->config().factory_map->grid);
@@ -17,6 +18,7 @@ NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config, HttpTr
                            Environment env)
     : executor_(executor),
       client_(std::make_unique<NeatoClient>(config, transport, std::move(env))),
+      in_flight_(executor),
       pool_(config.worker_threads) {
   if (client_->config().factory_map)
     estimator_ = std::make_unique<Estimator>(client_->config().factory_map->grid);
@@ -31,8 +33,20 @@ TransportStats NeatoBackend::transport_stats() const {
   return owned_transport_ ? owned_transport_->stats() : TransportStats{};
 }
 
+void NeatoBackend::stop(Duration grace, StoppedCallback stopped) {
+  stopped_ = true;
+  in_flight_.drain(grace, std::move(stopped));
+}
+
 template <class T>
 void NeatoBackend::run(RobotId robot, std::function<void(T)> done, std::function<T()> work) {
+  done = in_flight_.track(std::move(done));
+  if (stopped_) {
+    executor_.post([done = std::move(done)]() mutable {
+      done(T(fail(Errc::Offline, "the Neato backend is stopping")));
+    });
+    return;
+  }
   pool_.submit(fmt::format("robot:{}", robot),
                [this, alive = alive_, done = std::move(done), work = std::move(work)]() mutable {
                  T result = work();
@@ -71,7 +85,7 @@ void NeatoBackend::command(RobotId robot, const char* cmd, CommandCallback done)
   });
 }
 
-void NeatoBackend::stop(RobotId robot, CommandCallback done) {
+void NeatoBackend::stop_cleaning(RobotId robot, CommandCallback done) {
   command(robot, "stopCleaning", std::move(done));
 }
 void NeatoBackend::pause(RobotId robot, CommandCallback done) {
@@ -94,7 +108,7 @@ Result<Estimate> NeatoBackend::estimate(RobotId robot, const Zone& zone) {
   if (!serial) return fail(Errc::NotFound, fmt::format("no Neato robot {}", robot));
   for (const auto& p : client_->config().placements) {
     if (p.serial != *serial) continue;
-    // A real robot cannot report its position: MoveTime is base -> zone only (DESIGN.md §2).
+    // A real robot cannot report its position: MoveTime is base -> zone only.
     auto move = estimator_->base_to_zone(p.base_index, zone.rect);
     if (!move) return std::unexpected(move.error());
     return Estimate{*move, Estimator::clean_time(zone.rect)};

@@ -6,8 +6,9 @@
 #include <memory>
 
 #include "agents/estimates.hpp"
-#include "agents/executor.hpp"
+#include "agents/in_flight.hpp"
 #include "agents/robot_backend.hpp"
+#include "base/executor.hpp"
 #include "neato_client/curl_transport.hpp"
 #include "neato_client/neato_client.hpp"
 #include "neato_client/work_pool.hpp"
@@ -25,10 +26,13 @@ class NeatoBackend final : public RobotBackend {
   NeatoBackend(const NeatoBackend&) = delete;
   NeatoBackend& operator=(const NeatoBackend&) = delete;
 
+  // The cloud needs no warm-up; stop() waits for the requests in flight.
+  void start() override {}
+  void stop(Duration grace, StoppedCallback stopped) override;
   void discover(DiscoverCallback done) override;
   void query_status(RobotId robot, StatusCallback done) override;
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override;
-  void stop(RobotId robot, CommandCallback done) override;
+  void stop_cleaning(RobotId robot, CommandCallback done) override;
   void pause(RobotId robot, CommandCallback done) override;
   void resume(RobotId robot, CommandCallback done) override;
   void send_to_base(RobotId robot, CommandCallback done) override;
@@ -48,6 +52,8 @@ class NeatoBackend final : public RobotBackend {
   std::unique_ptr<CurlTransport> owned_transport_;
   std::unique_ptr<NeatoClient> client_;
   std::unique_ptr<Estimator> estimator_;
+  InFlight in_flight_;
+  bool stopped_ = false;
   std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
   WorkPool pool_;  // last: its threads stop before the client goes away
 };

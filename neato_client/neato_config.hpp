@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "agents/factory_map.hpp"
-#include "agents/time.hpp"
 #include "agents/zone.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::neato {
 

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string_view>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "neato_client/beehive_client.hpp"
 #include "neato_client/http_transport.hpp"
 #include "neato_client/neato_config.hpp"

@@ -13,6 +13,7 @@ Environment Environment::system() {
   auto lock = std::make_shared<std::mutex>();
   return Environment{
       [] { return std::chrono::time_point_cast<Duration>(std::chrono::system_clock::now()); },
+      [] { return std::chrono::time_point_cast<Duration>(std::chrono::steady_clock::now()); },
       [](Duration d) { std::this_thread::sleep_for(d); },
       [rng, lock] {
         std::lock_guard g(*lock);

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <functional>
 
-#include "agents/result.hpp"
-#include "agents/time.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 #include "neato_client/http_transport.hpp"
 #include "neato_client/neato_config.hpp"
 
@@ -13,10 +13,11 @@ namespace roboclean::neato {
 
 // The client's view of time and chance, injected so that tests run without sleeping.
 struct Environment {
-  std::function<TimePoint()> now;       // wall clock (Date headers, login cooldown)
-  std::function<void(Duration)> sleep;  // blocks the calling worker thread
-  std::function<uint64_t()> random;     // uniform 64-bit values
-  static Environment system();          // the real clock, real sleep, a seeded mt19937_64
+  std::function<TimePoint()> now;          // wall clock (Date headers)
+  std::function<SteadyTime()> steady_now;  // monotonic clock (login cooldown)
+  std::function<void(Duration)> sleep;     // blocks the calling worker thread
+  std::function<uint64_t()> random;        // uniform 64-bit values
+  static Environment system();             // the real clock, real sleep, a seeded mt19937_64
 };
 
 // The delay before retry number @p retry (0-based): uniform in [0, min(max, initial * 2^retry)].

@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-#include "agents/time.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::neato {
 

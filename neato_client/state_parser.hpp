@@ -7,8 +7,8 @@
 #include <string>
 #include <string_view>
 
-#include "agents/result.hpp"
 #include "agents/robot_status.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::neato {
 

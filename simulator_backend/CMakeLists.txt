@@ -1,8 +1,9 @@
 # Adapter: the simulated factory behind the RobotBackend port, and a Neato-compatible HTTPS
-# server in front of it.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# server in front of it (roboclean sim serve).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(OpenSSL REQUIRED)
-roboclean_component(roboclean_simulator
+roboclean_component(simulator DIR simulator_backend
+  USES agents base
   SOURCES
     sim_world.cpp
     simulator_backend.cpp
@@ -10,5 +11,5 @@ roboclean_component(roboclean_simulator
     neato_server/neato_server.cpp
     neato_server/neato_server_robot.cpp
     neato_server/tls_certs.cpp
-  DEPS roboclean_agents PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto
-       nlohmann_json::nlohmann_json Threads::Threads)
+  LINKS PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto nlohmann_json::nlohmann_json
+    Threads::Threads)

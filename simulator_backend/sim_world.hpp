@@ -11,9 +11,9 @@
 #include "agents/estimates.hpp"
 #include "agents/factory_map.hpp"
 #include "agents/pathfinding.hpp"
-#include "agents/result.hpp"
 #include "agents/robot_status.hpp"
 #include "agents/zone.hpp"
+#include "base/result.hpp"
 #include "simulator_backend/sim_config.hpp"
 
 namespace roboclean::sim {

@@ -7,7 +7,10 @@ namespace roboclean::sim {
 
 SimulatorBackend::SimulatorBackend(Executor& executor, std::unique_ptr<SimWorld> world,
                                    Duration step_period)
-    : executor_(executor), world_(std::move(world)), step_period_(step_period) {}
+    : executor_(executor),
+      world_(std::move(world)),
+      step_period_(step_period),
+      in_flight_(executor) {}
 
 SimulatorBackend::~SimulatorBackend() {
   *alive_ = false;
@@ -15,9 +18,17 @@ SimulatorBackend::~SimulatorBackend() {
 }
 
 void SimulatorBackend::start() {
-  if (running_) return;
+  if (running_ || stopped_) return;
   running_ = true;
   timer_ = executor_.schedule_after(step_period_, [this] { tick(); });
+}
+
+void SimulatorBackend::stop(Duration grace, StoppedCallback stopped) {
+  stopped_ = true;
+  in_flight_.drain(grace, [this, stopped = std::move(stopped)] {
+    halt();
+    stopped();
+  });
 }
 
 void SimulatorBackend::halt() {
@@ -32,8 +43,10 @@ void SimulatorBackend::tick() {
 }
 
 // Replies go through post() so that no callback runs inside the call that asked for it.
-void SimulatorBackend::reply(CommandCallback done, Result<void> result) {
-  executor_.post([alive = alive_, done = std::move(done), result = std::move(result)]() mutable {
+void SimulatorBackend::reply(CommandCallback done, const std::function<Result<void>()>& act) {
+  Result<void> result = stopped_ ? fail(Errc::Offline, "the simulator is stopping") : act();
+  executor_.post([alive = alive_, done = in_flight_.track(std::move(done)),
+                  result = std::move(result)]() mutable {
     if (*alive) done(std::move(result));
   });
 }
@@ -43,34 +56,48 @@ void SimulatorBackend::discover(DiscoverCallback done) {
   for (size_t i = 1; i <= world_->robot_count(); ++i) {
     robots.push_back({RobotId(i), "Sim Botvac " + std::to_string(i), "BotVacD7Connected"});
   }
-  executor_.post([alive = alive_, done = std::move(done), robots = std::move(robots)]() mutable {
+  executor_.post([alive = alive_, done = in_flight_.track(std::move(done)),
+                  robots = std::move(robots)]() mutable {
     if (*alive) done(std::move(robots));
   });
 }
 
 void SimulatorBackend::query_status(RobotId robot, StatusCallback done) {
-  executor_.post([alive = alive_, done = std::move(done), s = world_->status(robot)]() mutable {
+  executor_.post([alive = alive_, done = in_flight_.track(std::move(done)),
+                  s = world_->status(robot)]() mutable {
     if (*alive) done(std::move(s));
   });
 }
 
 void SimulatorBackend::clean_zone(RobotId robot, const Zone& zone, CommandCallback done) {
-  reply(std::move(done), world_->clean_zone(robot, zone));
+  reply(std::move(done), [&] { return world_->clean_zone(robot, zone); });
 }
-void SimulatorBackend::stop(RobotId robot, CommandCallback done) {
-  reply(std::move(done), world_->stop(robot));
+void SimulatorBackend::stop_cleaning(RobotId robot, CommandCallback done) {
+  reply(std::move(done), [&] { return world_->stop(robot); });
 }
 void SimulatorBackend::pause(RobotId robot, CommandCallback done) {
-  reply(std::move(done), world_->pause(robot));
+  reply(std::move(done), [&] { return world_->pause(robot); });
 }
 void SimulatorBackend::resume(RobotId robot, CommandCallback done) {
-  reply(std::move(done), world_->resume(robot));
+  reply(std::move(done), [&] { return world_->resume(robot); });
 }
 void SimulatorBackend::send_to_base(RobotId robot, CommandCallback done) {
-  reply(std::move(done), world_->send_to_base(robot));
+  reply(std::move(done), [&] { return world_->send_to_base(robot); });
 }
 Result<Estimate> SimulatorBackend::estimate(RobotId robot, const Zone& zone) {
   return world_->estimate(robot, zone);
+}
+
+void SimulatorBackend::on_cell_cleaned(CellListener listener) {
+  if (!listener) {
+    world_->on_cell_cleaned({});
+    return;
+  }
+  world_->on_cell_cleaned([this, listener = std::move(listener)](const sim::CleanedCell& c) {
+    const auto& names = world_->materials();
+    bool marked = c.material != 0 && c.material < names.size();
+    listener(FloorView::CleanedCell{c.robot, c.cell, c.zone, marked ? names[c.material] : ""});
+  });
 }
 
 }  // namespace roboclean::sim

@@ -1,25 +1,27 @@
 // RobotBackend on the simulated factory: commands go to the SimWorld, which an executor timer
-// advances one step per `step_period`.
+// advances one step per `step_period`. It is also the FloorView of emulated sensors.
 #pragma once
 
+#include <functional>
 #include <memory>
 
-#include "agents/executor.hpp"
+#include "agents/in_flight.hpp"
 #include "agents/robot_backend.hpp"
+#include "base/executor.hpp"
 #include "simulator_backend/sim_world.hpp"
 
 namespace roboclean::sim {
 
-class SimulatorBackend final : public RobotBackend {
+class SimulatorBackend final : public RobotBackend, public FloorView {
  public:
   SimulatorBackend(Executor& executor, std::unique_ptr<SimWorld> world, Duration step_period);
   ~SimulatorBackend() override;
   SimulatorBackend(const SimulatorBackend&) = delete;
   SimulatorBackend& operator=(const SimulatorBackend&) = delete;
 
-  // Starts or stops advancing the world.
-  void start();
-  void halt();
+  // Advancing the world: start() begins, stop() ends it once the replies in flight are out.
+  void start() override;
+  void stop(Duration grace, StoppedCallback stopped) override;
 
   SimWorld& world() { return *world_; }
   Duration step_period() const { return step_period_; }
@@ -27,21 +29,26 @@ class SimulatorBackend final : public RobotBackend {
   void discover(DiscoverCallback done) override;
   void query_status(RobotId robot, StatusCallback done) override;
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override;
-  void stop(RobotId robot, CommandCallback done) override;
+  void stop_cleaning(RobotId robot, CommandCallback done) override;
   void pause(RobotId robot, CommandCallback done) override;
   void resume(RobotId robot, CommandCallback done) override;
   void send_to_base(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
+  FloorView* floor_view() override { return this; }
+  void on_cell_cleaned(CellListener listener) override;
 
  private:
   void tick();
-  void reply(CommandCallback done, Result<void> result);
+  void halt();
+  void reply(CommandCallback done, const std::function<Result<void>()>& act);
 
   Executor& executor_;
   std::unique_ptr<SimWorld> world_;
   Duration step_period_;
   Executor::TimerId timer_ = 0;
   bool running_ = false;
+  bool stopped_ = false;
+  InFlight in_flight_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 

@@ -1,6 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every #include of our sources against the component graph (cmake/components.cmake), and the
+# graph against the one docs/architecture.md draws.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME dependency_rules
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_dependencies.py
+                 --graph ${PROJECT_BINARY_DIR}/components.json --root ${PROJECT_SOURCE_DIR})
+add_test(NAME dependency_rules_catch_a_forbidden_include
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_dependencies.py
+                 --graph ${PROJECT_BINARY_DIR}/components.json --root ${PROJECT_SOURCE_DIR}
+                 --self-test)
+
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f]): one gtest binary, every case visible
 # to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case requires.
 function(roboclean_test name)
@@ -10,6 +21,7 @@ function(roboclean_test name)
   target_compile_definitions(${name} PRIVATE
     ROBOCLEAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ROBOCLEAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_include_directories(${name} PRIVATE ${ROBOCLEAN_TEST_INCLUDE_ROOT})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
   if(ARG_FIXTURE)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
@@ -19,15 +31,19 @@ function(roboclean_test name)
   endif()
 endfunction()
 
+roboclean_test(base_test
+  SOURCES base/virtual_executor_test.cpp base/real_executor_test.cpp
+  DEPS roboclean_base)
+
 roboclean_test(agents_core_test
   SOURCES
     agents/factory_map_test.cpp
     agents/pathfinding_test.cpp
     agents/zone_test.cpp
     agents/estimates_test.cpp
-    agents/virtual_executor_test.cpp
     agents/bid_strategy_test.cpp
     agents/allergen_tasks_test.cpp
+    agents/in_flight_test.cpp
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
@@ -39,19 +55,19 @@ roboclean_test(simulator_test
   DEPS roboclean_simulator)
 
 roboclean_test(cli_test
-  SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp daemon/real_executor_test.cpp
+  SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp
     daemon/scenario_test.cpp daemon/cli_nir_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_cli roboclean_scenario)
 add_dependencies(cli_test roboclean)
 
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
     nir_link/allergen_detector_test.cpp
-  DEPS roboclean_nir)
+  DEPS roboclean_nir_link)
 
 roboclean_test(nir_ble_test
   SOURCES nir_link/ble_transport_test.cpp nir_link/fake_bluez.cpp
-  DEPS roboclean_nir)
+  DEPS roboclean_nir_link)
 
 include(nir_sensor/spectral_tests.cmake)
 
@@ -70,44 +86,49 @@ roboclean_test(neato_cassette_test
 
 roboclean_test(neato_sim_server_test
   SOURCES neato_client/sim_server_e2e_test.cpp
-  DEPS roboclean_neato roboclean_simulator roboclean_daemon)
+  DEPS roboclean_neato roboclean_simulator roboclean_cli)
 
 roboclean_test(nir_station_test
   SOURCES nir_sensor/sensor_station_test.cpp
-  DEPS roboclean_nir)
+  DEPS roboclean_nir_station)
 
 roboclean_test(allergen_pipeline_test
   SOURCES daemon/allergen_pipeline_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_service)
 
 roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_config)
 
 roboclean_test(daemon_store_test
   SOURCES daemon/store_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_store)
 
 roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_service)
 add_dependencies(robocleand_test robocleand roboclean)
+
+roboclean_test(robocleand_clock_test
+  SOURCES daemon/robocleand_clock_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_clock_test robocleand)
 
 roboclean_test(dashboard_test
   SOURCES daemon/dashboard_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_service)
 add_dependencies(dashboard_test robocleand)
 
 roboclean_test(robocleand_wiring_test
   SOURCES daemon/robocleand_wiring_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_service)
 add_dependencies(robocleand_wiring_test robocleand roboclean)
 
 roboclean_test(systemd_unit_test
   SOURCES systemd/unit_test.cpp
-  DEPS roboclean_agents)
+  DEPS roboclean_base)
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
   SOURCES daemon/task_intake_test.cpp
-  DEPS roboclean_daemon)
+  DEPS roboclean_service)

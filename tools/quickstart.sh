@@ -1,8 +1,9 @@
 #!/bin/sh
 # RoboClean quick start on Debian 12, as root (or with sudo):
 #   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
-#   tools/quickstart.sh test   install what is missing, build with ASan/UBSan, run the whole
-#                              test suite
+#   tools/quickstart.sh test   install what is missing, build with ASan/UBSan and run the whole
+#                              test suite; then a Release build (as packagers build) must
+#                              compile, warnings as errors
 set -eu
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-2}"
@@ -39,9 +40,13 @@ case "${1:-}" in
     install_packages
     # One build, with AddressSanitizer and UndefinedBehaviorSanitizer, optimised (-O2: the
     # numeric tests would crawl at -O0); the benchmarks are compiled too, so they cannot rot.
-    build build-asan -DROBOCLEAN_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_WERROR=ON \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
+    # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only.
+    build build-release -DCMAKE_BUILD_TYPE=Release -DROBOCLEAN_WERROR=ON \
+      -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF
     ;;
   *)
     echo "usage: $0 demo|test" >&2

@@ -6,8 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/api/json.hpp"
-#include "daemon/config/config_reader.hpp"
-#include "daemon/service/planner.hpp"
 
 namespace roboclean::api {
 
@@ -94,7 +92,7 @@ size_t limit_param(const ApiRequest& r, size_t fallback, ApiReply& reply, bool& 
 }  // namespace
 
 Controller::Controller(Clock& clock, FleetControl& fleet, store::Store& store,
-                       service::TaskIntake& intake, Metrics& metrics, const ServiceInfo& info,
+                       TaskIntakePort& intake, Metrics& metrics, const ServiceInfo& info,
                        Duration default_deadline)
     : clock_(clock),
       fleet_(fleet),
@@ -126,17 +124,16 @@ ApiReply Controller::sensors(const ApiRequest&) {
   json out = json::array();
   if (!info_.sensors) return ok(out);
   for (const auto& s : info_.sensors()) {
-    const auto& c = s.counters;
     out.push_back({{"id", s.name},
                    {"link", s.link},
-                   {"scans", c.scans},
-                   {"references", c.references},
-                   {"rejected", c.rejected},
-                   {"unknown", c.unknown},
-                   {"positives", c.positives},
-                   {"errors", c.errors},
-                   {"hits", c.hits},
-                   {"labels", c.labels}});
+                   {"scans", s.scans},
+                   {"references", s.references},
+                   {"rejected", s.rejected},
+                   {"unknown", s.unknown},
+                   {"positives", s.positives},
+                   {"errors", s.errors},
+                   {"hits", s.hits},
+                   {"labels", s.labels}});
   }
   return ok(out);
 }
@@ -300,8 +297,8 @@ ApiReply Controller::add_task(const ApiRequest& r) {
     std::optional<TimePoint> t;
     if (d->is_string()) {
       std::string s = d->get<std::string>();
-      if (auto minutes = config::parse_time_of_day(s)) {
-        t = service::Planner::next_occurrence(now, *minutes);
+      if (auto minutes = parse_time_of_day(s)) {
+        t = next_time_of_day(now, *minutes);
       } else {
         t = parse_time(s);
       }
@@ -314,7 +311,7 @@ ApiReply Controller::add_task(const ApiRequest& r) {
     req.deadline = *t;
   }
   if (auto w = body->find("within"); w != body->end()) {
-    auto d = w->is_string() ? config::parse_duration(w->get<std::string>()) : std::nullopt;
+    auto d = w->is_string() ? parse_duration(w->get<std::string>()) : std::nullopt;
     if (!d) return error_reply(400, "within: must be a duration such as \"90m\" or \"2h\"");
     req.deadline = now + *d;
   }

@@ -9,12 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "agents/executor.hpp"
 #include "agents/factory_map.hpp"
 #include "agents/fleet.hpp"
-#include "daemon/allergen_pipeline.hpp"
+#include "base/executor.hpp"
 #include "daemon/api/metrics.hpp"
-#include "daemon/service/task_intake.hpp"
+#include "daemon/api/service_port.hpp"
 #include "daemon/store/store.hpp"
 
 namespace roboclean::api {
@@ -42,7 +41,7 @@ struct ServiceInfo {
   uint64_t reloads = 0;
   std::string last_reload_error;
   std::shared_ptr<const FactoryMap> map;  // the factory map, for /map (null: none configured)
-  std::function<std::vector<daemon::SensorStatus>()> sensors;  // thread-safe; empty: none
+  std::function<std::vector<SensorStatus>()> sensors;  // thread-safe; empty: none
 };
 
 ApiReply error_reply(int status, std::string_view message);
@@ -50,7 +49,7 @@ int status_for(Errc code);
 
 class Controller {
  public:
-  Controller(Clock& clock, FleetControl& fleet, store::Store& store, service::TaskIntake& intake,
+  Controller(Clock& clock, FleetControl& fleet, store::Store& store, TaskIntakePort& intake,
              Metrics& metrics, const ServiceInfo& info, Duration default_deadline);
 
   ApiReply status(const ApiRequest& r);
@@ -77,7 +76,7 @@ class Controller {
   Clock& clock_;
   FleetControl& fleet_;
   store::Store& store_;
-  service::TaskIntake& intake_;
+  TaskIntakePort& intake_;
   Metrics& metrics_;
   const ServiceInfo& info_;
   Duration default_deadline_;

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "agents/time.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::api {
 

@@ -9,7 +9,7 @@
 #include <chrono>
 #include <future>
 
-#include "daemon/service/logging.hpp"
+#include "base/logging.hpp"
 
 namespace roboclean::api {
 
@@ -38,7 +38,7 @@ HttpApi::HttpApi(Executor& executor, Controller& controller, EventHub& hub, Metr
       hub_(hub),
       metrics_(metrics),
       token_(std::move(token)),
-      log_(service::logger("api")) {}
+      log_(logger("api")) {}
 
 HttpApi::~HttpApi() {
   stop();
@@ -169,7 +169,7 @@ void HttpApi::install_routes(httplib::Server& s) {
   s.set_write_timeout(10, 0);
 }
 
-Result<std::vector<std::string>> HttpApi::start(const config::ApiSettings& settings) {
+Result<std::vector<std::string>> HttpApi::start(const ApiSettings& settings) {
   std::vector<std::string> endpoints;
   static_dir_ = settings.static_dir;
   auto give_up = [&](std::string message) -> Result<std::vector<std::string>> {

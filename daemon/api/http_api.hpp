@@ -11,11 +11,11 @@
 #include <thread>
 #include <vector>
 
-#include "agents/executor.hpp"
-#include "agents/result.hpp"
+#include "base/executor.hpp"
+#include "base/result.hpp"
+#include "daemon/api/api_settings.hpp"
 #include "daemon/api/controller.hpp"
 #include "daemon/api/event_hub.hpp"
-#include "daemon/config/config.hpp"
 
 namespace httplib {
 class Server;
@@ -33,7 +33,7 @@ class HttpApi {
 
   // Binds every address and starts serving; returns the endpoints ("http://127.0.0.1:8377",
   // "unix:/run/roboclean/api.sock"). Nothing is left listening on failure.
-  Result<std::vector<std::string>> start(const config::ApiSettings& settings);
+  Result<std::vector<std::string>> start(const ApiSettings& settings);
   // New requests get 503 and event streams end; call before stopping the executor.
   void begin_shutdown();
   // Stops the servers and joins their threads.

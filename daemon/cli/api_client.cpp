@@ -7,7 +7,7 @@
 
 #include <cstdlib>
 
-#include "daemon/service/token.hpp"
+#include "daemon/api/token.hpp"
 
 namespace roboclean::cli {
 
@@ -41,7 +41,7 @@ Result<ApiResponse> ApiClient::send(const std::string& method, const std::string
   client->set_read_timeout(15, 0);
   httplib::Headers headers;
   if (change) {
-    auto token = service::read_api_token(token_file_);
+    auto token = api::read_api_token(token_file_);
     if (!token) {
       return fail(Errc::Io, fmt::format("{} (changes need the API token; see --token-file)",
                                         token.error().message));

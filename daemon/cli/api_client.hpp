@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "daemon/cli/args.hpp"
 
 namespace roboclean::cli {

@@ -7,8 +7,9 @@
 
 #include "agents/estimates.hpp"
 #include "agents/factory_map.hpp"
+#include "base/files.hpp"
 #include "daemon/cli/commands.hpp"
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 
 namespace roboclean::cli {
 namespace {
@@ -18,7 +19,7 @@ constexpr const char* kUsage =
     "       roboclean map estimate FILE --robot I --zone X Y X1 Y1 [--json]";
 
 Result<FactoryMap> load_map(const std::string& path) {
-  auto text = config::read_text_file(path);
+  auto text = read_text_file(path);
   if (!text) return std::unexpected(text.error());
   return parse_factory_map(*text, path);
 }

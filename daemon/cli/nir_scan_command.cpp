@@ -13,10 +13,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "base/clock.hpp"
 #include "daemon/cli/commands.hpp"
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 #include "nir_sensor/spectral/allergen_model.hpp"
 #include "nir_sensor/spectral/preprocess.hpp"
 #include "nir_sensor/spectral/references.hpp"

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <string_view>
 
+#include "base/clock.hpp"
 #include "daemon/cli/commands.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 
 namespace roboclean::cli {
 namespace {

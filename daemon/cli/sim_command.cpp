@@ -10,9 +10,10 @@
 #include <iostream>
 
 #include "agents/factory_map.hpp"
+#include "base/files.hpp"
+#include "base/real_executor.hpp"
 #include "daemon/cli/commands.hpp"
-#include "daemon/real_executor.hpp"
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 #include "simulator_backend/neato_server/neato_server.hpp"
 
 namespace roboclean::cli {
@@ -53,7 +54,7 @@ int serve(Args& args) {
   if (port && (*port < 0 || *port > 65535)) args.error("--port: out of range");
   if (!args.ok()) return usage_error(args, kUsage);
 
-  auto text = config::read_text_file(*map_path);
+  auto text = read_text_file(*map_path);
   auto map = text ? parse_factory_map(*text, *map_path)
                   : Result<FactoryMap>(std::unexpected(text.error()));
   if (!map) {
@@ -71,8 +72,8 @@ int serve(Args& args) {
   }
   sim::TlsMaterial tls;
   if (cert_path) {
-    auto c = config::read_text_file(*cert_path);
-    auto k = config::read_text_file(*key_path);
+    auto c = read_text_file(*cert_path);
+    auto k = read_text_file(*key_path);
     if (!c || !k) {
       std::cerr << "roboclean: " << (!c ? c.error().message : k.error().message) << "\n";
       return kExitFailure;

@@ -11,10 +11,11 @@
 
 #include "agents/factory_map.hpp"
 #include "agents/task.hpp"
-#include "agents/time.hpp"
 #include "agents/zone.hpp"
-#include "daemon/allergen_sensor_config.hpp"
+#include "base/time.hpp"
+#include "daemon/api/api_settings.hpp"
 #include "neato_client/neato_config.hpp"
+#include "nir_sensor/station/sensor_config.hpp"
 #include "simulator_backend/sim_config.hpp"
 
 namespace roboclean::config {
@@ -92,12 +93,7 @@ struct ScheduleEntry {
   int32_t priority = 2;
 };
 
-struct ApiSettings {
-  std::vector<std::string> listen{"127.0.0.1:8377"};  // host:port; port 0 = any free port
-  std::string socket;                                 // Unix socket path; empty = none
-  std::string token_file;                             // default <state_dir>/api-token
-  std::string static_dir;  // the web dashboard's files, served at /; empty = no dashboard
-};
+using ApiSettings = api::ApiSettings;
 
 struct LogSettings {
   std::string level = "info";
@@ -122,7 +118,7 @@ struct DaemonConfig {
   Duration default_deadline{3'600'000};  // for API tasks that give none
 
   std::vector<ScheduleEntry> schedule;
-  std::vector<daemon::AllergenSensorConfig> sensors;
+  std::vector<nir::AllergenSensorConfig> sensors;
   ApiSettings api;
   std::string state_dir;
   std::string logs_dir;

@@ -5,9 +5,10 @@
 #include <filesystem>
 #include <set>
 
+#include "base/files.hpp"
 #include "daemon/config/config_sections.hpp"
 #include "daemon/config/secrets.hpp"
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 
 namespace roboclean::config {
 namespace {
@@ -261,18 +262,18 @@ void parse_schedule(Section& top, DaemonConfig& c) {
 }
 
 void parse_sensors(Section& top, DaemonConfig& c) {
-  using daemon::SensorTransport;
+  using nir::SensorTransport;
   const toml::array* list = top.table_array("sensors");
   if (list == nullptr) return;
   std::set<std::string> ids;
   for (size_t i = 0; i < list->size(); ++i) {
     Section s((*list)[i].as_table(), fmt::format("sensors[{}]", i), top.errors());
-    daemon::AllergenSensorConfig e;
+    nir::AllergenSensorConfig e;
     e.name = s.string("id").value_or("");
     if (e.name.empty()) s.error("id", "missing (a name for the sensor)");
     if (!e.name.empty() && !ids.insert(e.name).second) s.error("id", "duplicate sensor id");
     if (auto word = s.string("transport")) {
-      auto transport = daemon::parse_sensor_transport(*word);
+      auto transport = nir::parse_sensor_transport(*word);
       if (transport) {
         e.transport = *transport;
       } else {

@@ -6,8 +6,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "base/files.hpp"
 #include "daemon/config/config_reader.hpp"
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 
 namespace roboclean::config {
 namespace {

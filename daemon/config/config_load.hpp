@@ -8,9 +8,9 @@
 #include <optional>
 #include <string>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "daemon/config/config.hpp"
-#include "daemon/toml_errors.hpp"
+#include "daemon/config/toml_errors.hpp"
 
 namespace roboclean::config {
 

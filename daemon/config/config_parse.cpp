@@ -11,7 +11,7 @@
 #include "daemon/config/config_load.hpp"
 #include "daemon/config/config_reader.hpp"
 #include "daemon/config/config_sections.hpp"
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 
 namespace roboclean::config {
 namespace {

@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "agents/time.hpp"
-#include "daemon/toml_errors.hpp"
+#include "base/time.hpp"
+#include "daemon/config/toml_errors.hpp"
 
 namespace roboclean::config {
 
@@ -64,10 +64,5 @@ class Section {
   ErrorList& errors_;
   std::set<std::string, std::less<>> read_;
 };
-
-std::optional<Duration> parse_duration(std::string_view text);
-// "HH:MM" -> minutes after midnight.
-std::optional<int32_t> parse_time_of_day(std::string_view text);
-std::string format_duration(Duration d);
 
 }  // namespace roboclean::config

@@ -6,7 +6,8 @@
 #include <cerrno>
 #include <cstring>
 
-#include "daemon/zones_file.hpp"
+#include "base/files.hpp"
+#include "daemon/config/zones_file.hpp"
 
 namespace roboclean::config {
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "daemon/config/config.hpp"
 
 namespace roboclean::config {

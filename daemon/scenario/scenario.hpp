@@ -1,4 +1,5 @@
-// A scenario: a run of the whole system on the simulator in virtual time (DESIGN.md section 4).
+// A scenario: a run of the whole system on the simulator in virtual time (docs/architecture.md,
+// "Scenarios").
 #pragma once
 
 #include <cstdint>
@@ -7,10 +8,10 @@
 #include <vector>
 
 #include "agents/factory_map.hpp"
-#include "agents/result.hpp"
 #include "agents/robot_agent.hpp"
 #include "agents/task.hpp"
 #include "agents/zone.hpp"
+#include "base/result.hpp"
 #include "simulator_backend/sim_config.hpp"
 
 namespace roboclean::scenario {
@@ -29,9 +30,9 @@ struct Fault {
   int64_t at = 0;
   RobotId robot = 0;
   FaultKind kind = FaultKind::Offline;
-  double charge = 5.0;           // battery_low: the charge left
-  Rect area;                     // dirt: where
-  std::string material = "dust"; // dirt: what
+  double charge = 5.0;            // battery_low: the charge left
+  Rect area;                      // dirt: where
+  std::string material = "dust";  // dirt: what
 };
 
 struct Scenario {
@@ -42,7 +43,7 @@ struct Scenario {
   std::vector<Fault> faults;
   std::string strategy = "paper";
   uint64_t seed = 1;
-  int64_t start_seconds = 0;   // the factory clock at step 0, seconds after midnight
+  int64_t start_seconds = 0;  // the factory clock at step 0, seconds after midnight
   int64_t seconds_per_step = 1;
   TieBreak tie_break = TieBreak::LowestRobotId;
   sim::SimulatorConfig simulator;  // dirt off unless the scenario asks for it

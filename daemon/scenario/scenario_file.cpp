@@ -1,19 +1,20 @@
+#include <fmt/format.h>
+
 #include <charconv>
 #include <filesystem>
 
-#include <fmt/format.h>
-
+#include "base/files.hpp"
+#include "daemon/config/toml_errors.hpp"
+#include "daemon/config/zones_file.hpp"
 #include "daemon/scenario/scenario.hpp"
-#include "daemon/toml_errors.hpp"
-#include "daemon/zones_file.hpp"
 
 namespace roboclean::scenario {
 namespace {
 
 using config::ErrorList;
 
-const char* const kFaultNames[] = {"offline", "online", "bin_full", "empty_bin", "battery_low",
-                                   "dirt"};
+const char* const kFaultNames[] = {"offline",   "online",      "bin_full",
+                                   "empty_bin", "battery_low", "dirt"};
 
 // "HH:MM" or "HH:MM:SS" -> seconds after midnight.
 std::optional<int64_t> parse_clock(std::string_view text) {
@@ -34,8 +35,8 @@ std::optional<int64_t> parse_clock(std::string_view text) {
   return int64_t(h) * 3600 + m * 60 + s;
 }
 
-std::optional<int64_t> read_clock(const toml::table& t, std::string_view key,
-                                  std::string_view path, ErrorList& errors) {
+std::optional<int64_t> read_clock(const toml::table& t, std::string_view key, std::string_view path,
+                                  ErrorList& errors) {
   const toml::node* n = t.get(key);
   if (n == nullptr) return std::nullopt;
   if (auto s = n->value<std::string>(); s && n->is_string()) {
@@ -125,8 +126,7 @@ void parse_faults(const toml::table& root, const Scenario& s, ErrorList& errors,
         f.kind = FaultKind(it - std::begin(kFaultNames));
       }
     }
-    if (ok && f.kind != FaultKind::Dirt &&
-        (!robot || *robot < 1 || *robot > s.map.robot_count)) {
+    if (ok && f.kind != FaultKind::Dirt && (!robot || *robot < 1 || *robot > s.map.robot_count)) {
       errors.add(robot ? *t->get("robot") : static_cast<const toml::node&>(*t), path + ".robot",
                  fmt::format("must name a robot 1..{}", s.map.robot_count));
       ok = false;
@@ -154,20 +154,22 @@ void parse_faults(const toml::table& root, const Scenario& s, ErrorList& errors,
 
 }  // namespace
 
-const char* to_string(FaultKind kind) { return kFaultNames[size_t(kind)]; }
+const char* to_string(FaultKind kind) {
+  return kFaultNames[size_t(kind)];
+}
 
 Result<Scenario> load_scenario(const std::string& path) {
-  auto text = config::read_text_file(path);
+  auto text = read_text_file(path);
   if (!text) return std::unexpected(text.error());
   auto parsed = config::parse_toml(*text, path);
   if (!parsed) return std::unexpected(parsed.error());
   const toml::table& root = *parsed;
   ErrorList errors(path);
-  config::reject_unknown_keys(root,
-                              {"name", "map", "zones_file", "strategy", "seed", "start",
-                               "seconds_per_step", "tie_break", "dirt_per_hour_per_1000_cells",
-                               "zones", "tasks", "faults"},
-                              "", errors);
+  config::reject_unknown_keys(
+      root,
+      {"name", "map", "zones_file", "strategy", "seed", "start", "seconds_per_step", "tie_break",
+       "dirt_per_hour_per_1000_cells", "zones", "tasks", "faults"},
+      "", errors);
   Scenario s;
   s.name = config::read_string(root, "name", "", errors, false)
                .value_or(std::filesystem::path(path).stem().string());
@@ -175,7 +177,7 @@ Result<Scenario> load_scenario(const std::string& path) {
   auto map_name = config::read_string(root, "map", "", errors);
   if (!map_name) return fail(Errc::Invalid, errors.joined());
   auto map_path = (base / *map_name).string();
-  auto map_text = config::read_text_file(map_path);
+  auto map_text = read_text_file(map_path);
   if (!map_text) {
     errors.add(*root.get("map"), "map", map_text.error().message);
     return fail(Errc::Invalid, errors.joined());
@@ -217,7 +219,8 @@ Result<Scenario> load_scenario(const std::string& path) {
       s.zones = std::move(*zones);
     }
   }
-  for (Zone& z : config::parse_zones(root, &s.map.grid, errors)) s.zones.push_back(std::move(z));
+  for (Zone& z : config::parse_zones(root, &s.map.grid, errors))
+    s.zones.push_back(std::move(z));
   parse_tasks(root, s, errors, s.tasks);
   parse_faults(root, s, errors, s.faults);
   if (!errors.empty()) return fail(Errc::Invalid, errors.joined());

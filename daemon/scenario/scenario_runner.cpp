@@ -1,13 +1,13 @@
 #include "daemon/scenario/scenario_runner.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <map>
 
-#include <fmt/format.h>
-
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "agents/virtual_executor.hpp"
+#include "base/virtual_executor.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::scenario {
@@ -15,18 +15,31 @@ namespace {
 
 using std::chrono::seconds;
 
-TimePoint day_start() { return TimePoint{} + std::chrono::days(20000); }  // a fixed Monday
+TimePoint day_start() {
+  return TimePoint{} + std::chrono::days(20000);
+}  // a fixed Monday
 
 void inject(sim::SimWorld& world, const Fault& f) {
   switch (f.kind) {
-    case FaultKind::Offline: (void)world.set_online(f.robot, false); break;
-    case FaultKind::Online: (void)world.set_online(f.robot, true); break;
-    case FaultKind::BinFull: (void)world.fill_bin(f.robot); break;
-    case FaultKind::EmptyBin: (void)world.empty_bin(f.robot); break;
-    case FaultKind::BatteryLow: (void)world.set_charge(f.robot, f.charge); break;
+    case FaultKind::Offline:
+      (void)world.set_online(f.robot, false);
+      break;
+    case FaultKind::Online:
+      (void)world.set_online(f.robot, true);
+      break;
+    case FaultKind::BinFull:
+      (void)world.fill_bin(f.robot);
+      break;
+    case FaultKind::EmptyBin:
+      (void)world.empty_bin(f.robot);
+      break;
+    case FaultKind::BatteryLow:
+      (void)world.set_charge(f.robot, f.charge);
+      break;
     case FaultKind::Dirt: {
       auto material = world.material(f.material);
-      for (Cell c : sweep_order(world.grid(), f.area)) world.add_dirt(c, 5.0, material);
+      for (Cell c : sweep_order(world.grid(), f.area))
+        world.add_dirt(c, 5.0, material);
       break;
     }
   }
@@ -45,8 +58,7 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   InProcessBus bus(executor);
   sim::SimulatorConfig sim_config = s.simulator;
   sim_config.seed = s.seed;
-  sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config),
-                                step);
+  sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config), step);
   AllocatorConfig config;
   config.seed = s.seed;
   config.grid = &backend.world().grid();
@@ -71,7 +83,8 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   // Tasks sent together (same step) reach the queue together, as the paper's task list does, so
   // the first auction already sees them in priority order.
   std::map<int64_t, std::vector<const ScenarioTask*>> batches;
-  for (const ScenarioTask& t : s.tasks) batches[t.at].push_back(&t);
+  for (const ScenarioTask& t : s.tasks)
+    batches[t.at].push_back(&t);
   for (const auto& [at, batch] : batches) {
     executor.schedule_at(start + step * at, [&allocator, batch = batch, start, step] {
       for (const ScenarioTask* t : batch) {
@@ -89,7 +102,8 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
     executor.schedule_at(start + step * f.at, [&backend, &f] { inject(backend.world(), f); });
   }
   int64_t last_arrival = 0;
-  for (const auto& t : s.tasks) last_arrival = std::max(last_arrival, t.at);
+  for (const auto& t : s.tasks)
+    last_arrival = std::max(last_arrival, t.at);
 
   backend.start();
   allocator.start();
@@ -107,12 +121,10 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
       break;
     }
     if (options.until == Until::Allocated) {
-      bool busy = std::any_of(tasks.begin(), tasks.end(), [](auto& r) {
-        return r.task.state == TaskState::Announced;
-      });
-      bool waiting = std::any_of(tasks.begin(), tasks.end(), [](auto& r) {
-        return r.task.state == TaskState::Queued;
-      });
+      bool busy = std::any_of(tasks.begin(), tasks.end(),
+                              [](auto& r) { return r.task.state == TaskState::Announced; });
+      bool waiting = std::any_of(tasks.begin(), tasks.end(),
+                                 [](auto& r) { return r.task.state == TaskState::Queued; });
       // Done when nothing waits, or what waits was not announced again for a whole step.
       if (!busy && (!waiting || allocator.auctions_held() == auctions_seen)) break;
       auctions_seen = allocator.auctions_held();
@@ -122,7 +134,8 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
 
   result.auctions = allocator.recent_auctions(SIZE_MAX);
   std::map<TaskId, TaskRecord> records;
-  for (auto& r : allocator.tasks()) records.emplace(r.task.id, r);
+  for (auto& r : allocator.tasks())
+    records.emplace(r.task.id, r);
   Totals& totals = result.totals;
   totals.steps = end;
   for (const ScenarioTask& spec : s.tasks) {
@@ -161,7 +174,7 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   totals.messages = bus.delivered();
   allocator.remove_observer(&observer);
   allocator.shutdown(false);
-  backend.halt();
+  backend.stop(Duration{0}, [] {});
   return result;
 }
 

@@ -11,10 +11,11 @@
 #include <ctime>
 #include <nlohmann/json.hpp>
 
+#include "base/files.hpp"
 #include "daemon/api/json.hpp"
+#include "daemon/api/token.hpp"
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/robocleand.hpp"
-#include "daemon/service/token.hpp"
 
 namespace roboclean::service {
 namespace {
@@ -119,7 +120,7 @@ int Daemon::run() {
 }
 
 Result<void> Daemon::start() {
-  apply_log_levels(config_.log);
+  apply_log_levels(config_.log.level, config_.log.components);
   info_.started = executor_.now();
   info_.version = "0.1.0";
   info_.backend = config::to_string(config_.backend);
@@ -130,13 +131,13 @@ Result<void> Daemon::start() {
   auto store = store::open_sqlite_store(config_.state_dir + "/roboclean.db");
   if (!store) return std::unexpected(store.error());
   store_ = std::move(*store);
-  auto token = ensure_api_token(config_.api.token_file);
+  auto token = api::ensure_api_token(config_.api.token_file);
   if (!token) return std::unexpected(token.error());
 
   auto backend = make_backend(executor_, config_);
   if (!backend) return std::unexpected(backend.error());
   backend_ = std::move(*backend);
-  metered_ = std::make_unique<MeteredBackend>(*backend_.backend, metrics_);
+  metered_ = std::make_unique<MeteredBackend>(*backend_, metrics_);
   auto changes = store_->zone_changes();
   if (!changes) return std::unexpected(changes.error());
   auto fleet = make_fleet(executor_, *metered_, config_, effective_zones(config_.zones, *changes));
@@ -146,7 +147,7 @@ Result<void> Daemon::start() {
   fleet_.control->add_observer(recorder_.get());
   intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
   if (auto ok = intake_->init(); !ok) return ok;
-  backend_.start();
+  metered_->start();
   fleet_.start();
   auto restored = intake_->restore();
   if (!restored) return std::unexpected(restored.error());
@@ -155,11 +156,12 @@ Result<void> Daemon::start() {
                                             ? config_.simulator.adhoc
                                             : config::AdhocGenerator{});
   size_t caught_up = planner_->catch_up(*store_);
-  auto sensors = make_sensors(executor_, *fleet_.control, executor_, config_, backend_.world,
-                              [this](const TaskRequest& r) { return intake_->submit(r); });
+  auto sensors =
+      make_sensors(executor_, *fleet_.control, executor_, config_, metered_->floor_view(),
+                   [this](const TaskRequest& r) { return intake_->submit(r); });
   if (!sensors) return std::unexpected(sensors.error());
   sensors_ = std::move(*sensors);
-  sensors_->on_hit_handled([this](const daemon::HandledHit& h) { record_alert(h); });
+  sensors_->on_hit_handled([this](const service::HandledHit& h) { record_alert(h); });
   sensors_->start();
   info_.sensors = [this] { return sensors_->status(); };
 
@@ -189,7 +191,7 @@ Result<void> Daemon::start() {
   return {};
 }
 
-void Daemon::record_alert(const daemon::HandledHit& h) {
+void Daemon::record_alert(const service::HandledHit& h) {
   auto stored = intake_->record_alert(h.hit, h.decision.task);
   if (!stored) {
     log_->error("allergen alert from {} not stored: {}", h.hit.sensor, stored.error().message);
@@ -272,7 +274,7 @@ void Daemon::reload() {
   next.seed = config_.seed;
   next.sensors = config_.sensors;
 
-  apply_log_levels(next.log);
+  apply_log_levels(next.log.level, next.log.components);
   // Zones of the config: new and changed ones are added; ones dropped from the config go unless
   // tasks still need them.
   for (const auto& z : next.zones) {
@@ -320,32 +322,16 @@ void Daemon::shutdown() {
   http_->begin_shutdown();
   planner_->stop();
   recorder_->record("stopping", {{"send_robots_home", config_.send_robots_home_on_stop}});
-  size_t robots = fleet_.control->robots().size();
   uint64_t commands_before = metered_->completed_commands();
   fleet_.shutdown(config_.send_robots_home_on_stop);
-  if (!config_.send_robots_home_on_stop || robots == 0) {
-    finish_shutdown();
-    return;
-  }
-  // Wait (boundedly) for the go-home commands to be answered before the backend goes away.
-  auto give_up = executor_.now() + Duration(5000);
-  auto check = std::make_shared<std::function<void()>>();
-  *check = [this, robots, commands_before, give_up, check] {
-    if (metered_->completed_commands() - commands_before >= robots || executor_.now() >= give_up) {
-      log_->info("{} of {} robots answered the go-home command",
-                 metered_->completed_commands() - commands_before, robots);
-      *check = nullptr;  // breaks the self-reference
-      finish_shutdown();
-      return;
+  // The backend answers the go-home commands (boundedly) before it goes away.
+  metered_->stop(Duration(5000), [this, commands_before] {
+    if (config_.send_robots_home_on_stop) {
+      log_->info("{} robots answered the go-home command",
+                 metered_->completed_commands() - commands_before);
     }
-    executor_.schedule_after(Duration(20), *check);
-  };
-  (*check)();
-}
-
-void Daemon::finish_shutdown() {
-  if (backend_.halt) backend_.halt();
-  executor_.stop();
+    executor_.stop();
+  });
 }
 
 }  // namespace roboclean::service

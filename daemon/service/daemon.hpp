@@ -5,14 +5,14 @@
 #include <memory>
 #include <thread>
 
+#include "base/logging.hpp"
+#include "base/real_executor.hpp"
 #include "daemon/api/controller.hpp"
 #include "daemon/api/event_hub.hpp"
 #include "daemon/api/http_api.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/config/config_load.hpp"
-#include "daemon/real_executor.hpp"
 #include "daemon/service/fleet_recorder.hpp"
-#include "daemon/service/logging.hpp"
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/planner.hpp"
 #include "daemon/service/task_intake.hpp"
@@ -36,9 +36,8 @@ class Daemon {
   Result<void> start();
   void reload();
   void shutdown();
-  void finish_shutdown();
   void heartbeat();
-  void record_alert(const daemon::HandledHit& hit);
+  void record_alert(const service::HandledHit& hit);
   std::string status_line() const;
   void notify(const std::string& message) const;
   void signal_loop();
@@ -50,7 +49,7 @@ class Daemon {
   api::Metrics metrics_;
   api::EventHub hub_;
   std::unique_ptr<store::Store> store_;
-  Backend backend_;
+  std::unique_ptr<RobotBackend> backend_;
   std::unique_ptr<MeteredBackend> metered_;
   Fleet fleet_;
   std::unique_ptr<FleetRecorder> recorder_;
@@ -59,7 +58,7 @@ class Daemon {
   api::ServiceInfo info_;
   std::unique_ptr<api::Controller> controller_;
   std::unique_ptr<api::HttpApi> http_;
-  std::unique_ptr<daemon::AllergenPipeline> sensors_;
+  std::unique_ptr<service::AllergenPipeline> sensors_;
   Duration heartbeat_period_{5000};
   bool watchdog_ = false;
   bool stopping_ = false;

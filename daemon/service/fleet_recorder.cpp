@@ -2,8 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/logging.hpp"
 #include "daemon/api/json.hpp"
-#include "daemon/service/logging.hpp"
 
 namespace roboclean::service {
 

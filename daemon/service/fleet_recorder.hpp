@@ -8,8 +8,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "agents/executor.hpp"
 #include "agents/fleet.hpp"
+#include "base/executor.hpp"
 #include "daemon/api/event_hub.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/store/store.hpp"

@@ -14,6 +14,10 @@ class MeteredBackend final : public RobotBackend {
  public:
   MeteredBackend(RobotBackend& inner, api::Metrics& metrics) : inner_(inner), metrics_(metrics) {}
 
+  void start() override { inner_.start(); }
+  void stop(Duration grace, StoppedCallback stopped) override {
+    inner_.stop(grace, std::move(stopped));
+  }
   void discover(DiscoverCallback done) override { inner_.discover(std::move(done)); }
   void query_status(RobotId robot, StatusCallback done) override {
     auto t0 = std::chrono::steady_clock::now();
@@ -26,8 +30,8 @@ class MeteredBackend final : public RobotBackend {
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override {
     inner_.clean_zone(robot, zone, counted(std::move(done)));
   }
-  void stop(RobotId robot, CommandCallback done) override {
-    inner_.stop(robot, counted(std::move(done)));
+  void stop_cleaning(RobotId robot, CommandCallback done) override {
+    inner_.stop_cleaning(robot, counted(std::move(done)));
   }
   void pause(RobotId robot, CommandCallback done) override {
     inner_.pause(robot, counted(std::move(done)));
@@ -41,6 +45,7 @@ class MeteredBackend final : public RobotBackend {
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
   }
+  FloorView* floor_view() override { return inner_.floor_view(); }
   // Commands answered so far (either way); read on the executor.
   uint64_t completed_commands() const { return completed_; }
 

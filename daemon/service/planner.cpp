@@ -22,31 +22,6 @@ void Planner::stop() {
   alive_ = std::make_shared<bool>(true);
 }
 
-TimePoint Planner::next_occurrence(TimePoint now, int32_t minutes) {
-  std::time_t t = std::chrono::system_clock::to_time_t(now);
-  std::tm local{};
-  localtime_r(&t, &local);
-  local.tm_hour = minutes / 60;
-  local.tm_min = minutes % 60;
-  local.tm_sec = 0;
-  local.tm_isdst = -1;
-  for (int day = 0; day < 3; ++day) {
-    std::tm candidate = local;
-    candidate.tm_mday += day;
-    std::time_t c = std::mktime(&candidate);
-    auto tp = std::chrono::time_point_cast<Duration>(std::chrono::system_clock::from_time_t(c));
-    if (tp > now) return tp;
-  }
-  return now + std::chrono::hours(24);
-}
-
-TimePoint Planner::last_occurrence(TimePoint now, int32_t minutes) {
-  // The next one after a day ago, stepped back a day if it is still ahead (DST-safe enough:
-  // mktime normalises the wall-clock time).
-  TimePoint next = next_occurrence(now - std::chrono::hours(24), minutes);
-  return next <= now ? next : next - std::chrono::hours(24);
-}
-
 Result<TaskRecord> Planner::make(const config::ScheduleEntry& e, TimePoint when, bool late) {
   auto zones = fleet_.zones();
   const Zone* z = find_zone(zones, e.zone);
@@ -63,7 +38,7 @@ size_t Planner::catch_up(store::Store& store) {
   size_t made = 0;
   for (const auto& e : schedule_) {
     for (int32_t minutes : e.minutes) {
-      TimePoint when = last_occurrence(now, minutes);
+      TimePoint when = last_time_of_day(now, minutes);
       if (when + e.deadline <= now) continue;  // too late to be of use: it stays missed
       auto zones = fleet_.zones();
       const Zone* z = find_zone(zones, e.zone);
@@ -111,7 +86,7 @@ void Planner::configure(const std::vector<config::ScheduleEntry>& schedule,
 
 void Planner::arm(size_t entry, size_t time) {
   std::weak_ptr<bool> alive = alive_;
-  TimePoint when = next_occurrence(executor_.now(), schedule_[entry].minutes[time]);
+  TimePoint when = next_time_of_day(executor_.now(), schedule_[entry].minutes[time]);
   timers_.push_back(executor_.schedule_at(when, [this, alive, entry, time, when] {
     if (alive.expired()) return;
     if (auto r = make(schedule_[entry], when, false); !r) {

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 #include "daemon/config/config.hpp"
 #include "daemon/service/task_intake.hpp"
 #include "daemon/store/store.hpp"
@@ -29,11 +29,6 @@ class Planner {
   // After a restart: makes each scheduled task whose time passed while robocleand was down and
   // whose deadline is still ahead, unless the store shows it was made. Returns how many.
   size_t catch_up(store::Store& store);
-
-  // The next local time of day `minutes` after `now` (exposed for tests).
-  static TimePoint next_occurrence(TimePoint now, int32_t minutes);
-  // The latest one at or before `now`.
-  static TimePoint last_occurrence(TimePoint now, int32_t minutes);
 
  private:
   void arm(size_t entry, size_t time);

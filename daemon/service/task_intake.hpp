@@ -8,16 +8,17 @@
 #include <string>
 #include <string_view>
 
-#include "agents/executor.hpp"
 #include "agents/fleet.hpp"
+#include "base/executor.hpp"
+#include "base/logging.hpp"
 #include "daemon/api/metrics.hpp"
-#include "daemon/service/logging.hpp"
+#include "daemon/api/service_port.hpp"
 #include "daemon/store/store.hpp"
 #include "nir_sensor/link/allergen_detector.hpp"
 
 namespace roboclean::service {
 
-class TaskIntake {
+class TaskIntake final : public api::TaskIntakePort {
  public:
   TaskIntake(Executor& executor, FleetControl& fleet, store::Store& store, api::Metrics& metrics);
 
@@ -25,11 +26,11 @@ class TaskIntake {
   Result<void> init();
   // Submits and stores; Errc::NotFound for an unknown zone, Errc::Io when the store fails
   // (then the fleet forgets the task again).
-  Result<TaskRecord> submit(TaskRequest request);
+  Result<TaskRecord> submit(TaskRequest request) override;
   // Announces the stored unfinished tasks again, with their ids; returns how many.
   Result<size_t> restore();
   // "clean next to the coffee roaster" -> a task for the zone with that alias.
-  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority);
+  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority) override;
   // Stores the alert for a sensor's hit and the task it caused (submitted through submit(), or
   // none); counts it.
   Result<store::AllergenAlert> record_alert(const nir::AllergenHit& hit,

@@ -5,7 +5,7 @@
 #include "agents/allocator_agent.hpp"
 #include "agents/bid_strategy.hpp"
 #include "agents/in_process_bus.hpp"
-#include "daemon/service/logging.hpp"
+#include "base/logging.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
@@ -34,7 +34,8 @@ neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config) {
   return c;
 }
 
-Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config) {
+Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
+                                                   const config::DaemonConfig& config) {
   if (config.backend == config::BackendKind::Simulator) {
     auto world = std::make_unique<sim::SimWorld>(*config.factory_map, config.simulator.rates);
     for (const auto& spill : config.simulator.spills) {
@@ -46,12 +47,9 @@ Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& con
     }
     Duration step = config.simulator.step_period.value_or(
         Duration(std::max<int32_t>(1, config.factory_map->step_ms)));
-    auto sim = std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);
-    sim::SimulatorBackend* raw = sim.get();
-    return Backend{std::move(sim), [raw] { raw->start(); }, [raw] { raw->halt(); }, &raw->world()};
+    return std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);
   }
-  auto neato = std::make_unique<neato::NeatoBackend>(executor, neato_config(config));
-  return Backend{std::move(neato), [] {}, [] {}, nullptr};
+  return std::make_unique<neato::NeatoBackend>(executor, neato_config(config));
 }
 
 Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
@@ -77,15 +75,15 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
                [raw](bool home) { raw->shutdown(home); }, kind};
 }
 
-Result<std::unique_ptr<daemon::AllergenPipeline>> make_sensors(
+Result<std::unique_ptr<service::AllergenPipeline>> make_sensors(
     Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
-    sim::SimWorld* world, AllergenTasks::Submit submit) {
-  daemon::AllergenPipelineConfig pc;
+    FloorView* floor, AllergenTasks::Submit submit) {
+  service::AllergenPipelineConfig pc;
   pc.sensors = config.sensors;
   pc.log_path = config.logs_dir + "/allergens.jsonl";
   pc.submit = std::move(submit);
   pc.log = [log = logger("sensors")](const std::string& line) { log->info("{}", line); };
-  return daemon::AllergenPipeline::create(executor, fleet, clock, std::move(pc), world);
+  return service::AllergenPipeline::create(executor, fleet, clock, std::move(pc), floor);
 }
 
 }  // namespace roboclean::service

@@ -7,26 +7,20 @@
 #include <vector>
 
 #include "agents/bus.hpp"
-#include "agents/executor.hpp"
 #include "agents/fleet.hpp"
 #include "agents/robot_backend.hpp"
-#include "daemon/allergen_pipeline.hpp"
+#include "base/executor.hpp"
 #include "daemon/config/config.hpp"
+#include "daemon/service/allergen_pipeline.hpp"
 #include "neato_client/neato_config.hpp"
 
 namespace roboclean::service {
 
-struct Backend {
-  std::unique_ptr<RobotBackend> backend;
-  std::function<void()> start;  // begin stepping the simulation / connecting to the cloud
-  std::function<void()> halt;
-  sim::SimWorld* world = nullptr;  // the simulated factory (simulator only)
-};
-
 // The Neato client's settings from the config (secrets included: never log the result).
 neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config);
 // The simulator on the config's map, or the Neato cloud client (libcurl: curl_global_init first).
-Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& config);
+Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
+                                                   const config::DaemonConfig& config);
 
 struct Fleet {
   std::unique_ptr<Bus> bus;
@@ -42,9 +36,9 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
                          const config::DaemonConfig& config, std::vector<Zone> zones);
 
 // The allergen pipeline of the configured sensors (not started), its log in the logs directory,
-// tasks through `submit`. @p world: the simulated factory emulated sensors look at, or null.
-Result<std::unique_ptr<daemon::AllergenPipeline>> make_sensors(
+// tasks through `submit`. @p floor: the simulated floor emulated sensors look at, or null.
+Result<std::unique_ptr<service::AllergenPipeline>> make_sensors(
     Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
-    sim::SimWorld* world, AllergenTasks::Submit submit);
+    FloorView* floor, AllergenTasks::Submit submit);
 
 }  // namespace roboclean::service

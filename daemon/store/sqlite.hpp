@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::store {
 

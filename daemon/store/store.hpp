@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "agents/fleet.hpp"
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::store {
 

@@ -9,9 +9,9 @@
 #include <set>
 #include <string>
 
-#include "agents/result.hpp"
 #include "agents/task.hpp"
-#include "agents/time.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::nir {
 

@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "nir_sensor/link/system_clock.hpp"
+#include "nir_sensor/link/poll_timeout.hpp"
 
 namespace roboclean::nir {
 namespace {
@@ -288,7 +288,7 @@ Result<void> BleUartTransport::open_once() {
     connected_ = connected;
     resolved_ = resolved;
   }
-  auto deadline = clock_.now() + config_.connect_timeout;
+  auto deadline = clock_.steady_now() + config_.connect_timeout;
   auto device = sdbus::createProxy(*bus_, kBluez, found.device);
   for (int attempt = 1; !connected; ++attempt) {
     try {
@@ -321,7 +321,7 @@ Result<void> BleUartTransport::open_once() {
       }
       if (!found.write_char.empty() && !found.notify_char.empty()) break;
     }
-    if (clock_.now() >= deadline) {
+    if (clock_.steady_now() >= deadline) {
       return fail(Errc::Timeout,
                   fmt::format("{}: {} within {} ms", describe(),
                               ok ? "UART service " + config_.service_uuid + " not found"
@@ -398,7 +398,7 @@ Result<void> BleUartTransport::write(std::span<const uint8_t> bytes) {
   return {};
 }
 
-Result<size_t> BleUartTransport::read(std::span<uint8_t> out, TimePoint deadline) {
+Result<size_t> BleUartTransport::read(std::span<uint8_t> out, SteadyTime deadline) {
   std::unique_lock lock(mutex_);
   for (;;) {
     if (!open_) {

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <string>
 
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 #include "nir_sensor/link/transport.hpp"
 
 namespace sdbus {
@@ -47,7 +47,7 @@ class BleUartTransport final : public Transport {
   void close() override;
   bool is_open() const override;
   Result<void> write(std::span<const uint8_t> bytes) override;
-  Result<size_t> read(std::span<uint8_t> out, TimePoint deadline) override;
+  Result<size_t> read(std::span<uint8_t> out, SteadyTime deadline) override;
   uint64_t session() const override { return session_; }
   std::string describe() const override { return "ble " + config_.device_address; }
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <thread>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "nir_sensor/link/nirone_emulator.hpp"
 
 namespace roboclean::nir {

@@ -12,7 +12,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "nir_sensor/link/system_clock.hpp"
+#include "nir_sensor/link/poll_timeout.hpp"
 
 namespace roboclean::nir {
 namespace {
@@ -73,7 +73,7 @@ Result<void> FdTransport::write(std::span<const uint8_t> bytes) {
   return {};
 }
 
-Result<size_t> FdTransport::read(std::span<uint8_t> out, TimePoint deadline) {
+Result<size_t> FdTransport::read(std::span<uint8_t> out, SteadyTime deadline) {
   if (fd_ < 0) return fail(Errc::Transport, describe() + ": not open");
   if (out.empty()) return size_t{0};
   for (;;) {

@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 #include "nir_sensor/link/transport.hpp"
 
 namespace roboclean::nir {
@@ -21,7 +21,7 @@ class FdTransport : public Transport {
   void close() override;
   bool is_open() const override { return fd_ >= 0; }
   Result<void> write(std::span<const uint8_t> bytes) override;
-  Result<size_t> read(std::span<uint8_t> out, TimePoint deadline) override;
+  Result<size_t> read(std::span<uint8_t> out, SteadyTime deadline) override;
   uint64_t session() const override { return session_; }
 
  protected:

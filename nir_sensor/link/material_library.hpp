@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::nir {
 

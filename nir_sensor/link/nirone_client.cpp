@@ -80,7 +80,7 @@ Result<void> NironeClient::discard_pending() {
   std::array<uint8_t, 256> buf{};
   rx_.clear();
   for (int i = 0; i < 64; ++i) {
-    auto n = transport_.read(buf, clock_.now() - Duration{1});
+    auto n = transport_.read(buf, clock_.steady_now() - Duration{1});
     if (!n && n.error().code == Errc::Transport) return std::unexpected(n.error());
     if (!n || *n == 0) break;
   }
@@ -92,7 +92,7 @@ Result<void> NironeClient::send(const std::string& cmd) {
   return transport_.write({reinterpret_cast<const uint8_t*>(line.data()), line.size()});
 }
 
-Result<std::string> NironeClient::read_line(TimePoint deadline) {
+Result<std::string> NironeClient::read_line(SteadyTime deadline) {
   for (;;) {
     // Lines end with CR; LF is ignored, so "\r\n" and a bare "\n" both work; empty lines skip.
     while (!rx_.empty() && (rx_[0] == '\n' || rx_[0] == '\r'))
@@ -114,7 +114,7 @@ Result<std::string> NironeClient::read_line(TimePoint deadline) {
   }
 }
 
-Result<std::vector<uint8_t>> NironeClient::read_exact(size_t count, TimePoint deadline) {
+Result<std::vector<uint8_t>> NironeClient::read_exact(size_t count, SteadyTime deadline) {
   std::vector<uint8_t> out;
   out.reserve(count);
   size_t from_rx = std::min(count, rx_.size());
@@ -140,7 +140,7 @@ Result<std::string> NironeClient::command(const std::string& cmd, Duration timeo
   // session has to be configured first.
   if (auto d = discard_pending(); !d) return failed<std::string>(d.error());
   if (auto s = send(cmd); !s) return failed<std::string>(s.error());
-  auto line = read_line(clock_.now() + timeout);
+  auto line = read_line(clock_.steady_now() + timeout);
   if (!line) {
     return failed<std::string>(
         Error{line.error().code, fmt::format("{} (command '{}')", line.error().message, cmd)});
@@ -239,7 +239,7 @@ Result<RawScan> NironeClient::scan(bool lamp_on) {
   RawScan out;
   out.lamp_on = lamp_on;
   auto ready = [&]() -> Result<void> {
-    auto deadline = clock_.now() + measurement_time_ + config_.scan_margin;
+    auto deadline = clock_.steady_now() + measurement_time_ + config_.scan_margin;
     auto line = command("XM", config_.scan_margin + measurement_time_);
     // Progress chatter before the ready line is skipped, always within the same deadline.
     while (line && line->find("Measurement ready") == std::string::npos) {
@@ -257,7 +257,7 @@ Result<RawScan> NironeClient::scan(bool lamp_on) {
   // A stray LF here would shift every float of the block.
   if (auto d = discard_pending(); !d) return failed<RawScan>(d.error());
   if (auto s = send(fmt::format("Xm0,{}", n)); !s) return failed<RawScan>(s.error());
-  auto block = read_exact(4 * n, clock_.now() + config_.data_timeout);
+  auto block = read_exact(4 * n, clock_.steady_now() + config_.data_timeout);
   if (!block) return failed<RawScan>(block.error());
   out.values.resize(n);
   for (size_t i = 0; i < n; ++i) {

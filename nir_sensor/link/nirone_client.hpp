@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "agents/executor.hpp"
-#include "agents/result.hpp"
+#include "base/executor.hpp"
+#include "base/result.hpp"
 #include "nir_sensor/link/transport.hpp"
 
 namespace roboclean::nir {
@@ -80,8 +80,8 @@ class NironeClient {
 
  private:
   Result<void> configure();
-  Result<std::string> read_line(TimePoint deadline);
-  Result<std::vector<uint8_t>> read_exact(size_t count, TimePoint deadline);
+  Result<std::string> read_line(SteadyTime deadline);
+  Result<std::vector<uint8_t>> read_exact(size_t count, SteadyTime deadline);
   Result<void> send(const std::string& cmd);
   Result<void> discard_pending();
   template <class T>

@@ -23,7 +23,7 @@ ReconnectingTransport::ReconnectingTransport(std::unique_ptr<Transport> inner, c
 
 Result<void> ReconnectingTransport::open() {
   if (inner_->is_open()) return {};
-  auto now = clock_.now();
+  auto now = clock_.steady_now();
   if (now < next_attempt_) {
     return fail(Errc::Offline, fmt::format("{}: reconnecting in {} ms (after {} failures): {}",
                                            describe(), (next_attempt_ - now).count(),
@@ -35,7 +35,7 @@ Result<void> ReconnectingTransport::open() {
     return r;
   }
   last_error_ = r.error();
-  next_attempt_ = clock_.now() + backoff_.next();
+  next_attempt_ = clock_.steady_now() + backoff_.next();
   return r;
 }
 
@@ -46,7 +46,7 @@ void ReconnectingTransport::close() {
 void ReconnectingTransport::note_loss(const Error& e) {
   if (e.code != Errc::Transport || inner_->is_open()) return;
   last_error_ = e;
-  next_attempt_ = clock_.now();  // first retry at once; failures then back off
+  next_attempt_ = clock_.steady_now();  // first retry at once; failures then back off
 }
 
 Result<void> ReconnectingTransport::write(std::span<const uint8_t> bytes) {
@@ -56,7 +56,7 @@ Result<void> ReconnectingTransport::write(std::span<const uint8_t> bytes) {
   return r;
 }
 
-Result<size_t> ReconnectingTransport::read(std::span<uint8_t> out, TimePoint deadline) {
+Result<size_t> ReconnectingTransport::read(std::span<uint8_t> out, SteadyTime deadline) {
   if (auto o = open(); !o) return std::unexpected(o.error());
   auto r = inner_->read(out, deadline);
   if (!r) note_loss(r.error());

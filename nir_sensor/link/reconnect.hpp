@@ -5,7 +5,7 @@
 #include <memory>
 #include <random>
 
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 #include "nir_sensor/link/transport.hpp"
 
 namespace roboclean::nir {
@@ -45,11 +45,11 @@ class ReconnectingTransport final : public Transport {
   void close() override;
   bool is_open() const override { return inner_->is_open(); }
   Result<void> write(std::span<const uint8_t> bytes) override;
-  Result<size_t> read(std::span<uint8_t> out, TimePoint deadline) override;
+  Result<size_t> read(std::span<uint8_t> out, SteadyTime deadline) override;
   uint64_t session() const override { return inner_->session(); }
   std::string describe() const override { return inner_->describe(); }
 
-  TimePoint next_attempt() const { return next_attempt_; }
+  SteadyTime next_attempt() const { return next_attempt_; }
   int failures() const { return backoff_.failures(); }
   Transport& inner() { return *inner_; }
 
@@ -59,7 +59,7 @@ class ReconnectingTransport final : public Transport {
   std::unique_ptr<Transport> inner_;
   const Clock& clock_;
   Backoff backoff_;
-  TimePoint next_attempt_{};
+  SteadyTime next_attempt_{};
   Error last_error_;
 };
 

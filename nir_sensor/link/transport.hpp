@@ -6,8 +6,8 @@
 #include <span>
 #include <string>
 
-#include "agents/result.hpp"
-#include "agents/time.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 
 namespace roboclean::nir {
 
@@ -28,9 +28,10 @@ class Transport {
   virtual bool is_open() const = 0;
   /// Writes every byte or fails.
   virtual Result<void> write(std::span<const uint8_t> bytes) = 0;
-  /// Reads at least one byte and at most out.size(), waiting until @p deadline at the latest.
+  /// Reads at least one byte and at most out.size(), waiting until @p deadline (monotonic) at
+  /// the latest.
   /// A deadline in the past only returns what is already buffered.
-  virtual Result<size_t> read(std::span<uint8_t> out, TimePoint deadline) = 0;
+  virtual Result<size_t> read(std::span<uint8_t> out, SteadyTime deadline) = 0;
   /// Counts successful opens, so a client can tell that it must re-send its configuration.
   virtual uint64_t session() const = 0;
   /// For logs and errors: "tty /dev/ttyACM0", "ble AA:BB:...".

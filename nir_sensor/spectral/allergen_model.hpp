@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "nir_sensor/spectral/pca_lda.hpp"
 #include "nir_sensor/spectral/preprocess.hpp"
 #include "nir_sensor/spectral/spectra_csv.hpp"

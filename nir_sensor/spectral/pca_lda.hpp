@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::nir {
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "nir_sensor/spectral/savgol.hpp"
 #include "nir_sensor/spectral/spectrum.hpp"
 

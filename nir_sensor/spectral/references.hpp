@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "agents/result.hpp"
-#include "agents/time.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
 #include "nir_sensor/spectral/spectrum.hpp"
 
 namespace roboclean::nir {

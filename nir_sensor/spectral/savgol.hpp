@@ -3,7 +3,7 @@
 
 #include <Eigen/Dense>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::nir {
 

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 #include "nir_sensor/spectral/spectrum.hpp"
 
 namespace roboclean::nir {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::nir {
 

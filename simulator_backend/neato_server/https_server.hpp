@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "agents/result.hpp"
+#include "base/result.hpp"
 
 namespace roboclean::sim {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "agents/executor.hpp"
 #include "agents/zone.hpp"
+#include "base/executor.hpp"
 #include "simulator_backend/neato_server/https_server.hpp"
 #include "simulator_backend/neato_server/tls_certs.hpp"
 #include "simulator_backend/simulator_backend.hpp"

@@ -8,7 +8,7 @@
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "agents/virtual_executor.hpp"
+#include "base/virtual_executor.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean {
@@ -157,6 +157,35 @@ TEST_F(ContractNet, SilentBidderCountsAsRefusalAfterTheTimeout) {
   EXPECT_EQ(ledger_.auctions[0].closed - before, seconds(2));  // the bid timeout
   EXPECT_FALSE(ledger_.auctions[0].bids[1].value);             // robot 2: no bid
   EXPECT_EQ(record(t).robot, 1);
+}
+
+// Polls, bid timeouts and runs are timed on the monotonic clock: a step of the wall clock an hour
+// back (NTP, an operator) must not stall them for an hour.
+TEST_F(ContractNet, PollingAndAuctionsCarryOnWhenTheWallClockStepsBackAnHour) {
+  build();
+  TaskId first = submit(1);
+  run(20);
+  ASSERT_EQ(record(first).task.state, TaskState::Running);
+  ex_.step_wall(-std::chrono::hours(1));
+  // Polling: the agents notice a robot going away and the running task finish.
+  ASSERT_TRUE(world().set_online(3, false));
+  run(10);
+  auto robots = allocator_->robots();
+  auto three = std::find_if(robots.begin(), robots.end(), [](auto& r) { return r.id == 3; });
+  ASSERT_NE(three, robots.end());
+  EXPECT_EQ(three->agent, AgentState::Unallocated) << "robot 3's agent never polled again";
+  // Auctions: a silent bidder's timeout still closes the auction after the bid timeout.
+  bus_.set_filter(
+      [](const Message& m) { return m.sender == 2 && m.performative == Performative::Propose; });
+  TimePoint before = ex_.now();
+  TaskId second = submit(3);
+  run(5);
+  ASSERT_EQ(ledger_.auctions.size(), 2U);
+  EXPECT_EQ(ledger_.auctions[1].closed - before, seconds(2));
+  EXPECT_TRUE(record(second).robot);
+  bus_.set_filter(nullptr);
+  run(2000);
+  expect_all_done_once();
 }
 
 TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {

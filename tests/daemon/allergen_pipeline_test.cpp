@@ -2,7 +2,7 @@
 // cleans a zone whose cells carry peanut flour; its emulated NIRONE (on a pty, through the real
 // NironeClient, SensorStation and the config/nir model) sees the powder; after M positives the
 // hit is in the JSON-lines log and an allergen task for that zone is in the allocator, once.
-#include "daemon/allergen_pipeline.hpp"
+#include "daemon/service/allergen_pipeline.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -16,11 +16,11 @@
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "daemon/real_executor.hpp"
-#include "nir_sensor/link/system_clock.hpp"
+#include "base/clock.hpp"
+#include "base/real_executor.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
-namespace roboclean::daemon {
+namespace roboclean::service {
 namespace {
 
 using std::chrono::milliseconds;
@@ -68,7 +68,7 @@ class AllergenEndToEnd : public ::testing::Test {
 
   // Builds the pipeline, then runs the executor on its own thread.
   void start() {
-    AllergenSensorConfig s;
+    nir::AllergenSensorConfig s;
     s.name = "nir-r1";
     s.robot = RobotId{1};
     s.model_path = ROBOCLEAN_SOURCE_DIR "/config/nir/allergen-model.json";
@@ -88,7 +88,7 @@ class AllergenEndToEnd : public ::testing::Test {
       std::lock_guard lock(lines_mutex_);
       lines_.push_back(line);
     };
-    auto p = AllergenPipeline::create(ex_, *allocator_, clock_, pc, &backend_->world());
+    auto p = AllergenPipeline::create(ex_, *allocator_, clock_, pc, backend_->floor_view());
     ASSERT_TRUE(p) << p.error().message;
     pipeline_ = std::move(*p);
     pipeline_->on_hit_handled([this](const HandledHit& h) {
@@ -155,7 +155,7 @@ class AllergenEndToEnd : public ::testing::Test {
   }
 
   RealExecutor ex_;
-  nir::SystemClock clock_;
+  SystemClock clock_;
   InProcessBus bus_{ex_};
   std::unique_ptr<sim::SimulatorBackend> backend_;
   std::unique_ptr<AllocatorAgent> allocator_;
@@ -207,7 +207,7 @@ TEST_F(AllergenEndToEnd, PeanutFlourInAZoneBecomesOneAllergenTask) {
   EXPECT_EQ(logged[0]["robot"], 1);
   EXPECT_EQ(logged[0]["zone"], 1);
 
-  auto c = pipeline_->status().at(0).counters;
+  auto c = pipeline_->status().at(0);
   EXPECT_EQ(c.errors, 0u);
   EXPECT_GE(c.references, 1u);
   for (const HandledHit& h : handled_) {
@@ -228,7 +228,7 @@ TEST_F(AllergenEndToEnd, AllergenFreePowderMakesNoTask) {
   start();
   TaskId t = clean(2);
   ASSERT_TRUE(wait_done(t, std::chrono::seconds(8)));
-  auto c = pipeline_->status().at(0).counters;
+  auto c = pipeline_->status().at(0);
   EXPECT_TRUE(allergen_tasks().empty());
   ex_.stop();
   EXPECT_TRUE(handled_.empty());
@@ -240,4 +240,4 @@ TEST_F(AllergenEndToEnd, AllergenFreePowderMakesNoTask) {
 }
 
 }  // namespace
-}  // namespace roboclean::daemon
+}  // namespace roboclean::service

@@ -61,7 +61,7 @@ TEST(Config, ShippedSimulatorExampleLoads) {
   ASSERT_EQ(c->sensors.size(), 3u);
   const auto& s = c->sensors[0];
   EXPECT_EQ(s.name, "nir-robot-1");
-  EXPECT_EQ(s.transport, roboclean::daemon::SensorTransport::Emulated);
+  EXPECT_EQ(s.transport, roboclean::nir::SensorTransport::Emulated);
   EXPECT_EQ(s.robot, roboclean::RobotId{1});
   EXPECT_EQ(s.model_path, source("config/nir/allergen-model.json"));
   EXPECT_EQ(s.emulator_library, source("config/nir"));

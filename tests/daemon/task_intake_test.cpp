@@ -11,7 +11,7 @@
 #include "agents/allergen_tasks.hpp"
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
-#include "agents/virtual_executor.hpp"
+#include "base/virtual_executor.hpp"
 #include "daemon/config/config_load.hpp"
 #include "daemon/service/fleet_recorder.hpp"
 #include "daemon/service/planner.hpp"
@@ -155,7 +155,7 @@ TEST_F(TaskIntakeTest, ScheduledTasksMissedWhileDownAreMadeOnceIfTheirDeadlineIs
   ASSERT_TRUE(made);
   ASSERT_EQ(made->size(), 1u);
   EXPECT_EQ(made->front().task.zone, 2);
-  TimePoint when = Planner::last_occurrence(now, missed.minutes[0]);
+  TimePoint when = last_time_of_day(now, missed.minutes[0]);
   EXPECT_LE(now - when, 31min);
   EXPECT_EQ(made->front().task.deadline, when + 2h);
   EXPECT_NE(made->front().note.find("made late"), std::string::npos);
@@ -167,8 +167,8 @@ TEST_F(TaskIntakeTest, ScheduledTasksMissedWhileDownAreMadeOnceIfTheirDeadlineIs
 TEST_F(TaskIntakeTest, OccurrencesOfATimeOfDayAreTheNextAndTheLastOne) {
   const TimePoint now = executor_.now();
   int32_t minutes = local_minutes(now + 90min);
-  TimePoint next = Planner::next_occurrence(now, minutes);
-  TimePoint last = Planner::last_occurrence(now, minutes);
+  TimePoint next = next_time_of_day(now, minutes);
+  TimePoint last = last_time_of_day(now, minutes);
   EXPECT_GT(next, now);
   EXPECT_LE(next - now, 91min);
   EXPECT_LE(last, now);

@@ -1,4 +1,4 @@
-#include "daemon/zones_file.hpp"
+#include "daemon/config/zones_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -6,6 +6,7 @@
 #include <future>
 #include <thread>
 
+#include "base/real_executor.hpp"
 #include "tests/neato_client/test_support.hpp"
 
 namespace roboclean::neato {
@@ -85,10 +86,37 @@ TEST_F(NeatoBackendTest, UnknownRobotIsNotFound) {
   release.set_value();
   NeatoBackend backend(executor, config, transport, env.env());
   std::optional<Result<void>> got;
-  backend.stop(9, [&](Result<void> r) { got = std::move(r); });
+  backend.stop_cleaning(9, [&](Result<void> r) { got = std::move(r); });
   ASSERT_TRUE(executor.pump_until([&] { return got.has_value(); }));
   ASSERT_FALSE(*got);
   EXPECT_EQ(got->error().code, Errc::NotFound);
+}
+
+// stop() calls back once the request in flight is answered, not before; then it takes no work.
+TEST_F(NeatoBackendTest, StopWaitsForTheRequestInFlightThenRefusesNewWork) {
+  RealExecutor loop;
+  loop.start_thread();
+  NeatoBackend backend(loop, config, transport, env.env());
+  std::promise<void> stopped;
+  std::atomic<bool> answered{false};
+  loop.post([&] {
+    backend.query_status(1, [&](Result<RobotStatus>) { answered = true; });  // SLOW: held
+    backend.stop(std::chrono::seconds(60), [&] { stopped.set_value(); });
+  });
+  auto f = stopped.get_future();
+  EXPECT_EQ(f.wait_for(std::chrono::milliseconds(200)), std::future_status::timeout)
+      << "stopped while a request was in flight";
+  release.set_value();
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  EXPECT_TRUE(answered);
+  std::promise<Result<void>> late;
+  loop.post([&] { backend.send_to_base(2, [&](Result<void> r) { late.set_value(r); }); });
+  auto l = late.get_future();
+  ASSERT_EQ(l.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  Result<void> r = l.get();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::Offline);
+  loop.stop();
 }
 
 TEST_F(NeatoBackendTest, EstimatesUseOnlyBaseToZone) {

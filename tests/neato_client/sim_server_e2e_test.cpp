@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "daemon/real_executor.hpp"
+#include "base/real_executor.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "neato_client/signing.hpp"
 #include "simulator_backend/neato_server/neato_server.hpp"
@@ -66,7 +66,7 @@ class SimServerTest : public ::testing::Test {
   void TearDown() override {
     backend.reset();  // closes the client's connections before the server stops
     if (server) server->stop();
-    sim_loop.post([this] { sim->halt(); });
+    sim_loop.post([this] { sim->stop(Duration{0}, [] {}); });
     sim_loop.stop();
   }
   NeatoBackend& make_backend() {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "agents/executor.hpp"
+#include "base/executor.hpp"
 #include "neato_client/http_transport.hpp"
 #include "neato_client/retry.hpp"
 
@@ -81,6 +81,10 @@ struct FakeEnv {
                          std::lock_guard g(mutex);
                          return now;
                        },
+                       [this] {
+                         std::lock_guard g(mutex);
+                         return SteadyTime{now.time_since_epoch()};
+                       },
                        [this](Duration d) {
                          std::lock_guard g(mutex);
                          sleeps.push_back(d);
@@ -97,6 +101,11 @@ struct FakeEnv {
 class PumpExecutor final : public Executor {
  public:
   TimePoint now() const override { return TimePoint{}; }
+  SteadyTime steady_now() const override { return SteadyTime{}; }
+  TimerId schedule_after(Duration, Callback fn) override {
+    post(std::move(fn));
+    return 0;
+  }
   TimerId schedule_at(TimePoint, Callback fn) override {
     post(std::move(fn));
     return 0;

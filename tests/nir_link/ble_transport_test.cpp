@@ -6,9 +6,9 @@
 #include <array>
 #include <thread>
 
+#include "base/clock.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/link/reconnect.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 #include "tests/nir_link/fake_bluez.hpp"
 #include "tests/nir_link/private_bus.hpp"
 
@@ -26,6 +26,7 @@ testing::PrivateBus& bus() {
 struct ManualClock : Clock {
   TimePoint t{Duration{1'000'000}};
   TimePoint now() const override { return t; }
+  SteadyTime steady_now() const override { return SteadyTime{t.time_since_epoch()}; }
 };
 
 class Ble : public ::testing::Test {
@@ -109,7 +110,7 @@ TEST_F(Ble, PersistentConnectFailureIsReportedVerbatimAndBacksOff) {
   backoff_clock.t += Duration{1000};
   ASSERT_FALSE(link.open());  // three more aborts
   EXPECT_EQ(fake.connect_calls(), 6);
-  EXPECT_EQ(link.next_attempt() - backoff_clock.t, Duration{2000});
+  EXPECT_EQ(link.next_attempt() - backoff_clock.steady_now(), Duration{2000});
   backoff_clock.t += Duration{2000};
   auto ok = link.open();
   EXPECT_TRUE(ok) << ok.error().message;
@@ -149,7 +150,7 @@ TEST_F(Ble, RemovedDeviceIsNoticedWithoutTraffic) {
   ASSERT_TRUE(ble.open());
   fake.remove_device();
   std::array<uint8_t, 8> buf{};
-  auto r = ble.read(buf, clock_.now() + Duration{2000});
+  auto r = ble.read(buf, clock_.steady_now() + Duration{2000});
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::Transport);
   EXPECT_NE(r.error().message.find("was removed"), std::string::npos) << r.error().message;
@@ -193,7 +194,7 @@ TEST_F(Ble, BluetoothdRestart) {
   ASSERT_TRUE(client.scan());
   fake.reset();  // org.bluez loses its owner
   std::array<uint8_t, 8> buf{};
-  auto r = ble.read(buf, clock_.now() + Duration{2000});  // woken by NameOwnerChanged
+  auto r = ble.read(buf, clock_.steady_now() + Duration{2000});  // woken by NameOwnerChanged
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::Transport) << r.error().message;
   EXPECT_NE(r.error().message.find("bluetoothd left the bus"), std::string::npos)

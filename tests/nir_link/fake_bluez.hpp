@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "agents/time.hpp"
+#include "base/time.hpp"
 #include "nir_sensor/link/nirone_emulator.hpp"
 
 namespace sdbus {

@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "base/clock.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 
 namespace roboclean::nir {
 namespace {

@@ -21,6 +21,7 @@ namespace {
 struct ManualClock : Clock {
   TimePoint t{Duration{1'000'000}};
   TimePoint now() const override { return t; }
+  SteadyTime steady_now() const override { return SteadyTime{t.time_since_epoch()}; }
 };
 
 TEST(RfcommAddress, ParsesAndRejects) {
@@ -106,7 +107,7 @@ TEST_F(RfcommStream, PeerResetIsLostAndBackoffGrows) {
   ASSERT_FALSE(r1);
   EXPECT_EQ(r1.error().code, Errc::Offline) << r1.error().message;
   EXPECT_EQ(attempts_, 2);
-  EXPECT_EQ(link.next_attempt() - clock.t, Duration{1000});
+  EXPECT_EQ(link.next_attempt() - clock.steady_now(), Duration{1000});
   auto fast = client.scan();  // inside the backoff: fails fast, no connect attempt
   ASSERT_FALSE(fast);
   EXPECT_EQ(fast.error().code, Errc::Offline);
@@ -116,7 +117,7 @@ TEST_F(RfcommStream, PeerResetIsLostAndBackoffGrows) {
   clock.t += Duration{1000};
   ASSERT_FALSE(client.scan());
   EXPECT_EQ(attempts_, 3);
-  EXPECT_EQ(link.next_attempt() - clock.t, Duration{2000});
+  EXPECT_EQ(link.next_attempt() - clock.steady_now(), Duration{2000});
 
   refuse_ = false;
   clock.t += Duration{2000};

@@ -1,7 +1,7 @@
 // SensorStation against the emulator on a real pty, with the real protocol client and the
 // config/nir model: references, calibration, gates, classification, hits, and a loop that keeps
 // going through lost links, junk replies and rejected scans.
-#include "nir_sensor/sensor_station.hpp"
+#include "nir_sensor/station/sensor_station.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <future>
 
+#include "base/clock.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
-#include "nir_sensor/link/system_clock.hpp"
 
 namespace roboclean::nir {
 namespace {
@@ -25,6 +25,7 @@ struct OffsetClock final : Clock {
   SystemClock real;
   std::atomic<int64_t> offset_ms{0};
   TimePoint now() const override { return real.now() + Duration{offset_ms.load()}; }
+  SteadyTime steady_now() const override { return real.steady_now(); }
 };
 
 MaterialLibrary test_library() {

@@ -1,7 +1,7 @@
 # Tests of the spectral pipeline and the allergen classifier (included from tests/CMakeLists.txt).
 roboclean_test(nir_spectral_test
   SOURCES nir_sensor/spectral_test.cpp nir_sensor/allergen_model_test.cpp
-  DEPS roboclean_nir)
+  DEPS roboclean_nir_spectral roboclean_nir_link)
 add_dependencies(nir_spectral_test roboclean)
 
 # Real data: pls's data sets exported once per test run, then scipy's outputs on them. scipy
@@ -23,6 +23,6 @@ set_tests_properties(nir_scipy_reference PROPERTIES
   FIXTURES_SETUP nir_data FIXTURES_REQUIRED nir_pls_data TIMEOUT 60)
 roboclean_test(nir_spectral_data_test
   SOURCES nir_sensor/spectral_data_test.cpp
-  DEPS roboclean_nir nlohmann_json::nlohmann_json
+  DEPS roboclean_nir_spectral nlohmann_json::nlohmann_json
   FIXTURE nir_data)
 add_dependencies(nir_spectral_data_test roboclean)

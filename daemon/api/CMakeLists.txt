@@ -1,0 +1,6 @@
+# The control API: handlers free of HTTP (Controller), the HTTP server, the event stream,
+# /metrics and the bearer token. It reaches the service only through service_port.hpp.
+roboclean_component(api DIR daemon/api
+  USES agents base store
+  SOURCES controller.cpp event_hub.cpp http_api.cpp json.cpp metrics.cpp token.cpp
+  LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)

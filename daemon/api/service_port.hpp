@@ -1,0 +1,42 @@
+// What the control API needs of the service, and nothing more: the API includes no service
+// header; the service implements these ports and hands them to the Controller.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+
+#include "agents/fleet.hpp"
+#include "base/result.hpp"
+#include "base/time.hpp"
+
+namespace roboclean::api {
+
+/// The durable way into the fleet: a task is stored before the caller hears "yes".
+class TaskIntakePort {
+ public:
+  virtual ~TaskIntakePort() = default;
+  /// Submits and stores @p request.
+  /// @returns Errc::NotFound for an unknown zone, Errc::Io when the store fails.
+  virtual Result<TaskRecord> submit(TaskRequest request) = 0;
+  /// A task for the zone that @p phrase names ("clean next to the coffee roaster").
+  virtual Result<TaskRecord> speech(std::string_view phrase, Duration deadline,
+                                    int32_t priority) = 0;
+};
+
+/// One NIR sensor as /api/v1/sensors shows it.
+struct SensorStatus {
+  std::string name;
+  std::string link;  ///< "tty /dev/pts/3"
+  uint64_t scans = 0;
+  uint64_t references = 0;
+  uint64_t rejected = 0;
+  uint64_t unknown = 0;
+  uint64_t positives = 0;
+  uint64_t errors = 0;
+  uint64_t hits = 0;
+  std::map<std::string, uint64_t> labels;  ///< scans by classified label
+};
+
+}  // namespace roboclean::api

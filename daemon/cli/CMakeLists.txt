@@ -1,0 +1,17 @@
+# The roboclean command-line tool: operator commands over the control API, and the offline tools
+# (map, scenario, bench, nir, sim serve).
+roboclean_component(cli DIR daemon/cli
+  USES agents api base config nir_link nir_spectral scenario simulator
+  SOURCES
+    api_client.cpp
+    args.cpp
+    operator_command.cpp
+    bench_command.cpp
+    map_command.cpp
+    nir_command.cpp
+    nir_model_command.cpp
+    nir_scan_command.cpp
+    nir_sensor_command.cpp
+    scenario_command.cpp
+    sim_command.cpp
+  LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

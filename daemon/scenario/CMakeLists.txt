@@ -1,0 +1,5 @@
+# Scenarios: the whole system on the simulator in virtual time, and the benchmark family.
+roboclean_component(scenario DIR daemon/scenario
+  USES agents base config simulator
+  SOURCES scenario_family.cpp scenario_file.cpp scenario_report.cpp scenario_runner.cpp
+  LINKS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

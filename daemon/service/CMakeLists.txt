@@ -1,0 +1,13 @@
+# The running service: wiring from the config, the daemon's lifecycle (sd_notify, signals,
+# reload), task intake, the planner, the allergen pipeline, the recorder.
+roboclean_component(service DIR daemon/service
+  USES agents base api config neato nir_link nir_station simulator store
+  SOURCES
+    allergen_pipeline.cpp
+    daemon.cpp
+    fleet_recorder.cpp
+    planner.cpp
+    robocleand.cpp
+    task_intake.cpp
+    wiring.cpp
+  LINKS PkgConfig::LIBSYSTEMD spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
