@@ -20,6 +20,7 @@ struct Zone {
   std::string name;
   std::vector<std::string> aliases;  // the words people say: "next to the coffee roaster"
   Rect rect;
+  friend bool operator==(const Zone&, const Zone&) = default;
 };
 
 // Checks a zone against a grid: non-empty, inside the map, at least one free cell.

@@ -23,6 +23,7 @@ roboclean_component(roboclean_daemon
     service/fleet_recorder.cpp
     service/logging.cpp
     service/planner.cpp
+    service/reload_plan.cpp
     service/robocleand.cpp
     service/task_intake.cpp
     service/token.cpp

@@ -26,6 +26,7 @@ struct ZoneBinding {
   std::string serial;
   std::string map_id;       // persistent map id, e.g. "2019-04-15T15:21:37Z"
   std::string boundary_id;  // polygon boundary id on that map
+  friend bool operator==(const ZoneBinding&, const ZoneBinding&) = default;
 };
 
 // Where a robot's charge base is on the factory map (for the paper's estimates).

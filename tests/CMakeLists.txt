@@ -84,6 +84,10 @@ roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp
   DEPS roboclean_daemon)
 
+roboclean_test(daemon_reload_test
+  SOURCES daemon/reload_plan_test.cpp
+  DEPS roboclean_daemon)
+
 roboclean_test(daemon_store_test
   SOURCES daemon/store_test.cpp
   DEPS roboclean_daemon)

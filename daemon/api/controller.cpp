@@ -164,7 +164,8 @@ ApiReply Controller::status(const ApiRequest&) {
              {"open_alerts", open_alerts ? open_alerts->size() : 0},
              {"api", info_.endpoints},
              {"reloads", info_.reloads},
-             {"last_reload_error", info_.last_reload_error}});
+             {"last_reload_error", info_.last_reload_error},
+             {"restart_needed", info_.restart_needed}});
 }
 
 ApiReply Controller::robots(const ApiRequest&) {

@@ -41,7 +41,8 @@ struct ServiceInfo {
   std::vector<std::string> endpoints;
   uint64_t reloads = 0;
   std::string last_reload_error;
-  std::shared_ptr<const FactoryMap> map;  // the factory map, for /map (null: none configured)
+  std::vector<std::string> restart_needed;  // changed settings that wait for a restart
+  std::shared_ptr<const FactoryMap> map;    // the factory map, for /map (null: none configured)
   std::function<std::vector<daemon::SensorStatus>()> sensors;  // thread-safe; empty: none
 };
 

@@ -99,6 +99,11 @@ int status_command(Args& args) {
     if (!s["last_reload_error"].get<std::string>().empty()) {
       std::cout << "last reload rejected:\n" << text(s["last_reload_error"]) << "\n";
     }
+    std::vector<std::string> pending;
+    for (const auto& key : s.value("restart_needed", json::array()))
+      pending.push_back(text(key));
+    if (!pending.empty())
+      std::cout << fmt::format("restart needed for: {}\n", fmt::join(pending, ", "));
   });
 }
 

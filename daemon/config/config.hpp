@@ -29,6 +29,7 @@ class Secret {
   explicit Secret(std::string value) : value_(std::move(value)) {}
   const std::string& reveal() const { return value_; }
   bool empty() const { return value_.empty(); }
+  friend bool operator==(const Secret&, const Secret&) = default;
 
  private:
   std::string value_;
@@ -39,6 +40,7 @@ struct SecretRef {
   std::string credential;  // name under $CREDENTIALS_DIRECTORY (systemd LoadCredential=)
   std::string file;        // a file not readable by group or others
   std::string describe() const;
+  friend bool operator==(const SecretRef&, const SecretRef&) = default;
 };
 
 // Random ad hoc tasks, as the paper's prototype made up speech requests (simulator only).
@@ -48,6 +50,7 @@ struct AdhocGenerator {
   uint64_t seed = 1;
   int32_t priority = 3;
   Duration deadline{3'600'000};  // after the task is made
+  friend bool operator==(const AdhocGenerator&, const AdhocGenerator&) = default;
 };
 
 // Powder on the simulated floor at start, e.g. peanut flour for the emulated NIR sensors to find.
@@ -55,6 +58,7 @@ struct SimulatedSpill {
   std::string material;
   Rect rect;
   double units = 5.0;  // dust units per cell
+  friend bool operator==(const SimulatedSpill&, const SimulatedSpill&) = default;
 };
 
 struct SimulatorSettings {
@@ -81,6 +85,8 @@ struct NeatoSettings {
   std::vector<std::string> robots;  // serials, become robots 1..N
   std::vector<neato::ZoneBinding> zones;
   bool create_boundaries = false;
+  // Field by field, so a new field is compared on reload without anyone remembering to.
+  friend bool operator==(const NeatoSettings&, const NeatoSettings&) = default;
 };
 
 enum class BackendKind : uint8_t { Simulator, Neato };
@@ -90,6 +96,7 @@ struct ScheduleEntry {
   std::vector<int32_t> minutes;  // times of day, minutes after local midnight
   Duration deadline{7'200'000};  // after the start time
   int32_t priority = 2;
+  friend bool operator==(const ScheduleEntry&, const ScheduleEntry&) = default;
 };
 
 struct ApiSettings {

@@ -13,6 +13,7 @@
 
 #include "daemon/api/json.hpp"
 #include "daemon/service/metered_backend.hpp"
+#include "daemon/service/reload_plan.hpp"
 #include "daemon/service/robocleand.hpp"
 #include "daemon/service/token.hpp"
 
@@ -215,6 +216,9 @@ std::string Daemon::status_line() const {
                               robots.size(), queued, running,
                               info_.endpoints.empty() ? "-" : info_.endpoints.front());
   if (!info_.last_reload_error.empty()) s += "; last reload rejected, previous config kept";
+  if (!info_.restart_needed.empty()) {
+    s += fmt::format("; restart needed for: {}", fmt::join(info_.restart_needed, ", "));
+  }
   return s;
 }
 
@@ -240,75 +244,52 @@ void Daemon::reload() {
     return;
   }
   config::DaemonConfig next = std::move(*fresh);
-  std::vector<std::string> restart_needed;
-  auto keep = [&](bool changed, const char* what) {
-    if (changed) restart_needed.push_back(what);
-  };
-  keep(next.backend != config_.backend || next.factory_map_path != config_.factory_map_path ||
-           next.simulator.rates.seed != config_.simulator.rates.seed,
-       "backend");
-  keep(next.api.listen != config_.api.listen || next.api.socket != config_.api.socket ||
-           next.api.token_file != config_.api.token_file,
-       "api");
-  keep(next.state_dir != config_.state_dir || next.logs_dir != config_.logs_dir, "paths");
-  keep(next.strategy != config_.strategy || next.poll_interval != config_.poll_interval ||
-           next.bid_timeout != config_.bid_timeout || next.seed != config_.seed,
-       "fleet");
-  keep(next.sensors.size() != config_.sensors.size(), "sensors");
+  ReloadPlan plan = plan_reload(config_, next);
   // What needs a restart keeps its running value, so config_ always says what is in effect.
-  next.backend = config_.backend;
-  auto adhoc = next.simulator.adhoc;
-  next.simulator = config_.simulator;
-  next.simulator.adhoc = adhoc;
-  next.factory_map = config_.factory_map;
-  next.factory_map_path = config_.factory_map_path;
-  next.neato = config_.neato;
-  next.api = config_.api;
-  next.state_dir = config_.state_dir;
-  next.logs_dir = config_.logs_dir;
-  next.strategy = config_.strategy;
-  next.poll_interval = config_.poll_interval;
-  next.bid_timeout = config_.bid_timeout;
-  next.seed = config_.seed;
-  next.sensors = config_.sensors;
+  keep_restart_settings(next, config_);
 
-  apply_log_levels(next.log);
+  if (plan.needs(Apply::LogLevels)) apply_log_levels(next.log);
   // Zones of the config: new and changed ones are added; ones dropped from the config go unless
   // tasks still need them.
-  for (const auto& z : next.zones) {
-    auto old = std::find_if(config_.zones.begin(), config_.zones.end(),
-                            [&](const Zone& o) { return o.id == z.id; });
-    if (old == config_.zones.end() || old->name != z.name || old->aliases != z.aliases ||
-        old->rect != z.rect) {
-      if (auto ok = fleet_.control->add_zone(z); !ok) {
-        log_->warn("reload: zone {}: {}", z.id, ok.error().message);
+  if (plan.needs(Apply::Zones)) {
+    for (const auto& z : next.zones) {
+      auto old = std::find_if(config_.zones.begin(), config_.zones.end(),
+                              [&](const Zone& o) { return o.id == z.id; });
+      if (old == config_.zones.end() || *old != z) {
+        if (auto ok = fleet_.control->add_zone(z); !ok) {
+          log_->warn("reload: zone {}: {}", z.id, ok.error().message);
+        }
+      }
+    }
+    for (const auto& z : config_.zones) {
+      bool gone = std::none_of(next.zones.begin(), next.zones.end(),
+                               [&](const Zone& n) { return n.id == z.id; });
+      if (gone) {
+        if (auto ok = fleet_.control->remove_zone(z.id); !ok) {
+          log_->warn("reload: zone {} stays: {}", z.id, ok.error().message);
+        }
       }
     }
   }
-  for (const auto& z : config_.zones) {
-    bool gone = std::none_of(next.zones.begin(), next.zones.end(),
-                             [&](const Zone& n) { return n.id == z.id; });
-    if (gone) {
-      if (auto ok = fleet_.control->remove_zone(z.id); !ok) {
-        log_->warn("reload: zone {} stays: {}", z.id, ok.error().message);
-      }
-    }
+  if (plan.needs(Apply::Planner)) {
+    planner_->configure(next.schedule, next.backend == config::BackendKind::Simulator
+                                           ? next.simulator.adhoc
+                                           : config::AdhocGenerator{});
   }
-  planner_->configure(next.schedule, next.backend == config::BackendKind::Simulator
-                                         ? next.simulator.adhoc
-                                         : config::AdhocGenerator{});
-  controller_->set_default_deadline(next.default_deadline);
+  if (plan.needs(Apply::DefaultDeadline)) controller_->set_default_deadline(next.default_deadline);
   config_ = std::move(next);
   metrics_.reload(true);
   ++info_.reloads;
   info_.last_reload_error.clear();
-  if (!restart_needed.empty()) {
-    log_->warn("reload: changes to {} take effect at the next restart",
-               fmt::join(restart_needed, ", "));
+  info_.restart_needed = plan.restart_needed;
+  if (!plan.restart_needed.empty()) {
+    log_->warn("restart needed for: {}", fmt::join(plan.restart_needed, ", "));
   }
-  log_->info("configuration reloaded ({} zones, {} schedule entries)", config_.zones.size(),
-             config_.schedule.size());
-  recorder_->record("reload", {{"ok", true}, {"restart_needed", restart_needed}});
+  log_->info("configuration reloaded ({} zones, {} schedule entries); applied: {}",
+             config_.zones.size(), config_.schedule.size(),
+             plan.applied.empty() ? "none" : fmt::format("{}", fmt::join(plan.applied, ", ")));
+  recorder_->record(
+      "reload", {{"ok", true}, {"applied", plan.applied}, {"restart_needed", plan.restart_needed}});
   notify(fmt::format("READY=1\nSTATUS={}", status_line()));
 }
 

@@ -15,6 +15,7 @@ namespace {
 
 using nlohmann::json;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using namespace roboclean::testing;
 using namespace std::chrono_literals;
 
@@ -268,6 +269,42 @@ TEST_F(Robocleand, SighupAppliesAGoodConfigAndKeepsTheOldOneOnABadOne) {
   EXPECT_THAT(status["last_reload_error"].get<std::string>(), HasSubstr("stop.send_robots_home"));
   EXPECT_EQ(get("/api/v1/tasks?state=unfinished").size(), 1u);
   EXPECT_THAT(daemon_->output(), HasSubstr("reload rejected"));
+}
+
+TEST_F(Robocleand, SighupNamesWhatWaitsForARestartAndAppliesTheRest) {
+  ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
+  // A drop-in: a zone (applied live), the dashboard and a simulator rate (read only at start).
+  std::string dropin = dir_.write("conf.d/50-more.toml",
+                                  "[backend.simulator]\nlow_battery = 25.0\n"
+                                  "[api]\nstatic_dir = \"" +
+                                      src("dashboard") +
+                                      "\"\n"
+                                      "[[zones]]\nid = 50\nname = \"Dock\"\n"
+                                      "rect = [50, 30, 60, 40]\n");
+  const std::string line = "restart needed for: backend.simulator.low_battery, api.static_dir";
+  daemon_->kill(SIGHUP);
+  ASSERT_THAT(daemon_->notify().wait_for("RELOADING=1", 3s), HasSubstr("RELOADING=1"));
+  EXPECT_THAT(daemon_->notify().wait_for("READY=1", 3s), HasSubstr(line));
+  EXPECT_EQ(get("/api/v1/zones").size(), 9u);
+  json status = get("/api/v1/status");
+  EXPECT_EQ(status["restart_needed"], json({"backend.simulator.low_battery", "api.static_dir"}));
+  EXPECT_EQ(status["last_reload_error"], "");
+  std::string out = daemon_->output();
+  size_t at = out.find(line);
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_EQ(out.find("restart needed for", at + 1), std::string::npos) << "one line only";
+  EXPECT_THAT(out, HasSubstr("applied: conf.d, zones"));
+  auto page = api()->Get("/index.html");  // still no dashboard: that waits for the restart
+  ASSERT_TRUE(page);
+  EXPECT_NE(page->status, 200);
+
+  // Taken back: nothing waits any more, and the zone goes again.
+  std::filesystem::remove(dropin);
+  daemon_->kill(SIGHUP);
+  ASSERT_THAT(daemon_->notify().wait_for("RELOADING=1", 3s), HasSubstr("RELOADING=1"));
+  EXPECT_THAT(daemon_->notify().wait_for("READY=1", 3s), Not(HasSubstr("restart needed")));
+  EXPECT_EQ(get("/api/v1/status")["restart_needed"], json::array());
+  EXPECT_EQ(get("/api/v1/zones").size(), 8u);
 }
 
 TEST_F(Robocleand, SigtermStopsCleanly) {
