@@ -100,6 +100,10 @@ roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp
   DEPS roboclean_config)
 
+roboclean_test(daemon_reload_test
+  SOURCES daemon/reload_plan_test.cpp
+  DEPS roboclean_service)
+
 roboclean_test(daemon_store_test
   SOURCES daemon/store_test.cpp
   DEPS roboclean_store)

@@ -7,6 +7,7 @@ roboclean_component(service DIR daemon/service
     daemon.cpp
     fleet_recorder.cpp
     planner.cpp
+    reload_plan.cpp
     robocleand.cpp
     task_intake.cpp
     wiring.cpp
