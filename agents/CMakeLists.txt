@@ -14,6 +14,9 @@ roboclean_component(roboclean_agents
     robot_agent.cpp
     robot_status.cpp
     task.cpp
+    version.cpp
     virtual_executor.cpp
     zone.cpp
   DEPS fmt::fmt)
+set_source_files_properties(version.cpp PROPERTIES
+  COMPILE_DEFINITIONS ROBOCLEAN_VERSION="${PROJECT_VERSION}")

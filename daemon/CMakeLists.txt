@@ -13,6 +13,7 @@ roboclean_component(roboclean_daemon
     config/config_load.cpp
     config/config_parse.cpp
     config/config_reader.cpp
+    config/endpoint.cpp
     config/secrets.cpp
     api/controller.cpp
     api/event_hub.cpp

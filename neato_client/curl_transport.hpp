@@ -17,7 +17,7 @@ struct CurlOptions {
   Timeouts timeouts;
   std::string ca_file;            // empty = system store; verification is always on
   std::string pinned_public_key;  // empty = no pin
-  std::string user_agent = "robocleand/0.1";
+  std::string user_agent = default_user_agent();
   bool allow_http = false;  // plain http:// (never for the cloud; for local tools only)
 };
 

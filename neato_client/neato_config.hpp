@@ -11,9 +11,15 @@
 
 #include "agents/factory_map.hpp"
 #include "agents/time.hpp"
+#include "agents/version.hpp"
 #include "agents/zone.hpp"
 
 namespace roboclean::neato {
+
+// "robocleand/<version>": what the Neato cloud sees in its logs.
+inline std::string default_user_agent() {
+  return "robocleand/" + std::string(version());
+}
 
 enum class AuthMode : uint8_t {
   Password,  // POST /sessions with email + password, then "Token token=..."
@@ -61,7 +67,7 @@ struct NeatoBackendConfig {
 
   std::string ca_file;            // empty = the system CA store
   std::string pinned_public_key;  // CURLOPT_PINNEDPUBLICKEY: "sha256//...;sha256//..."; empty = off
-  std::string user_agent = "robocleand/0.1";
+  std::string user_agent = default_user_agent();
 
   Timeouts timeouts;
   RetryLimits retry;

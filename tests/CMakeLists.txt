@@ -81,7 +81,7 @@ roboclean_test(allergen_pipeline_test
   DEPS roboclean_daemon)
 
 roboclean_test(daemon_config_test
-  SOURCES daemon/config_test.cpp
+  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp
   DEPS roboclean_daemon)
 
 roboclean_test(daemon_store_test

@@ -58,78 +58,145 @@ ApiReply HttpApi::run_on_loop(std::function<ApiReply()> handler) {
   return future.get();
 }
 
-void HttpApi::install_routes(httplib::Server& s) {
-  using Handler = ApiReply (Controller::*)(const ApiRequest&);
-  auto add = [&](const char* method, std::string pattern, std::string route, Handler h,
-                 bool change) {
-    auto fn = [this, route, h, change](const httplib::Request& req, httplib::Response& res) {
-      auto t0 = std::chrono::steady_clock::now();
-      ApiReply reply;
-      if (change && !token_matches(req.get_header_value("Authorization"), token_)) {
-        reply = error_reply(401,
-                            "changes need \"Authorization: Bearer <token>\" with the token "
-                            "from the state directory (api-token)");
-        res.set_header("WWW-Authenticate", "Bearer realm=\"robocleand\"");
-      } else {
-        ApiRequest ar;
-        if (req.matches.size() > 1) ar.params["id"] = req.matches[1].str();
-        for (const auto& [k, v] : req.params)
-          ar.query.emplace(k, v);
-        ar.body = req.body;
-        ar.client = req.remote_addr.empty() ? "unix-socket" : req.remote_addr;
-        reply = run_on_loop([this, h, ar = std::move(ar)] { return (controller_.*h)(ar); });
-      }
-      res.status = reply.status;
-      res.set_content(reply.body, reply.content_type.c_str());
-      double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      metrics_.api_request(route, reply.status, secs);
-      if (change || reply.status >= 400) {
-        log_->info("{} {} -> {}", req.method, req.path, reply.status);
-      } else {
-        log_->debug("{} {} -> {}", req.method, req.path, reply.status);
-      }
-    };
-    if (std::string_view(method) == "GET") {
-      s.Get(pattern, fn);
-    } else if (std::string_view(method) == "POST") {
-      s.Post(pattern, fn);
-    } else {
-      s.Delete(pattern, fn);
-    }
-  };
-  const std::string id = R"(/(-?\d+))";
-  add("GET", "/api/v1/status", "/api/v1/status", &Controller::status, false);
-  add("GET", "/api/v1/robots", "/api/v1/robots", &Controller::robots, false);
-  add("GET", "/api/v1/robots" + id, "/api/v1/robots/{id}", &Controller::robot, false);
-  add("GET", "/api/v1/zones", "/api/v1/zones", &Controller::zones, false);
-  add("POST", "/api/v1/zones", "/api/v1/zones", &Controller::add_zone, true);
-  add("DELETE", "/api/v1/zones" + id, "/api/v1/zones/{id}", &Controller::delete_zone, true);
-  add("GET", "/api/v1/tasks", "/api/v1/tasks", &Controller::tasks, false);
-  add("GET", "/api/v1/tasks" + id, "/api/v1/tasks/{id}", &Controller::task, false);
-  add("POST", "/api/v1/tasks", "/api/v1/tasks", &Controller::add_task, true);
-  add("DELETE", "/api/v1/tasks" + id, "/api/v1/tasks/{id}", &Controller::cancel_task, true);
-  add("GET", "/api/v1/alerts", "/api/v1/alerts", &Controller::alerts, false);
-  add("POST", "/api/v1/alerts" + id + "/ack", "/api/v1/alerts/{id}/ack",
-      &Controller::acknowledge_alert, true);
-  add("GET", "/api/v1/auctions", "/api/v1/auctions", &Controller::auctions, false);
-  add("POST", "/api/v1/speech", "/api/v1/speech", &Controller::speech, true);
-  add("GET", "/api/v1/map", "/api/v1/map", &Controller::map, false);
-  add("GET", "/api/v1/sensors", "/api/v1/sensors", &Controller::sensors, false);
-  add("GET", "/metrics", "/metrics", &Controller::metrics, false);
+namespace {
+
+using ControllerCall = ApiReply (Controller::*)(const ApiRequest&);
+
+// One route of the API. `path` is as documented and as /metrics labels it; "{id}" stands for
+// the number httplib captures.
+struct Route {
+  const char* method;
+  const char* path;
+  ControllerCall call;
+  bool change;  // needs the bearer token
+};
+
+const Route kRoutes[] = {
+    {"GET", "/api/v1/status", &Controller::status, false},
+    {"GET", "/api/v1/robots", &Controller::robots, false},
+    {"GET", "/api/v1/robots/{id}", &Controller::robot, false},
+    {"GET", "/api/v1/zones", &Controller::zones, false},
+    {"POST", "/api/v1/zones", &Controller::add_zone, true},
+    {"DELETE", "/api/v1/zones/{id}", &Controller::delete_zone, true},
+    {"GET", "/api/v1/tasks", &Controller::tasks, false},
+    {"GET", "/api/v1/tasks/{id}", &Controller::task, false},
+    {"POST", "/api/v1/tasks", &Controller::add_task, true},
+    {"DELETE", "/api/v1/tasks/{id}", &Controller::cancel_task, true},
+    {"GET", "/api/v1/alerts", &Controller::alerts, false},
+    {"POST", "/api/v1/alerts/{id}/ack", &Controller::acknowledge_alert, true},
+    {"GET", "/api/v1/auctions", &Controller::auctions, false},
+    {"POST", "/api/v1/speech", &Controller::speech, true},
+    {"GET", "/api/v1/map", &Controller::map, false},
+    {"GET", "/api/v1/sensors", &Controller::sensors, false},
+    {"GET", "/metrics", &Controller::metrics, false},
+};
+
+// The regular expression httplib matches for @p path: "{id}" becomes a captured integer.
+std::string path_pattern(std::string_view path) {
+  constexpr std::string_view kId = "{id}";
+  std::string out(path);
+  if (auto at = out.find(kId); at != std::string::npos) out.replace(at, kId.size(), R"((-?\d+))");
+  return out;
+}
+
+ApiRequest to_api_request(const httplib::Request& req) {
+  ApiRequest ar;
+  if (req.matches.size() > 1) ar.params["id"] = req.matches[1].str();
+  for (const auto& [k, v] : req.params)
+    ar.query.emplace(k, v);
+  ar.body = req.body;
+  ar.client = req.remote_addr.empty() ? "unix-socket" : req.remote_addr;
+  return ar;
+}
+
+ApiReply unauthorized(httplib::Response& res) {
+  res.set_header("WWW-Authenticate", "Bearer realm=\"robocleand\"");
+  return error_reply(401,
+                     "changes need \"Authorization: Bearer <token>\" with the token "
+                     "from the state directory (api-token)");
+}
+
+void add_health(httplib::Server& s) {
   s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content("{\"ok\":true}", "application/json");
   });
-  if (!static_dir_.empty()) {
-    // The dashboard: static files only; everything it shows comes from the API above.
-    s.set_mount_point("/", static_dir_);
-    s.set_file_request_handler([](const httplib::Request&, httplib::Response& res) {
-      res.set_header("Content-Security-Policy",
-                     "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
-      res.set_header("X-Content-Type-Options", "nosniff");
-      res.set_header("Cache-Control", "no-cache");
-    });
-  }
+}
 
+// Errors as JSON, and the connection settings.
+void configure_server(httplib::Server& s) {
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (res.body.empty()) {
+      res.set_content(
+          error_reply(res.status, res.status == 404
+                                      ? fmt::format("no such endpoint: {} {}", req.method, req.path)
+                                      : "request rejected")
+              .body,
+          "application/json");
+    }
+  });
+  // httplib writes headers and body separately; without TCP_NODELAY a keep-alive client waits
+  // for the delayed ACK (about 40 ms) on every response.
+  s.set_tcp_nodelay(true);
+  s.set_payload_max_length(64 * 1024);
+  s.set_read_timeout(10, 0);
+  s.set_write_timeout(10, 0);
+}
+
+}  // namespace
+
+void HttpApi::install_routes(httplib::Server& s) {
+  for (const Route& route : kRoutes)
+    add_api_route(s, route.method, route.path, route.call, route.change);
+  add_health(s);
+  add_dashboard(s);
+  add_event_stream(s);
+  configure_server(s);
+}
+
+void HttpApi::add_api_route(httplib::Server& s, std::string_view method, std::string path,
+                            ApiReply (Controller::*call)(const ApiRequest&), bool change) {
+  auto fn = [this, path, call, change](const httplib::Request& req, httplib::Response& res) {
+    auto t0 = std::chrono::steady_clock::now();
+    ApiReply reply;
+    if (change && !token_matches(req.get_header_value("Authorization"), token_)) {
+      reply = unauthorized(res);
+    } else {
+      reply =
+          run_on_loop([this, call, ar = to_api_request(req)] { return (controller_.*call)(ar); });
+    }
+    res.status = reply.status;
+    res.set_content(reply.body, reply.content_type.c_str());
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    metrics_.api_request(path, reply.status, secs);
+    if (change || reply.status >= 400) {
+      log_->info("{} {} -> {}", req.method, req.path, reply.status);
+    } else {
+      log_->debug("{} {} -> {}", req.method, req.path, reply.status);
+    }
+  };
+  const std::string pattern = path_pattern(path);
+  if (method == "GET") {
+    s.Get(pattern, fn);
+  } else if (method == "POST") {
+    s.Post(pattern, fn);
+  } else {
+    s.Delete(pattern, fn);
+  }
+}
+
+void HttpApi::add_dashboard(httplib::Server& s) const {
+  if (static_dir_.empty()) return;
+  // The dashboard: static files only; everything it shows comes from the API above.
+  s.set_mount_point("/", static_dir_);
+  s.set_file_request_handler([](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Content-Security-Policy",
+                   "default-src 'self'; img-src 'self' data:; frame-ancestors 'none'");
+    res.set_header("X-Content-Type-Options", "nosniff");
+    res.set_header("Cache-Control", "no-cache");
+  });
+}
+
+void HttpApi::add_event_stream(httplib::Server& s) {
   s.Get("/api/v1/events", [this](const httplib::Request&, httplib::Response& res) {
     auto sub = hub_.subscribe();
     res.set_header("Cache-Control", "no-cache");
@@ -151,22 +218,6 @@ void HttpApi::install_routes(httplib::Server& s) {
         },
         [this, sub](bool) { hub_.unsubscribe(sub); });
   });
-  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (res.body.empty()) {
-      res.set_content(
-          error_reply(res.status, res.status == 404
-                                      ? fmt::format("no such endpoint: {} {}", req.method, req.path)
-                                      : "request rejected")
-              .body,
-          "application/json");
-    }
-  });
-  // httplib writes headers and body separately; without TCP_NODELAY a keep-alive client waits
-  // for the delayed ACK (about 40 ms) on every response.
-  s.set_tcp_nodelay(true);
-  s.set_payload_max_length(64 * 1024);
-  s.set_read_timeout(10, 0);
-  s.set_write_timeout(10, 0);
 }
 
 Result<std::vector<std::string>> HttpApi::start(const config::ApiSettings& settings) {
@@ -177,17 +228,15 @@ Result<std::vector<std::string>> HttpApi::start(const config::ApiSettings& setti
     return fail(Errc::Io, std::move(message));
   };
   for (const auto& address : settings.listen) {
-    auto colon = address.rfind(':');
-    std::string host = address.substr(0, colon);
-    int port = std::stoi(address.substr(colon + 1));
-    if (host.size() > 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
     auto l = std::make_unique<Listener>();
     install_routes(*l->server);
-    int bound = port == 0 ? l->server->bind_to_any_port(host)
-                          : (l->server->bind_to_port(host, port) ? port : -1);
-    if (bound <= 0) return give_up(fmt::format("api.listen: cannot listen on {}", address));
-    l->endpoint = host.find(':') != std::string::npos ? fmt::format("http://[{}]:{}", host, bound)
-                                                      : fmt::format("http://{}:{}", host, bound);
+    int bound = address.port == 0
+                    ? l->server->bind_to_any_port(address.host)
+                    : (l->server->bind_to_port(address.host, address.port) ? address.port : -1);
+    if (bound <= 0) {
+      return give_up(fmt::format("api.listen: cannot listen on {}", address.to_string()));
+    }
+    l->endpoint = config::Endpoint::tcp(address.host, static_cast<uint16_t>(bound)).url();
     listeners_.push_back(std::move(l));
   }
   if (!settings.socket.empty()) {
@@ -200,7 +249,7 @@ Result<std::vector<std::string>> HttpApi::start(const config::ApiSettings& setti
     }
     ::chmod(settings.socket.c_str(), 0660);
     l->unix_path = settings.socket;
-    l->endpoint = "unix:" + settings.socket;
+    l->endpoint = config::Endpoint::unix_socket(settings.socket).url();
     listeners_.push_back(std::move(l));
   }
   for (auto& l : listeners_) {

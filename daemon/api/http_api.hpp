@@ -8,6 +8,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -45,6 +46,10 @@ class HttpApi {
  private:
   struct Listener;
   void install_routes(httplib::Server& server);
+  void add_api_route(httplib::Server& server, std::string_view method, std::string path,
+                     ApiReply (Controller::*call)(const ApiRequest&), bool change);
+  void add_dashboard(httplib::Server& server) const;
+  void add_event_stream(httplib::Server& server);
   ApiReply run_on_loop(std::function<ApiReply()> handler);
 
   Executor& executor_;

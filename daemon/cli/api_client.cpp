@@ -10,6 +10,22 @@
 #include "daemon/service/token.hpp"
 
 namespace roboclean::cli {
+namespace {
+
+// --api as the daemon prints it ("http://127.0.0.1:8377") or as the config writes it.
+Result<config::Endpoint> parse_api_option(std::string_view text) {
+  if (text.starts_with("http://")) {
+    text.remove_prefix(7);
+  } else if (text.find("://") != std::string_view::npos) {
+    return fail(Errc::Invalid, "only http:// URLs (or unix:PATH) reach robocleand");
+  }
+  if (text.ends_with('/')) text.remove_suffix(1);
+  auto e = config::parse_endpoint(text);
+  if (e && e->is_tcp() && e->port == 0) return fail(Errc::Invalid, "port 0 is for listening only");
+  return e;
+}
+
+}  // namespace
 
 ApiClient ApiClient::from_args(Args& args) {
   ApiClient c;
@@ -18,12 +34,18 @@ ApiClient ApiClient::from_args(Args& args) {
   auto socket = args.value("--socket");
   if (auto t = args.value("--token-file")) c.token_file_ = *t;
   if (api && socket) args.error("give --api or --socket, not both");
+  auto take = [&](const char* option, Result<config::Endpoint> e) {
+    if (e)
+      c.endpoint_ = std::move(*e);
+    else
+      args.error(fmt::format("{}: {}", option, e.error().message));
+  };
   if (api) {
-    c.url_ = *api;
+    take("--api", parse_api_option(*api));
   } else if (socket) {
-    c.socket_ = *socket;
+    take("--socket", config::parse_socket_path(*socket));
   } else if (::access("/run/roboclean/api.sock", W_OK) == 0) {
-    c.socket_ = "/run/roboclean/api.sock";
+    c.endpoint_ = config::Endpoint::unix_socket("/run/roboclean/api.sock");
   }
   return c;
 }
@@ -31,11 +53,11 @@ ApiClient ApiClient::from_args(Args& args) {
 Result<ApiResponse> ApiClient::send(const std::string& method, const std::string& path,
                                     const std::string& body, bool change) {
   std::unique_ptr<httplib::Client> client;
-  if (!socket_.empty()) {
-    client = std::make_unique<httplib::Client>(socket_, 80);
-    client->set_address_family(AF_UNIX);
+  if (endpoint_.is_tcp()) {
+    client = std::make_unique<httplib::Client>(endpoint_.host, endpoint_.port);
   } else {
-    client = std::make_unique<httplib::Client>(url_);
+    client = std::make_unique<httplib::Client>(endpoint_.path, 80);
+    client->set_address_family(AF_UNIX);
   }
   client->set_connection_timeout(5, 0);
   client->set_read_timeout(15, 0);

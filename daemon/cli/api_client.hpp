@@ -1,4 +1,5 @@
-// The CLI's connection to robocleand's control API: TCP (--api URL) or Unix socket (--socket),
+// The CLI's connection to robocleand's control API: TCP (--api [http://]HOST:PORT, also
+// --api unix:PATH) or Unix socket (--socket PATH),
 // with the bearer token read from --token-file for changes.
 #pragma once
 
@@ -9,6 +10,7 @@
 
 #include "agents/result.hpp"
 #include "daemon/cli/args.hpp"
+#include "daemon/config/endpoint.hpp"
 
 namespace roboclean::cli {
 
@@ -25,14 +27,13 @@ class ApiClient {
   Result<ApiResponse> get(const std::string& path);
   Result<ApiResponse> post(const std::string& path, const nlohmann::json& body);
   Result<ApiResponse> del(const std::string& path);
-  std::string where() const { return socket_.empty() ? url_ : "unix:" + socket_; }
+  std::string where() const { return endpoint_.url(); }
 
  private:
   Result<ApiResponse> send(const std::string& method, const std::string& path,
                            const std::string& body, bool change);
 
-  std::string url_ = "http://127.0.0.1:8377";
-  std::string socket_;
+  config::Endpoint endpoint_ = config::Endpoint::tcp("127.0.0.1", 8377);
   std::string token_file_ = "/var/lib/roboclean/api-token";
 };
 

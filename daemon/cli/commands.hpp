@@ -2,12 +2,13 @@
 #pragma once
 
 #include "daemon/cli/args.hpp"
+#include "daemon/config/exit_codes.hpp"
 
 namespace roboclean::cli {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitUsage = 2;
+using config::kExitCliUsage;
+using config::kExitFailure;
+using config::kExitOk;
 
 int map_command(Args& args);
 int scenario_command(Args& args);
@@ -21,7 +22,7 @@ int zones_command(Args& args);
 int tasks_command(Args& args);
 int alerts_command(Args& args);
 
-// Prints the errors collected in `args` with the command's usage line; returns kExitUsage.
+// Prints the errors collected in `args` with the command's usage line; returns kExitCliUsage.
 int usage_error(const Args& args, const char* usage);
 
 }  // namespace roboclean::cli

@@ -11,7 +11,7 @@ int usage_error(const Args& args, const char* usage) {
   for (const auto& e : args.errors())
     std::cerr << "roboclean: " << e << "\n";
   std::cerr << usage << "\n";
-  return kExitUsage;
+  return kExitCliUsage;
 }
 
 namespace {
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   using namespace roboclean::cli;
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "help") == 0) {
     std::cout << kTopUsage;
-    return argc < 2 ? kExitUsage : kExitOk;
+    return argc < 2 ? kExitCliUsage : kExitOk;
   }
   for (const Group& g : kGroups) {
     if (g.name == argv[1]) {
@@ -74,5 +74,5 @@ int main(int argc, char** argv) {
     }
   }
   std::cerr << "roboclean: unknown command '" << argv[1] << "'\n" << kTopUsage;
-  return kExitUsage;
+  return kExitCliUsage;
 }

@@ -129,57 +129,162 @@ int print_raw(const SensorIdentity& id, const RawScan& sample, const RawScan& da
   return kExitOk;
 }
 
-}  // namespace
+struct ScanOptions {
+  bool json_out = false;
+  bool raw_only = false;
+  std::string tty;
+  std::optional<std::string> white;  // a file, or "prompt"
+  std::optional<std::string> model_path;
+  NironeConfig sensor;
+};
 
-int nir_scan(Args& args) {
-  bool json_out = args.flag("--json");
-  bool raw_only = args.flag("--raw");
+// Takes the options out of @p args; nullopt when they are wrong (the errors are in @p args).
+std::optional<ScanOptions> parse_scan_options(Args& args) {
+  ScanOptions o;
+  o.json_out = args.flag("--json");
+  o.raw_only = args.flag("--raw");
   auto tty = args.value("--tty");
   auto points_word = args.value("--points");
-  auto white_arg = args.value("--white");
-  auto model_path = args.value("--model");
+  o.white = args.value("--white");
+  o.model_path = args.value("--model");
   if (!tty) args.error("missing --tty PATH");
-  if (raw_only && (white_arg || model_path)) args.error("--raw excludes --white and --model");
-  if (!raw_only && !white_arg) {
+  if (o.raw_only && (o.white || o.model_path)) args.error("--raw excludes --white and --model");
+  if (!o.raw_only && !o.white) {
     args.error(
         "a calibrated scan needs --white FILE (a `nir scan --raw --json` of the white tile)"
         " or --white prompt; --raw prints uncalibrated values");
   }
-  NironeConfig config;
   if (points_word) {
-    if (auto p = to_integer(args, "--points", *points_word)) config.points = static_cast<int>(*p);
+    if (auto p = to_integer(args, "--points", *points_word)) o.sensor.points = static_cast<int>(*p);
   }
   args.finish();
-  if (!args.ok()) return usage_error(args, kUsage);
+  if (!args.ok()) return std::nullopt;
+  o.tty = *tty;
+  return o;
+}
 
-  std::optional<AllergenModel> model;
-  if (model_path) {
-    auto m = AllergenModel::load(*model_path);
-    if (!m) return report(m.error().message);
-    model = std::move(*m);
-  }
-  SystemClock clock;
+Result<std::optional<AllergenModel>> load_model(const std::optional<std::string>& path) {
+  if (!path) return std::optional<AllergenModel>();
+  auto m = AllergenModel::load(*path);
+  if (!m) return std::unexpected(m.error());
+  return std::optional<AllergenModel>(std::move(*m));
+}
+
+// The emulator's Unix socket, or a real sensor's tty.
+std::unique_ptr<Transport> open_transport(const std::string& path, const Clock& clock) {
   struct stat st {};
-  std::unique_ptr<Transport> transport;
-  if (::stat(tty->c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) {
-    transport = std::make_unique<UnixSocketTransport>(*tty, clock);
-  } else {
-    transport = std::make_unique<TtyTransport>(*tty, clock);
+  if (::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) {
+    return std::make_unique<UnixSocketTransport>(path, clock);
   }
-  NironeClient client(*transport, clock, config);
+  return std::make_unique<TtyTransport>(path, clock);
+}
+
+// The white reference from its file, or scanned now between two prompts (the tile, then the
+// sample under the sensor).
+Result<Scan> white_reference(NironeClient& client, const std::string& white,
+                             const SensorIdentity& id) {
+  if (white != "prompt") return read_white_file(white, id, client.wavelengths());
+  if (!prompt("Put the white reference tile under the sensor")) return fail(Errc::Io, "no answer");
+  auto w = client.scan(true);
+  if (!w) return fail(w.error().code, "white reference: " + w.error().message);
+  if (!prompt("Now put the sample under the sensor")) return fail(Errc::Io, "no answer");
+  return to_scan(*w);
+}
+
+// A sample scan made into reflectance and absorbance against the references, its quality
+// checked and, with a model, classified.
+struct Calibrated {
+  Scan scan;
+  Spectrum reflectance;
+  Spectrum absorbance;
+  std::expected<void, QualityFailure> quality;
+  std::optional<Classification> classification;
+};
+
+Result<Calibrated> calibrate(const RawScan& sample, const RawScan& dark, Scan white,
+                             const std::optional<AllergenModel>& model) {
+  Scan s = to_scan(sample);
+  ReferencePolicy policy;
+  if (std::abs(s.temperature_c - white.temperature_c) > policy.max_temperature_drift_c) {
+    return fail(Errc::Invalid,
+                fmt::format("white reference at {:.1f} degC, sensor now at {:.1f} degC (more than "
+                            "{:.1f} apart): take a new white reference",
+                            white.temperature_c, s.temperature_c, policy.max_temperature_drift_c));
+  }
+  auto refs = make_references(to_scan(dark), std::move(white));
+  if (!refs) return std::unexpected(refs.error());
+  auto r = reflectance(s.raw, *refs);
+  if (!r) return std::unexpected(r.error());
+  Spectrum a = absorbance_from_reflectance(*r);
+  auto quality = check_quality(s, *r, QualityLimits{});
+  std::optional<Classification> cls;
+  if (model && quality) {
+    auto c = model->classify(a, InputKind::Absorbance);
+    if (!c) return std::unexpected(c.error());
+    cls = *c;
+  }
+  return Calibrated{std::move(s), std::move(*r), std::move(a), quality, cls};
+}
+
+void print_calibrated_json(const SensorIdentity& id, const RawScan& sample, const Calibrated& c,
+                           const std::string& white_source, bool with_model) {
+  json doc = {{"sensor", identity_json(id)},
+              {"calibrated", true},
+              {"white_reference", white_source},
+              {"wavelengths_nm", c.scan.raw.wavelengths_nm},
+              {"reflectance", c.reflectance.values},
+              {"absorbance", c.absorbance.values},
+              {"temperature_c", optional_json(sample.temperature_c)},
+              {"quality", c.quality ? json("ok") : json(c.quality.error().message)}};
+  if (with_model) {
+    const auto& cls = c.classification;
+    doc["classification"] = cls ? json{{"label", cls->unknown ? "unknown" : cls->label},
+                                       {"nearest", cls->label},
+                                       {"score", cls->score},
+                                       {"distance", cls->distance},
+                                       {"q_residual", cls->q_residual},
+                                       {"unknown", cls->unknown}}
+                                : json(nullptr);
+  }
+  std::cout << doc.dump() << "\n";
+}
+
+void print_calibrated_text(const SensorIdentity& id, const RawScan& sample, const Calibrated& c,
+                           const std::string& white_source) {
+  std::cout << fmt::format("# {} serial {} firmware {}, {}..{} nm\n", id.type, id.serial,
+                           id.firmware, id.min_nm, id.max_nm);
+  std::cout << fmt::format("# calibrated: dark (lamp off) now, white reference {}\n", white_source);
+  if (sample.temperature_c) std::cout << fmt::format("# temperature {} C\n", *sample.temperature_c);
+  std::cout << "# quality: " << (c.quality ? "ok" : c.quality.error().message) << "\n";
+  if (const auto& cls = c.classification) {
+    std::cout << fmt::format("# classification: {} score {:.3f} distance {:.2f}{}\n", cls->label,
+                             cls->score, cls->distance,
+                             cls->unknown ? " (beyond the class limits: unknown material)" : "");
+  }
+  std::cout << "nm,reflectance,absorbance\n";
+  const Spectrum& a = c.absorbance;
+  for (size_t i = 0; i < a.size(); ++i) {
+    std::cout << fmt::format("{:.2f},{:.6f},{:.6f}\n", a.wavelengths_nm[i], c.reflectance.values[i],
+                             a.values[i]);
+  }
+}
+
+}  // namespace
+
+int nir_scan(Args& args) {
+  auto o = parse_scan_options(args);
+  if (!o) return usage_error(args, kUsage);
+  auto model = load_model(o->model_path);
+  if (!model) return report(model.error().message);
+  SystemClock clock;
+  std::unique_ptr<Transport> transport = open_transport(o->tty, clock);
+  NironeClient client(*transport, clock, o->sensor);
   if (auto c = client.connect(); !c) return report(c.error().message);
   const SensorIdentity id = *client.identity();
 
   std::optional<Scan> white;
-  std::string white_source = white_arg.value_or("");
-  if (white_arg && *white_arg == "prompt") {
-    if (!prompt("Put the white reference tile under the sensor")) return report("no answer");
-    auto w = client.scan(true);
-    if (!w) return report("white reference: " + w.error().message);
-    white = to_scan(*w);
-    if (!prompt("Now put the sample under the sensor")) return report("no answer");
-  } else if (white_arg) {
-    auto w = read_white_file(*white_arg, id, client.wavelengths());
+  if (o->white) {
+    auto w = white_reference(client, *o->white, id);
     if (!w) return report(w.error().message);
     white = std::move(*w);
   }
@@ -187,65 +292,14 @@ int nir_scan(Args& args) {
   if (!sample) return report(sample.error().message);
   auto dark = client.scan(false);
   if (!dark) return report(dark.error().message);
-  if (raw_only) return print_raw(id, *sample, *dark, json_out);
+  if (o->raw_only) return print_raw(id, *sample, *dark, o->json_out);
 
-  Scan s = to_scan(*sample);
-  ReferencePolicy policy;
-  if (std::abs(s.temperature_c - white->temperature_c) > policy.max_temperature_drift_c) {
-    return report(
-        fmt::format("white reference at {:.1f} degC, sensor now at {:.1f} degC (more than "
-                    "{:.1f} apart): take a new white reference",
-                    white->temperature_c, s.temperature_c, policy.max_temperature_drift_c));
-  }
-  auto refs = make_references(to_scan(*dark), std::move(*white));
-  if (!refs) return report(refs.error().message);
-  auto r = reflectance(s.raw, *refs);
-  if (!r) return report(r.error().message);
-  Spectrum a = absorbance_from_reflectance(*r);
-  auto quality = check_quality(s, *r, QualityLimits{});
-  std::optional<Classification> cls;
-  if (model && quality) {
-    auto c = model->classify(a, InputKind::Absorbance);
-    if (!c) return report(c.error().message);
-    cls = *c;
-  }
-
-  if (json_out) {
-    json doc = {{"sensor", identity_json(id)},
-                {"calibrated", true},
-                {"white_reference", white_source},
-                {"wavelengths_nm", s.raw.wavelengths_nm},
-                {"reflectance", r->values},
-                {"absorbance", a.values},
-                {"temperature_c", optional_json(sample->temperature_c)},
-                {"quality", quality ? json("ok") : json(quality.error().message)}};
-    if (model) {
-      doc["classification"] = cls ? json{{"label", cls->unknown ? "unknown" : cls->label},
-                                         {"nearest", cls->label},
-                                         {"score", cls->score},
-                                         {"distance", cls->distance},
-                                         {"q_residual", cls->q_residual},
-                                         {"unknown", cls->unknown}}
-                                  : json(nullptr);
-    }
-    std::cout << doc.dump() << "\n";
-    return kExitOk;
-  }
-  std::cout << fmt::format("# {} serial {} firmware {}, {}..{} nm\n", id.type, id.serial,
-                           id.firmware, id.min_nm, id.max_nm);
-  std::cout << fmt::format("# calibrated: dark (lamp off) now, white reference {}\n", white_source);
-  if (sample->temperature_c)
-    std::cout << fmt::format("# temperature {} C\n", *sample->temperature_c);
-  std::cout << "# quality: " << (quality ? "ok" : quality.error().message) << "\n";
-  if (cls) {
-    std::cout << fmt::format("# classification: {} score {:.3f} distance {:.2f}{}\n", cls->label,
-                             cls->score, cls->distance,
-                             cls->unknown ? " (beyond the class limits: unknown material)" : "");
-  }
-  std::cout << "nm,reflectance,absorbance\n";
-  for (size_t i = 0; i < a.size(); ++i) {
-    std::cout << fmt::format("{:.2f},{:.6f},{:.6f}\n", a.wavelengths_nm[i], r->values[i],
-                             a.values[i]);
+  auto calibrated = calibrate(*sample, *dark, std::move(*white), *model);
+  if (!calibrated) return report(calibrated.error().message);
+  if (o->json_out) {
+    print_calibrated_json(id, *sample, *calibrated, *o->white, model->has_value());
+  } else {
+    print_calibrated_text(id, *sample, *calibrated, *o->white);
   }
   return kExitOk;
 }

@@ -11,6 +11,8 @@
 
 #include "agents/factory_map.hpp"
 #include "daemon/cli/commands.hpp"
+#include "daemon/config/endpoint.hpp"
+#include "daemon/config/step_period.hpp"
 #include "daemon/real_executor.hpp"
 #include "daemon/zones_file.hpp"
 #include "simulator_backend/neato_server/neato_server.hpp"
@@ -32,7 +34,23 @@ bool write_private(const std::string& path, const std::string& text) {
   return ::close(fd) == 0 && ok;
 }
 
-int serve(Args& args) {
+struct ServeOptions {
+  std::string map_path;
+  std::optional<std::string> zones_path;
+  uint16_t port = 0;
+  std::optional<std::string> cert_path, key_path;  // both or neither
+  std::optional<std::string> credentials_path;
+  uint64_t seed = 0;
+  std::optional<Duration> step;  // --step-ms; default: the map's STEP_MS, at least a second
+  bool admin = false;
+};
+
+// Without --step-ms, sim serve paces at least a second per step (as it always has), whatever
+// the map's STEP_MS says.
+constexpr Duration kMinServeStep{1000};
+
+// Takes the options out of @p args; nullopt when they are wrong (the errors are in @p args).
+std::optional<ServeOptions> parse_serve_options(Args& args) {
   auto map_path = args.value("--map");
   auto zones_path = args.value("--zones");
   auto port_text = args.value("--port");
@@ -47,92 +65,114 @@ int serve(Args& args) {
   if (!port_text) args.error("missing --port N");
   if (cert_path.has_value() != key_path.has_value())
     args.error("--tls-cert and --tls-key go together");
-  auto port = port_text ? to_integer(args, "--port", *port_text) : std::nullopt;
+  auto port = port_text ? config::parse_port(*port_text) : Result<uint16_t>(0);
+  if (!port) args.error("--port: " + port.error().message);
   auto seed = seed_text ? to_integer(args, "--seed", *seed_text) : std::optional<long long>(0);
   auto step = step_text ? to_integer(args, "--step-ms", *step_text) : std::nullopt;
-  if (port && (*port < 0 || *port > 65535)) args.error("--port: out of range");
-  if (!args.ok()) return usage_error(args, kUsage);
+  if (!args.ok()) return std::nullopt;
+  ServeOptions o;
+  o.map_path = *map_path;
+  o.zones_path = zones_path;
+  o.port = *port;
+  o.cert_path = cert_path;
+  o.key_path = key_path;
+  o.credentials_path = creds_path;
+  o.seed = uint64_t(*seed);
+  if (step) o.step = Duration{*step};
+  o.admin = admin;
+  return o;
+}
 
-  auto text = config::read_text_file(*map_path);
-  auto map = text ? parse_factory_map(*text, *map_path)
-                  : Result<FactoryMap>(std::unexpected(text.error()));
-  if (!map) {
-    std::cerr << "roboclean: " << map.error().message << "\n";
-    return kExitFailure;
-  }
-  std::vector<Zone> zones;
-  if (zones_path) {
-    auto z = config::load_zones_file(*zones_path, &map->grid);
-    if (!z) {
-      std::cerr << "roboclean: " << z.error().message << "\n";
-      return kExitFailure;
-    }
-    zones = std::move(*z);
-  }
+Result<FactoryMap> load_map(const std::string& path) {
+  auto text = config::read_text_file(path);
+  if (!text) return std::unexpected(text.error());
+  return parse_factory_map(*text, path);
+}
+
+Result<std::vector<Zone>> load_zones(const std::optional<std::string>& path, const Grid& grid) {
+  if (!path) return std::vector<Zone>{};
+  return config::load_zones_file(*path, &grid);
+}
+
+// The given certificate and key, or a throwaway CA and server certificate for this machine.
+Result<sim::TlsMaterial> load_tls(const ServeOptions& o) {
+  if (!o.cert_path) return sim::make_tls_material({"127.0.0.1", "localhost"});
+  auto c = config::read_text_file(*o.cert_path);
+  auto k = config::read_text_file(*o.key_path);
+  if (!c || !k) return std::unexpected(!c ? c.error() : k.error());
   sim::TlsMaterial tls;
-  if (cert_path) {
-    auto c = config::read_text_file(*cert_path);
-    auto k = config::read_text_file(*key_path);
-    if (!c || !k) {
-      std::cerr << "roboclean: " << (!c ? c.error().message : k.error().message) << "\n";
-      return kExitFailure;
-    }
-    tls.cert_pem = *c;
-    tls.key_pem = *k;
-  } else {
-    auto made = sim::make_tls_material({"127.0.0.1", "localhost"});
-    if (!made) {
-      std::cerr << "roboclean: " << made.error().message << "\n";
-      return kExitFailure;
-    }
-    tls = *made;
-  }
+  tls.cert_pem = *c;
+  tls.key_pem = *k;
+  return tls;
+}
 
-  // Signals are taken synchronously below; block them before any thread starts.
+// Signals are taken synchronously with sigwait(); block them before any thread starts.
+sigset_t block_stop_signals() {
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
 
-  const Duration step_period{step ? *step : std::max<int64_t>(map->step_ms, 1000)};
-  RealExecutor executor;
-  executor.start_thread();
-  const size_t robots = map->grid.bases().size();
-  sim::SimulatorBackend backend(
-      executor, std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}), step_period);
-  executor.post([&] { backend.start(); });
-  sim::NeatoServerOptions options;
-  options.https.port = int(*port);
-  options.https.threads = std::max<size_t>(64, robots + 16);
-  options.seed = uint64_t(*seed);
-  options.admin = admin;
-  auto server = sim::NeatoServer::create(executor, backend, zones, tls, options);
-  if (!server) {
-    std::cerr << "roboclean: " << server.error().message << "\n";
-    return kExitFailure;
-  }
-  auto bound = (*server)->start();
-  if (!bound) {
-    std::cerr << "roboclean: " << bound.error().message << "\n";
-    return kExitFailure;
-  }
-  nlohmann::json creds = (*server)->credentials();
-  if (!cert_path) creds["ca_pem"] = tls.ca_pem;
+void print_banner(const sim::NeatoServer& server, size_t robots, size_t zones) {
   std::cout << fmt::format("roboclean sim: {} robots, {} zones, Beehive and Nucleo at {}\n", robots,
-                           zones.size(), (*server)->base_url());
-  for (const auto& r : (*server)->robots())
+                           zones, server.base_url());
+  for (const auto& r : server.robots())
     std::cout << fmt::format("  robot {} serial {}\n", r.id, r.serial);
-  if (creds_path) {
-    if (!write_private(*creds_path, creds.dump(1) + "\n")) {
-      std::cerr << "roboclean: " << *creds_path << ": cannot write\n";
-      return kExitFailure;
+}
+
+// The robots' secret keys and the login (and a throwaway CA): into a 0600 file if asked.
+Result<void> publish_credentials(const sim::NeatoServer& server, const ServeOptions& o,
+                                 const sim::TlsMaterial& tls) {
+  nlohmann::json creds = server.credentials();
+  if (!o.cert_path) creds["ca_pem"] = tls.ca_pem;
+  if (o.credentials_path) {
+    if (!write_private(*o.credentials_path, creds.dump(1) + "\n")) {
+      return fail(Errc::Io, *o.credentials_path + ": cannot write");
     }
-    std::cout << "  credentials (secret keys, login, CA) in " << *creds_path << "\n";
+    std::cout << "  credentials (secret keys, login, CA) in " << *o.credentials_path << "\n";
   } else {
     // Throwaway simulator secrets, printed because there is nowhere else to put them.
     std::cout << creds.dump(1) << "\n";
   }
+  return {};
+}
+
+int failed(const Error& e) {
+  std::cerr << "roboclean: " << e.message << "\n";
+  return kExitFailure;
+}
+
+int serve(Args& args) {
+  auto o = parse_serve_options(args);
+  if (!o) return usage_error(args, kUsage);
+  auto map = load_map(o->map_path);
+  if (!map) return failed(map.error());
+  auto zones = load_zones(o->zones_path, map->grid);
+  if (!zones) return failed(zones.error());
+  auto tls = load_tls(*o);
+  if (!tls) return failed(tls.error());
+  sigset_t signals = block_stop_signals();
+
+  RealExecutor executor;
+  executor.start_thread();
+  const size_t robots = map->grid.bases().size();
+  sim::SimulatorBackend backend(executor,
+                                std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}),
+                                config::step_period(*map, o->step, kMinServeStep));
+  executor.post([&] { backend.start(); });
+  sim::NeatoServerOptions options;
+  options.https.port = o->port;
+  options.https.threads = std::max<size_t>(64, robots + 16);
+  options.seed = o->seed;
+  options.admin = o->admin;
+  auto server = sim::NeatoServer::create(executor, backend, *zones, *tls, options);
+  if (!server) return failed(server.error());
+  if (auto bound = (*server)->start(); !bound) return failed(bound.error());
+  print_banner(**server, robots, zones->size());
+  if (auto ok = publish_credentials(**server, *o, *tls); !ok) return failed(ok.error());
   std::cout << std::flush;
   int sig = 0;
   sigwait(&signals, &sig);

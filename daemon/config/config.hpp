@@ -14,6 +14,7 @@
 #include "agents/time.hpp"
 #include "agents/zone.hpp"
 #include "daemon/allergen_sensor_config.hpp"
+#include "daemon/config/endpoint.hpp"
 #include "neato_client/neato_config.hpp"
 #include "simulator_backend/sim_config.hpp"
 
@@ -93,9 +94,9 @@ struct ScheduleEntry {
 };
 
 struct ApiSettings {
-  std::vector<std::string> listen{"127.0.0.1:8377"};  // host:port; port 0 = any free port
-  std::string socket;                                 // Unix socket path; empty = none
-  std::string token_file;                             // default <state_dir>/api-token
+  std::vector<Endpoint> listen{Endpoint::tcp("127.0.0.1", 8377)};  // port 0 = any free port
+  std::string socket;                                              // Unix socket path; empty = none
+  std::string token_file;                                          // default <state_dir>/api-token
   std::string static_dir;  // the web dashboard's files, served at /; empty = no dashboard
 };
 

@@ -152,8 +152,12 @@ std::string describe(const DaemonConfig& c) {
   out += fmt::format("strategy: {}, poll every {}, bid timeout {}\n", c.strategy,
                      format_duration(c.poll_interval), format_duration(c.bid_timeout));
   out += fmt::format("schedule: {} entries; sensors: {}\n", c.schedule.size(), c.sensors.size());
-  out += fmt::format("api: {}{}\n", fmt::join(c.api.listen, ", "),
-                     c.api.socket.empty() ? "" : ", unix:" + c.api.socket);
+  std::vector<std::string> listen;
+  for (const auto& e : c.api.listen)
+    listen.push_back(e.to_string());
+  out += fmt::format(
+      "api: {}{}\n", fmt::join(listen, ", "),
+      c.api.socket.empty() ? "" : ", " + Endpoint::unix_socket(c.api.socket).to_string());
   out += fmt::format("state: {}, logs: {}\n", c.state_dir, c.logs_dir);
   out += fmt::format("send robots home on stop: {}\n", c.send_robots_home_on_stop ? "yes" : "no");
   return out;

@@ -21,26 +21,25 @@ constexpr std::string_view kLevels[] = {"trace", "debug",    "info", "warn",
 constexpr std::string_view kComponents[] = {"daemon", "api",     "store",  "fleet",
                                             "agents", "backend", "sensors"};
 
-bool valid_listen(const std::string& address) {
-  auto colon = address.rfind(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  std::string_view port(address.data() + colon + 1, address.size() - colon - 1);
-  int value = -1;
-  auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
-  return ec == std::errc() && end == port.data() + port.size() && value >= 0 && value <= 65535;
-}
-
 void parse_api(Section s, const Environment& env, DaemonConfig& c) {
   if (auto listen = s.strings("listen")) {
+    c.api.listen.clear();
     for (const auto& a : *listen) {
-      if (!valid_listen(a)) {
-        s.error("listen", fmt::format("\"{}\" is not HOST:PORT (port 0-65535)", a));
+      auto e = parse_endpoint(a);
+      if (!e) {
+        s.error("listen", fmt::format("\"{}\" is not HOST:PORT: {}", a, e.error().message));
+      } else if (!e->is_tcp()) {
+        s.error("listen", fmt::format("\"{}\": a Unix socket goes in api.socket", a));
+      } else {
+        c.api.listen.push_back(std::move(*e));
       }
     }
-    c.api.listen = *listen;
   }
   if (s.has("socket")) {
     c.api.socket = s.file_path("socket").value_or("");
+    if (auto e = parse_socket_path(c.api.socket); !e && !c.api.socket.empty()) {
+      s.error("socket", e.error().message);
+    }
   } else if (!env.runtime_directory.empty()) {
     c.api.socket = env.runtime_directory + "/api.sock";
   }

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "daemon/config/step_period.hpp"
 #include "daemon/scenario/scenario.hpp"
 #include "daemon/toml_errors.hpp"
 #include "daemon/zones_file.hpp"
@@ -74,7 +75,7 @@ void parse_tasks(const toml::table& root, const Scenario& s, ErrorList& errors,
     } else if (auto clock = read_clock(*t, "deadline", path, errors)) {
       int64_t seconds = *clock - s.start_seconds;
       if (seconds < 0) seconds += 24 * 3600;  // before the start: the next day
-      deadline = seconds / std::max<int64_t>(1, s.seconds_per_step);
+      deadline = config::scenario_step_at(seconds, s.seconds_per_step);
     } else if (t->get("deadline") == nullptr) {
       errors.add(*t, path + ".deadline", "missing (a time of day \"HH:MM\" or a step number)");
     }

@@ -1,13 +1,14 @@
 // Text and JSON reports of a scenario run.
 #include <fmt/format.h>
 
+#include "daemon/config/step_period.hpp"
 #include "daemon/scenario/scenario_runner.hpp"
 
 namespace roboclean::scenario {
 namespace {
 
 std::string clock_at(const Scenario& s, int64_t step) {
-  int64_t t = s.start_seconds + step * s.seconds_per_step;
+  int64_t t = s.start_seconds + config::scenario_seconds_at(step, s.seconds_per_step);
   int64_t day = t / 86400;
   t %= 86400;
   std::string hms = fmt::format("{:02}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60);

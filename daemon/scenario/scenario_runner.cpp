@@ -1,13 +1,14 @@
 #include "daemon/scenario/scenario_runner.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <map>
-
-#include <fmt/format.h>
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
 #include "agents/virtual_executor.hpp"
+#include "daemon/config/step_period.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::scenario {
@@ -15,116 +16,145 @@ namespace {
 
 using std::chrono::seconds;
 
-TimePoint day_start() { return TimePoint{} + std::chrono::days(20000); }  // a fixed Monday
+TimePoint day_start() {
+  return TimePoint{} + std::chrono::days(20000);
+}  // a fixed Monday
 
 void inject(sim::SimWorld& world, const Fault& f) {
   switch (f.kind) {
-    case FaultKind::Offline: (void)world.set_online(f.robot, false); break;
-    case FaultKind::Online: (void)world.set_online(f.robot, true); break;
-    case FaultKind::BinFull: (void)world.fill_bin(f.robot); break;
-    case FaultKind::EmptyBin: (void)world.empty_bin(f.robot); break;
-    case FaultKind::BatteryLow: (void)world.set_charge(f.robot, f.charge); break;
+    case FaultKind::Offline:
+      (void)world.set_online(f.robot, false);
+      break;
+    case FaultKind::Online:
+      (void)world.set_online(f.robot, true);
+      break;
+    case FaultKind::BinFull:
+      (void)world.fill_bin(f.robot);
+      break;
+    case FaultKind::EmptyBin:
+      (void)world.empty_bin(f.robot);
+      break;
+    case FaultKind::BatteryLow:
+      (void)world.set_charge(f.robot, f.charge);
+      break;
     case FaultKind::Dirt: {
       auto material = world.material(f.material);
-      for (Cell c : sweep_order(world.grid(), f.area)) world.add_dirt(c, 5.0, material);
+      for (Cell c : sweep_order(world.grid(), f.area))
+        world.add_dirt(c, 5.0, material);
       break;
     }
   }
 }
 
-}  // namespace
+// Counts a virtual run in scenario steps from its start.
+struct StepClock {
+  TimePoint start;
+  Duration step;
 
-Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options) {
-  auto strategy = make_strategy(options.strategy.value_or(s.strategy));
-  if (!strategy) return std::unexpected(strategy.error());
-  const Duration step = seconds(s.seconds_per_step);
-  const TimePoint start = day_start() + seconds(s.start_seconds);
-  auto step_of = [&](TimePoint t) { return (t - start).count() / step.count(); };
+  TimePoint at(int64_t n) const { return start + step * n; }
+  int64_t step_of(TimePoint t) const { return (t - start).count() / step.count(); }
+};
 
-  VirtualExecutor executor(start);
-  InProcessBus bus(executor);
-  sim::SimulatorConfig sim_config = s.simulator;
-  sim_config.seed = s.seed;
-  sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config),
-                                step);
+AllocatorConfig allocator_config(const Scenario& s, const Grid& grid, Duration step) {
   AllocatorConfig config;
   config.seed = s.seed;
-  config.grid = &backend.world().grid();
+  config.grid = &grid;
   config.agent.poll_interval = step;
   config.agent.bid_timeout = step;
   config.agent.step = step;
   config.agent.tie_break = s.tie_break;
   config.auction_log_size = SIZE_MAX;
-  AllocatorAgent allocator(executor, backend, bus, std::move(*strategy), config, s.zones);
+  return config;
+}
 
-  ScenarioResult result;
-  result.strategy = std::string(allocator.strategy().name());
-  struct AuctionSteps final : FleetObserver {
-    std::vector<int64_t>* steps;
-    std::function<int64_t(TimePoint)> step_of;
-    void on_auction_closed(const AuctionRecord& a) override { steps->push_back(step_of(a.closed)); }
-  } observer;
-  observer.steps = &result.auction_steps;
-  observer.step_of = step_of;
-  allocator.add_observer(&observer);
+// Records the step at which each auction closed.
+struct AuctionSteps final : FleetObserver {
+  std::vector<int64_t>& steps;
+  StepClock clock;
 
-  // Tasks sent together (same step) reach the queue together, as the paper's task list does, so
-  // the first auction already sees them in priority order.
+  AuctionSteps(std::vector<int64_t>& out, StepClock c) : steps(out), clock(c) {}
+  void on_auction_closed(const AuctionRecord& a) override {
+    steps.push_back(clock.step_of(a.closed));
+  }
+};
+
+// Tasks sent together (same step) reach the queue together, as the paper's task list does, so
+// the first auction already sees them in priority order.
+void schedule_tasks(VirtualExecutor& executor, AllocatorAgent& allocator, const Scenario& s,
+                    StepClock clock) {
   std::map<int64_t, std::vector<const ScenarioTask*>> batches;
-  for (const ScenarioTask& t : s.tasks) batches[t.at].push_back(&t);
+  for (const ScenarioTask& t : s.tasks)
+    batches[t.at].push_back(&t);
   for (const auto& [at, batch] : batches) {
-    executor.schedule_at(start + step * at, [&allocator, batch = batch, start, step] {
+    executor.schedule_at(clock.at(at), [&allocator, batch = batch, clock] {
       for (const ScenarioTask* t : batch) {
         TaskRequest r;
         r.id = t->id;
         r.zone = t->zone;
         r.priority = t->priority;
-        r.deadline = start + step * t->deadline_step;
+        r.deadline = clock.at(t->deadline_step);
         r.origin = TaskOrigin::Operator;
         (void)allocator.submit(r);
       }
     });
   }
+}
+
+void schedule_faults(VirtualExecutor& executor, sim::SimulatorBackend& backend, const Scenario& s,
+                     StepClock clock) {
   for (const Fault& f : s.faults) {
-    executor.schedule_at(start + step * f.at, [&backend, &f] { inject(backend.world(), f); });
+    executor.schedule_at(clock.at(f.at), [&backend, &f] { inject(backend.world(), f); });
   }
-  int64_t last_arrival = 0;
-  for (const auto& t : s.tasks) last_arrival = std::max(last_arrival, t.at);
+}
 
-  backend.start();
-  allocator.start();
-  executor.run_for(Duration(0));
+int64_t last_arrival(const Scenario& s) {
+  int64_t last = 0;
+  for (const auto& t : s.tasks)
+    last = std::max(last, t.at);
+  return last;
+}
 
+// Whether a run that waits for `until` can stop; @p auctions_seen carries the auction count from
+// one step to the next.
+bool reached(Until until, const AllocatorAgent& allocator, uint64_t& auctions_seen) {
+  auto tasks = allocator.tasks();
+  if (until == Until::AllDone &&
+      std::all_of(tasks.begin(), tasks.end(), [](auto& r) { return is_final(r.task.state); })) {
+    return true;
+  }
+  if (until == Until::Allocated) {
+    bool busy = std::any_of(tasks.begin(), tasks.end(),
+                            [](auto& r) { return r.task.state == TaskState::Announced; });
+    bool waiting = std::any_of(tasks.begin(), tasks.end(),
+                               [](auto& r) { return r.task.state == TaskState::Queued; });
+    // Done when nothing waits, or what waits was not announced again for a whole step.
+    if (!busy && (!waiting || allocator.auctions_held() == auctions_seen)) return true;
+    auctions_seen = allocator.auctions_held();
+  }
+  return false;
+}
+
+// Steps the executor until the run's end condition, or its step limit; returns the last step.
+int64_t run_until(VirtualExecutor& executor, const AllocatorAgent& allocator,
+                  const RunOptions& options, StepClock clock, int64_t last_arrival) {
   int64_t limit = options.until == Until::Step ? options.step : options.max_steps;
   uint64_t auctions_seen = allocator.auctions_held();
   for (int64_t now = 0; now < limit;) {
-    executor.run_for(step);
-    now = step_of(executor.now());
+    executor.run_for(clock.step);
+    now = clock.step_of(executor.now());
     if (now < last_arrival) continue;
-    auto tasks = allocator.tasks();
-    if (options.until == Until::AllDone &&
-        std::all_of(tasks.begin(), tasks.end(), [](auto& r) { return is_final(r.task.state); })) {
-      break;
-    }
-    if (options.until == Until::Allocated) {
-      bool busy = std::any_of(tasks.begin(), tasks.end(), [](auto& r) {
-        return r.task.state == TaskState::Announced;
-      });
-      bool waiting = std::any_of(tasks.begin(), tasks.end(), [](auto& r) {
-        return r.task.state == TaskState::Queued;
-      });
-      // Done when nothing waits, or what waits was not announced again for a whole step.
-      if (!busy && (!waiting || allocator.auctions_held() == auctions_seen)) break;
-      auctions_seen = allocator.auctions_held();
-    }
+    if (reached(options.until, allocator, auctions_seen)) break;
   }
-  int64_t end = step_of(executor.now());
+  return clock.step_of(executor.now());
+}
 
-  result.auctions = allocator.recent_auctions(SIZE_MAX);
+// What became of each task of the scenario by step @p end, added to @p totals.
+std::vector<TaskOutcome> task_outcomes(const Scenario& s, const AllocatorAgent& allocator,
+                                       StepClock clock, int64_t end, Totals& totals) {
   std::map<TaskId, TaskRecord> records;
-  for (auto& r : allocator.tasks()) records.emplace(r.task.id, r);
-  Totals& totals = result.totals;
-  totals.steps = end;
+  for (auto& r : allocator.tasks())
+    records.emplace(r.task.id, r);
+  std::vector<TaskOutcome> out;
   for (const ScenarioTask& spec : s.tasks) {
     TaskOutcome o;
     o.spec = spec;
@@ -134,8 +164,8 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
       o.state = r.task.state;
       o.robot = r.robot;
       o.auctions = r.auctions;
-      if (r.started) o.start = step_of(*r.started);
-      if (r.finished && r.task.state == TaskState::Done) o.finish = step_of(*r.finished);
+      if (r.started) o.start = clock.step_of(*r.started);
+      if (r.finished && r.task.state == TaskState::Done) o.finish = clock.step_of(*r.finished);
     }
     int64_t reference = o.finish.value_or(end);
     o.lateness = std::max<int64_t>(0, reference - spec.deadline_step);
@@ -148,17 +178,55 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
     }
     totals.missed_deadlines += o.late ? 1 : 0;
     totals.total_lateness += o.lateness;
-    result.tasks.push_back(o);
+    out.push_back(o);
   }
+  return out;
+}
+
+// Cells driven and the share of robot-steps spent working, over @p end steps.
+void add_fleet_totals(const sim::SimWorld& world, int64_t end, Totals& totals) {
   int64_t busy = 0;
-  for (RobotId r = 1; r <= RobotId(backend.world().robot_count()); ++r) {
-    totals.travel += backend.world().stats(r).travel_cells;
-    busy += backend.world().stats(r).busy_steps;
+  for (RobotId r = 1; r <= RobotId(world.robot_count()); ++r) {
+    totals.travel += world.stats(r).travel_cells;
+    busy += world.stats(r).busy_steps;
   }
-  if (end > 0) {
-    totals.utilisation = double(busy) / (double(backend.world().robot_count()) * double(end));
-  }
-  totals.messages = bus.delivered();
+  if (end > 0) totals.utilisation = double(busy) / (double(world.robot_count()) * double(end));
+}
+
+}  // namespace
+
+Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options) {
+  auto strategy = make_strategy(options.strategy.value_or(s.strategy));
+  if (!strategy) return std::unexpected(strategy.error());
+  const StepClock clock{day_start() + seconds(s.start_seconds),
+                        config::scenario_step_period(s.seconds_per_step)};
+
+  VirtualExecutor executor(clock.start);
+  InProcessBus bus(executor);
+  sim::SimulatorConfig sim_config = s.simulator;
+  sim_config.seed = s.seed;
+  sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config),
+                                clock.step);
+  AllocatorAgent allocator(executor, backend, bus, std::move(*strategy),
+                           allocator_config(s, backend.world().grid(), clock.step), s.zones);
+
+  ScenarioResult result;
+  result.strategy = std::string(allocator.strategy().name());
+  AuctionSteps observer(result.auction_steps, clock);
+  allocator.add_observer(&observer);
+  schedule_tasks(executor, allocator, s, clock);
+  schedule_faults(executor, backend, s, clock);
+
+  backend.start();
+  allocator.start();
+  executor.run_for(Duration(0));
+  const int64_t end = run_until(executor, allocator, options, clock, last_arrival(s));
+
+  result.auctions = allocator.recent_auctions(SIZE_MAX);
+  result.totals.steps = end;
+  result.tasks = task_outcomes(s, allocator, clock, end, result.totals);
+  add_fleet_totals(backend.world(), end, result.totals);
+  result.totals.messages = bus.delivered();
   allocator.remove_observer(&observer);
   allocator.shutdown(false);
   backend.halt();

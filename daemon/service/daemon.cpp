@@ -11,6 +11,7 @@
 #include <ctime>
 #include <nlohmann/json.hpp>
 
+#include "agents/version.hpp"
 #include "daemon/api/json.hpp"
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/robocleand.hpp"
@@ -121,7 +122,7 @@ int Daemon::run() {
 Result<void> Daemon::start() {
   apply_log_levels(config_.log);
   info_.started = executor_.now();
-  info_.version = "0.1.0";
+  info_.version = std::string(version());
   info_.backend = config::to_string(config_.backend);
   info_.strategy = config_.strategy;
   info_.map = config_.factory_map;

@@ -1,12 +1,14 @@
 // The robocleand service: command line, startup, main loop, reload and stop.
 #pragma once
 
+#include "daemon/config/exit_codes.hpp"
+
 namespace roboclean::service {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitUsage = 64;   // EX_USAGE
-inline constexpr int kExitConfig = 78;  // EX_CONFIG: RestartPreventExitStatus=78 in the unit
+using config::kExitConfig;
+using config::kExitFailure;
+using config::kExitOk;
+using config::kExitUsage;
 
 int robocleand_main(int argc, char** argv);
 

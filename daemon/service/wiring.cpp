@@ -5,6 +5,7 @@
 #include "agents/allocator_agent.hpp"
 #include "agents/bid_strategy.hpp"
 #include "agents/in_process_bus.hpp"
+#include "daemon/config/step_period.hpp"
 #include "daemon/service/logging.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "simulator_backend/simulator_backend.hpp"
@@ -44,8 +45,7 @@ Result<Backend> make_backend(Executor& executor, const config::DaemonConfig& con
           world->add_dirt(Cell{x, y}, spill.units, material);
       }
     }
-    Duration step = config.simulator.step_period.value_or(
-        Duration(std::max<int32_t>(1, config.factory_map->step_ms)));
+    Duration step = config::step_period(*config.factory_map, config.simulator.step_period);
     auto sim = std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);
     sim::SimulatorBackend* raw = sim.get();
     return Backend{std::move(sim), [raw] { raw->start(); }, [raw] { raw->halt(); }, &raw->world()};
@@ -65,8 +65,7 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
   ac.agent.bid_timeout = config.bid_timeout;
   // One estimate step in factory time: the simulator's step; for real robots one second.
   ac.agent.step = config.backend == config::BackendKind::Simulator
-                      ? config.simulator.step_period.value_or(
-                            Duration(std::max<int32_t>(1, config.factory_map->step_ms)))
+                      ? config::step_period(*config.factory_map, config.simulator.step_period)
                       : Duration(1000);
   auto bus = std::make_unique<InProcessBus>(executor);
   auto allocator = std::make_unique<AllocatorAgent>(executor, backend, *bus, std::move(*strategy),

@@ -62,6 +62,16 @@ struct Reader {
     }
     return v;
   }
+  Result<double> number_at(const json& obj, const std::string& field, const char* key) const {
+    auto j = member(obj, field, key);
+    if (!j) return std::unexpected(j.error());
+    return number(**j, field);
+  }
+  Result<int> integer_at(const json& obj, const std::string& field, const char* key) const {
+    auto j = member(obj, field, key);
+    if (!j) return std::unexpected(j.error());
+    return integer(**j, field);
+  }
   Result<Eigen::MatrixXd> rows(const json& j, const std::string& field, Eigen::Index rows,
                                Eigen::Index cols) const {
     if (!j.is_array() || static_cast<Eigen::Index>(j.size()) != rows) {
@@ -81,6 +91,164 @@ struct Reader {
   auto var##_r = (expr);                                 \
   if (!var##_r) return std::unexpected(var##_r.error()); \
   auto var = std::move(*var##_r)
+
+Result<json> parse_json(std::string_view text, const std::string& path) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    size_t at = std::min(e.byte, text.size());
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i + 1 < at; ++i) {
+      if (text[i] == '\n')
+        ++line, col = 1;
+      else
+        ++col;
+    }
+    return fail(Errc::Invalid, fmt::format("{}:{}:{}: not valid JSON", path, line, col));
+  }
+}
+
+// The format tag, a version this build reads, and absorbance input.
+Result<void> check_header(const Reader& r, const json& j) {
+  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat) {
+    return fail(Errc::Invalid,
+                r.path + ": not a RoboClean NIR model (\"format\" is not \"" + kFormat + "\")");
+  }
+  TRY_ASSIGN(version, r.integer_at(j, "version", "version"));
+  if (version != kModelVersion) {
+    return fail(Errc::Unsupported,
+                fmt::format("{}: model version {} is not supported (this build reads version {}); "
+                            "retrain it with `roboclean nir train`",
+                            r.path, version, kModelVersion));
+  }
+  if (!j.contains("input") || j["input"] != "absorbance") {
+    return std::unexpected(r.bad("input", "must be \"absorbance\""));
+  }
+  return {};
+}
+
+Result<std::vector<double>> read_grid(const Reader& r, const json& j) {
+  TRY_ASSIGN(grid_j, r.member(j, "wavelengths_nm", "wavelengths_nm"));
+  TRY_ASSIGN(grid, r.vector(*grid_j, "wavelengths_nm", -1));
+  std::vector<double> out(grid.begin(), grid.end());
+  if (auto ok = validate(Spectrum{out, out}, "wavelengths_nm"); !ok) {
+    return fail(Errc::Invalid, r.path + ": " + ok.error().message);
+  }
+  return out;
+}
+
+Result<SavgolParams> read_savgol(const Reader& r, const json& sg) {
+  // Every field's presence first, then the types: the order of errors the format always had.
+  const std::string f = "preprocessing.savgol.";
+  TRY_ASSIGN(w, r.member(sg, f + "window", "window"));
+  TRY_ASSIGN(o, r.member(sg, f + "polyorder", "polyorder"));
+  TRY_ASSIGN(d, r.member(sg, f + "deriv", "deriv"));
+  TRY_ASSIGN(h, r.member(sg, f + "delta_nm", "delta_nm"));
+  TRY_ASSIGN(wv, r.integer(*w, f + "window"));
+  TRY_ASSIGN(ov, r.integer(*o, f + "polyorder"));
+  TRY_ASSIGN(dv, r.integer(*d, f + "deriv"));
+  TRY_ASSIGN(hv, r.number(*h, f + "delta_nm"));
+  return SavgolParams{wv, ov, dv, hv};
+}
+
+Result<PreprocessParams> read_preprocessing(const Reader& r, const json& j) {
+  TRY_ASSIGN(pre_j, r.member(j, "preprocessing", "preprocessing"));
+  PreprocessParams p;
+  TRY_ASSIGN(sg_j, r.member(*pre_j, "preprocessing.savgol", "savgol"));
+  p.use_savgol = !sg_j->is_null();
+  if (p.use_savgol) {
+    TRY_ASSIGN(sg, read_savgol(r, *sg_j));
+    p.savgol = sg;
+  }
+  TRY_ASSIGN(snv_j, r.member(*pre_j, "preprocessing.snv", "snv"));
+  if (!snv_j->is_boolean())
+    return std::unexpected(r.bad("preprocessing.snv", "expected true/false"));
+  p.use_snv = snv_j->get<bool>();
+  TRY_ASSIGN(trim, r.integer_at(*pre_j, "preprocessing.trim", "trim"));
+  p.trim = trim;
+  return p;
+}
+
+// Mean, PCA loadings and LDA whitening of a model whose preprocessing yields @p dims values;
+// the centroids come with the classes.
+Result<PcaLda> read_projection(const Reader& r, const json& j, Eigen::Index dims) {
+  PcaLda core;
+  TRY_ASSIGN(mean_j, r.member(j, "mean_centring", "mean_centring"));
+  TRY_ASSIGN(mean, r.vector(*mean_j, "mean_centring", dims));
+  core.mean = mean;
+  TRY_ASSIGN(load_j, r.member(j, "pca_loadings", "pca_loadings"));
+  if (!load_j->is_array() || load_j->empty()) {
+    return std::unexpected(r.bad("pca_loadings", "expected a non-empty array of components"));
+  }
+  const auto k = static_cast<Eigen::Index>(load_j->size());
+  TRY_ASSIGN(loadings, r.rows(*load_j, "pca_loadings", k, dims));
+  core.loadings = loadings.transpose();
+  TRY_ASSIGN(white_j, r.member(j, "lda_whitening", "lda_whitening"));
+  TRY_ASSIGN(white, r.rows(*white_j, "lda_whitening", k, k));
+  core.whitening = white;
+  return core;
+}
+
+struct ClassEntry {
+  ClassInfo info;
+  Eigen::VectorXd centroid;
+};
+
+Result<ClassEntry> read_class(const Reader& r, const json& cj, size_t c, Eigen::Index k) {
+  const std::string f = fmt::format("classes[{}].", c);
+  ClassEntry out;
+  TRY_ASSIGN(label_j, r.member(cj, f + "label", "label"));
+  if (!label_j->is_string() || label_j->get<std::string>().empty()) {
+    return std::unexpected(r.bad(f + "label", "expected a non-empty string"));
+  }
+  out.info.label = label_j->get<std::string>();
+  TRY_ASSIGN(dl, r.number_at(cj, f + "distance_limit", "distance_limit"));
+  TRY_ASSIGN(ql, r.number_at(cj, f + "q_limit", "q_limit"));
+  TRY_ASSIGN(cen_j, r.member(cj, f + "centroid", "centroid"));
+  TRY_ASSIGN(cen, r.vector(*cen_j, f + "centroid", k));
+  if (cj.contains("training_rows") && cj["training_rows"].is_number_integer()) {
+    out.info.training_rows = cj["training_rows"].get<int>();
+  }
+  out.info.distance_limit = dl;
+  out.info.q_limit = ql;
+  out.centroid = std::move(cen);
+  return out;
+}
+
+// The classes, their centroids written into @p core.
+Result<std::vector<ClassInfo>> read_classes(const Reader& r, const json& j, PcaLda& core) {
+  TRY_ASSIGN(classes_j, r.member(j, "classes", "classes"));
+  if (!classes_j->is_array() || classes_j->size() < 2) {
+    return std::unexpected(r.bad("classes", "expected an array of at least 2 classes"));
+  }
+  const Eigen::Index k = core.components();
+  core.centroids.resize(static_cast<Eigen::Index>(classes_j->size()), k);
+  std::vector<ClassInfo> classes;
+  for (size_t c = 0; c < classes_j->size(); ++c) {
+    TRY_ASSIGN(entry, read_class(r, (*classes_j)[c], c, k));
+    core.centroids.row(static_cast<Eigen::Index>(c)) = entry.centroid.transpose();
+    classes.push_back(std::move(entry.info));
+  }
+  return classes;
+}
+
+// The training summary is informational: whatever of it is missing or malformed is left out.
+TrainReport read_report(const json& j, int components) {
+  TrainReport rep;
+  rep.components = components;
+  if (j.contains("training") && j["training"].is_object()) {
+    const json& t = j["training"];
+    if (t.contains("limits_from") && t["limits_from"].is_string()) {
+      rep.limits_from = t["limits_from"].get<std::string>();
+    }
+    if (t.contains("cv_accuracy_by_components") && t["cv_accuracy_by_components"].is_array()) {
+      for (const auto& v : t["cv_accuracy_by_components"]) {
+        if (v.is_number()) rep.cv_accuracy.push_back(v.get<double>());
+      }
+    }
+  }
+  return rep;
+}
 
 }  // namespace
 
@@ -124,124 +292,21 @@ std::string AllergenModel::to_json() const {
 }
 
 Result<AllergenModel> AllergenModel::from_json(std::string_view text, const std::string& path) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    size_t at = std::min(e.byte, text.size());
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i + 1 < at; ++i) {
-      if (text[i] == '\n')
-        ++line, col = 1;
-      else
-        ++col;
-    }
-    return fail(Errc::Invalid, fmt::format("{}:{}:{}: not valid JSON", path, line, col));
-  }
-  Reader r{path};
-  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat) {
-    return fail(Errc::Invalid,
-                path + ": not a RoboClean NIR model (\"format\" is not \"" + kFormat + "\")");
-  }
-  TRY_ASSIGN(version_j, r.member(j, "version", "version"));
-  TRY_ASSIGN(version, r.integer(*version_j, "version"));
-  if (version != kModelVersion) {
-    return fail(Errc::Unsupported,
-                fmt::format("{}: model version {} is not supported (this build reads version {}); "
-                            "retrain it with `roboclean nir train`",
-                            path, version, kModelVersion));
-  }
-  if (!j.contains("input") || j["input"] != "absorbance") {
-    return std::unexpected(r.bad("input", "must be \"absorbance\""));
-  }
+  TRY_ASSIGN(j, parse_json(text, path));
+  const Reader r{path};
+  if (auto ok = check_header(r, j); !ok) return std::unexpected(ok.error());
   AllergenModel m;
-  TRY_ASSIGN(grid_j, r.member(j, "wavelengths_nm", "wavelengths_nm"));
-  TRY_ASSIGN(grid, r.vector(*grid_j, "wavelengths_nm", -1));
-  m.grid_.assign(grid.begin(), grid.end());
-  if (auto ok = validate(Spectrum{m.grid_, m.grid_}, "wavelengths_nm"); !ok) {
-    return fail(Errc::Invalid, path + ": " + ok.error().message);
-  }
-  TRY_ASSIGN(pre_j, r.member(j, "preprocessing", "preprocessing"));
-  PreprocessParams p;
-  TRY_ASSIGN(sg_j, r.member(*pre_j, "preprocessing.savgol", "savgol"));
-  p.use_savgol = !sg_j->is_null();
-  if (p.use_savgol) {
-    const std::string f = "preprocessing.savgol.";
-    TRY_ASSIGN(w, r.member(*sg_j, f + "window", "window"));
-    TRY_ASSIGN(o, r.member(*sg_j, f + "polyorder", "polyorder"));
-    TRY_ASSIGN(d, r.member(*sg_j, f + "deriv", "deriv"));
-    TRY_ASSIGN(h, r.member(*sg_j, f + "delta_nm", "delta_nm"));
-    TRY_ASSIGN(wv, r.integer(*w, f + "window"));
-    TRY_ASSIGN(ov, r.integer(*o, f + "polyorder"));
-    TRY_ASSIGN(dv, r.integer(*d, f + "deriv"));
-    TRY_ASSIGN(hv, r.number(*h, f + "delta_nm"));
-    p.savgol = SavgolParams{wv, ov, dv, hv};
-  }
-  TRY_ASSIGN(snv_j, r.member(*pre_j, "preprocessing.snv", "snv"));
-  if (!snv_j->is_boolean())
-    return std::unexpected(r.bad("preprocessing.snv", "expected true/false"));
-  p.use_snv = snv_j->get<bool>();
-  TRY_ASSIGN(trim_j, r.member(*pre_j, "preprocessing.trim", "trim"));
-  TRY_ASSIGN(trim, r.integer(*trim_j, "preprocessing.trim"));
-  p.trim = trim;
+  TRY_ASSIGN(grid, read_grid(r, j));
+  m.grid_ = std::move(grid);
+  TRY_ASSIGN(p, read_preprocessing(r, j));
   auto pre = Preprocessor::make(p, static_cast<Eigen::Index>(m.grid_.size()));
   if (!pre) return fail(Errc::Invalid, path + ": preprocessing: " + pre.error().message);
   m.pre_ = std::move(*pre);
-  const Eigen::Index dims = m.pre_->output_size();
-
-  TRY_ASSIGN(mean_j, r.member(j, "mean_centring", "mean_centring"));
-  TRY_ASSIGN(mean, r.vector(*mean_j, "mean_centring", dims));
-  m.core_.mean = mean;
-  TRY_ASSIGN(load_j, r.member(j, "pca_loadings", "pca_loadings"));
-  if (!load_j->is_array() || load_j->empty()) {
-    return std::unexpected(r.bad("pca_loadings", "expected a non-empty array of components"));
-  }
-  const auto k = static_cast<Eigen::Index>(load_j->size());
-  TRY_ASSIGN(loadings, r.rows(*load_j, "pca_loadings", k, dims));
-  m.core_.loadings = loadings.transpose();
-  TRY_ASSIGN(white_j, r.member(j, "lda_whitening", "lda_whitening"));
-  TRY_ASSIGN(white, r.rows(*white_j, "lda_whitening", k, k));
-  m.core_.whitening = white;
-  TRY_ASSIGN(classes_j, r.member(j, "classes", "classes"));
-  if (!classes_j->is_array() || classes_j->size() < 2) {
-    return std::unexpected(r.bad("classes", "expected an array of at least 2 classes"));
-  }
-  m.core_.centroids.resize(static_cast<Eigen::Index>(classes_j->size()), k);
-  for (size_t c = 0; c < classes_j->size(); ++c) {
-    const json& cj = (*classes_j)[c];
-    const std::string f = fmt::format("classes[{}].", c);
-    ClassInfo info;
-    TRY_ASSIGN(label_j, r.member(cj, f + "label", "label"));
-    if (!label_j->is_string() || label_j->get<std::string>().empty()) {
-      return std::unexpected(r.bad(f + "label", "expected a non-empty string"));
-    }
-    info.label = label_j->get<std::string>();
-    TRY_ASSIGN(dl_j, r.member(cj, f + "distance_limit", "distance_limit"));
-    TRY_ASSIGN(dl, r.number(*dl_j, f + "distance_limit"));
-    TRY_ASSIGN(ql_j, r.member(cj, f + "q_limit", "q_limit"));
-    TRY_ASSIGN(ql, r.number(*ql_j, f + "q_limit"));
-    TRY_ASSIGN(cen_j, r.member(cj, f + "centroid", "centroid"));
-    TRY_ASSIGN(cen, r.vector(*cen_j, f + "centroid", k));
-    if (cj.contains("training_rows") && cj["training_rows"].is_number_integer()) {
-      info.training_rows = cj["training_rows"].get<int>();
-    }
-    info.distance_limit = dl;
-    info.q_limit = ql;
-    m.core_.centroids.row(static_cast<Eigen::Index>(c)) = cen.transpose();
-    m.classes_.push_back(std::move(info));
-  }
-  m.report_.components = static_cast<int>(k);
-  if (j.contains("training") && j["training"].is_object()) {
-    const json& t = j["training"];
-    if (t.contains("limits_from") && t["limits_from"].is_string()) {
-      m.report_.limits_from = t["limits_from"].get<std::string>();
-    }
-    if (t.contains("cv_accuracy_by_components") && t["cv_accuracy_by_components"].is_array()) {
-      for (const auto& v : t["cv_accuracy_by_components"]) {
-        if (v.is_number()) m.report_.cv_accuracy.push_back(v.get<double>());
-      }
-    }
-  }
+  TRY_ASSIGN(core, read_projection(r, j, m.pre_->output_size()));
+  m.core_ = std::move(core);
+  TRY_ASSIGN(classes, read_classes(r, j, m.core_));
+  m.classes_ = std::move(classes);
+  m.report_ = read_report(j, m.core_.components());
   return m;
 }
 

@@ -51,7 +51,7 @@ TEST(Config, ShippedSimulatorExampleLoads) {
   EXPECT_EQ(c->schedule.size(), 2u);
   EXPECT_EQ(c->schedule[0].minutes, (std::vector<int32_t>{6 * 60, 14 * 60, 22 * 60}));
   EXPECT_EQ(c->simulator.step_period, Duration{100});
-  EXPECT_EQ(c->api.listen, std::vector<std::string>{"127.0.0.1:8377"});
+  EXPECT_EQ(c->api.listen, std::vector<Endpoint>{Endpoint::tcp("127.0.0.1", 8377)});
   EXPECT_EQ(c->state_dir, dir / "state");
   EXPECT_EQ(c->api.token_file, dir / "state/api-token");
   EXPECT_TRUE(c->api.socket.empty());

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "daemon/config/exit_codes.hpp"
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -77,7 +78,7 @@ TEST_F(Robocleand, CheckConfigListsEveryErrorAndExits78) {
                                                        "[stop]\nsend_robots_home = 1\n"
                                                        "[log]\nlevel = \"loud\"\n"));
   auto r = run_command(robocleand_binary() + " --config " + bad + " --check-config");
-  EXPECT_EQ(r.exit_code, 78) << r.output;
+  EXPECT_EQ(r.exit_code, roboclean::config::kExitConfig) << r.output;
   EXPECT_THAT(r.output, HasSubstr(bad + ":15:20: stop.send_robots_home: must be true or false"));
   EXPECT_THAT(r.output, HasSubstr(bad + ":17:9: log.level: \"loud\" is not one of"));
   auto ok = run_command(robocleand_binary() + " --config " + config_ + " --check-config");
@@ -86,7 +87,7 @@ TEST_F(Robocleand, CheckConfigListsEveryErrorAndExits78) {
   // Started (not just checked) with a bad config, it exits 78 as well, and sends no READY.
   DaemonProcess broken(bad, dir_.path());
   broken.start();
-  EXPECT_EQ(broken.wait(), 78);
+  EXPECT_EQ(broken.wait(), roboclean::config::kExitConfig);
   EXPECT_EQ(broken.notify().wait_for("READY=1", 50ms), "");
 }
 

@@ -5,6 +5,7 @@
 
 #include <regex>
 
+#include "daemon/config/exit_codes.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -40,7 +41,10 @@ TEST(SystemdUnit, SecurityExposureIsAtMostTwo) {
 TEST(SystemdUnit, IsANotifyServiceThatDoesNotRestartOnABadConfig) {
   auto r = run_command("cat " + unit());
   EXPECT_THAT(r.output, ::testing::HasSubstr("Type=notify\n"));
-  EXPECT_THAT(r.output, ::testing::HasSubstr("RestartPreventExitStatus=78\n"));
+  // robocleand's exit code for a bad configuration, so systemd does not restart it in a loop.
+  EXPECT_THAT(r.output,
+              ::testing::HasSubstr("RestartPreventExitStatus=" +
+                                   std::to_string(roboclean::config::kExitConfig) + "\n"));
   EXPECT_THAT(r.output, ::testing::HasSubstr("WatchdogSec="));
   EXPECT_THAT(r.output, ::testing::HasSubstr("ExecReload=/bin/kill -HUP $MAINPID\n"));
 }
