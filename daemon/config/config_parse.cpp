@@ -22,10 +22,12 @@ constexpr std::string_view kComponents[] = {"daemon", "api",     "store",  "flee
                                             "agents", "backend", "sensors"};
 
 void parse_api(Section s, const Environment& env, DaemonConfig& c) {
+  bool bad_listen = false;  // reported already: no "needs an address" on top
   if (auto listen = s.strings("listen")) {
     c.api.listen.clear();
     for (const auto& a : *listen) {
       auto e = parse_endpoint(a);
+      bad_listen = bad_listen || !e || !e->is_tcp();
       if (!e) {
         s.error("listen", fmt::format("\"{}\" is not HOST:PORT: {}", a, e.error().message));
       } else if (!e->is_tcp()) {
@@ -51,7 +53,7 @@ void parse_api(Section s, const Environment& env, DaemonConfig& c) {
       s.error("static_dir", fmt::format("{}: no index.html there (the dashboard's files)", *dir));
     }
   }
-  if (c.api.listen.empty() && c.api.socket.empty()) {
+  if (c.api.listen.empty() && c.api.socket.empty() && !bad_listen) {
     s.error("listen", "the API needs a TCP address or a Unix socket");
   }
   s.reject_unknown();
