@@ -1,11 +1,15 @@
 # The bottom: errors as values, time, the clock and executor ports with their real and virtual
-# implementations, file helpers and the per-component loggers.
+# implementations, listen addresses, the version, file helpers and the per-component loggers.
 roboclean_component(base DIR base PURE
   SOURCES
+    endpoint.cpp
     files.cpp
     logging.cpp
     real_executor.cpp
     result.cpp
     time.cpp
+    version.cpp
     virtual_executor.cpp
   LINKS fmt::fmt spdlog::spdlog Threads::Threads)
+set_source_files_properties(version.cpp PROPERTIES
+  COMPILE_DEFINITIONS ROBOCLEAN_VERSION="${PROJECT_VERSION}")

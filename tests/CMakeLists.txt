@@ -97,7 +97,7 @@ roboclean_test(allergen_pipeline_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_config_test
-  SOURCES daemon/config_test.cpp
+  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -130,7 +130,7 @@ add_dependencies(robocleand_wiring_test robocleand roboclean)
 
 roboclean_test(systemd_unit_test
   SOURCES systemd/unit_test.cpp
-  DEPS roboclean_base)
+  DEPS roboclean_config)
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "base/files.hpp"
+#include "daemon/config/step_period.hpp"
 #include "daemon/config/toml_errors.hpp"
 #include "daemon/config/zones_file.hpp"
 #include "daemon/scenario/scenario.hpp"
@@ -75,7 +76,7 @@ void parse_tasks(const toml::table& root, const Scenario& s, ErrorList& errors,
     } else if (auto clock = read_clock(*t, "deadline", path, errors)) {
       int64_t seconds = *clock - s.start_seconds;
       if (seconds < 0) seconds += 24 * 3600;  // before the start: the next day
-      deadline = seconds / std::max<int64_t>(1, s.seconds_per_step);
+      deadline = config::scenario_step_at(seconds, s.seconds_per_step);
     } else if (t->get("deadline") == nullptr) {
       errors.add(*t, path + ".deadline", "missing (a time of day \"HH:MM\" or a step number)");
     }

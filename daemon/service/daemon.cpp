@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/files.hpp"
+#include "base/version.hpp"
 #include "daemon/api/json.hpp"
 #include "daemon/api/token.hpp"
 #include "daemon/service/metered_backend.hpp"
@@ -123,7 +124,7 @@ int Daemon::run() {
 Result<void> Daemon::start() {
   apply_log_levels(config_.log.level, config_.log.components);
   info_.started = executor_.now();
-  info_.version = "0.1.0";
+  info_.version = std::string(version());
   info_.backend = config::to_string(config_.backend);
   info_.strategy = config_.strategy;
   info_.map = config_.factory_map;
