@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(ROBOCLEAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ROBOCLEAN_TSAN "Build with ThreadSanitizer (tools/tsan.sh runs the threaded suites)" OFF)
 option(ROBOCLEAN_BUILD_TESTS "Build the test suite" ON)
 option(ROBOCLEAN_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -24,6 +25,14 @@ if(ROBOCLEAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(ROBOCLEAN_TSAN)
+  # TSan cannot share a process with ASan.
+  if(ROBOCLEAN_SANITIZE)
+    message(FATAL_ERROR "ROBOCLEAN_TSAN and ROBOCLEAN_SANITIZE are mutually exclusive")
+  endif()
+  add_compile_options(-fsanitize=thread -O1 -g -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Every component library: roboclean_component(<name> SOURCES ... DEPS ...)

@@ -1,10 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suites that run threads of their own: label "threaded", built together by the target
+# threaded_tests; tools/tsan.sh runs them under ThreadSanitizer.
+set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
+    allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
+    nir_ble_test nir_station_test)
+
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f]): one gtest binary, every case visible
 # to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case requires.
 function(roboclean_test name)
   cmake_parse_arguments(ARG "" "FIXTURE" "SOURCES;DEPS" ${ARGN})
+  set(labels "")
+  if(name IN_LIST ROBOCLEAN_THREADED_TESTS)
+    set(labels LABELS threaded)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
   target_compile_definitions(${name} PRIVATE
@@ -13,9 +23,9 @@ function(roboclean_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
   if(ARG_FIXTURE)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED ${ARG_FIXTURE})
+                         PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED ${ARG_FIXTURE} ${labels})
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 ${labels})
   endif()
 endfunction()
 
@@ -111,3 +121,6 @@ add_dependencies(systemd_unit_test robocleand)
 roboclean_test(daemon_intake_test
   SOURCES daemon/task_intake_test.cpp
   DEPS roboclean_daemon)
+
+add_custom_target(threaded_tests)
+add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})

@@ -19,11 +19,14 @@
 #include "daemon/real_executor.hpp"
 #include "nir_sensor/link/system_clock.hpp"
 #include "simulator_backend/simulator_backend.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::daemon {
 namespace {
 
 using std::chrono::milliseconds;
+using testing::eventually;
+using testing::scaled;
 
 // One robot; zone 1 (peanut) and zone 2 (sugar, the allergen-free control) side by side.
 constexpr const char* kMap =
@@ -106,7 +109,7 @@ class AllergenEndToEnd : public ::testing::Test {
     std::packaged_task<decltype(f())()> task(std::move(f));
     auto result = task.get_future();
     ex_.post([&task] { task(); });
-    EXPECT_EQ(result.wait_for(std::chrono::seconds(5)), std::future_status::ready);
+    EXPECT_EQ(result.wait_for(scaled(std::chrono::seconds(5))), std::future_status::ready);
     return result.get();
   }
 
@@ -137,13 +140,12 @@ class AllergenEndToEnd : public ::testing::Test {
   }
 
   bool wait_done(TaskId id, std::chrono::seconds timeout) {
-    auto until = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < until) {
-      auto r = on_loop([&] { return allocator_->task(id); });
-      if (r && is_final(r->task.state)) return true;
-      std::this_thread::sleep_for(milliseconds(20));
-    }
-    return false;
+    return eventually(
+        [&] {
+          auto r = on_loop([&] { return allocator_->task(id); });
+          return r && is_final(r->task.state);
+        },
+        timeout);
   }
 
   std::vector<nlohmann::json> log_lines() {
@@ -176,7 +178,7 @@ TEST_F(AllergenEndToEnd, PeanutFlourInAZoneBecomesOneAllergenTask) {
   start();
   TaskId operator_task = clean(1);
   auto hits = hits_done_.get_future();
-  ASSERT_EQ(hits.wait_for(std::chrono::seconds(8)), std::future_status::ready);
+  ASSERT_EQ(hits.wait_for(scaled(std::chrono::seconds(8))), std::future_status::ready);
   ex_.stop();  // freeze the agents: handled_ and the fleet can be read from here
 
   ASSERT_GE(handled_.size(), 2u);

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "tests/support/daemon_process.hpp"
+#include "tests/support/eventually.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -95,7 +96,7 @@ TEST_F(Robocleand, StartsToReadyWithinASecondAndServesTcpAndUnix) {
   std::string ready = daemon_->start_ready();
   auto took = std::chrono::steady_clock::now() - t0;
   ASSERT_THAT(ready, HasSubstr("READY=1")) << daemon_->output();
-  EXPECT_LT(took, 1s);
+  EXPECT_LT(took, scaled(1s));  // a budget: slow machines and TSan set the scale
   EXPECT_THAT(ready, HasSubstr("robots online"));  // robots are found just after READY
   auto api = ready.substr(ready.find("X_ROBOCLEAN_API=") + 16);
   std::string tcp = api.substr(0, api.find(' '));
@@ -223,12 +224,14 @@ TEST_F(Robocleand, ATaskIsAuctionedAllocatedAndCompletedOnTheSimulator) {
   json t = post_task({{"zone", 60}, {"priority", 0}});
   std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
   json now;
-  for (int i = 0; i < 250; ++i) {
-    now = get(path);
-    if (now["state"] == "done") break;
-    std::this_thread::sleep_for(20ms);
-  }
-  ASSERT_EQ(now["state"], "done") << now.dump() << "\n" << daemon_->output();
+  ASSERT_TRUE(eventually(
+      [&] {
+        now = get(path);
+        return now["state"] == "done";
+      },
+      5s))
+      << "task done: " << now.dump() << "\n"
+      << daemon_->output();
   EXPECT_EQ(now["robot"], 1);
   EXPECT_FALSE(now["started"].is_null());
   std::vector<std::string> states;
@@ -299,7 +302,13 @@ TEST_F(Robocleand, NoAcknowledgedTaskIsLostToKillMinus9) {
       }
     });
   }
-  std::this_thread::sleep_for(400ms);
+  // Kill it in the middle of a stream of acknowledged writes.
+  auto acknowledged_count = [&] {
+    std::lock_guard lock(mutex);
+    return acknowledged.size();
+  };
+  EXPECT_TRUE(eventually([&] { return acknowledged_count() > 20; }, 10s))
+      << "20 tasks acknowledged";
   daemon_->kill(SIGKILL);
   stop = true;
   for (auto& t : clients)
@@ -357,12 +366,14 @@ TEST_F(Robocleand, OperatorCliSpeaksTheApi) {
 
 TEST_F(Robocleand, EventStreamCarriesTaskChanges) {
   ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
-  std::string received;
-  std::atomic<bool> got{false};
+  std::string received;  // the listener's until it is joined
+  std::atomic<bool> subscribed{false}, got{false};
   std::thread listener([&] {
     auto c = api();
     c->Get("/api/v1/events", [&](const char* data, size_t n) {
       received.append(data, n);
+      // The stream's opening comment comes after the daemon has registered the subscriber.
+      if (received.find(": robocleand event stream") != std::string::npos) subscribed = true;
       if (received.find("event: task") != std::string::npos) {
         got = true;
         return false;
@@ -370,10 +381,10 @@ TEST_F(Robocleand, EventStreamCarriesTaskChanges) {
       return true;
     });
   });
-  std::this_thread::sleep_for(100ms);
-  post_task({{"zone", 4}});
-  for (int i = 0; i < 100 && !got; ++i)
-    std::this_thread::sleep_for(20ms);
+  bool ok = eventually([&] { return subscribed.load(); }, 5s);
+  EXPECT_TRUE(ok) << "the event stream opened";
+  if (ok) post_task({{"zone", 4}});
+  EXPECT_TRUE(ok && eventually([&] { return got.load(); }, 5s)) << "a task event";
   daemon_->kill(SIGTERM);
   listener.join();
   EXPECT_TRUE(got) << received;

@@ -62,7 +62,9 @@ class CassetteTest : public ::testing::Test {
     config.password = subs["${PASSWORD}"];
     config.ca_file = ca_file();
     config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
-    config.timeouts = {Duration{2000}, Duration{1000}, 1, Duration{1000}};
+    // TLS handshakes are slow under the sanitizers: the client's limits follow the test scale.
+    using roboclean::testing::scaled;
+    config.timeouts = {scaled(Duration{2000}), scaled(Duration{1000}), 1, scaled(Duration{1000})};
     config.zones = {{2, kSerial, "2019-04-15T15:21:37Z", "6f1c2a9e-2b1d-4c57-9f1e-3a8d2e7b0c11"}};
   }
   ~CassetteTest() override {

@@ -3,14 +3,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
-#include <thread>
+#include <memory>
+#include <optional>
 
 #include "daemon/real_executor.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "neato_client/signing.hpp"
 #include "simulator_backend/neato_server/neato_server.hpp"
 #include "tests/neato_client/test_support.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::neato {
 namespace {
@@ -57,7 +60,8 @@ class SimServerTest : public ::testing::Test {
     config.email = server->email();
     config.password = server->password();
     config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
-    config.timeouts = {Duration{2000}, Duration{1500}, 1, Duration{1000}};
+    using roboclean::testing::scaled;  // TLS handshakes are slow under the sanitizers
+    config.timeouts = {scaled(Duration{2000}), scaled(Duration{1500}), 1, scaled(Duration{1000})};
     config.factory_map = factory;
     config.create_boundaries = true;
     config.zones = {{1, server->robots()[0].serial, "2024-01-01T00:00:00Z",
@@ -99,22 +103,28 @@ void clean_to_the_end(SimServerTest& t, NeatoBackend& b, RobotId id, const Zone&
   auto started = t.wait<Result<void>>([&](auto cb) { b.clean_zone(id, zone, cb); });
   ASSERT_TRUE(started) << started.error().message;
   bool saw_zone = false;
+  std::string failure;
+  std::optional<RobotStatus> last;
   // Bounded by time, not by a count of polls: under the sanitizers a poll is many times slower.
   // A run that ends between two polls still shows its run-end alert, as the agents rely on.
-  auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < give_up) {
-    auto s = t.status(id);
-    ASSERT_TRUE(s) << s.error().message;
-    if (s->state == RobotState::Busy && s->zone == zone.id) saw_zone = true;
-    bool finished = saw_zone || s->alert == "clean_completed_to_start";
-    if (finished && s->state == RobotState::Idle) {
-      EXPECT_TRUE(s->docked);
-      EXPECT_EQ(s->alert, "clean_completed_to_start");
-      return;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  FAIL() << "the robot never finished zone " << zone.id << " (saw it: " << saw_zone << ")";
+  bool ended = roboclean::testing::eventually(
+      [&] {
+        auto s = t.status(id);
+        if (!s) {
+          failure = s.error().message;
+          return true;
+        }
+        last = *s;
+        if (s->state == RobotState::Busy && s->zone == zone.id) saw_zone = true;
+        bool finished = saw_zone || s->alert == "clean_completed_to_start";
+        return finished && s->state == RobotState::Idle;
+      },
+      std::chrono::seconds(60));
+  ASSERT_TRUE(failure.empty()) << failure;
+  ASSERT_TRUE(ended) << "the robot never finished zone " << zone.id << " (saw it: " << saw_zone
+                     << ")";
+  EXPECT_TRUE(last->docked);
+  EXPECT_EQ(last->alert, "clean_completed_to_start");
 }
 
 TEST_F(SimServerTest, WholeZoneCleanThroughAConfiguredBoundary) {
@@ -124,10 +134,12 @@ TEST_F(SimServerTest, WholeZoneCleanThroughAConfiguredBoundary) {
   ASSERT_TRUE(robots) << robots.error().message;
   ASSERT_EQ(robots->size(), 2u);
   clean_to_the_end(*this, b, 1, Zone{1, "Line 1", {}, {4, 3, 6, 5}});
-  int64_t cells = 0;
-  sim_loop.post([&] { cells = sim->world().stats(1).cleaned_cells; });
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  EXPECT_EQ(cells, 4);
+  // The world belongs to the simulator's thread: read it there, and wait for the answer.
+  auto cells = std::make_shared<std::atomic<int64_t>>(-1);
+  sim_loop.post([this, cells] { *cells = sim->world().stats(1).cleaned_cells; });
+  ASSERT_TRUE(roboclean::testing::eventually([&] { return *cells >= 0; }, std::chrono::seconds(5)))
+      << "the simulator thread answered";
+  EXPECT_EQ(*cells, 4);
   EXPECT_EQ(b.client().login_count(), 1u);
   // Many polls, one connection per channel: handshakes stay near connections.
   EXPECT_LE(server->handshakes(), 3u);
@@ -148,7 +160,7 @@ TEST_F(SimServerTest, CloudRepliesForBadSignatureUnknownSerialAndOfflineRobot) {
   NeatoRobot robot{server->robots()[0].serial, "", "", "WRONGKEY", server->base_url(), {}};
   const std::string body = nucleo_body("getRobotState", nullptr);
   auto bad = curl.perform(nucleo_request(robot, "neato", body, http_date(TimePoint{})));
-  ASSERT_TRUE(bad);
+  ASSERT_TRUE(bad) << bad.error().message;
   EXPECT_EQ(bad->status, 404);
   EXPECT_NE(bad->body.find("Could not find robot_serial"), std::string::npos);
   robot.serial = "OPS00000-000000000000";

@@ -19,6 +19,7 @@
 #include "agents/executor.hpp"
 #include "neato_client/http_transport.hpp"
 #include "neato_client/retry.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::neato::testing {
 
@@ -109,10 +110,10 @@ class PumpExecutor final : public Executor {
     }
     cv_.notify_all();
   }
-  // Runs callbacks until @p done() holds; false on timeout.
+  // Runs callbacks until @p done() holds; false after scaled(@p timeout).
   bool pump_until(const std::function<bool()>& done,
                   std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const auto deadline = std::chrono::steady_clock::now() + roboclean::testing::scaled(timeout);
     while (!done()) {
       std::unique_lock lock(mutex_);
       if (!cv_.wait_until(lock, deadline, [this] { return !queue_.empty(); })) return false;

@@ -4,13 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <thread>
 
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/system_clock.hpp"
 #include "tests/nir_link/fake_bluez.hpp"
 #include "tests/nir_link/private_bus.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::nir {
 namespace {
@@ -160,10 +160,9 @@ TEST_F(Ble, LinkLossIsNoticedAndReconnected) {
   BleUartTransport ble(config(), clock_);
   NironeClient client(ble, clock_, protocol());
   ASSERT_TRUE(client.scan());
-  fake.link_lost();
-  for (int i = 0; i < 50 && ble.is_open(); ++i)
-    std::this_thread::sleep_for(Duration{2});
-  EXPECT_FALSE(ble.is_open());
+  fake.link_lost();  // the transport hears of it on its D-Bus thread
+  EXPECT_TRUE(testing::eventually([&] { return !ble.is_open(); }, std::chrono::seconds(2)))
+      << "the transport noticed the lost link";
   auto s = client.scan();  // reopens: Connect, StartNotify, the vector again
   ASSERT_TRUE(s) << s.error().message;
   EXPECT_EQ(fake.connect_calls(), 2);

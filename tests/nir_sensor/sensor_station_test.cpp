@@ -14,6 +14,7 @@
 #include "nir_sensor/link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/system_clock.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::nir {
 namespace {
@@ -198,15 +199,17 @@ TEST_F(Station, SurvivesJunkRepliesAndALostLink) {
   EXPECT_EQ(st->step().kind, StepReport::Kind::Classified);
 
   server_->hang_up();  // the link drops; the next client connect is a new session
-  bool recovered = false, referenced = false;
+  bool referenced = false;
   int errors = 0;
-  for (int i = 0; i < 50 && !recovered; ++i) {
-    auto r = st->step();
-    if (r.kind == StepReport::Kind::Error) ++errors;
-    if (r.kind == StepReport::Kind::Classified) recovered = true, referenced = r.referenced;
-    std::this_thread::sleep_for(milliseconds(5));
-  }
-  EXPECT_TRUE(recovered);
+  EXPECT_TRUE(testing::eventually(
+      [&] {
+        auto r = st->step();
+        if (r.kind == StepReport::Kind::Error) ++errors;
+        referenced = r.referenced;
+        return r.kind == StepReport::Kind::Classified;
+      },
+      std::chrono::seconds(5)))
+      << "a classified scan over the new link";
   EXPECT_GE(errors, 1);
   EXPECT_TRUE(referenced);  // a new link session may be another sensor
   EXPECT_GE(st->counters().errors, 3u);
@@ -236,13 +239,14 @@ TEST_F(Station, WorkerThreadDeliversHitsAndStops) {
   st->start();
   EXPECT_TRUE(st->running());
   auto f = got.get_future();
-  ASSERT_EQ(f.wait_for(std::chrono::seconds(5)), std::future_status::ready);
+  ASSERT_EQ(f.wait_for(testing::scaled(std::chrono::seconds(5))), std::future_status::ready);
   EXPECT_EQ(f.get().material, "wheat_flour");
   st->stop();
   EXPECT_FALSE(st->running());
+  // Six scan intervals without a step: the worker is gone, not just paused.
   auto steps = st->counters().steps;
-  std::this_thread::sleep_for(milliseconds(30));
-  EXPECT_EQ(st->counters().steps, steps);
+  EXPECT_FALSE(testing::eventually([&] { return st->counters().steps != steps; }, milliseconds(30)))
+      << "a step after stop()";
 }
 
 }  // namespace

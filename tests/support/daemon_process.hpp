@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/eventually.hpp"
+
 namespace roboclean::testing {
 
 inline std::string robocleand_binary() {
@@ -42,9 +44,10 @@ class NotifySocket {
   }
   const std::string& path() const { return path_; }
 
-  // Waits for a datagram containing `needle`; returns it, or "" after `timeout`.
+  // Waits for a datagram containing `needle`; returns it, or "" after scaled(`timeout`).
+  // Blocks in poll() rather than polling: a datagram wakes it at once.
   std::string wait_for(const std::string& needle, std::chrono::milliseconds timeout) {
-    auto end = std::chrono::steady_clock::now() + timeout;
+    auto end = std::chrono::steady_clock::now() + scaled(timeout);
     for (;;) {
       auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
           end - std::chrono::steady_clock::now());

@@ -13,7 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-#include <thread>
+
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::testing {
 
@@ -64,7 +65,7 @@ class HeadlessBrowser {
     if (::write(out_, text.data(), text.size()) != ssize_t(text.size())) {
       throw std::runtime_error("cannot write to the browser");
     }
-    auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    auto end = std::chrono::steady_clock::now() + scaled(std::chrono::seconds(20));
     for (;;) {
       nlohmann::json reply = next_message(end);
       if (!reply.contains("id") || reply["id"] != last_id_) continue;  // an event
@@ -92,15 +93,10 @@ class HeadlessBrowser {
     return r["result"].value("value", nlohmann::json());
   }
 
-  // Evaluates @p condition every 50 ms until it is true; false after @p timeout.
+  // Evaluates @p condition until it is true; false after scaled(@p timeout).
   bool wait_for(const std::string& session, const std::string& condition,
                 std::chrono::milliseconds timeout) {
-    auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      if (evaluate(session, "!!(" + condition + ")") == true) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    return false;
+    return eventually([&] { return evaluate(session, "!!(" + condition + ")") == true; }, timeout);
   }
 
  private:
