@@ -79,9 +79,10 @@ class AllergenEndToEnd : public ::testing::Test {
     s.emulator_seed = 11;
     s.consecutive = 3;
     s.scan_interval = milliseconds(15);
-    s.link.command_timeout = milliseconds(300);
-    s.link.scan_margin = milliseconds(500);
-    s.link.data_timeout = milliseconds(300);
+    // The link's deadlines follow the test scale: TSan slows the emulator on the pty as well.
+    s.link.command_timeout = scaled(milliseconds(300));
+    s.link.scan_margin = scaled(milliseconds(500));
+    s.link.data_timeout = scaled(milliseconds(300));
     AllergenPipelineConfig pc;
     pc.sensors = {s};
     pc.log_path = log_path_;

@@ -227,7 +227,7 @@ TEST_F(CassetteTest, MalformedAndTruncatedBodies) {
 
 TEST_F(CassetteTest, SlowAndHangingServer) {
   config.retry.max_attempts = 1;
-  config.timeouts.total = Duration{600};
+  config.timeouts.total = roboclean::testing::scaled(Duration{600});  // the hang is 5 s
   auto& c = play("slow_and_hanging.json");
   EXPECT_TRUE(c.state(1));  // 150 ms is slow but fine
   const auto t0 = std::chrono::steady_clock::now();
@@ -235,7 +235,7 @@ TEST_F(CassetteTest, SlowAndHangingServer) {
   const auto waited = std::chrono::steady_clock::now() - t0;
   ASSERT_FALSE(hung);
   EXPECT_EQ(hung.error().code, Errc::Timeout);
-  EXPECT_LT(waited, std::chrono::seconds(2));
+  EXPECT_LT(waited, roboclean::testing::scaled(std::chrono::seconds(2)));
   EXPECT_TRUE(c.state(1));  // a new connection; the client recovers
 }
 
