@@ -10,9 +10,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
-#include <thread>
 
 #include "tests/support/daemon_process.hpp"
+#include "tests/support/eventually.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -69,14 +69,6 @@ class WallClockStep : public ::testing::Test {
                         "application/json");
     if (!r || r->status != 201) return {};
     return json::parse(r->body);
-  }
-  static bool eventually(const std::function<bool()>& probe, std::chrono::milliseconds timeout) {
-    auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      if (probe()) return true;
-      std::this_thread::sleep_for(20ms);
-    }
-    return probe();
   }
   void set_offset(const std::string& spec) { std::ofstream(dir_ / "faketime") << spec << "\n"; }
 

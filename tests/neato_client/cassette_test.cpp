@@ -62,7 +62,9 @@ class CassetteTest : public ::testing::Test {
     config.password = subs["${PASSWORD}"];
     config.ca_file = ca_file();
     config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
-    config.timeouts = {Duration{2000}, Duration{1000}, 1, Duration{1000}};
+    // TLS handshakes are slow under the sanitizers: the client's limits follow the test scale.
+    using roboclean::testing::scaled;
+    config.timeouts = {scaled(Duration{2000}), scaled(Duration{1000}), 1, scaled(Duration{1000})};
     config.zones = {{2, kSerial, "2019-04-15T15:21:37Z", "6f1c2a9e-2b1d-4c57-9f1e-3a8d2e7b0c11"}};
   }
   ~CassetteTest() override {
@@ -225,7 +227,7 @@ TEST_F(CassetteTest, MalformedAndTruncatedBodies) {
 
 TEST_F(CassetteTest, SlowAndHangingServer) {
   config.retry.max_attempts = 1;
-  config.timeouts.total = Duration{600};
+  config.timeouts.total = roboclean::testing::scaled(Duration{600});  // the hang is 5 s
   auto& c = play("slow_and_hanging.json");
   EXPECT_TRUE(c.state(1));  // 150 ms is slow but fine
   const auto t0 = std::chrono::steady_clock::now();
@@ -233,7 +235,7 @@ TEST_F(CassetteTest, SlowAndHangingServer) {
   const auto waited = std::chrono::steady_clock::now() - t0;
   ASSERT_FALSE(hung);
   EXPECT_EQ(hung.error().code, Errc::Timeout);
-  EXPECT_LT(waited, std::chrono::seconds(2));
+  EXPECT_LT(waited, roboclean::testing::scaled(std::chrono::seconds(2)));
   EXPECT_TRUE(c.state(1));  // a new connection; the client recovers
 }
 
