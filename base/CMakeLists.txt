@@ -1,5 +1,7 @@
 # The bottom: errors as values, time, the clock and executor ports with their real and virtual
 # implementations, listen addresses, the version, file helpers and the per-component loggers.
+# The loggers write to the journal under systemd (sd_journal_send).
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET GLOBAL libsystemd)
 roboclean_component(base DIR base PURE
   SOURCES
     endpoint.cpp
@@ -10,6 +12,6 @@ roboclean_component(base DIR base PURE
     time.cpp
     version.cpp
     virtual_executor.cpp
-  LINKS fmt::fmt spdlog::spdlog Threads::Threads)
+  LINKS fmt::fmt spdlog::spdlog PkgConfig::LIBSYSTEMD Threads::Threads)
 set_source_files_properties(version.cpp PROPERTIES
   COMPILE_DEFINITIONS ROBOCLEAN_VERSION="${PROJECT_VERSION}")

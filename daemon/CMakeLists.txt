@@ -1,6 +1,5 @@
 # The daemon's components, and the two programs built from them. Each folder is a library.
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_subdirectory(store)
 add_subdirectory(api)
 add_subdirectory(config)

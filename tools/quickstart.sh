@@ -2,8 +2,9 @@
 # RoboClean quick start on Debian 12, as root (or with sudo):
 #   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
 #   tools/quickstart.sh test   install what is missing, build with ASan/UBSan and run the whole
-#                              test suite; then a Release build (as packagers build) must
-#                              compile, warnings as errors
+#                              test suite; run the threaded suites again under ThreadSanitizer;
+#                              then a Release build (as packagers build) must compile. Warnings
+#                              are errors in all three.
 set -eu
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-2}"
@@ -44,9 +45,12 @@ case "${1:-}" in
       -DCMAKE_BUILD_TYPE=RelWithDebInfo
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
-    # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only.
+    # The suites that run threads of their own, under ThreadSanitizer.
+    tools/tsan.sh build-tsan
+    # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only, as
+    # a unity build to keep CI short.
     build build-release -DCMAKE_BUILD_TYPE=Release -DROBOCLEAN_WERROR=ON \
-      -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF
+      -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON
     ;;
   *)
     echo "usage: $0 demo|test" >&2

@@ -15,3 +15,5 @@ roboclean_component(cli DIR daemon/cli
     scenario_command.cpp
     sim_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+# Each command file has its own file-local kUsage and helpers: not one translation unit.
+set_target_properties(roboclean_cli PROPERTIES UNITY_BUILD OFF)
