@@ -41,16 +41,17 @@ case "${1:-}" in
     install_packages
     # One build, with AddressSanitizer and UndefinedBehaviorSanitizer, optimised (-O2: the
     # numeric tests would crawl at -O0); the benchmarks are compiled too, so they cannot rot.
+    # The libraries as unity builds (CI time); the tests file by file.
     build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_WERROR=ON \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
     # The suites that run threads of their own, under ThreadSanitizer.
     tools/tsan.sh build-tsan
-    # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only, as
-    # a unity build to keep CI short.
+    # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only,
+    # file by file as a user builds them.
     build build-release -DCMAKE_BUILD_TYPE=Release -DROBOCLEAN_WERROR=ON \
-      -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF -DCMAKE_UNITY_BUILD=ON
+      -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF
     ;;
   *)
     echo "usage: $0 demo|test" >&2
