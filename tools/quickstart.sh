@@ -41,7 +41,7 @@ case "${1:-}" in
     install_packages
     # One build, with AddressSanitizer and UndefinedBehaviorSanitizer, optimised (-O2: the
     # numeric tests would crawl at -O0); the benchmarks are compiled too, so they cannot rot.
-    # The libraries as unity builds (CI time); the tests file by file.
+    # A unity build (CI time); roboclean_cli opts out (file-local names repeat there).
     build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_WERROR=ON \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 dir="${1:-build-tsan}"
 JOBS="${JOBS:-2}"
 
-# The libraries as unity builds (quicker); the tests file by file.
+# A unity build (quicker); roboclean_cli opts out (file-local names repeat there).
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROBOCLEAN_TSAN=ON \
   -DROBOCLEAN_WERROR=ON -DCMAKE_UNITY_BUILD=ON -DROBOCLEAN_BUILD_BENCH=OFF >/dev/null
 cmake --build "$dir" -j "$JOBS" --target threaded_tests

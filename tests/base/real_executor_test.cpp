@@ -49,24 +49,25 @@ TEST(RealExecutor, CancelledTimerNeverRuns) {
 // The wall clock steps back an hour (NTP, an operator): monotonic timers keep their period, and
 // a timer set for a wall time waits for the wall clock to get there again.
 TEST(RealExecutor, AWallClockStepMovesWallTimersOnly) {
+  // Declared before the executor, so that its thread never outlives what it touches.
   std::atomic<int64_t> offset_ms{0};
-  RealExecutor ex([&] { return RealExecutor::system_wall_clock()() + Duration{offset_ms.load()}; });
-  ex.start_thread();
   std::promise<void> ticked_after_step;
   std::atomic<int> ticks{0};
   std::atomic<bool> wall_timer_ran{false};
+  std::function<void()> tick;
+  RealExecutor ex([&] { return RealExecutor::system_wall_clock()() + Duration{offset_ms.load()}; });
+  tick = [&] {
+    if (++ticks == 3) offset_ms = -3'600'000;  // during the third period
+    if (ticks == 8) {
+      ticked_after_step.set_value();
+      return;
+    }
+    ex.schedule_after(milliseconds(50), tick);
+  };
+  ex.start_thread();
   ex.post([&] {
     ex.schedule_at(ex.now() + milliseconds(300), [&] { wall_timer_ran = true; });
-    auto tick = std::make_shared<std::function<void()>>();
-    *tick = [&, tick] {
-      if (++ticks == 3) offset_ms = -3'600'000;  // during the third period
-      if (ticks == 8) {
-        ticked_after_step.set_value();
-        return;
-      }
-      ex.schedule_after(milliseconds(50), *tick);
-    };
-    ex.schedule_after(milliseconds(50), *tick);
+    ex.schedule_after(milliseconds(50), tick);
   });
   auto f = ticked_after_step.get_future();
   ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready)
