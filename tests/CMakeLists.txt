@@ -13,10 +13,11 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
                  --self-test)
 
 # The suites that run threads of their own: label "threaded", built together by the target
-# threaded_tests; tools/tsan.sh runs them under ThreadSanitizer.
+# threaded_tests; tools/tsan.sh runs them under ThreadSanitizer. (Not robocleand_clock_test: it
+# preloads libfaketime, whose own unsynchronised reads of its offset file TSan reports.)
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
-    nir_ble_test nir_station_test robocleand_clock_test base_test)
+    nir_ble_test nir_station_test base_test)
 
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f]): one gtest binary, every case visible
 # to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case requires.
