@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "agents/factory_map.hpp"
-#include "base/version.hpp"
 #include "agents/zone.hpp"
 #include "base/time.hpp"
+#include "base/version.hpp"
 
 namespace roboclean::neato {
 

@@ -8,9 +8,9 @@
 #include <optional>
 #include <string>
 
+#include "base/endpoint.hpp"
 #include "base/result.hpp"
 #include "daemon/cli/args.hpp"
-#include "base/endpoint.hpp"
 
 namespace roboclean::cli {
 

@@ -98,7 +98,7 @@ TEST_F(Robocleand, StartsToReadyWithinASecondAndServesTcpAndUnix) {
   std::string ready = daemon_->start_ready();
   auto took = std::chrono::steady_clock::now() - t0;
   ASSERT_THAT(ready, HasSubstr("READY=1")) << daemon_->output();
-  EXPECT_LT(took, scaled(1s));  // a budget: slow machines and TSan set the scale
+  EXPECT_LT(took, scaled(1s));                     // a budget: slow machines and TSan set the scale
   EXPECT_THAT(ready, HasSubstr("robots online"));  // robots are found just after READY
   auto api = ready.substr(ready.find("X_ROBOCLEAN_API=") + 16);
   std::string tcp = api.substr(0, api.find(' '));
