@@ -27,6 +27,7 @@ AllocatorAgent::AllocatorAgent(Executor& executor, RobotBackend& backend, Bus& b
 AllocatorAgent::~AllocatorAgent() {
   *alive_ = false;
   executor_.cancel(discover_timer_);
+  executor_.cancel(adoption_timer_);
   bus_.unsubscribe(kAllocatorAgent);
   agents_.clear();
 }
@@ -55,6 +56,14 @@ void AllocatorAgent::discover() {
         agents_.emplace(id, std::make_unique<RobotAgent>(std::move(info), executor_, backend_, bus_,
                                                          *strategy_, config_.agent, host));
         participants_.insert(std::upper_bound(participants_.begin(), participants_.end(), id), id);
+        if (auto waiting = awaiting_robot_.extract(id)) {
+          for (TaskId t : waiting.mapped()) {
+            const TaskRecord& r = tasks_.at(t);
+            if (!is_final(r.task.state) && r.robot == id) {
+              agents_.at(id)->adopt(t, r.task.state == TaskState::Running);
+            }
+          }
+        }
         agents_.at(id)->activate();
       }
     }
@@ -89,7 +98,7 @@ const TaskRecord* AllocatorAgent::find_task(TaskId id) const {
 
 // ---- the task queue ----------------------------------------------------------------------
 
-Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
+Result<TaskRecord*> AllocatorAgent::add_record(const TaskRequest& request) {
   if (find_zone(request.zone) == nullptr) {
     return fail(Errc::NotFound, fmt::format("zone {}: no such zone", request.zone));
   }
@@ -108,11 +117,62 @@ Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
   r.task.state = TaskState::Queued;
   r.submitted = executor_.now();
   r.note = request.note;
-  tasks_.emplace(id, r);
+  return &tasks_.emplace(id, std::move(r)).first->second;
+}
+
+Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
+  auto r = add_record(request);
+  if (!r) return std::unexpected(r.error());
   rearm_reauctions();
-  enqueue(id);
-  notify_task(tasks_.at(id));
-  return tasks_.at(id);
+  enqueue((*r)->task.id);
+  notify_task(**r);
+  return **r;
+}
+
+Result<TaskRecord> AllocatorAgent::restore(const TaskRecord& saved) {
+  const Task& t = saved.task;
+  auto added = add_record({t.zone, t.deadline, t.priority, t.origin, t.id, saved.note});
+  if (!added) return std::unexpected(added.error());
+  TaskRecord& r = **added;
+  r.submitted = saved.submitted;
+  r.auctions = saved.auctions;
+  bool held = saved.robot && (t.state == TaskState::Allocated || t.state == TaskState::Running);
+  if (!held) {
+    rearm_reauctions();
+    enqueue(t.id);
+    notify_task(r);
+    return r;
+  }
+  // Its robot may be cleaning it now: only that robot's state may decide what happens next.
+  r.robot = saved.robot;
+  r.manager = saved.manager;
+  r.started = saved.started;
+  r.task.state = t.state;
+  if (RobotAgent* a = agent(*r.robot)) {
+    a->adopt(t.id, t.state == TaskState::Running);
+  } else {
+    awaiting_robot_[*r.robot].push_back(t.id);
+    if (adoption_timer_ == 0) {
+      adoption_timer_ =
+          executor_.schedule_after(config_.agent.lost_run_hold, [this, alive = alive_] {
+            if (*alive) expire_adoptions();
+          });
+    }
+  }
+  notify_task(r);
+  return r;
+}
+
+// A robot that was never found again: its runs are presumed over, its tasks go to the auction.
+void AllocatorAgent::expire_adoptions() {
+  adoption_timer_ = 0;
+  auto waiting = std::move(awaiting_robot_);
+  awaiting_robot_.clear();
+  for (const auto& [robot, ids] : waiting) {
+    for (TaskId id : ids)
+      task_finished(id, robot, false,
+                    fmt::format("robot {} was not found after the restart", robot));
+  }
 }
 
 void AllocatorAgent::enqueue(TaskId id) {

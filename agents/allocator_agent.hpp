@@ -46,6 +46,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
 
   // FleetControl
   Result<TaskRecord> submit(const TaskRequest& request) override;
+  Result<TaskRecord> restore(const TaskRecord& saved) override;
   Result<void> cancel(TaskId id) override;
   std::vector<TaskRecord> tasks() const override;
   std::optional<TaskRecord> task(TaskId id) const override;
@@ -74,6 +75,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   };
 
   void discover();
+  Result<TaskRecord*> add_record(const TaskRequest& request);
+  void expire_adoptions();
   void on_message(const Message& m);
   void enqueue(TaskId id);
   void schedule_pump();
@@ -113,6 +116,9 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::deque<AuctionRecord> auction_log_;
   std::vector<FleetObserver*> observers_;
   Executor::TimerId discover_timer_ = 0;
+  // Restored tasks that wait for their robot's agent (robots are discovered after a restart).
+  std::map<RobotId, std::vector<TaskId>> awaiting_robot_;
+  Executor::TimerId adoption_timer_ = 0;
   bool started_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -46,6 +46,7 @@ struct RobotView {
   std::string last_error;             // why the last poll or command failed
   std::vector<TaskId> tasks;          // in execution order; the first may be running
   std::optional<TaskId> running;
+  bool checking = false;  // what the robot does is being checked (a restart, a lost link)
 };
 
 struct Bid {
@@ -81,6 +82,10 @@ class FleetControl {
 
   /// Queues a task; fails with Errc::NotFound for an unknown zone.
   virtual Result<TaskRecord> submit(const TaskRequest& request) = 0;
+  /// Brings back a task persisted before a restart, with its id. A task that was allocated or
+  /// running stays with its robot until that robot's state has been checked (adopted when it is
+  /// still cleaning the zone, re-queued otherwise); the rest are queued again.
+  virtual Result<TaskRecord> restore(const TaskRecord& saved) = 0;
   /// Cancels a task; a robot running it is stopped and sent home.
   virtual Result<void> cancel(TaskId id) = 0;
   virtual std::vector<TaskRecord> tasks() const = 0;

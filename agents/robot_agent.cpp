@@ -14,6 +14,11 @@ bool cleaning(const RobotStatus& s) {
           s.action == RobotAction::SpotCleaning || s.action == RobotAction::SuspendedCleaning);
 }
 
+// In the middle of a run: cleaning, or paused in it (a paused robot resumes where it stopped).
+bool in_a_run(const RobotStatus& s) {
+  return cleaning(s) || s.state == RobotState::Paused;
+}
+
 }  // namespace
 
 RobotAgent::RobotAgent(RobotInfo info, Executor& executor, RobotBackend& backend, Bus& bus,
@@ -32,6 +37,7 @@ RobotAgent::~RobotAgent() {
   *alive_ = false;
   bus_.unsubscribe(info_.id);
   executor_.cancel(poll_timer_);
+  executor_.cancel(hold_timer_);
   for (auto& [id, a] : auctions_)
     executor_.cancel(a.timer);
 }
@@ -57,6 +63,7 @@ RobotView RobotAgent::view() const {
   v.last_error = last_error_;
   v.tasks = tasks_;
   v.running = running_;
+  v.checking = checking_;
   return v;
 }
 
@@ -315,8 +322,9 @@ void RobotAgent::report_to_manager(TaskId task, bool done, const std::string& re
 void RobotAgent::withdraw(TaskId task) {
   auto it = std::find(tasks_.begin(), tasks_.end(), task);
   if (it == tasks_.end()) return;
-  if (running_ == task) {
+  if (running_ == task || maybe_started_ == task) {
     running_.reset();
+    maybe_started_.reset();
     ++epoch_;
     command_in_flight_ = false;
     backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void>) {
@@ -331,7 +339,7 @@ void RobotAgent::withdraw(TaskId task) {
 
 bool RobotAgent::release(TaskId task) {
   auto it = std::find(tasks_.begin(), tasks_.end(), task);
-  if (it == tasks_.end() || running_ == task) return false;
+  if (it == tasks_.end() || running_ == task || maybe_started_ == task) return false;
   if (command_in_flight_ && it == tasks_.begin()) return false;  // the robot may be starting it
   tasks_.erase(it);
   work_dirty_ = true;
@@ -347,21 +355,46 @@ void RobotAgent::shutdown(bool send_home) {
   }
 }
 
+void RobotAgent::adopt(TaskId task, bool was_running) {
+  if (std::find(tasks_.begin(), tasks_.end(), task) != tasks_.end()) return;
+  if (was_running && !running_) {
+    tasks_.insert(tasks_.begin(), task);
+    running_ = task;
+  } else {
+    insert_task(task);
+  }
+  // The first task may have been started just before robocleand stopped, its reply unrecorded.
+  if (!running_) maybe_started_ = tasks_.front();
+  work_dirty_ = true;
+  begin_check();
+  host_.robot_changed(info_.id);
+}
+
 void RobotAgent::poll() {
   if (!active_) return;
-  backend_.query_status(info_.id, [this, alive = alive_](Result<RobotStatus> s) {
-    if (*alive) on_status(std::move(s));
-  });
+  if (poll_in_flight_) {
+    ++polls_skipped_;  // the last one has not been answered: asking again only adds a queue
+  } else {
+    poll_in_flight_ = true;
+    uint64_t seq = ++polls_sent_;
+    backend_.query_status(info_.id, [this, seq, alive = alive_](Result<RobotStatus> s) {
+      if (!*alive) return;
+      poll_in_flight_ = false;
+      on_status(std::move(s), seq);
+    });
+  }
   poll_timer_ = executor_.schedule_after(config_.poll_interval, [this, alive = alive_] {
     if (*alive) poll();
   });
 }
 
-void RobotAgent::on_status(Result<RobotStatus> result) {
+void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   if (!result) {
     last_error_ = result.error().message;
     bool definite = result.error().code == Errc::Offline || result.error().code == Errc::NotFound;
-    if (state_ == AgentState::Allocated &&
+    // An adopted robot that does not answer is offline too: what it had not begun goes back.
+    bool holds_more = checking_ && tasks_.size() > 1;
+    if ((state_ == AgentState::Allocated || holds_more) &&
         (definite || ++failed_polls_ >= config_.offline_after_failures)) {
       go_offline(last_error_);
     }
@@ -379,7 +412,12 @@ void RobotAgent::on_status(Result<RobotStatus> result) {
     bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
     changed = true;
   }
-  check_running(*status_);
+  if (checking_) {
+    // Only a poll sent after the doubt arose tells what the robot does now.
+    if (seq > check_after_poll_) reconcile(*status_);
+  } else {
+    check_running(*status_);
+  }
   if (status_->state == RobotState::Error && !tasks_.empty()) {
     hand_back_all(fmt::format("robot {} error: {}", info_.id,
                               status_->error.empty() ? "unknown" : status_->error));
@@ -408,6 +446,99 @@ void RobotAgent::check_running(const RobotStatus& s) {
   if (run_seen_busy_) finish_running(true, "");
 }
 
+// ---- when what the robot does is in doubt --------------------------------------------------
+
+void RobotAgent::begin_check() {
+  checking_ = true;
+  check_after_poll_ = polls_sent_;
+  executor_.cancel(hold_timer_);
+  hold_timer_ = executor_.schedule_after(config_.lost_run_hold, [this, alive = alive_] {
+    if (*alive) give_up_check();
+  });
+}
+
+std::optional<TaskId> RobotAgent::task_on_zone(ZoneId zone) const {
+  for (std::optional<TaskId> first : {running_, maybe_started_}) {
+    const TaskRecord* r = first ? host_.find_task(*first) : nullptr;
+    if (r != nullptr && r->task.zone == zone) return first;
+  }
+  for (TaskId t : tasks_) {
+    const TaskRecord* r = host_.find_task(t);
+    if (r != nullptr && r->task.zone == zone) return t;
+  }
+  return std::nullopt;
+}
+
+// The robot answered after a doubt: the task it is cleaning (if it is ours) stays running here,
+// so that no other robot is sent to it; a run it is not doing is re-queued.
+void RobotAgent::reconcile(const RobotStatus& s) {
+  checking_ = false;
+  executor_.cancel(hold_timer_);
+  std::optional<TaskId> match;
+  if (in_a_run(s)) {
+    if (s.zone) {
+      match = task_on_zone(*s.zone);
+    } else {
+      match = running_ ? running_ : maybe_started_;  // the robot cannot say; the likeliest
+    }
+    if (!match && s.zone) {
+      // Cleaning a zone none of our tasks needs (a run of a task cancelled while we were away).
+      backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void>) {
+        if (!*alive) return;
+        backend_.send_to_base(info_.id, [](Result<void>) {});
+      });
+    }
+  }
+  maybe_started_.reset();
+  if (match) {
+    tasks_.erase(std::find(tasks_.begin(), tasks_.end(), *match));
+    tasks_.insert(tasks_.begin(), *match);
+    bool known_running = running_ == match;
+    running_ = match;
+    run_seen_busy_ = true;
+    const TaskRecord* r = host_.find_task(*match);
+    if (!known_running || (r && r->task.state != TaskState::Running)) {
+      run_started_ = executor_.steady_now();
+      host_.task_started(*match, info_.id);
+    }
+    requeue_unconfirmed(match, "another of its runs was found going on");
+  } else {
+    // A run this agent saw start, which the robot now reports completed (a new run clears the
+    // alert), ended well while out of sight. Anything else is cleaned again: the safe side.
+    const TaskRecord* r = running_ ? host_.find_task(*running_) : nullptr;
+    if (r != nullptr && r->task.state == TaskState::Running && s.alert == kAlertRunCompleted &&
+        (!s.zone || *s.zone == r->task.zone)) {
+      finish_running(true, "");
+    }
+    requeue_unconfirmed(std::nullopt, "was not cleaning it when checked; cleaned again");
+  }
+  work_dirty_ = true;
+  host_.robot_changed(info_.id);
+}
+
+// Tasks recorded as running (here or in the store) that the robot is not doing go back to the
+// auction: their run ended, done or not, while we could not see it.
+void RobotAgent::requeue_unconfirmed(std::optional<TaskId> keep, const std::string& why) {
+  if (running_ != keep) running_.reset();
+  std::vector<TaskId> requeue;
+  for (TaskId t : tasks_) {
+    if (t == keep) continue;
+    const TaskRecord* r = host_.find_task(t);
+    if (r != nullptr && r->task.state == TaskState::Running) requeue.push_back(t);
+  }
+  for (TaskId t : requeue) {
+    tasks_.erase(std::find(tasks_.begin(), tasks_.end(), t));
+    report_to_manager(t, false, fmt::format("robot {} {}", info_.id, why));
+  }
+}
+
+void RobotAgent::give_up_check() {
+  if (!checking_ || state_ == AgentState::Allocated) return;
+  hand_back_all(fmt::format("robot {} unreachable for {}; its run is presumed over", info_.id,
+                            format_duration(config_.lost_run_hold)));
+  host_.robot_changed(info_.id);
+}
+
 void RobotAgent::finish_running(bool done, const std::string& reason) {
   TaskId task = *running_;
   running_.reset();
@@ -418,7 +549,10 @@ void RobotAgent::finish_running(bool done, const std::string& reason) {
 }
 
 void RobotAgent::try_start() {
-  if (running_ || command_in_flight_ || tasks_.empty() || !available()) return;
+  if (running_ || maybe_started_ || checking_ || command_in_flight_ || tasks_.empty() ||
+      !available()) {
+    return;
+  }
   if (status_->state != RobotState::Idle) return;  // still driving home from the last zone
   TaskId task = tasks_.front();
   const TaskRecord* record = host_.find_task(task);
@@ -446,10 +580,14 @@ void RobotAgent::try_start() {
     }
     last_error_ = r.error().message;
     switch (r.error().code) {
-      case Errc::Rejected:
-      case Errc::NotOnBase:
       case Errc::Timeout:
       case Errc::Transport:
+        // The command may have reached the robot: the next status says whether it started.
+        maybe_started_ = task;
+        begin_check();
+        break;
+      case Errc::Rejected:
+      case Errc::NotOnBase:
         break;  // keep the task; try again after the next poll (battery charging, robot busy)
       case Errc::Offline:
         go_offline(last_error_);
@@ -469,6 +607,9 @@ void RobotAgent::hand_back_all(const std::string& reason) {
   tasks_.clear();
   work_dirty_ = true;
   running_.reset();
+  maybe_started_.reset();
+  checking_ = false;
+  executor_.cancel(hold_timer_);
   command_in_flight_ = false;
   ++epoch_;
   for (TaskId t : tasks)
@@ -476,7 +617,27 @@ void RobotAgent::hand_back_all(const std::string& reason) {
 }
 
 void RobotAgent::go_offline(const std::string& reason) {
-  hand_back_all(fmt::format("robot {} offline: {}", info_.id, reason));
+  // A lost link does not stop a robot: the run it has (or may have, if a start was on its way)
+  // stays with it until the robot is heard from again; the tasks it had not begun go back.
+  std::optional<TaskId> keep = running_ ? running_ : maybe_started_;
+  if (!keep && command_in_flight_ && !tasks_.empty()) keep = tasks_.front();
+  std::string why = fmt::format("robot {} offline: {}", info_.id, reason);
+  if (keep) {
+    if (!running_) maybe_started_ = keep;
+    command_in_flight_ = false;
+    ++epoch_;  // the start command's late reply is not needed: the check decides
+    std::vector<TaskId> others;
+    for (TaskId t : tasks_) {
+      if (t != *keep) others.push_back(t);
+    }
+    tasks_ = {*keep};
+    work_dirty_ = true;
+    for (TaskId t : others)
+      report_to_manager(t, false, why);
+    if (!checking_) begin_check();
+  } else {
+    hand_back_all(why);
+  }
   state_ = AgentState::Unallocated;
   bus_.send(Message{Performative::RobotOffline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, reason});
   host_.robot_changed(info_.id);

@@ -23,6 +23,11 @@ struct AgentConfig {
   Duration bid_timeout = std::chrono::seconds(2);
   Duration step = std::chrono::seconds(1);  // what one estimate step is in factory time
   int32_t offline_after_failures = 3;       // failed polls before a robot counts as offline
+  // How long a run whose robot cannot be reached (a lost link, or a restart of robocleand) is
+  // left with that robot before it is presumed over and the task re-queued. A lost link does
+  // not stop a robot, so until then no other robot is sent to the task. Two hours: a Botvac's
+  // longest run on one charge.
+  Duration lost_run_hold = std::chrono::hours(2);
   TieBreak tie_break = TieBreak::LowestRobotId;
   BatteryModel battery;
 };
@@ -65,10 +70,15 @@ class RobotAgent {
   bool release(TaskId task);
   // The daemon is stopping: optionally send a robot that is out home.
   void shutdown(bool send_home);
+  // After a restart: tasks the store gave this robot. A task that was running (or maybe being
+  // started) is checked against what the robot reports before anything else is done with it:
+  // still cleaning that zone → it stays running here; otherwise it is re-queued.
+  void adopt(TaskId task, bool was_running);
 
   RobotView view() const;
   bool available() const;
   size_t task_count() const { return tasks_.size(); }
+  uint64_t polls_skipped() const { return polls_skipped_; }
 
  private:
   struct Auction {
@@ -88,8 +98,13 @@ class RobotAgent {
   void on_reply(const Message& m);
   void close_auction(uint64_t auction_id);
   void poll();
-  void on_status(Result<RobotStatus> status);
+  void on_status(Result<RobotStatus> status, uint64_t seq);
   void check_running(const RobotStatus& s);
+  void begin_check();
+  void reconcile(const RobotStatus& s);
+  void requeue_unconfirmed(std::optional<TaskId> keep, const std::string& why);
+  void give_up_check();
+  std::optional<TaskId> task_on_zone(ZoneId zone) const;
   void try_start();
   void finish_running(bool done, const std::string& reason);
   void hand_back_all(const std::string& reason);
@@ -114,12 +129,21 @@ class RobotAgent {
   std::string last_error_;
   int32_t failed_polls_ = 0;
   Executor::TimerId poll_timer_ = 0;
+  bool poll_in_flight_ = false;  // at most one: a slow backend gets no queue of stale polls
+  uint64_t polls_sent_ = 0;
+  uint64_t polls_skipped_ = 0;
 
   std::vector<TaskId> tasks_;  // execution order; tasks_[0] is the running one when running_
   std::optional<TaskId> running_;
   SteadyTime run_started_{};
   bool run_seen_busy_ = false;
   bool command_in_flight_ = false;
+  // What the robot does is not known for sure (a lost link, an ambiguous start, a restart):
+  // the first status from a poll sent after `check_after_poll_` reconciles the task list.
+  bool checking_ = false;
+  uint64_t check_after_poll_ = 0;
+  std::optional<TaskId> maybe_started_;  // a start command whose outcome is unknown
+  Executor::TimerId hold_timer_ = 0;
   uint64_t epoch_ = 0;  // bumps when the task list is reset, to ignore stale command replies
   std::vector<QueuedWork> work_;  // tasks_ as the strategy sees them; rebuilt when tasks_ change
   bool work_dirty_ = true;

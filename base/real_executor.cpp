@@ -1,12 +1,29 @@
 #include "base/real_executor.hpp"
 
 #include <chrono>
+#include <exception>
+
+#include "base/logging.hpp"
 
 namespace roboclean {
 namespace {
 
 // How often, at most, the loop re-reads the wall clock while wall timers wait.
 constexpr auto kWallRecheck = std::chrono::seconds(1);
+
+// The exception barrier: one callback that throws must not take the agents, the API and every
+// robot down with it. The throw is a bug; it is logged loudly and counted.
+bool run_guarded(const Executor::Callback& fn) {
+  try {
+    fn();
+    return true;
+  } catch (const std::exception& e) {
+    logger("daemon")->critical("a job on the agents' loop threw and was dropped: {}", e.what());
+  } catch (...) {
+    logger("daemon")->critical("a job on the agents' loop threw a non-exception and was dropped");
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -107,7 +124,8 @@ void RealExecutor::run() {
       continue;
     }
     lock.unlock();
-    fn();
+    if (!run_guarded(fn)) ++failed_callbacks_;
+    fn = nullptr;  // destroy captures outside the lock's scope
     lock.lock();
   }
   stopping_ = false;

@@ -3,6 +3,7 @@
 // which the loop re-reads at least once a second so that a step of it is noticed.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -38,6 +39,8 @@ class RealExecutor final : public Executor {
   // Makes run() return after the callback now running; joins the own thread if there is one.
   void stop();
   bool in_loop_thread() const { return std::this_thread::get_id() == loop_thread_; }
+  // Callbacks that threw: each was logged and the loop went on (a bug, never a normal path).
+  uint64_t failed_callbacks() const { return failed_callbacks_.load(); }
 
   static WallClock system_wall_clock();
 
@@ -55,6 +58,7 @@ class RealExecutor final : public Executor {
   std::unordered_map<TimerId, TimePoint> wall_due_;
   TimerId next_id_ = 1;
   bool stopping_ = false;
+  std::atomic<uint64_t> failed_callbacks_{0};
   std::thread own_thread_;
   std::thread::id loop_thread_;
 };

@@ -1,9 +1,9 @@
 #include "simulator_backend/sim_world.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace roboclean::sim {
 namespace {
@@ -16,17 +16,24 @@ uint64_t next_random(uint64_t& state) {
   return z ^ (z >> 31);
 }
 
-bool adjacent(Cell a, Cell b) { return manhattan(a, b) == 1; }
+bool adjacent(Cell a, Cell b) {
+  return manhattan(a, b) == 1;
+}
 
 }  // namespace
 
 const char* to_string(SimWorld::Phase phase) {
   switch (phase) {
-    case SimWorld::Phase::Docked: return "docked";
-    case SimWorld::Phase::Stopped: return "stopped";
-    case SimWorld::Phase::ToZone: return "to zone";
-    case SimWorld::Phase::Cleaning: return "cleaning";
-    case SimWorld::Phase::ToBase: return "to base";
+    case SimWorld::Phase::Docked:
+      return "docked";
+    case SimWorld::Phase::Stopped:
+      return "stopped";
+    case SimWorld::Phase::ToZone:
+      return "to zone";
+    case SimWorld::Phase::Cleaning:
+      return "cleaning";
+    case SimWorld::Phase::ToBase:
+      return "to base";
   }
   return "?";
 }
@@ -70,7 +77,8 @@ std::optional<std::vector<Cell>> SimWorld::route(Cell from, Cell to) {
 
 void SimWorld::step() {
   ++steps_;
-  for (Robot& r : robots_) step_robot(r);
+  for (Robot& r : robots_)
+    step_robot(r);
   spawn_dirt();
 }
 
@@ -212,9 +220,8 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
   auto entry = first_free_cell(map_.grid, zone.rect);
   auto path = route(robot.pos, *entry);
   if (!path) {
-    return fail(Errc::Invalid,
-                fmt::format("robot {}: zone {} cannot be reached from {}", id, zone.id,
-                            to_string(robot.pos)));
+    return fail(Errc::Invalid, fmt::format("robot {}: zone {} cannot be reached from {}", id,
+                                           zone.id, to_string(robot.pos)));
   }
   // Refuse a zone the battery cannot finish: out, sweep and back home must leave the charge above
   // the low-battery level (where the robot would abandon the run) by the start reserve.
@@ -339,11 +346,7 @@ Result<Estimate> SimWorld::estimate(RobotId id, const Zone& zone) {
 Result<void> SimWorld::set_online(RobotId id, bool online) {
   Robot* r = find(id);
   if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
-  if (r->online && !online && (r->phase == Phase::ToZone || r->phase == Phase::Cleaning)) {
-    // Without its cloud link the robot gives up the run and drives home.
-    ++r->stats.runs_aborted;
-    head_home(*r, kRunIncomplete);
-  }
+  // Only the link goes: like a Botvac out of Wi-Fi, the robot carries on with its run.
   r->online = online;
   return {};
 }
@@ -390,11 +393,27 @@ MaterialId SimWorld::material(const std::string& name) {
   return MaterialId(materials_.size() - 1);
 }
 
-bool SimWorld::online(RobotId id) const { return find(id) != nullptr && find(id)->online; }
-Cell SimWorld::position(RobotId id) const { return find(id)->pos; }
-SimWorld::Phase SimWorld::phase(RobotId id) const { return find(id)->phase; }
-double SimWorld::charge(RobotId id) const { return find(id)->charge; }
-double SimWorld::bin_level(RobotId id) const { return find(id)->bin; }
-const RobotStats& SimWorld::stats(RobotId id) const { return find(id)->stats; }
+bool SimWorld::online(RobotId id) const {
+  return find(id) != nullptr && find(id)->online;
+}
+Cell SimWorld::position(RobotId id) const {
+  return find(id)->pos;
+}
+SimWorld::Phase SimWorld::phase(RobotId id) const {
+  return find(id)->phase;
+}
+std::optional<ZoneId> SimWorld::zone(RobotId id) const {
+  const Robot* r = find(id);
+  return r->zone ? std::optional(r->zone->id) : std::nullopt;
+}
+double SimWorld::charge(RobotId id) const {
+  return find(id)->charge;
+}
+double SimWorld::bin_level(RobotId id) const {
+  return find(id)->bin;
+}
+const RobotStats& SimWorld::stats(RobotId id) const {
+  return find(id)->stats;
+}
 
 }  // namespace roboclean::sim

@@ -81,6 +81,7 @@ class SimWorld {
   bool online(RobotId robot) const;
   Cell position(RobotId robot) const;
   Phase phase(RobotId robot) const;
+  std::optional<ZoneId> zone(RobotId robot) const;  // of the current or last run
   double charge(RobotId robot) const;
   double bin_level(RobotId robot) const;
   const RobotStats& stats(RobotId robot) const;

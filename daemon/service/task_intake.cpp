@@ -105,9 +105,7 @@ Result<size_t> TaskIntake::restore() {
   });
   size_t restored = 0;
   for (TaskRecord& old : *open) {
-    TaskRequest request{old.task.zone,   old.task.deadline, old.task.priority,
-                        old.task.origin, old.task.id,       old.note};
-    auto again = fleet_.submit(request);
+    auto again = fleet_.restore(old);
     if (!again) {
       // The zone went away while we were down: the task cannot run, so it fails visibly.
       log_->error("task {} cannot be restored: {}", old.task.id, again.error().message);
@@ -118,8 +116,6 @@ Result<size_t> TaskIntake::restore() {
         return std::unexpected(ok.error());
       continue;
     }
-    again->submitted = old.submitted;
-    again->auctions = std::max(again->auctions, old.auctions);
     if (auto ok = store_.save_task(*again, executor_.now(), store::Sync::Normal); !ok) {
       return std::unexpected(ok.error());
     }

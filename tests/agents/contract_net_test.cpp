@@ -1,113 +1,12 @@
 // The contract net end to end on the simulator, in virtual time: awards, refusals, timeouts,
 // robots dropping out at every stage, cancellation. The invariant checked throughout: every task
 // ends done exactly once and none is lost.
-#include <gtest/gtest.h>
+#include "tests/agents/contract_net_fixture.hpp"
 
-#include <algorithm>
-#include <map>
-
-#include "agents/allocator_agent.hpp"
-#include "agents/in_process_bus.hpp"
-#include "base/virtual_executor.hpp"
-#include "simulator_backend/simulator_backend.hpp"
-
-namespace roboclean {
+namespace roboclean::testing {
 namespace {
 
 using std::chrono::seconds;
-
-// 12x6 floor with three bases along the top edge.
-constexpr const char* kMap =
-    "12 6 3 0\n"
-    "BEEEEBEEEEEB\n"
-    "EEEEEEEEEEEE\n"
-    "EEEEEEEEEEEE\n"
-    "EEEEEEEEEEEE\n"
-    "EEEEEEEEEEEE\n"
-    "EEEEEEEEEEEE\n";
-
-struct Ledger final : FleetObserver {
-  std::map<TaskId, int> done;
-  std::map<TaskId, std::vector<TaskState>> history;
-  std::vector<AuctionRecord> auctions;
-  void on_task_changed(const TaskRecord& r) override {
-    history[r.task.id].push_back(r.task.state);
-    if (r.task.state == TaskState::Done) ++done[r.task.id];
-  }
-  void on_auction_closed(const AuctionRecord& a) override { auctions.push_back(a); }
-};
-
-class ContractNet : public ::testing::Test {
- protected:
-  void build(const std::string& strategy = "paper") {
-    auto map = parse_factory_map(kMap, "t");
-    ASSERT_TRUE(map);
-    sim::SimulatorConfig sc;
-    sc.dirt_per_hour_per_1000_cells = 0;
-    backend_ = std::make_unique<sim::SimulatorBackend>(
-        ex_, std::make_unique<sim::SimWorld>(std::move(*map), sc), seconds(1));
-    AllocatorConfig config;
-    config.agent.poll_interval = seconds(1);
-    config.agent.bid_timeout = seconds(2);
-    config.grid = &backend_->world().grid();
-    std::vector<Zone> zones = {{1, "left", {}, Rect{0, 2, 4, 5}},
-                               {2, "middle", {}, Rect{4, 2, 8, 5}},
-                               {3, "right", {}, Rect{8, 2, 12, 5}},
-                               {4, "bottom", {}, Rect{0, 5, 12, 6}}};
-    allocator_ = std::make_unique<AllocatorAgent>(ex_, *backend_, bus_, *make_strategy(strategy),
-                                                  config, zones);
-    allocator_->add_observer(&ledger_);
-    backend_->start();
-    allocator_->start();
-    ex_.run_for(seconds(0));
-  }
-
-  TaskId submit(ZoneId zone, int priority = 1, int deadline_s = 3600) {
-    TaskRequest r;
-    r.zone = zone;
-    r.priority = priority;
-    r.deadline = ex_.now() + seconds(deadline_s);
-    auto t = allocator_->submit(r);
-    EXPECT_TRUE(t) << t.error().message;
-    return t->task.id;
-  }
-
-  void run(int seconds_to_run) { ex_.run_for(seconds(seconds_to_run)); }
-  sim::SimWorld& world() { return backend_->world(); }
-  TaskRecord record(TaskId id) { return *allocator_->task(id); }
-
-  // 30 tasks, then 40 rounds of a random robot dropping out for a while and coming back
-  // (seeded), each pause `min_pause` + up to `pause_span` steps; optionally a new task in some
-  // rounds; then time to finish everything.
-  void run_with_random_drop_outs(uint64_t seed, int min_pause, int pause_span, bool more_tasks) {
-    uint64_t x = seed;
-    auto next = [&] { return (x = x * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
-    for (int i = 0; i < 30; ++i)
-      submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
-    for (int round = 0; round < 40; ++round) {
-      RobotId r = RobotId(1 + next() % 3);
-      (void)world().set_online(r, false);
-      run(min_pause + int(next() % uint64_t(pause_span)));
-      if (more_tasks && next() % 3 == 0) submit(ZoneId(1 + next() % 4), int(1 + next() % 3));
-      (void)world().set_online(r, true);
-      run(min_pause + int(next() % uint64_t(pause_span)));
-    }
-    run(20000);
-  }
-
-  void expect_all_done_once() {
-    for (const auto& r : allocator_->tasks()) {
-      EXPECT_EQ(r.task.state, TaskState::Done) << "task " << r.task.id;
-      EXPECT_EQ(ledger_.done[r.task.id], 1) << "task " << r.task.id;
-    }
-  }
-
-  VirtualExecutor ex_;
-  InProcessBus bus_{ex_};
-  std::unique_ptr<sim::SimulatorBackend> backend_;
-  std::unique_ptr<AllocatorAgent> allocator_;
-  Ledger ledger_;
-};
 
 TEST_F(ContractNet, PaperBidsSpreadTasksAndTiesGoToTheLowestId) {
   build();
@@ -204,26 +103,47 @@ TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
   expect_all_done_once();
 }
 
-// A robot drops out at each stage of a clean; its task is re-auctioned and done exactly once.
+// A robot's link drops at each stage of a clean. A lost link does not stop a robot, so its task
+// stays with it (no second robot is sent) until it is heard from again. Back after 400 s, it has
+// finished the run and says so: the task is done once, by that robot, without a new auction.
 class DropOut : public ContractNet, public ::testing::WithParamInterface<int> {};
 
-TEST_P(DropOut, TaskIsHandedBackAndDoneExactlyOnce) {
+TEST_P(DropOut, TheTaskStaysWithItsRobotWhileItIsOutOfReach) {
   build();
   TaskId t = submit(3);  // robot 1 wins the first tie
   run(GetParam());
   ASSERT_EQ(record(t).robot, 1);
   ASSERT_TRUE(world().set_online(1, false));
-  run(5);
-  EXPECT_NE(record(t).robot, std::optional<RobotId>(1));
-  run(400);
+  run_checked(400);
+  EXPECT_EQ(record(t).robot, 1);
+  EXPECT_TRUE(allocator_->robots()[0].checking);
+  EXPECT_EQ(world().stats(2).travel_cells + world().stats(3).travel_cells, 0)
+      << "no second robot was sent";
+  EXPECT_EQ(world().stats(1).runs_completed, 1) << "robot 1 went on without its link";
   ASSERT_TRUE(world().set_online(1, true));
-  run(2000);
+  run_checked(2000);
   expect_all_done_once();
-  EXPECT_NE(record(t).robot, 1);
-  EXPECT_GE(record(t).auctions, 2);
+  EXPECT_EQ(record(t).robot, 1);
+  EXPECT_EQ(record(t).auctions, 1);
+  EXPECT_EQ(unaccounted_runs_, 0);
 }
 
-// 0: awarded, not started; 3: travelling; 40: cleaning.
+TEST_F(ContractNet, ARobotBackMidRunKeepsItsTask) {
+  build();
+  TaskId t = submit(3);
+  run(40);
+  ASSERT_TRUE(world().set_online(1, false));
+  run_checked(20);
+  ASSERT_TRUE(world().set_online(1, true));
+  run_checked(2000);
+  expect_all_done_once();
+  EXPECT_EQ(record(t).robot, 1);
+  EXPECT_EQ(record(t).auctions, 1);
+  EXPECT_EQ(world().stats(1).runs_completed, 1);
+  EXPECT_EQ(unaccounted_runs_, 0);
+}
+
+// 0: the award and the start command on their way; 3: travelling; 40: cleaning.
 INSTANTIATE_TEST_SUITE_P(Stages, DropOut, ::testing::Values(0, 3, 40));
 
 TEST_F(ContractNet, DropOutDuringAnAuctionCountsAsRefusal) {
@@ -385,4 +305,4 @@ TEST_F(ContractNet, ManyTasksWithRandomDropOutsAreAllDoneOnce) {
 }
 
 }  // namespace
-}  // namespace roboclean
+}  // namespace roboclean::testing

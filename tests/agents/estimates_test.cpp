@@ -1,9 +1,9 @@
 #include "agents/estimates.hpp"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "agents/factory_map.hpp"
 

@@ -51,8 +51,7 @@ TEST(FactoryMap, RejectsWrongRowLength) {
 }
 
 TEST(FactoryMap, RejectsUnknownCell) {
-  EXPECT_EQ(error_of("3 2 1 0\nBEE\nEXE\n"),
-            "m.map:3:2: unknown cell 'X' (expected E, O or B)");
+  EXPECT_EQ(error_of("3 2 1 0\nBEE\nEXE\n"), "m.map:3:2: unknown cell 'X' (expected E, O or B)");
 }
 
 TEST(FactoryMap, RejectsWrongRowCount) {
@@ -86,7 +85,8 @@ TEST(FactoryMap, BundledMapsParse) {
     ASSERT_NE(f, nullptr) << path;
     std::string text;
     char buf[4096];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
+      text.append(buf, n);
     std::fclose(f);
     auto map = parse_factory_map(text, path);
     ASSERT_TRUE(map) << map.error().message;

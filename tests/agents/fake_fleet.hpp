@@ -28,6 +28,12 @@ class FakeFleet final : public FleetControl {
     records[rec.task.id] = rec;
     return rec;
   }
+  std::vector<TaskRecord> restored;
+  Result<TaskRecord> restore(const TaskRecord& saved) override {
+    restored.push_back(saved);
+    records[saved.task.id] = saved;
+    return saved;
+  }
   // Moves a task to `state` and tells the observers, as the allocator would.
   void change(TaskId id, TaskState state) {
     records[id].task.state = state;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <future>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 namespace roboclean {
@@ -30,6 +31,19 @@ TEST(RealExecutor, RunsPostedWorkAndTimersInOrderOnItsThread) {
   auto result = done.get_future();
   ASSERT_EQ(result.wait_for(std::chrono::seconds(5)), std::future_status::ready);
   EXPECT_EQ(result.get(), (std::vector<int>{1, 2, 3}));
+  ex.stop();
+}
+
+TEST(RealExecutor, AJobThatThrowsIsCountedAndTheLoopGoesOn) {
+  RealExecutor ex;
+  ex.start_thread();
+  std::promise<void> after;
+  ex.post([] { throw std::runtime_error("a bug in a handler"); });
+  ex.schedule_after(milliseconds(5), [] { throw 42; });
+  ex.schedule_after(milliseconds(20), [&] { after.set_value(); });
+  auto done = after.get_future();
+  ASSERT_EQ(done.wait_for(std::chrono::seconds(5)), std::future_status::ready);
+  EXPECT_EQ(ex.failed_callbacks(), 2u);
   ex.stop();
 }
 

@@ -6,11 +6,12 @@ namespace roboclean::sim {
 namespace {
 
 // 8x4 floor, base at (0,0); no random dirt unless a test asks for it.
-SimWorld make_world(SimulatorConfig config = {}, std::string_view text = "8 4 1 0\n"
-                                                                        "BEEEEEEE\n"
-                                                                        "EEEEEEEE\n"
-                                                                        "EEEEEEEE\n"
-                                                                        "EEEEEEEE\n") {
+SimWorld make_world(SimulatorConfig config = {}, std::string_view text =
+                                                     "8 4 1 0\n"
+                                                     "BEEEEEEE\n"
+                                                     "EEEEEEEE\n"
+                                                     "EEEEEEEE\n"
+                                                     "EEEEEEEE\n") {
   auto map = parse_factory_map(text, "t");
   EXPECT_TRUE(map) << map.error().message;
   if (config.dirt_per_hour_per_1000_cells == SimulatorConfig{}.dirt_per_hour_per_1000_cells) {
@@ -69,10 +70,12 @@ TEST(SimWorld, BatteryDrainsFasterCleaningThanTravellingAndRecharges) {
   SimulatorConfig c;
   SimWorld w = make_world(c);
   ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{7, 3, 8, 4}}));  // 10 cells away, 1 cell
-  for (int i = 0; i < 10; ++i) w.step();
+  for (int i = 0; i < 10; ++i)
+    w.step();
   double after_travel = w.charge(1);
   EXPECT_NEAR(after_travel, 100.0 - 10 * c.drain_per_travel_step, 1e-9);
-  for (int i = 0; i < 10; ++i) w.step();
+  for (int i = 0; i < 10; ++i)
+    w.step();
   EXPECT_NEAR(w.charge(1), after_travel - 10 * c.drain_per_clean_step, 1e-9);
   run_until_docked(w, 1);
   double docked = w.charge(1);
@@ -140,45 +143,54 @@ TEST(SimWorld, RandomDirtIsSeeded) {
   auto total = [&](uint64_t seed) {
     c.seed = seed;
     SimWorld w = make_world(c);
-    for (int i = 0; i < 100; ++i) w.step();
+    for (int i = 0; i < 100; ++i)
+      w.step();
     std::vector<double> dirt;
     for (int y = 0; y < 4; ++y) {
-      for (int x = 0; x < 8; ++x) dirt.push_back(w.dirt_at({x, y}));
+      for (int x = 0; x < 8; ++x)
+        dirt.push_back(w.dirt_at({x, y}));
     }
     return dirt;
   };
   EXPECT_EQ(total(7), total(7));
   EXPECT_NE(total(7), total(8));
   double sum = 0;
-  for (double d : total(7)) sum += d;
+  for (double d : total(7))
+    sum += d;
   EXPECT_GT(sum, 0.0);
 }
 
-TEST(SimWorld, OfflineRobotAbandonsRunAndIsUnreachableUntilBack) {
+TEST(SimWorld, AnOfflineRobotCarriesOnItsRunAndIsUnreachableUntilBack) {
   SimWorld w = make_world();
   ASSERT_TRUE(w.clean_zone(1, Zone{1, "z", {}, Rect{4, 1, 7, 3}}));
-  for (int i = 0; i < 8; ++i) w.step();
+  for (int i = 0; i < 8; ++i)
+    w.step();
   ASSERT_TRUE(w.set_online(1, false));
   EXPECT_EQ(w.status(1).error().code, Errc::Offline);
   EXPECT_EQ(w.stop(1).error().code, Errc::Offline);
+  w.step();
+  EXPECT_NE(w.phase(1), SimWorld::Phase::Docked) << "a lost link does not stop the run";
   run_until_docked(w, 1);
   ASSERT_TRUE(w.set_online(1, true));
   auto s = w.status(1);
   EXPECT_TRUE(s->docked);
-  EXPECT_EQ(s->alert, kRunIncomplete);
-  EXPECT_EQ(w.stats(1).runs_aborted, 1);
+  EXPECT_EQ(s->alert, kRunCompleted);
+  EXPECT_EQ(w.stats(1).runs_completed, 1);
+  EXPECT_EQ(w.stats(1).runs_aborted, 0);
 }
 
 TEST(SimWorld, PauseResumeStopAndSendToBase) {
   SimWorld w = make_world();
   Zone zone{1, "z", {}, Rect{4, 1, 7, 3}};
   ASSERT_TRUE(w.clean_zone(1, zone));
-  for (int i = 0; i < 3; ++i) w.step();
+  for (int i = 0; i < 3; ++i)
+    w.step();
   Cell before = w.position(1);
   ASSERT_TRUE(w.pause(1));
   EXPECT_EQ(w.status(1)->state, RobotState::Paused);
   EXPECT_TRUE(w.status(1)->commands.resume);
-  for (int i = 0; i < 5; ++i) w.step();
+  for (int i = 0; i < 5; ++i)
+    w.step();
   EXPECT_EQ(w.position(1), before);
   ASSERT_TRUE(w.resume(1));
   w.step();
@@ -199,7 +211,8 @@ TEST(SimWorld, EstimateUsesCurrentPosition) {
   Zone zone{1, "z", {}, Rect{4, 1, 7, 3}};
   EXPECT_EQ(w.estimate(1, zone)->move, 5);
   ASSERT_TRUE(w.clean_zone(1, Zone{2, "far", {}, Rect{7, 3, 8, 4}}));
-  for (int i = 0; i < 4; ++i) w.step();
+  for (int i = 0; i < 4; ++i)
+    w.step();
   EXPECT_EQ(w.estimate(1, zone)->move, 4 + 5);
   EXPECT_EQ(w.estimate(9, zone).error().code, Errc::NotFound);
 }
