@@ -28,6 +28,7 @@ AllocatorAgent::~AllocatorAgent() {
   *alive_ = false;
   executor_.cancel(discover_timer_);
   executor_.cancel(adoption_timer_);
+  executor_.cancel(parked_timer_);
   bus_.unsubscribe(kAllocatorAgent);
   agents_.clear();
 }
@@ -66,6 +67,7 @@ void AllocatorAgent::discover() {
         }
         agents_.at(id)->activate();
       }
+      if (!robots->empty()) schedule_pump();  // tasks queued while there was nobody to ask
     }
     discover_timer_ = executor_.schedule_after(config_.discover_interval, [this, alive] {
       if (*alive) discover();
@@ -190,6 +192,16 @@ void AllocatorAgent::schedule_pump() {
   });
 }
 
+void AllocatorAgent::park(TaskId id) {
+  parked_.insert(id);
+  if (parked_timer_ != 0) return;
+  parked_timer_ = executor_.schedule_after(config_.parked_retry, [this, alive = alive_] {
+    if (!*alive) return;
+    parked_timer_ = 0;
+    unpark_all();
+  });
+}
+
 void AllocatorAgent::unpark_all() {
   if (parked_.empty()) return;
   for (TaskId id : parked_)
@@ -305,7 +317,7 @@ void AllocatorAgent::auction_closed(AuctionRecord record) {
       set_state(r, TaskState::Allocated);
     } else {
       r.robot.reset();
-      parked_.insert(id);  // stays queued; announced again when a robot becomes available
+      park(id);  // stays queued; announced again when a robot becomes available
       set_state(r, TaskState::Queued);
     }
   }

@@ -24,6 +24,9 @@ struct AllocatorConfig {
   AgentConfig agent;
   uint64_t seed = 1;
   Duration discover_interval = std::chrono::seconds(30);  // look for new robots
+  // Tasks no robot bid for are announced again when a robot becomes available, and at least
+  // this often: a robot may refuse for a reason that passes without a notice (its battery).
+  Duration parked_retry = std::chrono::seconds(60);
   size_t auction_log_size = 1000;
   const Grid* grid = nullptr;  // when set, zones are validated against the factory map
 };
@@ -82,6 +85,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void schedule_pump();
   void pump();
   void unpark_all();
+  void park(TaskId id);
   void start_reauction();
   void rearm_reauctions();
   void close_reauction(AuctionRecord& record, TaskRecord& r);
@@ -119,6 +123,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   // Restored tasks that wait for their robot's agent (robots are discovered after a restart).
   std::map<RobotId, std::vector<TaskId>> awaiting_robot_;
   Executor::TimerId adoption_timer_ = 0;
+  Executor::TimerId parked_timer_ = 0;
   bool started_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

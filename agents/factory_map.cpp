@@ -1,9 +1,9 @@
 #include "agents/factory_map.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <optional>
-
-#include <fmt/format.h>
 #include <vector>
 
 namespace roboclean {
@@ -14,7 +14,9 @@ struct Line {
   std::string_view text;
 };
 
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
 
 // Splits into lines, dropping comments and blank lines but keeping their numbers.
 std::vector<Line> content_lines(std::string_view text) {
@@ -27,7 +29,8 @@ std::vector<Line> content_lines(std::string_view text) {
     ++number;
     std::string_view line = text.substr(pos, end - pos);
     size_t first = 0;
-    while (first < line.size() && is_blank(line[first])) ++first;
+    while (first < line.size() && is_blank(line[first]))
+      ++first;
     if (first < line.size() && line[first] != '#') lines.push_back({number, line});
     if (end == text.size()) break;
     pos = end + 1;
@@ -78,8 +81,12 @@ class MapParser {
                        fmt::format("row {} is longer than the width {}", rows + 1, width));
         }
         switch (c) {
-          case 'E': cells.push_back(CellKind::Empty); break;
-          case 'O': cells.push_back(CellKind::Obstacle); break;
+          case 'E':
+            cells.push_back(CellKind::Empty);
+            break;
+          case 'O':
+            cells.push_back(CellKind::Obstacle);
+            break;
           case 'B':
             cells.push_back(CellKind::Base);
             base_places.push_back({line.number, column});
@@ -128,13 +135,15 @@ class MapParser {
 
   static int first_column(std::string_view text) {
     size_t i = 0;
-    while (i < text.size() && is_blank(text[i])) ++i;
+    while (i < text.size() && is_blank(text[i]))
+      ++i;
     return int(i) + 1;
   }
 
   int end_line() const {
     int lines = 1;
-    for (char c : text_) lines += c == '\n';
+    for (char c : text_)
+      lines += c == '\n';
     return text_.ends_with('\n') ? lines - 1 : lines;
   }
 
@@ -158,7 +167,8 @@ class MapParser {
           continue;
         }
         size_t start = i;
-        while (i < line.text.size() && !is_blank(line.text[i])) ++i;
+        while (i < line.text.size() && !is_blank(line.text[i]))
+          ++i;
         Token t{line.number, int(start) + 1, line.text.substr(start, i - start)};
         if (tokens.size() == 4) {
           return error(t.line, t.column, "unexpected text after the 4 header integers");
@@ -216,8 +226,8 @@ class MapParser {
           Cell c = grid.cell_at(stack.back());
           stack.pop_back();
           has_empty = has_empty || grid.at(c) == CellKind::Empty;
-          for (Cell n : {Cell{c.x + 1, c.y}, Cell{c.x - 1, c.y}, Cell{c.x, c.y + 1},
-                         Cell{c.x, c.y - 1}}) {
+          for (Cell n :
+               {Cell{c.x + 1, c.y}, Cell{c.x - 1, c.y}, Cell{c.x, c.y + 1}, Cell{c.x, c.y - 1}}) {
             if (grid.passable(n) && region[grid.index(n)] < 0) {
               region[grid.index(n)] = id;
               stack.push_back(grid.index(n));

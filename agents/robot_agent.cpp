@@ -327,10 +327,7 @@ void RobotAgent::withdraw(TaskId task) {
     maybe_started_.reset();
     ++epoch_;
     command_in_flight_ = false;
-    backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void>) {
-      if (!*alive) return;
-      backend_.send_to_base(info_.id, [](Result<void>) {});
-    });
+    stop_robot();
   }
   tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
   work_dirty_ = true;
@@ -345,6 +342,20 @@ bool RobotAgent::release(TaskId task) {
   work_dirty_ = true;
   host_.robot_changed(info_.id);
   return true;
+}
+
+// Stops the run and sends the robot home. A robot out of reach gets the stop when it is back,
+// so that a cancelled run does not go on unseen.
+void RobotAgent::stop_robot() {
+  stop_owed_ = false;
+  backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void> r) {
+    if (!*alive) return;
+    if (!r) {
+      stop_owed_ = r.error().code != Errc::Rejected;  // rejected: it was not cleaning
+      return;
+    }
+    backend_.send_to_base(info_.id, [](Result<void>) {});
+  });
 }
 
 void RobotAgent::shutdown(bool send_home) {
@@ -418,6 +429,13 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   } else {
     check_running(*status_);
   }
+  if (stop_owed_ && !command_in_flight_ && !running_ && !maybe_started_) {
+    if (in_a_run(*status_)) {
+      stop_robot();
+    } else {
+      stop_owed_ = false;
+    }
+  }
   if (status_->state == RobotState::Error && !tasks_.empty()) {
     hand_back_all(fmt::format("robot {} error: {}", info_.id,
                               status_->error.empty() ? "unknown" : status_->error));
@@ -482,11 +500,7 @@ void RobotAgent::reconcile(const RobotStatus& s) {
       match = running_ ? running_ : maybe_started_;  // the robot cannot say; the likeliest
     }
     if (!match && s.zone) {
-      // Cleaning a zone none of our tasks needs (a run of a task cancelled while we were away).
-      backend_.stop_cleaning(info_.id, [this, alive = alive_](Result<void>) {
-        if (!*alive) return;
-        backend_.send_to_base(info_.id, [](Result<void>) {});
-      });
+      stop_robot();  // cleaning a zone none of our tasks needs (one cancelled while away)
     }
   }
   maybe_started_.reset();

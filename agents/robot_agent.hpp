@@ -104,6 +104,7 @@ class RobotAgent {
   void reconcile(const RobotStatus& s);
   void requeue_unconfirmed(std::optional<TaskId> keep, const std::string& why);
   void give_up_check();
+  void stop_robot();
   std::optional<TaskId> task_on_zone(ZoneId zone) const;
   void try_start();
   void finish_running(bool done, const std::string& reason);
@@ -143,6 +144,7 @@ class RobotAgent {
   bool checking_ = false;
   uint64_t check_after_poll_ = 0;
   std::optional<TaskId> maybe_started_;  // a start command whose outcome is unknown
+  bool stop_owed_ = false;               // a stop that did not reach the robot
   Executor::TimerId hold_timer_ = 0;
   uint64_t epoch_ = 0;  // bumps when the task list is reset, to ignore stale command replies
   std::vector<QueuedWork> work_;  // tasks_ as the strategy sees them; rebuilt when tasks_ change

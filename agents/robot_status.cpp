@@ -12,10 +12,10 @@ const char* to_string(RobotState state) {
 
 const char* to_string(RobotAction action) {
   static constexpr std::array<const char*, 16> kNames = {
-      "none",          "house cleaning",     "spot cleaning", "manual cleaning",
-      "docking",       "user menu active",   "suspended cleaning", "updating",
-      "copying logs",  "recovering location", "IEC test",     "map cleaning",
-      "exploring map", "acquiring map ids",  "creating map",  "suspended exploration"};
+      "none",          "house cleaning",      "spot cleaning",      "manual cleaning",
+      "docking",       "user menu active",    "suspended cleaning", "updating",
+      "copying logs",  "recovering location", "IEC test",           "map cleaning",
+      "exploring map", "acquiring map ids",   "creating map",       "suspended exploration"};
   return size_t(action) < kNames.size() ? kNames[size_t(action)] : "invalid";
 }
 

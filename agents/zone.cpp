@@ -1,9 +1,9 @@
 #include "agents/zone.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
-
-#include <fmt/format.h>
 
 namespace roboclean {
 
@@ -15,9 +15,8 @@ Result<void> validate_zone(const Zone& zone, const Grid& grid) {
                                            zone.id, zone.name, to_string(r)));
   }
   if (r.x0 < 0 || r.y0 < 0 || r.x1 > grid.width() || r.y1 > grid.height()) {
-    return fail(Errc::Invalid,
-                fmt::format("zone {} ({}) {} lies outside the {}x{} map", zone.id, zone.name,
-                            to_string(r), grid.width(), grid.height()));
+    return fail(Errc::Invalid, fmt::format("zone {} ({}) {} lies outside the {}x{} map", zone.id,
+                                           zone.name, to_string(r), grid.width(), grid.height()));
   }
   if (!first_free_cell(grid, r)) {
     return fail(Errc::Invalid, fmt::format("zone {} ({}) {} has no free cell: it is all obstacle",

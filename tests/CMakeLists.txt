@@ -58,7 +58,7 @@ roboclean_test(agents_core_test
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
-  SOURCES agents/contract_net_test.cpp agents/adoption_test.cpp
+  SOURCES agents/contract_net_test.cpp agents/adoption_test.cpp agents/fault_soak_test.cpp
   DEPS roboclean_simulator)
 
 roboclean_test(simulator_test

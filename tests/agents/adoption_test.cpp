@@ -19,7 +19,8 @@ TEST_F(ContractNet, ARestartAdoptsATaskItsRobotIsStillCleaning) {
   expect_all_done_once();
   EXPECT_EQ(record(t).robot, 1);
   EXPECT_EQ(record(t).auctions, 1) << "an adopted task is not auctioned again";
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
   EXPECT_EQ(world().stats(1).runs_completed, 1);
 }
 
@@ -45,7 +46,8 @@ TEST_F(ContractNet, ARobotFoundStoppedAfterARestartLosesItsTaskToTheAuction) {
   run_checked(3000);
   expect_all_done_once();
   EXPECT_GE(record(t).auctions, 2) << "re-queued, not taken as done";
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
 }
 
 TEST_F(ContractNet, ARobotCleaningAnotherZoneThanItsTaskIsStoppedAfterARestart) {
@@ -61,7 +63,8 @@ TEST_F(ContractNet, ARobotCleaningAnotherZoneThanItsTaskIsStoppedAfterARestart) 
   run_checked(3000);
   expect_all_done_once();
   EXPECT_GE(record(t).auctions, 2);
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
 }
 
 TEST_F(ContractNet, ATaskWhoseRobotIsNeverFoundAgainIsRequeuedAfterTheHold) {
@@ -86,7 +89,8 @@ TEST_F(ContractNet, AStartWhoseReplyWasLostIsFoundRunningAndNotSentTwice) {
   expect_all_done_once();
   EXPECT_EQ(faulty_->clean_commands, 1);
   EXPECT_EQ(world().stats(1).runs_completed, 1);
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
   EXPECT_EQ(record(t).robot, 1);
 }
 
@@ -124,7 +128,8 @@ TEST_F(ContractNet, RestartsAtRandomMomentsNeverLoseOrDoubleATask) {
     EXPECT_EQ(states.back(), TaskState::Done) << "task " << id;
     EXPECT_EQ(ledger_.done[id], 1) << "task " << id;
   }
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
 }
 
 }  // namespace

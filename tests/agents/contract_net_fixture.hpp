@@ -4,11 +4,15 @@
 // or make a command's reply go missing after the robot carried it out.
 #pragma once
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <map>
+#include <set>
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
@@ -34,9 +38,15 @@ constexpr const char* kMap =
 struct Ledger final : FleetObserver {
   std::map<TaskId, int> done;
   std::map<TaskId, std::vector<TaskState>> history;
+  std::map<TaskId, std::set<RobotId>> holders;  // every robot that was ever given the task
   std::vector<AuctionRecord> auctions;
   void on_task_changed(const TaskRecord& r) override {
+    if (std::getenv("ROBOCLEAN_SOAK_TRACE") != nullptr) {
+      std::fprintf(stderr, "  task %d %s robot %d %s\n", int(r.task.id), to_string(r.task.state),
+                   int(r.robot.value_or(0)), r.note.c_str());
+    }
     history[r.task.id].push_back(r.task.state);
+    if (r.robot) holders[r.task.id].insert(*r.robot);
     if (r.task.state == TaskState::Done) ++done[r.task.id];
   }
   void on_auction_closed(const AuctionRecord& a) override { auctions.push_back(a); }
@@ -142,22 +152,42 @@ class ContractNet : public ::testing::Test {
     ex_.run_for(seconds(0));
   }
 
-  // Runs second by second, counting each second in which a robot works on a zone (travelling
-  // there or cleaning it) for which it holds no open task: a run nobody accounts for, so the
-  // zone's task may be given to a second robot.
+  // Runs second by second, checking the one-robot-per-task invariant. A robot that works on a
+  // zone (travelling there or cleaning it) for which it holds no open task is an orphan run (a
+  // cancel that could not reach it, say). An orphan run of a zone whose task was once this
+  // robot's and is now held by another robot that works the zone too is the invariant broken:
+  // the task was given to a second robot while the first went on with it.
   void run_checked(int seconds_to_run) {
     for (int i = 0; i < seconds_to_run; ++i) {
       run(1);
       auto tasks = allocator_->tasks();
+      std::map<RobotId, ZoneId> working;
       for (RobotId r = 1; r <= RobotId(world().robot_count()); ++r) {
         auto phase = world().phase(r);
-        if (phase != sim::SimWorld::Phase::ToZone && phase != sim::SimWorld::Phase::Cleaning)
-          continue;
         auto zone = world().zone(r);
-        bool held = std::any_of(tasks.begin(), tasks.end(), [&](const TaskRecord& t) {
-          return !is_final(t.task.state) && t.robot == r && zone && t.task.zone == *zone;
+        if (zone &&
+            (phase == sim::SimWorld::Phase::ToZone || phase == sim::SimWorld::Phase::Cleaning)) {
+          working[r] = *zone;
+        }
+      }
+      auto holds = [&](RobotId r, ZoneId zone) {
+        return std::any_of(tasks.begin(), tasks.end(), [&](const TaskRecord& t) {
+          return !is_final(t.task.state) && t.robot == r && t.task.zone == zone;
         });
-        if (!held) ++unaccounted_runs_;
+      };
+      for (auto [r, zone] : working) {
+        if (holds(r, zone)) continue;
+        ++orphan_seconds_;
+        for (const TaskRecord& t : tasks) {
+          bool taken_over = !is_final(t.task.state) && t.task.zone == zone && t.robot &&
+                            *t.robot != r && working.count(*t.robot) != 0 &&
+                            working[*t.robot] == zone && ledger_.holders[t.task.id].count(r) != 0;
+          if (taken_over && double_cleans_++ == 0) {
+            first_double_clean_ = fmt::format(
+                "robot {} cleans zone {} at {} for task {}, which robot {} now holds and cleans", r,
+                zone, format_duration(ex_.steady_now().time_since_epoch()), t.task.id, *t.robot);
+          }
+        }
       }
     }
   }
@@ -167,6 +197,7 @@ class ContractNet : public ::testing::Test {
     r.zone = zone;
     r.priority = priority;
     r.deadline = ex_.now() + seconds(deadline_s);
+    r.id = ++last_id_;  // as robocleand's intake does, so that ids survive restarts
     auto t = allocator_->submit(r);
     EXPECT_TRUE(t) << t.error().message;
     return t->task.id;
@@ -210,7 +241,10 @@ class ContractNet : public ::testing::Test {
   std::string strategy_;
   std::unique_ptr<AllocatorAgent> allocator_;
   Ledger ledger_;
-  int unaccounted_runs_ = 0;
+  int double_cleans_ = 0;           // robot-seconds of a run done twice at once: must stay 0
+  int orphan_seconds_ = 0;          // robot-seconds of runs nobody holds a task for
+  std::string first_double_clean_;  // what the first such second looked like
+  TaskId last_id_ = 0;
 };
 
 }  // namespace roboclean::testing

@@ -93,9 +93,11 @@ TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
     ASSERT_TRUE(world().set_online(r, false));
   run(2);
   TaskId t = submit(1);
-  run(60);
+  run(600);
   EXPECT_EQ(record(t).task.state, TaskState::Queued);
-  EXPECT_EQ(ledger_.auctions.size(), 1U);  // parked: not announced again and again
+  // Parked: announced again once a minute (parked_retry), not on every poll.
+  EXPECT_GE(ledger_.auctions.size(), 2U);
+  EXPECT_LE(ledger_.auctions.size(), 11U);
   ASSERT_TRUE(world().set_online(3, true));
   run(2);
   EXPECT_EQ(record(t).robot, 3);
@@ -125,7 +127,8 @@ TEST_P(DropOut, TheTaskStaysWithItsRobotWhileItIsOutOfReach) {
   expect_all_done_once();
   EXPECT_EQ(record(t).robot, 1);
   EXPECT_EQ(record(t).auctions, 1);
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
 }
 
 TEST_F(ContractNet, ARobotBackMidRunKeepsItsTask) {
@@ -140,7 +143,8 @@ TEST_F(ContractNet, ARobotBackMidRunKeepsItsTask) {
   EXPECT_EQ(record(t).robot, 1);
   EXPECT_EQ(record(t).auctions, 1);
   EXPECT_EQ(world().stats(1).runs_completed, 1);
-  EXPECT_EQ(unaccounted_runs_, 0);
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+  EXPECT_EQ(orphan_seconds_, 0);
 }
 
 // 0: the award and the start command on their way; 3: travelling; 40: cleaning.
