@@ -108,7 +108,7 @@ roboclean_test(allergen_pipeline_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_config_test
-  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp
+  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp daemon/secret_files_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -116,7 +116,7 @@ roboclean_test(daemon_reload_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_store_test
-  SOURCES daemon/store_test.cpp
+  SOURCES daemon/store_test.cpp daemon/store_trouble_test.cpp
   DEPS roboclean_store)
 
 roboclean_test(robocleand_test
@@ -145,7 +145,7 @@ roboclean_test(systemd_unit_test
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
-  SOURCES daemon/task_intake_test.cpp
+  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp
   DEPS roboclean_service)
 
 add_custom_target(threaded_tests)

@@ -4,8 +4,25 @@
 
 namespace roboclean::store {
 
+Errc errc_for(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_FULL:  // the disk (or max_page_count) is full: try again once space is freed
+      return Errc::Offline;
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return Errc::Timeout;
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return Errc::Protocol;
+    default:
+      return Errc::Io;
+  }
+}
+
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
-  if (sqlite3_prepare_v2(db, sql.data(), int(sql.size()), &stmt_, nullptr) != SQLITE_OK) {
+  if (int rc = sqlite3_prepare_v2(db, sql.data(), int(sql.size()), &stmt_, nullptr);
+      rc != SQLITE_OK) {
+    errc_ = errc_for(rc);
     error_ = fmt::format("sqlite: {} in \"{}\"", sqlite3_errmsg(db), sql);
     stmt_ = nullptr;
   }
@@ -38,11 +55,11 @@ Statement& Statement::bind_null(int index) {
 }
 
 Result<bool> Statement::step() {
-  if (stmt_ == nullptr) return fail(Errc::Io, error_);
+  if (stmt_ == nullptr) return fail(errc_, error_);
   int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
-  return fail(Errc::Io, fmt::format("sqlite: {}", sqlite3_errmsg(db_)));
+  return fail(errc_for(rc), fmt::format("sqlite: {}", sqlite3_errmsg(db_)));
 }
 
 Result<void> Statement::run() {
@@ -78,10 +95,10 @@ Database::~Database() {
 Result<void> Database::exec(std::string_view sql) {
   char* message = nullptr;
   std::string text(sql);
-  if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &message) != SQLITE_OK) {
+  if (int rc = sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &message); rc != SQLITE_OK) {
     std::string m = message != nullptr ? message : "unknown error";
     sqlite3_free(message);
-    return fail(Errc::Io, fmt::format("sqlite: {}", m));
+    return fail(errc_for(rc), fmt::format("sqlite: {}", m));
   }
   return {};
 }

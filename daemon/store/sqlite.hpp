@@ -12,6 +12,10 @@
 
 namespace roboclean::store {
 
+// The Errc for an sqlite3 result code: full -> Offline (the API answers 503), busy/locked ->
+// Timeout, corrupt/not a database -> Protocol, anything else -> Io.
+Errc errc_for(int rc);
+
 class Statement {
  public:
   Statement(sqlite3* db, std::string_view sql);
@@ -54,6 +58,7 @@ class Statement {
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
   std::string error_;
+  Errc errc_ = Errc::Io;
 };
 
 class Database {

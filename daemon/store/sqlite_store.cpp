@@ -2,6 +2,7 @@
 // writes the caller acknowledges (a commit survives a power cut before the caller replies);
 // schema versioned through PRAGMA user_version with one migration per version.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <array>
 #include <nlohmann/json.hpp>
@@ -113,18 +114,26 @@ class SqliteStore final : public Store {
 
   Result<void> save_task(const TaskRecord& r, TimePoint now, Sync sync) override {
     if (sync == Sync::Durable) return durably([&] { return save_task(r, now, Sync::Normal); });
+    return transaction([&] { return save_task_now(r, now); });
+  }
+
+  // Runs `write` in BEGIN IMMEDIATE ... COMMIT. Whatever fails, the transaction is rolled back:
+  // a COMMIT that fails (deferred constraint, busy, I/O) leaves it open otherwise, and the next
+  // BEGIN would fail while reads see changes that were never committed.
+  template <class F>
+  Result<void> transaction(F write) {
     if (auto ok = db_.exec("BEGIN IMMEDIATE"); !ok) return ok;
-    auto done = [&](Result<void> result) {
-      if (!result) {
-        (void)db_.exec("ROLLBACK");
-        return result;
-      }
-      return db_.exec("COMMIT");
-    };
+    Result<void> result = write();
+    if (result) result = db_.exec("COMMIT");
+    if (!result && !sqlite3_get_autocommit(db_.handle())) (void)db_.exec("ROLLBACK");
+    return result;
+  }
+
+  Result<void> save_task_now(const TaskRecord& r, TimePoint now) {
     Statement prev = db_.prepare("SELECT state, robot FROM tasks WHERE id = ?");
     prev.bind(1, int64_t(r.task.id));
     auto found = prev.step();
-    if (!found) return done(std::unexpected(found.error()));
+    if (!found) return std::unexpected(found.error());
     bool changed = !*found || prev.text(0) != to_string(r.task.state) ||
                    prev.optional(1) != (r.robot ? std::optional<int64_t>(*r.robot) : std::nullopt);
     Statement up = db_.prepare(fmt::format(
@@ -143,7 +152,7 @@ class SqliteStore final : public Store {
         .bind(12, opt_ms(r.finished))
         .bind(13, int64_t(r.auctions))
         .bind(14, std::string_view(r.note));
-    if (auto ok = up.run(); !ok) return done(ok);
+    if (auto ok = up.run(); !ok) return ok;
     if (changed) {
       Statement h =
           db_.prepare("INSERT INTO task_history(task, at_ms, state, robot) VALUES(?,?,?,?)");
@@ -151,9 +160,29 @@ class SqliteStore final : public Store {
           .bind(2, ms(now))
           .bind(3, std::string_view(to_string(r.task.state)))
           .bind(4, r.robot);
-      if (auto ok = h.run(); !ok) return done(ok);
+      if (auto ok = h.run(); !ok) return ok;
     }
-    return done({});
+    return {};
+  }
+
+  Result<size_t> prune_finished(TimePoint finished_before) override {
+    size_t pruned = 0;
+    // The newest task stays, whatever its age: max_task_id() must never go down.
+    auto ok = transaction([&]() -> Result<void> {
+      constexpr const char* kOld =
+          "SELECT id FROM tasks WHERE state IN ('done', 'failed', 'cancelled') AND "
+          "COALESCE(finished_ms, submitted_ms) < ?1 AND id < (SELECT MAX(id) FROM tasks)";
+      Statement h = db_.prepare(fmt::format("DELETE FROM task_history WHERE task IN ({})", kOld));
+      h.bind(1, ms(finished_before));
+      if (auto done = h.run(); !done) return done;
+      Statement t = db_.prepare(fmt::format("DELETE FROM tasks WHERE id IN ({})", kOld));
+      t.bind(1, ms(finished_before));
+      if (auto done = t.run(); !done) return done;
+      pruned = size_t(sqlite3_changes(db_.handle()));
+      return {};
+    });
+    if (!ok) return std::unexpected(ok.error());
+    return pruned;
   }
 
   Result<std::vector<TaskRecord>> tasks(const TaskFilter& f) override {
@@ -350,9 +379,42 @@ class SqliteStore final : public Store {
   Database db_;
 };
 
-Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal) {
+// What an operator reads when the database is damaged: which file, and what to do about it.
+Error corrupt(const std::string& path, const std::string& detail) {
+  return Error{Errc::Protocol,
+               fmt::format("{}: the database is corrupt ({}). robocleand will not start on it, so "
+                           "that nothing more is lost. Stop the service, move {} and its -wal and "
+                           "-shm files aside, then restore them from a backup, or try `sqlite3 {} "
+                           ".recover | sqlite3 new.db`, or start without it (robocleand creates an "
+                           "empty database; stored tasks, zone changes and alerts are then gone)",
+                           path, detail, path, path)};
+}
+
+// PRAGMA quick_check: every page and index entry well formed (not the slower cross-checks of
+// integrity_check); "ok" or up to @p limit problems.
+Result<void> quick_check(Database& db, const std::string& path) {
+  Statement check = db.prepare("PRAGMA quick_check(5)");
+  std::vector<std::string> problems;
+  auto ok = check.each_row([&](Statement& row) {
+    if (row.text(0) != "ok") problems.push_back(row.text(0));
+  });
+  if (!ok) {
+    if (ok.error().code == Errc::Protocol)
+      return std::unexpected(corrupt(path, ok.error().message));
+    return fail(ok.error().code, fmt::format("{}: quick_check: {}", path, ok.error().message));
+  }
+  if (!problems.empty())
+    return std::unexpected(corrupt(path, fmt::format("{}", fmt::join(problems, "; "))));
+  return {};
+}
+
+Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal,
+                                       const StoreOptions& options) {
   auto db = Database::open(path);
   if (!db) return std::unexpected(db.error());
+  // A damaged file fails here, before anything is written to it; so does a file that is not a
+  // database at all (SQLITE_NOTADB on the first read).
+  if (auto ok = quick_check(*db, path); !ok) return std::unexpected(ok.error());
   if (wal) {
     Statement mode = db->prepare("PRAGMA journal_mode = WAL");
     auto row = mode.step();
@@ -365,6 +427,12 @@ Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal) {
   if (auto ok = db->exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON;"); !ok) {
     return std::unexpected(ok.error());
   }
+  if (options.max_page_count > 0) {
+    if (auto ok = db->exec(fmt::format("PRAGMA max_page_count = {}", options.max_page_count));
+        !ok) {
+      return std::unexpected(ok.error());
+    }
+  }
   auto store = std::make_unique<SqliteStore>(std::move(*db));
   if (auto ok = store->migrate(); !ok) {
     return fail(ok.error().code, fmt::format("{}: {}", path, ok.error().message));
@@ -374,12 +442,13 @@ Result<std::unique_ptr<Store>> open_at(const std::string& path, bool wal) {
 
 }  // namespace
 
-Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path) {
-  return open_at(path, true);
+Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
+                                                 const StoreOptions& options) {
+  return open_at(path, true, options);
 }
 
 std::unique_ptr<Store> make_memory_store() {
-  auto store = open_at(":memory:", false);
+  auto store = open_at(":memory:", false, {});
   return store ? std::move(*store) : nullptr;
 }
 

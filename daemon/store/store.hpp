@@ -71,6 +71,10 @@ class Store {
   virtual Result<std::vector<TaskRecord>> tasks(const TaskFilter& filter) = 0;
   virtual Result<std::optional<TaskRecord>> task(TaskId id) = 0;
   virtual Result<std::vector<TaskHistoryEntry>> history(TaskId id) = 0;
+  /// Deletes finished tasks (done, failed, cancelled) that finished before @p finished_before,
+  /// with their history; the newest task always stays, so ids never repeat.
+  /// @returns how many were deleted.
+  virtual Result<size_t> prune_finished(TimePoint finished_before) = 0;
   /// The largest task id ever stored (0 when none), so ids are never reused.
   virtual Result<TaskId> max_task_id() = 0;
 
@@ -90,8 +94,20 @@ class Store {
   virtual Result<std::vector<StoredEvent>> events(int64_t after_id, size_t limit) = 0;
 };
 
-/// Opens (creating and migrating as needed) the SQLite database at @p path, in WAL mode.
-Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path);
+struct StoreOptions {
+  // A cap on the database size in pages (0: none); tests use it to stand for a full disk.
+  int64_t max_page_count = 0;
+};
+
+/// Opens (creating and migrating as needed) the SQLite database at @p path, in WAL mode, after
+/// PRAGMA quick_check. Fails with Errc::Protocol when the file is corrupt or not a database (the
+/// message names the file and what to do; robocleand exits with kExitDataCorrupt).
+///
+/// Write errors: Errc::Offline when the disk or database is full (the API answers 503 and
+/// nothing is changed), Errc::Timeout when locked, Errc::Io otherwise. A failed write leaves no
+/// trace: every write is one transaction, rolled back on any failure including COMMIT's.
+Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
+                                                 const StoreOptions& options = {});
 /// A Store that forgets everything at exit, for tests.
 std::unique_ptr<Store> make_memory_store();
 
