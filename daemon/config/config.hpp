@@ -128,6 +128,10 @@ struct DaemonConfig {
   std::vector<nir::AllergenSensorConfig> sensors;
   ApiSettings api;
   std::string state_dir;
+  // [store] retention: finished tasks older than this leave the database. Two years by default:
+  // cleaning records are food-safety records, and FDA's preventive-controls rule (21 CFR 117.315)
+  // keeps those at least two years; audits (BRCGS, IFS) look back a year or more.
+  Duration store_retention{730LL * 86'400'000};
   std::string logs_dir;
   LogSettings log;
   bool send_robots_home_on_stop = false;

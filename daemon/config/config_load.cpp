@@ -159,7 +159,8 @@ std::string describe(const DaemonConfig& c) {
   out += fmt::format(
       "api: {}{}\n", fmt::join(listen, ", "),
       c.api.socket.empty() ? "" : ", " + Endpoint::unix_socket(c.api.socket).to_string());
-  out += fmt::format("state: {}, logs: {}\n", c.state_dir, c.logs_dir);
+  out += fmt::format("state: {} (finished tasks kept {}), logs: {}\n", c.state_dir,
+                     format_duration(c.store_retention), c.logs_dir);
   out += fmt::format("send robots home on stop: {}\n", c.send_robots_home_on_stop ? "yes" : "no");
   return out;
 }

@@ -73,6 +73,12 @@ void parse_paths(Section s, const Environment& env, DaemonConfig& c) {
   s.reject_unknown();
 }
 
+void parse_store(Section s, DaemonConfig& c) {
+  // At least a day: pruning runs daily, and a shorter one would be a typo for "h".
+  if (auto v = s.duration("retention", Duration{86'400'000})) c.store_retention = *v;
+  s.reject_unknown();
+}
+
 void parse_log(Section s, DaemonConfig& c) {
   if (auto level = s.choice("level", kLevels)) c.log.level = *level;
   if (const toml::table* t = s.subtable("components")) {
@@ -144,6 +150,7 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
   parse_sensors(top, c);
   parse_api(Section(top.subtable("api"), "api", errors), env, c);
   parse_paths(Section(top.subtable("paths"), "paths", errors), env, c);
+  parse_store(Section(top.subtable("store"), "store", errors), c);
   parse_log(Section(top.subtable("log"), "log", errors), c);
   {
     Section stop(top.subtable("stop"), "stop", errors);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -22,11 +23,21 @@ Result<void> check_private_file(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0) {
     return fail(Errc::Io, fmt::format("{}: {}", path, std::strerror(errno)));
   }
+  if (!S_ISREG(st.st_mode)) {
+    return fail(Errc::Invalid, fmt::format("{}: not a regular file", path));
+  }
   if ((st.st_mode & 077) != 0) {
     return fail(Errc::Invalid,
-                fmt::format("{}: readable by group or others (mode {:04o}); chmod 0600 it or use "
-                            "LoadCredential=",
-                            path, st.st_mode & 07777));
+                fmt::format("{}: readable by group or others (mode {:04o}); run `chmod 600 {}`, "
+                            "or use LoadCredential= in the unit",
+                            path, st.st_mode & 07777, path));
+  }
+  // Someone else's file can be rewritten behind our back (a password swapped for a phished one).
+  if (uid_t me = ::geteuid(); st.st_uid != me) {
+    return fail(Errc::Invalid,
+                fmt::format("{}: owned by uid {}, not by the user robocleand runs as (uid {}); run "
+                            "`chown {} {}` and `chmod 600 {}`, or use LoadCredential= in the unit",
+                            path, st.st_uid, me, me, path, path));
   }
   return {};
 }

@@ -8,11 +8,13 @@
 
 namespace roboclean::config {
 
-// Reads the secret `ref` names. A file (not a credential) readable by group or others is refused
-// with its path and mode named; a trailing newline is dropped. The value is never in an error.
+// Reads the secret `ref` names. A file (not a credential) that fails check_private_file() is
+// refused with its path, mode or owner named; a trailing newline is dropped. The value is never
+// in an error.
 Result<Secret> read_secret(const SecretRef& ref, const std::string& credentials_directory);
 
-// Fails when `path` can be read by group or others.
+// Fails when `path` is not a regular file, can be read by group or others, or is owned by
+// another user than the one we run as; the message names the file and the chmod/chown to run.
 Result<void> check_private_file(const std::string& path);
 
 }  // namespace roboclean::config

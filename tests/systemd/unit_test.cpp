@@ -42,11 +42,43 @@ TEST(SystemdUnit, IsANotifyServiceThatDoesNotRestartOnABadConfig) {
   auto r = run_command("cat " + unit());
   EXPECT_THAT(r.output, ::testing::HasSubstr("Type=notify\n"));
   // robocleand's exit code for a bad configuration, so systemd does not restart it in a loop.
+  // Nor on a corrupt database: that needs an operator (the message says what to do).
   EXPECT_THAT(r.output,
-              ::testing::HasSubstr("RestartPreventExitStatus=" +
-                                   std::to_string(roboclean::config::kExitConfig) + "\n"));
+              ::testing::HasSubstr(
+                  "RestartPreventExitStatus=" + std::to_string(roboclean::config::kExitConfig) +
+                  " " + std::to_string(roboclean::config::kExitDataCorrupt) + "\n"));
   EXPECT_THAT(r.output, ::testing::HasSubstr("WatchdogSec="));
   EXPECT_THAT(r.output, ::testing::HasSubstr("ExecReload=/bin/kill -HUP $MAINPID\n"));
+}
+
+// The value of `key=` in the unit's text, or "" when the key is not there.
+std::string setting(const std::string& text, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("(^|\n)" + key + "=([^\n]*)"))) return "";
+  return m[2].str();
+}
+
+TEST(SystemdUnit, LimitsCoreDumpsMemoryTasksAndFiles) {
+  auto text = run_command("cat " + unit()).output;
+  // A core dump would hold the Neato password and the API token.
+  EXPECT_EQ(setting(text, "LimitCORE"), "0");
+  EXPECT_THAT(setting(text, "MemoryMax"), ::testing::MatchesRegex("[0-9]+M"));
+  EXPECT_THAT(setting(text, "TasksMax"), ::testing::MatchesRegex("[0-9]+"));
+  EXPECT_THAT(setting(text, "LimitNOFILE"), ::testing::MatchesRegex("[0-9]+"));
+  if (setting(text, "MemoryMax").empty() || setting(text, "TasksMax").empty() ||
+      setting(text, "LimitNOFILE").empty())
+    return;
+  // Room for what robocleand needs, tight enough to stop a leak (see the comments in the unit).
+  int64_t memory_mb = std::stoll(setting(text, "MemoryMax"));
+  EXPECT_GE(memory_mb, 128);
+  EXPECT_LE(memory_mb, 1024);
+  EXPECT_GE(std::stoll(setting(text, "TasksMax")), 64);
+  EXPECT_LE(std::stoll(setting(text, "TasksMax")), 512);
+  EXPECT_LE(std::stoll(setting(text, "LimitNOFILE")), 1024);  // below FD_SETSIZE
+  if (!have_systemd_analyze()) return;
+  // systemd reads them as we mean them (a typo would be a warning and no limit).
+  auto shown = run_command("systemd-analyze verify " + unit() + " 2>&1");
+  EXPECT_THAT(shown.output, ::testing::Not(::testing::HasSubstr("Unknown key")));
 }
 
 TEST(SystemdUnit, SysusersAndTmpfilesParse) {
