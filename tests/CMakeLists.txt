@@ -124,6 +124,12 @@ roboclean_test(robocleand_test
   DEPS roboclean_service)
 add_dependencies(robocleand_test robocleand roboclean)
 
+# The real robocleand with its database (corrupt file, retention) and its secrets (never leaked).
+roboclean_test(robocleand_store_test
+  SOURCES daemon/robocleand_store_test.cpp daemon/secrets_leak_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_store_test robocleand roboclean)
+
 roboclean_test(robocleand_clock_test
   SOURCES daemon/robocleand_clock_test.cpp
   DEPS roboclean_service)

@@ -46,6 +46,12 @@ ApiReply failed(const Error& e) {
   return error_reply(status_for(e.code), e.message);
 }
 
+std::optional<Zone> zone_by_id(const std::vector<Zone>& zones, ZoneId id) {
+  for (const auto& z : zones)
+    if (z.id == id) return z;
+  return std::nullopt;
+}
+
 std::optional<int64_t> to_int(std::string_view s) {
   int64_t v = 0;
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -195,8 +201,16 @@ ApiReply Controller::add_zone(const ApiRequest& r) {
   if (!body) return reply;
   auto zone = zone_from_json(*body);
   if (!zone) return failed(zone.error());
+  std::optional<Zone> before = zone_by_id(fleet_.zones(), zone->id);
   if (auto added = fleet_.add_zone(*zone); !added) return failed(added.error());
-  if (auto saved = store_.put_zone(*zone); !saved) return failed(saved.error());
+  if (auto saved = store_.put_zone(*zone); !saved) {
+    // The fleet validates zones, so it goes first; a refused write (a full disk) is undone there.
+    if (before)
+      (void)fleet_.add_zone(*before);
+    else
+      (void)fleet_.remove_zone(zone->id);
+    return failed(saved.error());
+  }
   return ok(to_json(*zone), 201);
 }
 
@@ -204,8 +218,12 @@ ApiReply Controller::delete_zone(const ApiRequest& r) {
   ApiReply reply;
   auto id = id_param(r, reply);
   if (!id) return reply;
+  std::optional<Zone> before = zone_by_id(fleet_.zones(), *id);
   if (auto removed = fleet_.remove_zone(*id); !removed) return failed(removed.error());
-  if (auto saved = store_.remove_zone(*id); !saved) return failed(saved.error());
+  if (auto saved = store_.remove_zone(*id); !saved) {
+    if (before) (void)fleet_.add_zone(*before);  // a refused write leaves the zone in both
+    return failed(saved.error());
+  }
   return ok({{"removed", *id}});
 }
 
@@ -336,7 +354,20 @@ ApiReply Controller::cancel_task(const ApiRequest& r) {
   ApiReply reply;
   auto id = id_param(r, reply);
   if (!id) return reply;
-  if (auto c = fleet_.cancel(*id); !c) return failed(c.error());
+  // The store first (a robot once stopped cannot be unstopped): a refused write (a full disk,
+  // 503) leaves the task running in both.
+  std::optional<TaskRecord> before = fleet_.task(*id);
+  if (before && !is_final(before->task.state)) {
+    TaskRecord cancelled = *before;
+    cancelled.task.state = TaskState::Cancelled;
+    cancelled.finished = clock_.now();
+    if (auto saved = store_.save_task(cancelled, clock_.now(), store::Sync::Durable); !saved)
+      return failed(saved.error());
+  }
+  if (auto c = fleet_.cancel(*id); !c) {
+    if (before) (void)store_.save_task(*before, clock_.now(), store::Sync::Durable);
+    return failed(c.error());
+  }
   // The fleet reports the change to the recorder too; storing it here makes the reply durable.
   if (auto t = fleet_.task(*id)) {
     if (auto saved = store_.save_task(*t, clock_.now(), store::Sync::Durable); !saved)

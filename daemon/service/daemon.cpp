@@ -108,7 +108,9 @@ int Daemon::run() {
     if (auto ok = start(); !ok) {
       log_->critical("{}", ok.error().message);
       notify(fmt::format("STATUS=failed to start: {}", ok.error().message));
-      exit_code_ = ok.error().code == Errc::Unsupported ? kExitConfig : kExitFailure;
+      exit_code_ = store_corrupt_                         ? kExitDataCorrupt
+                   : ok.error().code == Errc::Unsupported ? kExitConfig
+                                                          : kExitFailure;
       executor_.stop();
     }
   });
@@ -131,7 +133,10 @@ Result<void> Daemon::start() {
   if (auto ok = make_directories(config_.state_dir, 0750); !ok) return ok;
   if (auto ok = make_directories(config_.logs_dir, 0750); !ok) return ok;
   auto store = store::open_sqlite_store(config_.state_dir + "/roboclean.db");
-  if (!store) return std::unexpected(store.error());
+  if (!store) {
+    store_corrupt_ = store.error().code == Errc::Protocol;  // open_sqlite_store: corrupt file
+    return std::unexpected(store.error());
+  }
   store_ = std::move(*store);
   auto token = api::ensure_api_token(config_.api.token_file);
   if (!token) return std::unexpected(token.error());
@@ -153,6 +158,7 @@ Result<void> Daemon::start() {
   fleet_.start();
   auto restored = intake_->restore();
   if (!restored) return std::unexpected(restored.error());
+  prune_store();
   planner_ = std::make_unique<Planner>(executor_, *fleet_.control, *intake_);
   planner_->configure(config_.schedule, config_.backend == config::BackendKind::Simulator
                                             ? config_.simulator.adhoc
@@ -191,6 +197,17 @@ Result<void> Daemon::start() {
   notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
                      fmt::join(info_.endpoints, " ")));
   return {};
+}
+
+void Daemon::prune_store() {
+  auto pruned = store_->prune_finished(executor_.now() - config_.store_retention);
+  if (!pruned) {
+    log_->error("pruning finished tasks from the store: {}", pruned.error().message);
+  } else if (*pruned > 0) {
+    log_->info("{} finished tasks pruned from the store (retention {:g}d)", *pruned,
+               std::chrono::duration<double, std::ratio<86'400>>(config_.store_retention).count());
+  }
+  executor_.schedule_after(Duration(86'400'000), [this] { prune_store(); });
 }
 
 void Daemon::record_alert(const service::HandledHit& h) {

@@ -37,6 +37,7 @@ class Daemon {
   void reload();
   void shutdown();
   void heartbeat();
+  void prune_store();  // finished tasks past the retention; then again a day later
   void record_alert(const service::HandledHit& hit);
   std::string status_line() const;
   void notify(const std::string& message) const;
@@ -63,6 +64,7 @@ class Daemon {
   bool watchdog_ = false;
   bool stopping_ = false;
   int exit_code_ = 0;
+  bool store_corrupt_ = false;  // start() failed on a corrupt database: kExitDataCorrupt
   int signal_fd_ = -1;
   int wake_fd_ = -1;
   std::thread signal_thread_;

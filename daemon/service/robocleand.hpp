@@ -6,6 +6,7 @@
 namespace roboclean::service {
 
 using config::kExitConfig;
+using config::kExitDataCorrupt;
 using config::kExitFailure;
 using config::kExitOk;
 using config::kExitUsage;

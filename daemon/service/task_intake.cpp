@@ -78,14 +78,32 @@ Result<void> TaskIntake::init() {
 }
 
 Result<TaskRecord> TaskIntake::submit(TaskRequest request) {
-  if (!request.id) request.id = ++last_id_;
+  // The store first, then the fleet: a write the store refuses (a full disk: Errc::Offline, a
+  // 503) leaves the task nowhere, so memory and store agree and the caller may retry.
+  auto zones = fleet_.zones();
+  if (std::none_of(zones.begin(), zones.end(), [&](const Zone& z) { return z.id == request.zone; }))
+    return fail(Errc::NotFound, fmt::format("zone {}: no such zone", request.zone));
+  if (!request.id) request.id = last_id_ + 1;
+  if (auto old = store_.task(*request.id); fleet_.task(*request.id) || (old && *old))
+    return fail(Errc::Invalid, fmt::format("task {}: a task with this id exists", *request.id));
+  TaskRecord pending;
+  pending.task =
+      Task{*request.id, request.zone, request.deadline, request.priority, request.origin};
+  pending.task.state = TaskState::Queued;
+  pending.submitted = executor_.now();
+  pending.note = request.note;
+  if (auto saved = store_.save_task(pending, executor_.now(), store::Sync::Durable); !saved) {
+    log_->error("task {} not stored, so refused: {}", pending.task.id, saved.error().message);
+    return fail(saved.error().code, "the task could not be stored: " + saved.error().message);
+  }
   last_id_ = std::max(last_id_, *request.id);
-  auto record = fleet_.submit(request);
-  if (!record) return record;
-  if (auto saved = store_.save_task(*record, executor_.now(), store::Sync::Durable); !saved) {
-    log_->error("task {} not stored, so refused: {}", record->task.id, saved.error().message);
-    (void)fleet_.cancel(record->task.id);
-    return fail(Errc::Io, "the task could not be stored: " + saved.error().message);
+  auto record = fleet_.submit(request);  // its observer stores the record again, with arrival
+  if (!record) {
+    pending.task.state = TaskState::Failed;
+    pending.finished = executor_.now();
+    pending.note += (pending.note.empty() ? "" : "; ") + record.error().message;
+    (void)store_.save_task(pending, executor_.now(), store::Sync::Normal);
+    return record;
   }
   metrics_.task_submitted(record->task.origin);
   log_->info("task {} accepted: zone {}, priority {}, deadline {}, from {}", record->task.id,
