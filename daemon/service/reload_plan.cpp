@@ -143,6 +143,9 @@ std::vector<ReloadSetting> make_table() {
           "log.level", Apply::LogLevels, [](auto& c) -> auto& { return c.log.level; }),
       field(
           "log.components", Apply::LogLevels, [](auto& c) -> auto& { return c.log.components; }),
+      // Read at the next daily prune.
+      field(
+          "store.retention", Apply::Config, [](auto& c) -> auto& { return c.store_retention; }),
       // Read when the service stops.
       field(
           "stop.send_robots_home", Apply::Config,

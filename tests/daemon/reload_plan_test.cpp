@@ -134,10 +134,10 @@ auto fields(nir::AllergenSensorConfig& s) {
 auto fields(DaemonConfig& c) {
   auto& [files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
          poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, api, state_dir,
-         logs_dir, log, send_robots_home_on_stop] = c;
+         store_retention, logs_dir, log, send_robots_home_on_stop] = c;
   return std::tie(files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
                   poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, api,
-                  state_dir, logs_dir, log, send_robots_home_on_stop);
+                  state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
 }
 
 template <class T>
@@ -297,6 +297,7 @@ TEST(ReloadPlan, EachLiveSettingIsAppliedWithItsStep) {
       {"log.level", Apply::LogLevels, [](auto& c) { c.log.level = "debug"; }},
       {"log.components", Apply::LogLevels, [](auto& c) { c.log.components["api"] = "trace"; }},
       {"stop.send_robots_home", Apply::Config, [](auto& c) { c.send_robots_home_on_stop = true; }},
+      {"store.retention", Apply::Config, [](auto& c) { c.store_retention = Duration(86'400'000); }},
       {"conf.d", Apply::Config, [](auto& c) { c.files.push_back("/etc/roboclean/conf.d/a.toml"); }},
   };
   for (const auto& tc : cases) {
