@@ -130,8 +130,8 @@ TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
       creds["nucleo_url"].get<std::string>() + "\"\nemail = \"" +
       creds["email"].get<std::string>() + "\"\npassword_file = \"" + (dir / "neato-password") +
       "\"\nca_file = \"" + (dir / "ca.pem") + "\"\nrobots = " + json(serials).dump() +
-      "\n[factory]\nmap = \"" + source_path("config/factory.map") + "\"\nzones_file = \"" +
-      source_path("config/factory.zones.toml") +
+      "\ncreate_boundaries = true\n[factory]\nmap = \"" + source_path("config/factory.map") +
+      "\"\nzones_file = \"" + source_path("config/factory.zones.toml") +
       "\"\n[[zones]]\nid = 60\nname = \"Base corner\"\nrect = [4, 6, 6, 8]\n"
       "[fleet]\npoll_interval = \"200ms\"\n"
       "[api]\nlisten = [\"127.0.0.1:0\"]\nsocket = \"" +
@@ -169,8 +169,7 @@ TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
   std::string task = "/api/v1/tasks/" + std::to_string(json::parse(posted->body)["id"].get<int>());
   ASSERT_TRUE(
       eventually([&] { return json::parse(get(task), nullptr, false)["state"] == "done"; }, 30s))
-      << get(task) << "\n"
-      << daemon.output();
+      << get(task).substr(0, 2000);
   // And a refused request with a wrong token, which is logged.
   auto refused = api->Post("/api/v1/tasks", {{"Authorization", "Bearer " + token + "x"}},
                            R"({"zone": 60})", "application/json");
@@ -194,7 +193,7 @@ TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
   EXPECT_NE(code, 0);
   places["output after the crash"] = daemon.output().substr(before_crash);
   places["robocleand's output (stderr: the journal)"] = daemon.output();
-  EXPECT_THAT(places["robocleand's output (stderr: the journal)"], HasSubstr("trace"));
+  EXPECT_THAT(places["robocleand's output (stderr: the journal)"], HasSubstr(" debug "));
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir / "state")) {
     if (entry.is_regular_file() && entry.path().filename() != "api-token")
       places[entry.path().string()] = read_file(entry.path().string());
