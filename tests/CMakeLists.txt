@@ -108,7 +108,7 @@ roboclean_test(allergen_pipeline_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_config_test
-  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp
+  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp daemon/secret_files_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -116,13 +116,19 @@ roboclean_test(daemon_reload_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_store_test
-  SOURCES daemon/store_test.cpp
+  SOURCES daemon/store_test.cpp daemon/store_trouble_test.cpp
   DEPS roboclean_store)
 
 roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
   DEPS roboclean_service)
 add_dependencies(robocleand_test robocleand roboclean)
+
+# The real robocleand with its database (corrupt file, retention) and its secrets (never leaked).
+roboclean_test(robocleand_store_test
+  SOURCES daemon/robocleand_store_test.cpp daemon/secrets_leak_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_store_test robocleand roboclean)
 
 roboclean_test(robocleand_clock_test
   SOURCES daemon/robocleand_clock_test.cpp
@@ -145,7 +151,7 @@ roboclean_test(systemd_unit_test
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
-  SOURCES daemon/task_intake_test.cpp
+  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp
   DEPS roboclean_service)
 
 add_custom_target(threaded_tests)
