@@ -16,6 +16,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 # threaded_tests; tools/tsan.sh runs them under ThreadSanitizer. (Not robocleand_clock_test: it
 # preloads libfaketime, whose own unsynchronised reads of its offset file TSan reports.)
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
+    daemon_http_api_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
     nir_ble_test nir_station_test base_test)
 
@@ -108,7 +109,7 @@ roboclean_test(allergen_pipeline_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_config_test
-  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp
+  SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp daemon/api_config_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -123,6 +124,16 @@ roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
   DEPS roboclean_service)
 add_dependencies(robocleand_test robocleand roboclean)
+
+roboclean_test(daemon_http_api_test
+  SOURCES daemon/http_api_test.cpp
+  DEPS roboclean_api)
+
+# A few hundred hostile raw requests against the real robocleand (docs: daemon/api/README.md).
+roboclean_test(robocleand_hostile_test
+  SOURCES daemon/hostile_sweep_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_hostile_test robocleand)
 
 roboclean_test(robocleand_clock_test
   SOURCES daemon/robocleand_clock_test.cpp

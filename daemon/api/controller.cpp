@@ -6,13 +6,14 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/api/json.hpp"
+#include "daemon/api/safe_text.hpp"
 
 namespace roboclean::api {
 
 using nlohmann::json;
 
 ApiReply error_reply(int status, std::string_view message) {
-  return {status, json{{"error", message}}.dump()};
+  return {status, safe_dump(json{{"error", message}})};
 }
 
 int status_for(Errc code) {
@@ -40,7 +41,7 @@ int status_for(Errc code) {
 namespace {
 
 ApiReply ok(const json& body, int status = 200) {
-  return {status, body.dump()};
+  return {status, safe_dump(body)};
 }
 ApiReply failed(const Error& e) {
   return error_reply(status_for(e.code), e.message);
@@ -104,7 +105,17 @@ Controller::Controller(Clock& clock, FleetControl& fleet, store::Store& store,
 
 ApiReply Controller::map(const ApiRequest&) {
   if (!info_.map) return error_reply(404, "no factory map is configured");
-  const Grid& g = info_.map->grid;
+  // The map never changes under a pointer, so it is rendered once (it is the biggest reply and
+  // the dashboard asks for it on every load); a reload that swaps the map renders anew.
+  if (map_rendered_ != info_.map) {
+    map_body_ = render_map(*info_.map);
+    map_rendered_ = info_.map;
+  }
+  return {200, map_body_};
+}
+
+std::string Controller::render_map(const FactoryMap& map) {
+  const Grid& g = map.grid;
   json rows = json::array();
   for (int32_t y = 0; y < g.height(); ++y) {
     std::string row(size_t(g.width()), 'E');
@@ -117,7 +128,8 @@ ApiReply Controller::map(const ApiRequest&) {
   json bases = json::array();
   for (size_t i = 0; i < g.bases().size(); ++i)
     bases.push_back({{"robot", i + 1}, {"x", g.bases()[i].x}, {"y", g.bases()[i].y}});
-  return ok({{"width", g.width()}, {"height", g.height()}, {"rows", rows}, {"bases", bases}});
+  return safe_dump(
+      {{"width", g.width()}, {"height", g.height()}, {"rows", rows}, {"bases", bases}});
 }
 
 ApiReply Controller::sensors(const ApiRequest&) {
@@ -287,7 +299,7 @@ ApiReply Controller::add_task(const ApiRequest& r) {
   } else {
     return error_reply(400, "zone: required, a zone id, name or alias");
   }
-  if (z == nullptr) return error_reply(404, fmt::format("zone: no zone {}", zone.dump()));
+  if (z == nullptr) return error_reply(404, fmt::format("zone: no zone {}", safe_dump(zone)));
   req.zone = z->id;
   TimePoint now = clock_.now();
   req.deadline = now + default_deadline_;

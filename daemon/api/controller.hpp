@@ -74,6 +74,8 @@ class Controller {
   void set_default_deadline(Duration d) { default_deadline_ = d; }
 
  private:
+  static std::string render_map(const FactoryMap& map);
+
   Clock& clock_;
   FleetControl& fleet_;
   store::Store& store_;
@@ -81,6 +83,8 @@ class Controller {
   Metrics& metrics_;
   const ServiceInfo& info_;
   Duration default_deadline_;
+  std::shared_ptr<const FactoryMap> map_rendered_;  // the map map_body_ shows (held: no reuse)
+  std::string map_body_;
 };
 
 }  // namespace roboclean::api

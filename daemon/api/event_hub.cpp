@@ -28,6 +28,15 @@ std::shared_ptr<EventHub::Subscription> EventHub::subscribe() {
   return s;
 }
 
+std::shared_ptr<EventHub::Subscription> EventHub::try_subscribe(size_t max_subscribers) {
+  auto s = std::make_shared<Subscription>();
+  std::lock_guard lock(mutex_);
+  if (subs_.size() >= max_subscribers) return nullptr;
+  s->closed_ = closed_;
+  subs_.push_back(s);
+  return s;
+}
+
 void EventHub::unsubscribe(const std::shared_ptr<Subscription>& s) {
   std::lock_guard lock(mutex_);
   std::erase(subs_, s);

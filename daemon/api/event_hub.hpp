@@ -33,6 +33,8 @@ class EventHub {
   };
 
   std::shared_ptr<Subscription> subscribe();
+  // A subscription unless @p max_subscribers are subscribed already (then null).
+  std::shared_ptr<Subscription> try_subscribe(size_t max_subscribers);
   void unsubscribe(const std::shared_ptr<Subscription>& s);
   // `data` is one line of JSON.
   void publish(std::string_view kind, std::string_view data);

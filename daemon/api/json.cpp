@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 
 namespace roboclean::api {
@@ -148,7 +149,11 @@ Result<Zone> zone_from_json(const json& body) {
     return fail(Errc::Invalid, "rect: required, four integers [X, Y, X1, Y1]");
   }
   for (const auto& v : *rect) {
-    if (!v.is_number_integer()) return fail(Errc::Invalid, "rect: must be four integers");
+    // Checked as int64 first: get<int32_t>() would silently wrap 2^40 into some other cell.
+    if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > INT32_MAX) ||
+        v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX) {
+      return fail(Errc::Invalid, "rect: must be four integers");
+    }
   }
   z.rect = Rect{(*rect)[0].get<int32_t>(), (*rect)[1].get<int32_t>(), (*rect)[2].get<int32_t>(),
                 (*rect)[3].get<int32_t>()};

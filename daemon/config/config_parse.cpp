@@ -8,6 +8,7 @@
 #include <set>
 
 #include "agents/bid_strategy.hpp"
+#include "daemon/api/host_check.hpp"
 #include "daemon/config/config_load.hpp"
 #include "daemon/config/config_reader.hpp"
 #include "daemon/config/config_sections.hpp"
@@ -56,6 +57,25 @@ void parse_api(Section s, const Environment& env, DaemonConfig& c) {
   if (c.api.listen.empty() && c.api.socket.empty() && !bad_listen) {
     s.error("listen", "the API needs a TCP address or a Unix socket");
   }
+  c.api.allow_remote = s.boolean("allow_remote").value_or(false);
+  if (!c.api.allow_remote) {
+    for (const auto& e : c.api.listen) {
+      if (!api::is_loopback_host(e.host)) {
+        s.error("listen", fmt::format("\"{}\" is not a loopback address; the API has no TLS, so "
+                                      "set api.allow_remote = true to serve other machines",
+                                      e.to_string()));
+      }
+    }
+  }
+  if (auto hosts = s.strings("allowed_hosts")) {
+    for (const auto& h : *hosts) {
+      if (h.empty() || h.size() > kMaxHostName || h.find_first_of(" /:@[]") != std::string::npos) {
+        s.error("allowed_hosts", fmt::format("\"{}\" is not a host name (no port)", h));
+      }
+    }
+    c.api.allowed_hosts = *hosts;
+  }
+  if (auto n = s.integer("max_event_streams", 1, 256)) c.api.max_event_streams = int(*n);
   s.reject_unknown();
 }
 

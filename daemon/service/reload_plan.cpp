@@ -136,6 +136,14 @@ std::vector<ReloadSetting> make_table() {
       field(
           "api.static_dir", Apply::Restart, [](auto& c) -> auto& { return c.api.static_dir; }),
       field(
+          "api.allow_remote", Apply::Restart, [](auto& c) -> auto& { return c.api.allow_remote; }),
+      field(
+          "api.allowed_hosts", Apply::Restart,
+          [](auto& c) -> auto& { return c.api.allowed_hosts; }),
+      field(
+          "api.max_event_streams", Apply::Restart,
+          [](auto& c) -> auto& { return c.api.max_event_streams; }),
+      field(
           "paths.state_dir", Apply::Restart, [](auto& c) -> auto& { return c.state_dir; }),
       field(
           "paths.logs_dir", Apply::Restart, [](auto& c) -> auto& { return c.logs_dir; }),

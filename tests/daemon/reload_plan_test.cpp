@@ -110,8 +110,10 @@ auto fields(NeatoSettings& n) {
 }
 
 auto fields(ApiSettings& a) {
-  auto& [listen, socket, token_file, static_dir] = a;
-  return std::tie(listen, socket, token_file, static_dir);
+  auto& [listen, socket, token_file, static_dir, allow_remote, allowed_hosts, max_event_streams] =
+      a;
+  return std::tie(listen, socket, token_file, static_dir, allow_remote, allowed_hosts,
+                  max_event_streams);
 }
 
 auto fields(LogSettings& l) {
@@ -359,6 +361,9 @@ TEST(ReloadPlan, EachRestartSettingIsReportedAndNothingApplied) {
       {"api.socket", Apply::Restart, [](auto& c) { c.api.socket = "/run/roboclean/api.sock"; }},
       {"api.token_file", Apply::Restart, [](auto& c) { c.api.token_file = "/etc/token"; }},
       {"api.static_dir", Apply::Restart, [](auto& c) { c.api.static_dir = "/usr/share/www"; }},
+      {"api.allow_remote", Apply::Restart, [](auto& c) { c.api.allow_remote = true; }},
+      {"api.allowed_hosts", Apply::Restart, [](auto& c) { c.api.allowed_hosts = {"robots.lan"}; }},
+      {"api.max_event_streams", Apply::Restart, [](auto& c) { c.api.max_event_streams = 4; }},
       {"paths.state_dir", Apply::Restart, [](auto& c) { c.state_dir = "/srv/roboclean"; }},
       {"paths.logs_dir", Apply::Restart, [](auto& c) { c.logs_dir = "/srv/logs"; }},
   };
