@@ -83,6 +83,12 @@ std::optional<ApiReply> check_body(const httplib::Request& req, const RequestLim
   if (req.get_header_value_count("Content-Length") > 1) {
     return refuse(400, "Content-Length: given more than once");
   }
+  const bool has_body =
+      req.method == "POST" || req.method == "PUT" || req.method == "PATCH" || req.method == "PRI";
+  if (has_body && !req.has_header("Content-Length")) {
+    // cpp-httplib would read such a body until the client closes, with no cap.
+    return refuse(411, "Content-Length: required (curl: -d '' for an empty body)");
+  }
   if (req.has_header("Content-Length")) {
     std::string_view text = trim(req.get_header_value("Content-Length"));
     bool digits = !text.empty() &&

@@ -99,8 +99,11 @@ std::vector<Probe> hostile_requests(const std::string& token) {
                          "99999999999999999999999999999", "5, 5", "0x10"}) {
     add("content-length",
         request("POST", "/api/v1/tasks",
-                "Authorization: Bearer " + token + "\r\nContent-Length: " + cl + "\r\n", "{}"));
+                "Authorization: Bearer " + token + "\r\nContent-Length: " + cl + "\r\n",
+                "[1,2]"));  // 5 bytes: " 5" is a length httplib takes
   }
+  add("post-no-length", request("POST", "/api/v1/tasks", "Authorization: Bearer " + token + "\r\n",
+                                std::string(200'000, '{')));
   add("two-lengths",
       request("POST", "/api/v1/tasks", "Content-Length: 2\r\nContent-Length: 200\r\n", "{}"));
   // Framing and encodings.
@@ -195,8 +198,10 @@ std::vector<Probe> hostile_requests(const std::string& token) {
     std::string junk(size_t(1 + rng() % 300), '\0');
     for (auto& c : junk)
       c = char(rng() % 256);
-    add("garbage", i % 2 == 0 ? junk : "GET /api/v1/" + junk + " HTTP/1.1\r\n\r\n");
+    // Ended as a request would be, so the server must answer or close at once.
+    add("garbage", i % 2 == 0 ? junk + "\r\n\r\n" : "GET /api/v1/" + junk + " HTTP/1.1\r\n\r\n");
   }
+  add("garbage-unended", "\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", true);  // a TLS hello
   // Slowloris: the request never ends; the probe gives up after a short wait.
   add("slowloris", "GET /api/v1/status HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ", true);
   add("slowloris-body",
@@ -264,7 +269,14 @@ TEST_F(HostileSweep, HundredsOfHostileRequestsLeaveTheDaemonServingAndTheTaskThe
       EXPECT_TRUE(healthy(port)) << p.kind << ": a stalled request blocks the API";
       held.read(300ms);
     } else {
-      statuses[status_of(raw_exchange(port, p.bytes, 2s))]++;
+      auto s0 = std::chrono::steady_clock::now();
+      int status = status_of(raw_exchange(port, p.bytes, 2s));
+      statuses[status]++;
+      if (std::getenv("ROBOCLEAN_SWEEP_VERBOSE") != nullptr) {
+        std::cout << p.kind << " -> " << status << " in "
+                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count()
+                  << " s\n";
+      }
     }
     if (!healthy(port)) {
       ++crashes;

@@ -177,6 +177,12 @@ TEST_F(HttpApiTest, LimitsHoldBeforeTheBodyIsRead) {
                                "FFFFFFFFFFFF\r\n")),
             411);
   EXPECT_EQ(status_of(post_task("\x1f\x8b\x08", "Content-Encoding: gzip\r\n")), 415);
+  // No length: httplib would read until the client closes.
+  EXPECT_EQ(status_of(exchange("POST /api/v1/tasks HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                               "Authorization: Bearer secret-token\r\n\r\n" +
+                                   std::string(100'000, '['),
+                               3s)),
+            411);
   std::string many;
   for (int i = 0; i < 100; ++i)
     many += "X-H" + std::to_string(i) + ": v\r\n";

@@ -85,11 +85,13 @@ class RawConnection {
   bool closed_ = false;
 };
 
-// Whether `got` holds one whole response: headers and as much body as Content-Length says.
+// Whether `got` holds one whole response: headers and as much body as Content-Length says
+// (`head_only`: the answer to a HEAD request, headers only).
 // (A response without a length, such as an event stream, is whole only when the server closes.)
-inline bool whole_response(std::string_view got) {
+inline bool whole_response(std::string_view got, bool head_only = false) {
   auto end = got.find("\r\n\r\n");
   if (end == std::string_view::npos) return false;
+  if (head_only) return true;  // an answer to HEAD has a length but no body
   std::string head(got.substr(0, end));
   for (auto& c : head)
     c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -109,7 +111,7 @@ inline std::string raw_exchange(uint16_t port, std::string_view request,
   c.send(request);  // the server may refuse before reading it all; what it answered counts
   std::string got;
   auto end = std::chrono::steady_clock::now() + timeout;
-  while (!whole_response(got)) {
+  while (!whole_response(got, request.starts_with("HEAD "))) {
     auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         end - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
