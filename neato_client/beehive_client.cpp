@@ -80,7 +80,7 @@ Result<void> BeehiveClient::login_locked() {
                        "beehive"};
   };
   auto result = [&]() -> Result<void> {
-    auto r = perform_with_retry(transport_, build, config_.retry, env_);
+    auto r = perform_with_retry(transport_, build, config_.retry, env_, &hold_off_);
     if (!r) return fail(r.error().code, "Beehive login: " + r.error().message);
     if (r->status == 401 || r->status == 403)
       return fail(Errc::Rejected, fmt::format("Beehive login refused (HTTP {}): check the email "
@@ -140,7 +140,7 @@ Result<HttpResponse> BeehiveClient::get(const std::string& path) {
                          "",
                          "beehive"};
     };
-    r = perform_with_retry(transport_, build, config_.retry, env_);
+    r = perform_with_retry(transport_, build, config_.retry, env_, &hold_off_);
     if (!r) return fail(r.error().code, "Beehive " + path + ": " + r.error().message);
     if (r->status != 401 && r->status != 403) break;
     if (config_.auth == AuthMode::Token)
@@ -179,7 +179,10 @@ Result<std::vector<NeatoRobot>> BeehiveClient::robots() {
     if (!o.contains("linked_at") || o["linked_at"].is_null()) continue;
     NeatoRobot robot;
     auto serial = required_string(o, "serial", i);
-    auto name = required_string(o, "name", i);
+    // A robot without a nickname ("name": null) is still a robot: it goes by its serial.
+    auto name = o.contains("name") && o.find("name")->is_null() && serial
+                    ? Result<std::string>(*serial)
+                    : required_string(o, "name", i);
     auto secret = required_string(o, "secret_key", i);
     auto nucleo = config_.nucleo_url.empty() ? required_string(o, "nucleo_url", i)
                                              : Result<std::string>(config_.nucleo_url);
@@ -212,13 +215,15 @@ Result<std::vector<PersistentMap>> BeehiveClient::persistent_maps(const std::str
     return fail(Errc::Protocol, "Beehive persistent maps of " + serial + ": expected an array");
   std::vector<PersistentMap> out;
   for (const json& m : *j) {
-    if (!m.is_object() || !m.contains("id")) continue;
+    if (!m.is_object()) continue;
+    auto id = m.find("id");
+    if (id == m.end()) continue;
     PersistentMap map;
     // pybotvac accepts integer ids too.
-    if (m["id"].is_string())
-      map.id = m["id"];
-    else if (m["id"].is_number_integer())
-      map.id = std::to_string(m["id"].get<int64_t>());
+    if (id->is_string())
+      map.id = id->get_ref<const std::string&>();
+    else if (id->is_number_integer())
+      map.id = id->dump();
     else
       continue;
     if (auto n = m.find("name"); n != m.end() && n->is_string()) map.name = *n;

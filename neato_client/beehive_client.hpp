@@ -54,6 +54,7 @@ class BeehiveClient {
   uint64_t logins_ = 0;
   std::optional<SteadyTime> failed_at_;
   Error login_error_;
+  HoldOff hold_off_;  // Retry-After from Beehive
 };
 
 // Joins a base URL and a relative path with exactly one '/'.

@@ -1,6 +1,7 @@
 #include "neato_client/curl_transport.hpp"
 
 #include <curl/curl.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cctype>
@@ -37,15 +38,58 @@ TransportStats CurlTransport::stats() const {
   return {requests_.load(), connections_.load()};
 }
 
+bool never_sent(int curl_code, long request_bytes) {
+  switch (CURLcode(curl_code)) {
+    case CURLE_UNSUPPORTED_PROTOCOL:
+    case CURLE_URL_MALFORMAT:
+    case CURLE_COULDNT_RESOLVE_PROXY:
+    case CURLE_COULDNT_RESOLVE_HOST:
+    case CURLE_COULDNT_CONNECT:
+    case CURLE_SSL_CONNECT_ERROR:  // the handshake comes before the request
+    case CURLE_PEER_FAILED_VERIFICATION:
+    case CURLE_SSL_CERTPROBLEM:
+    case CURLE_SSL_CIPHER:
+    case CURLE_SSL_CACERT_BADFILE:
+    case CURLE_SSL_PINNEDPUBKEYNOTMATCH:
+    case CURLE_SSL_ENGINE_INITFAILED:
+      return true;
+    case CURLE_OPERATION_TIMEDOUT:
+      // A connect or handshake timeout: not one byte of the request was written.
+      return request_bytes == 0;
+    default:
+      // RECV_ERROR, GOT_NOTHING, SEND_ERROR, PARTIAL_FILE, a timeout after sending, our own
+      // size limits: the server may have acted on the request.
+      return false;
+  }
+}
+
 namespace {
 
+// What the callbacks fill in; the limits make them abort the transfer.
+struct Sink {
+  HttpResponse response;
+  size_t max_body = 0, max_header = 0, header_bytes = 0;
+  bool body_too_big = false, headers_too_big = false;
+};
+
 size_t on_body(char* data, size_t size, size_t n, void* user) {
-  static_cast<std::string*>(user)->append(data, size * n);
+  auto* s = static_cast<Sink*>(user);
+  if (s->response.body.size() + size * n > s->max_body) {
+    s->body_too_big = true;
+    return 0;  // CURLE_WRITE_ERROR
+  }
+  s->response.body.append(data, size * n);
   return size * n;
 }
 
 size_t on_header(char* data, size_t size, size_t n, void* user) {
-  auto* r = static_cast<HttpResponse*>(user);
+  auto* s = static_cast<Sink*>(user);
+  HttpResponse* r = &s->response;
+  s->header_bytes += size * n;
+  if (s->header_bytes > s->max_header) {
+    s->headers_too_big = true;
+    return 0;
+  }
   std::string_view line(data, size * n);
   if (line.starts_with("HTTP/")) {
     r->headers.clear();  // a new response (after 100 Continue or a redirect)
@@ -68,14 +112,28 @@ size_t on_header(char* data, size_t size, size_t n, void* user) {
 }  // namespace
 
 Result<HttpResponse> CurlTransport::perform(const HttpRequest& request) {
+  return exchange(request).result;
+}
+
+// The URL without scheme, host and query: what an error may name (no secret is in a path).
+static std::string url_path(const std::string& url) {
+  const size_t scheme = url.find("://");
+  const size_t slash = url.find('/', scheme == std::string::npos ? 0 : scheme + 3);
+  std::string path = slash == std::string::npos ? "/" : url.substr(slash);
+  return path.substr(0, path.find('?'));
+}
+
+Exchange CurlTransport::exchange(const HttpRequest& request) {
   Channel& ch = channel(request.channel);
   std::lock_guard g(ch.mutex);
   CURL* h = ch.handle.get();
-  if (h == nullptr) return fail(Errc::Transport, "curl_easy_init failed");
+  if (h == nullptr) return {fail(Errc::Transport, "curl_easy_init failed"), false};
   // reset() clears the options but keeps the connection pool and TLS session cache.
   curl_easy_reset(h);
 
-  HttpResponse response;
+  Sink sink;
+  sink.max_body = options_.max_body_bytes;
+  sink.max_header = options_.max_header_bytes;
   char errbuf[CURL_ERROR_SIZE] = {0};
   std::unique_ptr<curl_slist, decltype(&curl_slist_free_all)> headers(nullptr,
                                                                       &curl_slist_free_all);
@@ -108,9 +166,10 @@ Result<HttpResponse> CurlTransport::perform(const HttpRequest& request) {
   curl_easy_setopt(h, CURLOPT_ERRORBUFFER, errbuf);
   curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
   curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, &on_body);
-  curl_easy_setopt(h, CURLOPT_WRITEDATA, &response.body);
+  curl_easy_setopt(h, CURLOPT_WRITEDATA, &sink);
   curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, &on_header);
-  curl_easy_setopt(h, CURLOPT_HEADERDATA, &response);
+  curl_easy_setopt(h, CURLOPT_HEADERDATA, &sink);
+  curl_easy_setopt(h, CURLOPT_MAXFILESIZE_LARGE, curl_off_t(options_.max_body_bytes));
   if (request.method == "POST" || request.method == "PUT") {
     curl_easy_setopt(h, CURLOPT_POSTFIELDS, request.body.data());
     curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, curl_off_t(request.body.size()));
@@ -126,15 +185,26 @@ Result<HttpResponse> CurlTransport::perform(const HttpRequest& request) {
   curl_easy_setopt(h, CURLOPT_HTTPHEADER, nullptr);  // the list dies with this scope
   curl_easy_setopt(h, CURLOPT_ERRORBUFFER, nullptr);
   if (rc != CURLE_OK) {
-    // The URL holds no secret (serials are not secret); the error text names the cause.
+    long request_bytes = 0;
+    curl_easy_getinfo(h, CURLINFO_REQUEST_SIZE, &request_bytes);
+    const std::string where = request.method + " " + url_path(request.url);
+    if (sink.body_too_big || rc == CURLE_FILESIZE_EXCEEDED)
+      return {fail(Errc::Protocol, fmt::format("{}: reply body over {} bytes, cut off", where,
+                                               options_.max_body_bytes)),
+              true};
+    if (sink.headers_too_big)
+      return {fail(Errc::Protocol, fmt::format("{}: reply headers over {} bytes, cut off", where,
+                                               options_.max_header_bytes)),
+              true};
+    // The path holds no secret (serials are not secret); the error text names the cause.
     std::string what = errbuf[0] != '\0' ? errbuf : curl_easy_strerror(rc);
     const Errc code = rc == CURLE_OPERATION_TIMEDOUT ? Errc::Timeout : Errc::Transport;
-    return fail(code, request.method + " " + request.url + ": " + what);
+    return {fail(code, where + ": " + what), !never_sent(rc, request_bytes)};
   }
   long status = 0;
   curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
-  response.status = int32_t(status);
-  return response;
+  sink.response.status = int32_t(status);
+  return {std::move(sink.response), true};
 }
 
 }  // namespace roboclean::neato

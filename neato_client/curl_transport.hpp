@@ -19,6 +19,9 @@ struct CurlOptions {
   std::string pinned_public_key;  // empty = no pin
   std::string user_agent = default_user_agent();
   bool allow_http = false;  // plain http:// (never for the cloud; for local tools only)
+  // A reply beyond these is cut off (Errc::Protocol): the cloud's replies are a few KiB.
+  size_t max_body_bytes = size_t{1} << 20;
+  size_t max_header_bytes = size_t{64} << 10;
 };
 
 struct TransportStats {
@@ -35,6 +38,7 @@ class CurlTransport final : public HttpTransport {
   CurlTransport& operator=(const CurlTransport&) = delete;
 
   Result<HttpResponse> perform(const HttpRequest& request) override;
+  Exchange exchange(const HttpRequest& request) override;
   TransportStats stats() const;
 
  private:
@@ -49,5 +53,10 @@ class CurlTransport final : public HttpTransport {
 };
 
 CurlOptions curl_options(const NeatoBackendConfig& config);
+
+// Whether a transfer that ended with libcurl code @p curl_code provably never sent the request:
+// name resolution, connect and TLS handshake failures, and a timeout before any request byte
+// went out (@p request_bytes is CURLINFO_REQUEST_SIZE). Everything else may have been delivered.
+bool never_sent(int curl_code, long request_bytes);
 
 }  // namespace roboclean::neato

@@ -31,13 +31,25 @@ struct HttpResponse {
   std::string header(std::string_view name) const;
 };
 
+// One exchange and how far it got: whether the server can have seen the request at all.
+struct Exchange {
+  Result<HttpResponse> result;
+  // False only when the request provably never left this machine (DNS, connect or TLS handshake
+  // failed): then even a command that changes the robot may be sent again.
+  bool sent = true;
+};
+
 /// Performs HTTP exchanges. Thread-safe; calls on different channels may run in parallel.
 class HttpTransport {
  public:
   virtual ~HttpTransport() = default;
   /// Sends @p request and waits for the whole response.
-  /// @returns the response (any status), or Errc::Timeout / Errc::Transport when none came.
+  /// @returns the response (any status), or Errc::Timeout / Errc::Transport when none came,
+  /// Errc::Protocol when the reply broke the size limits.
   virtual Result<HttpResponse> perform(const HttpRequest& request) = 0;
+  /// As perform(), and whether the request can have reached the server. The default is the safe
+  /// answer for a transport that cannot tell: every failure may have been delivered.
+  virtual Exchange exchange(const HttpRequest& request) { return {perform(request), true}; }
 };
 
 }  // namespace roboclean::neato

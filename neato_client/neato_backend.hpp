@@ -42,6 +42,8 @@ class NeatoBackend final : public RobotBackend {
   NeatoClient& client() { return *client_; }
   // Transport counters when the backend owns a CurlTransport (zeros otherwise).
   TransportStats transport_stats() const;
+  // Requests waiting for a worker (memory bound checks).
+  size_t queued() const { return pool_.queued(); }
 
  private:
   template <class T>

@@ -88,10 +88,11 @@ Result<NeatoRobot> NeatoClient::robot(RobotId id) {
   return it->second;
 }
 
-Result<json> NeatoClient::message(RobotId id, std::string_view cmd, const json& params) {
+Result<json> NeatoClient::message(RobotId id, std::string_view cmd, const json& params,
+                                  Idempotency idempotency, bool* ambiguous) {
   auto r = robot(id);
   if (!r) return std::unexpected(r.error());
-  auto reply = nucleo_.send(*r, cmd, params);
+  auto reply = nucleo_.send(*r, cmd, params, idempotency, ambiguous);
   std::lock_guard g(mutex_);
   if (!reply && reply.error().code == Errc::Offline) {
     // A changed secret key or nucleo_url also gives 404: after a few, read the list again.
@@ -124,6 +125,93 @@ Result<NeatoState> NeatoClient::state(RobotId robot) {
   return state_reply(robot, *reply);
 }
 
+Verdict command_verdict(std::string_view cmd, const NeatoState& state,
+                        std::string_view boundary_id) {
+  const RobotStatus& s = state.status;
+  const bool cleaning = s.state == RobotState::Busy && (s.action == RobotAction::HouseCleaning ||
+                                                        s.action == RobotAction::MapCleaning ||
+                                                        s.action == RobotAction::SpotCleaning);
+  const bool idle = s.state == RobotState::Idle || s.state == RobotState::Error;
+  if (cmd == "startCleaning") {
+    if (cleaning) {
+      // Busy on another boundary: not our run (the robot would have refused ours).
+      if (!boundary_id.empty() && !state.boundary_id.empty() && state.boundary_id != boundary_id)
+        return Verdict::NotApplied;
+      return Verdict::Applied;
+    }
+    return idle || s.state == RobotState::Busy ? Verdict::NotApplied : Verdict::Unknown;
+  }
+  if (cmd == "stopCleaning") return idle ? Verdict::Applied : Verdict::NotApplied;
+  if (cmd == "pauseCleaning")
+    return s.state == RobotState::Paused ? Verdict::Applied : Verdict::NotApplied;
+  if (cmd == "resumeCleaning") {
+    if (cleaning) return Verdict::Applied;
+    return s.state == RobotState::Paused || idle ? Verdict::NotApplied : Verdict::Unknown;
+  }
+  if (cmd == "sendToBase") {
+    if ((s.state == RobotState::Busy && s.action == RobotAction::Docking) || (idle && s.docked))
+      return Verdict::Applied;
+    return Verdict::NotApplied;
+  }
+  return Verdict::Unknown;
+}
+
+CommandStats NeatoClient::command_stats() const {
+  std::lock_guard g(mutex_);
+  return stats_;
+}
+
+Result<NeatoState> NeatoClient::run_command(RobotId robot, std::string_view cmd, const json& params,
+                                            std::string_view boundary_id) {
+  bool ambiguous = false;
+  {
+    std::lock_guard g(mutex_);
+    ++stats_.commands;
+  }
+  auto reply = message(robot, cmd, params, Idempotency::Command, &ambiguous);
+  std::optional<Error> failure;
+  if (reply) {
+    auto s = state_reply(robot, *reply);
+    if (s) return s;
+    // result "ok" came, so the robot took the command; only its state is unreadable.
+    failure = s.error();
+  } else if (!ambiguous) {
+    return std::unexpected(reply.error());
+  } else {
+    failure = reply.error();
+  }
+  // Never send the command again: the robot may have run it. Its state tells.
+  {
+    std::lock_guard g(mutex_);
+    ++stats_.ambiguous;
+  }
+  Result<NeatoState> now = fail(Errc::Transport, "not read");
+  for (int attempt = 0; attempt < 3 && !now; ++attempt)
+    now = state(robot);
+  const Verdict v = now ? command_verdict(cmd, *now, boundary_id) : Verdict::Unknown;
+  std::lock_guard g(mutex_);
+  if (v == Verdict::Applied) {
+    ++stats_.reconciled_applied;
+    spdlog::info("neato: {}; the robot's state shows it was carried out", failure->message);
+    return now;
+  }
+  if (reply) {
+    // The robot said "ok": trust that over an unclear state.
+    ++stats_.reconciled_applied;
+    if (now) return now;
+    return std::unexpected(*failure);
+  }
+  const Errc code = failure->code == Errc::Timeout ? Errc::Timeout : Errc::Transport;
+  if (v == Verdict::NotApplied) {
+    ++stats_.reconciled_not_applied;
+    return fail(code, failure->message + "; the robot's state shows it was not carried out");
+  }
+  ++stats_.unresolved;
+  return fail(code, failure->message + (now ? "; the robot's state does not tell whether it ran"
+                                            : "; the robot's state could not be read to check: " +
+                                                  now.error().message));
+}
+
 Result<NeatoState> NeatoClient::command(RobotId robot, std::string_view cmd) {
   json params = nullptr;
   if (cmd == "startCleaning") {
@@ -131,9 +219,7 @@ Result<NeatoState> NeatoClient::command(RobotId robot, std::string_view cmd) {
     if (!p) return std::unexpected(p.error());
     params = *p;
   }
-  auto reply = message(robot, cmd, params);
-  if (!reply) return std::unexpected(reply.error());
-  return state_reply(robot, *reply);
+  return run_command(robot, cmd, params, {});
 }
 
 Result<void> NeatoClient::find_me(RobotId robot) {
@@ -212,11 +298,17 @@ Result<ZoneBinding> NeatoClient::create_boundary(RobotId id, const NeatoRobot& r
   auto existing = get_map_boundaries(id, map_id);
   if (!existing) return std::unexpected(existing.error());
   const std::string name = boundary_name(zone);
+  // Checked reads only: a boundary's fields may have any type.
+  auto text = [](const json& o, const char* key) -> std::string_view {
+    auto it = o.find(key);
+    return it != o.end() && it->is_string() ? std::string_view(it->get_ref<const std::string&>())
+                                            : std::string_view();
+  };
   auto find_named = [&](const json& list) -> std::string {
     for (const auto& b : list)
-      if (b.is_object() && b.value("name", "") == name && b.value("type", "") == "polygon" &&
-          b.contains("id") && b["id"].is_string())
-        return b["id"];
+      if (b.is_object() && text(b, "name") == name && text(b, "type") == "polygon" &&
+          !text(b, "id").empty())
+        return std::string(text(b, "id"));
     return "";
   };
   std::string boundary_id = find_named(*existing);
@@ -247,9 +339,7 @@ Result<NeatoState> NeatoClient::clean_zone(RobotId id, const Zone& zone) {
   auto params = zone_clean_params(services(id), *b, config_.clean_mode, config_.navigation_mode);
   if (!params) return std::unexpected(params.error());
   // No fallback to category 2 (as pybotvac does): that would clean the whole floor.
-  auto reply = message(id, "startCleaning", *params);
-  if (!reply) return std::unexpected(reply.error());
-  auto s = state_reply(id, *reply);
+  auto s = run_command(id, "startCleaning", *params, b->boundary_id);
   if (s && s->status.alert.starts_with("nav_floorplan"))
     return fail(Errc::Rejected, fmt::format("robot {}: zone clean refused: {} ({})", r->serial,
                                             describe_code(s->status.alert), s->status.alert));

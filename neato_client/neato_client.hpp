@@ -17,6 +17,21 @@
 
 namespace roboclean::neato {
 
+// How commands whose reply was lost were settled (for figures and tests).
+struct CommandStats {
+  uint64_t commands = 0;                // state-changing commands sent
+  uint64_t ambiguous = 0;               // no usable reply: the robot's state was read to decide
+  uint64_t reconciled_applied = 0;      // ... and it showed the command had been carried out
+  uint64_t reconciled_not_applied = 0;  // ... and it showed it had not
+  uint64_t unresolved = 0;              // ... and the state could not be read either
+};
+
+// What a robot's state says about a command whose reply was lost.
+enum class Verdict : uint8_t { Applied, NotApplied, Unknown };
+// @p boundary_id: for a zone clean, the boundary it was sent for ("" for a house clean).
+Verdict command_verdict(std::string_view cmd, const NeatoState& state,
+                        std::string_view boundary_id = {});
+
 class NeatoClient {
  public:
   NeatoClient(NeatoBackendConfig config, HttpTransport& transport, Environment env);
@@ -40,13 +55,19 @@ class NeatoClient {
   const NeatoBackendConfig& config() const { return config_; }
   uint64_t list_fetches() const;
   uint64_t login_count() const { return beehive_.login_count(); }
+  CommandStats command_stats() const;
 
  private:
   Result<NeatoRobot> robot(RobotId id);
   Result<std::vector<RobotInfo>> refresh_locked();
   // Sends a command and keeps the 404 count that triggers a fresh robot list.
   Result<nlohmann::json> message(RobotId id, std::string_view cmd,
-                                 const nlohmann::json& params = nullptr);
+                                 const nlohmann::json& params = nullptr,
+                                 Idempotency idempotency = Idempotency::Idempotent,
+                                 bool* ambiguous = nullptr);
+  // Sends a state-changing command; when its fate is unclear, reads the state to settle it.
+  Result<NeatoState> run_command(RobotId id, std::string_view cmd, const nlohmann::json& params,
+                                 std::string_view boundary_id);
   Result<NeatoState> state_reply(RobotId id, const nlohmann::json& reply);
   Result<ZoneBinding> binding(RobotId id, const NeatoRobot& robot, const Zone& zone);
   Result<ZoneBinding> create_boundary(RobotId id, const NeatoRobot& robot, const Zone& zone);
@@ -67,6 +88,7 @@ class NeatoClient {
   bool listed_ = false;
   bool stale_ = false;
   uint64_t list_fetches_ = 0;
+  CommandStats stats_;
 };
 
 }  // namespace roboclean::neato

@@ -47,6 +47,8 @@ struct RetryLimits {
   Duration max_backoff{8000};
   int32_t not_found_before_refresh = 3;  // consecutive 404s before the robot list is re-read
   Duration login_cooldown{60'000};       // no new login attempt sooner than this after a failure
+  // A Retry-After beyond this (the cloud asking for hours, or a garbage number) is cut to it.
+  Duration max_retry_after{3'600'000};
 };
 
 struct Timeouts {

@@ -34,14 +34,25 @@ NucleoClient::NucleoClient(const NeatoBackendConfig& config, HttpTransport& tran
                            Environment& env)
     : config_(config), transport_(transport), env_(env) {}
 
-Result<json> NucleoClient::send(const NeatoRobot& robot, std::string_view cmd, const json& params) {
+Result<json> NucleoClient::send(const NeatoRobot& robot, std::string_view cmd, const json& params,
+                                Idempotency idempotency, bool* ambiguous) {
   const std::string body = nucleo_body(cmd, params);
   const std::string who = fmt::format("robot {} ({})", robot.serial, cmd);
-  auto r = perform_with_retry(
+  Exchange e = exchange_with_retry(
       transport_,
       [&] { return nucleo_request(robot, config_.vendor, body, http_date(env_.now())); },
-      config_.retry, env_);
-  if (!r) return fail(r.error().code, who + ": " + r.error().message);
+      config_.retry, env_, {&hold_off_, idempotency});
+  // From here on a failure is "maybe run" unless the robot's answer says otherwise.
+  auto unclear = [&](Error error) {
+    if (ambiguous != nullptr) *ambiguous = true;
+    return std::unexpected(std::move(error));
+  };
+  auto& r = e.result;
+  if (!r) {
+    Error error{r.error().code, who + ": " + r.error().message};
+    if (e.sent) return unclear(std::move(error));
+    return std::unexpected(std::move(error));
+  }
   const bool is_json = r->header("content-type").find("json") != std::string::npos;
   json reply = is_json ? json::parse(r->body, nullptr, false) : json();
   if (r->status == 404) {
@@ -52,22 +63,25 @@ Result<json> NucleoClient::send(const NeatoRobot& robot, std::string_view cmd, c
             : "HTTP 404";
     return fail(Errc::Offline, fmt::format("{}: offline ({})", who, message));
   }
-  if (r->status != 200) {
-    const Errc code = r->status >= 500 || r->status == 429 ? Errc::Transport : Errc::Protocol;
-    return fail(code, fmt::format("{}: Nucleo answered HTTP {}", who, r->status));
-  }
+  if (r->status == 429)  // the cloud turned it away unseen
+    return fail(Errc::Transport,
+                fmt::format("{}: Nucleo answered HTTP 429 (too many requests)", who));
+  if (r->status >= 500)
+    return unclear({Errc::Transport, fmt::format("{}: Nucleo answered HTTP {}", who, r->status)});
+  if (r->status != 200)
+    return fail(Errc::Protocol, fmt::format("{}: Nucleo answered HTTP {}", who, r->status));
   if (!is_json)
-    return fail(Errc::Protocol, fmt::format("{}: reply has content type '{}', expected JSON", who,
-                                            r->header("content-type")));
+    return unclear({Errc::Protocol, fmt::format("{}: reply has content type '{}', expected JSON",
+                                                who, r->header("content-type"))});
   if (reply.is_discarded())
-    return fail(Errc::Protocol,
-                fmt::format("{}: reply is not valid JSON ({} bytes)", who, r->body.size()));
-  if (!reply.is_object()) return fail(Errc::Protocol, who + ": reply is not a JSON object");
+    return unclear({Errc::Protocol,
+                    fmt::format("{}: reply is not valid JSON ({} bytes)", who, r->body.size())});
+  if (!reply.is_object()) return unclear({Errc::Protocol, who + ": reply is not a JSON object"});
   auto it = reply.find("result");
   if (it == reply.end() || !it->is_string())
-    return fail(Errc::Protocol, who + ": reply has no 'result' string");
+    return unclear({Errc::Protocol, who + ": reply has no 'result' string"});
   // Neato's advice: for commands, look only at result; error may say ui_alert_invalid anyway.
-  const std::string result = *it;
+  const std::string result = it->get_ref<const std::string&>();
   if (result == "ok") return reply;
   if (result == "not_on_charge_base")
     return fail(Errc::NotOnBase, who + ": the robot must be on its charge base");

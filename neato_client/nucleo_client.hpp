@@ -31,13 +31,19 @@ class NucleoClient {
   /// Errors: Offline (404 "could not find robot"), NotOnBase (not_on_charge_base), Rejected
   /// (command_rejected, not_idle), Unsupported (command_not_found), Protocol (anything malformed),
   /// Transport/Timeout (after the retries).
+  /// A Command is sent again only when it provably never arrived (or got 429). When it fails in a
+  /// way that leaves open whether the robot ran it (no reply, 5xx, an unreadable reply),
+  /// @p ambiguous (if given) is set: the caller must read the robot's state to know.
   Result<nlohmann::json> send(const NeatoRobot& robot, std::string_view cmd,
-                              const nlohmann::json& params = nullptr);
+                              const nlohmann::json& params = nullptr,
+                              Idempotency idempotency = Idempotency::Idempotent,
+                              bool* ambiguous = nullptr);
 
  private:
   const NeatoBackendConfig& config_;
   HttpTransport& transport_;
   Environment& env_;
+  HoldOff hold_off_;  // per robot: Retry-After from Nucleo
 };
 
 }  // namespace roboclean::neato

@@ -1,6 +1,9 @@
 #include "neato_client/work_pool.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
+#include <exception>
 
 namespace roboclean::neato {
 
@@ -26,6 +29,14 @@ void WorkPool::submit(const std::string& key, std::function<void()> job) {
   wake_.notify_one();
 }
 
+size_t WorkPool::queued() const {
+  std::lock_guard g(mutex_);
+  size_t n = 0;
+  for (const auto& [key, strand] : strands_)
+    n += strand.jobs.size();
+  return n;
+}
+
 void WorkPool::stop() {
   {
     std::lock_guard g(mutex_);
@@ -48,11 +59,19 @@ void WorkPool::run() {
     auto job = std::move(s.jobs.front());
     s.jobs.pop_front();
     lock.unlock();
-    job();
+    // The last barrier: a job that throws must not take the worker (and the daemon) with it.
+    // Jobs complete their own callbacks (NeatoBackend catches first); this only logs.
+    try {
+      job();
+    } catch (const std::exception& e) {
+      spdlog::error("neato: a job for {} threw: {}", key, e.what());
+    } catch (...) {
+      spdlog::error("neato: a job for {} threw a non-standard exception", key);
+    }
     lock.lock();
     Strand& after = strands_[key];
     if (after.jobs.empty()) {
-      after.active = false;
+      strands_.erase(key);  // idle strands take no memory
     } else {
       ready_.push_back(key);
       wake_.notify_one();

@@ -21,6 +21,8 @@ class WorkPool {
   WorkPool& operator=(const WorkPool&) = delete;
 
   void submit(const std::string& key, std::function<void()> job);
+  // Jobs waiting (not running), over all keys.
+  size_t queued() const;
   // Lets running jobs finish, drops queued ones, joins the threads.
   void stop();
 
@@ -31,7 +33,7 @@ class WorkPool {
   };
   void run();
 
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::map<std::string, Strand> strands_;
   std::deque<std::string> ready_;

@@ -88,11 +88,12 @@ roboclean_test(neato_client_test
     neato_client/state_parser_test.cpp
     neato_client/neato_client_test.cpp
     neato_client/neato_backend_test.cpp
+    neato_client/neato_faults_test.cpp
   DEPS roboclean_neato)
 
 roboclean_test(neato_cassette_test
   SOURCES neato_client/cassette_test.cpp neato_client/replay_server.cpp
-    neato_client/cassette_secrets_test.cpp
+    neato_client/cassette_secrets_test.cpp neato_client/curl_transport_test.cpp
   DEPS roboclean_neato roboclean_simulator)
 
 roboclean_test(neato_sim_server_test

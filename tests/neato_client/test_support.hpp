@@ -23,6 +23,9 @@
 
 namespace roboclean::neato::testing {
 
+// A handler's failure whose message holds this marker never left the machine (connect failed).
+inline constexpr std::string_view kNotSent = "[not sent]";
+
 // Answers every request with a handler; keeps what was asked.
 class FakeTransport final : public HttpTransport {
  public:
@@ -40,6 +43,11 @@ class FakeTransport final : public HttpTransport {
       h = handler_;
     }
     return h(request);
+  }
+  Exchange exchange(const HttpRequest& request) override {
+    auto r = perform(request);
+    const bool sent = r || r.error().message.find(kNotSent) == std::string::npos;
+    return {std::move(r), sent};
   }
   std::vector<HttpRequest> requests() const {
     std::lock_guard g(mutex_);
