@@ -41,6 +41,12 @@ struct RobotPlacement {
   size_t base_index = 0;  // 0-based index into FactoryMap::grid.bases()
 };
 
+// How often each robot's state is read when the config does not say (neato_client/README.md):
+// once a minute per robot is what the Home Assistant integration does and what its maintainers
+// call the intended rate; no rate limit was ever seen at it, and FHEM (85 s) and openHAB (at
+// least 30 s) stay in the same range. Polls of different robots go to different robot URLs.
+inline constexpr Duration kDefaultPollInterval{60'000};
+
 struct RetryLimits {
   int32_t max_attempts = 3;  // per request, for transient faults (transport, 5xx, 429)
   Duration initial_backoff{500};

@@ -96,6 +96,11 @@ roboclean_test(neato_cassette_test
     neato_client/cassette_secrets_test.cpp neato_client/curl_transport_test.cpp
   DEPS roboclean_neato roboclean_simulator)
 
+# A bounded slice of the fault soak (3 seeded runs); ROBOCLEAN_SOAK_RUNS=50 for the full set.
+roboclean_test(neato_soak_test
+  SOURCES neato_client/neato_soak_test.cpp
+  DEPS roboclean_neato roboclean_simulator)
+
 roboclean_test(neato_sim_server_test
   SOURCES neato_client/sim_server_e2e_test.cpp
   DEPS roboclean_neato roboclean_simulator roboclean_cli)

@@ -1,5 +1,6 @@
 // roboclean sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]
 //                     [--credentials-out FILE] [--seed N] [--admin] [--speed X]
+//                     [--faults RATE [--fault-seed N] [--fault-hang-ms MS]]
 // A Neato-compatible cloud (Beehive + Nucleo over HTTPS) in front of the simulator.
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -7,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <iostream>
 
 #include "agents/factory_map.hpp"
@@ -25,7 +27,10 @@ constexpr const char* kUsage =
     "usage: roboclean sim serve --map FILE [--zones ZONES.toml] --port N\n"
     "                           [--tls-cert CERT.pem --tls-key KEY.pem] [--credentials-out FILE]\n"
     "                           [--seed N] [--admin] [--step-ms MS]\n"
-    "  without --tls-cert a throwaway CA is made; its certificate goes into the credentials";
+    "                           [--faults RATE [--fault-seed N] [--fault-hang-ms MS]]\n"
+    "  without --tls-cert a throwaway CA is made; its certificate goes into the credentials\n"
+    "  --faults 0.1: about 10 % of requests get a 5xx, a 429, a hang, a dropped connection\n"
+    "  (before or after the command ran) or malformed JSON, drawn from --fault-seed";
 
 bool write_private(const std::string& path, const std::string& text) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
@@ -44,6 +49,7 @@ struct ServeOptions {
   uint64_t seed = 0;
   std::optional<Duration> step;  // --step-ms; default: the map's STEP_MS, at least a second
   bool admin = false;
+  sim::RandomFaults faults;
 };
 
 // Without --step-ms, sim serve paces at least a second per step (as it always has), whatever
@@ -60,8 +66,24 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
   auto creds_path = args.value("--credentials-out");
   auto seed_text = args.value("--seed");
   auto step_text = args.value("--step-ms");
+  auto faults_text = args.value("--faults");
+  auto fault_seed_text = args.value("--fault-seed");
+  auto hang_text = args.value("--fault-hang-ms");
   const bool admin = args.flag("--admin");
   args.finish();
+  std::optional<double> rate;
+  if (faults_text) {
+    char* end = nullptr;
+    const double v = std::strtod(faults_text->c_str(), &end);
+    if (end == faults_text->c_str() || *end != '\0' || !(v >= 0 && v <= 1))
+      args.error("--faults: \"" + *faults_text + "\" is not a share between 0 and 1");
+    else
+      rate = v;
+  }
+  auto fault_seed =
+      fault_seed_text ? to_integer(args, "--fault-seed", *fault_seed_text) : std::nullopt;
+  auto hang = hang_text ? to_integer(args, "--fault-hang-ms", *hang_text) : std::nullopt;
+  if (hang && (*hang < 0 || *hang > 3'600'000)) args.error("--fault-hang-ms: 0 to 3600000");
   if (!map_path) args.error("missing --map FILE");
   if (!port_text) args.error("missing --port N");
   if (cert_path.has_value() != key_path.has_value())
@@ -81,6 +103,9 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
   o.seed = uint64_t(*seed);
   if (step) o.step = Duration{*step};
   o.admin = admin;
+  if (rate) o.faults.rate = *rate;
+  if (fault_seed) o.faults.seed = uint64_t(*fault_seed);
+  if (hang) o.faults.hang_ms = int32_t(*hang);
   return o;
 }
 
@@ -169,6 +194,10 @@ int serve(Args& args) {
   options.https.threads = std::max<size_t>(64, robots + 16);
   options.seed = o->seed;
   options.admin = o->admin;
+  options.faults = o->faults;
+  if (o->faults.rate > 0)
+    std::cout << fmt::format("roboclean sim: faults on {:.0f} % of requests (seed {})\n",
+                             o->faults.rate * 100, o->faults.seed);
   auto server = sim::NeatoServer::create(executor, backend, *zones, *tls, options);
   if (!server) return failed(server.error());
   if (auto bound = (*server)->start(); !bound) return failed(bound.error());

@@ -12,6 +12,7 @@
 #include "daemon/config/config_reader.hpp"
 #include "daemon/config/config_sections.hpp"
 #include "daemon/config/zones_file.hpp"
+#include "neato_client/neato_config.hpp"
 
 namespace roboclean::config {
 namespace {
@@ -140,6 +141,9 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
     }
   }
   parse_fleet(Section(top.subtable("fleet"), "fleet", errors), c);
+  // The cloud is not a simulator: without an explicit interval, poll it at its own pace.
+  if (c.backend == BackendKind::Neato && !root.at_path("fleet.poll_interval"))
+    c.poll_interval = neato::kDefaultPollInterval;
   parse_schedule(top, c);
   parse_sensors(top, c);
   parse_api(Section(top.subtable("api"), "api", errors), env, c);

@@ -1,6 +1,7 @@
 #include "simulator_backend/neato_server/neato_server.hpp"
 
 #include <chrono>
+#include <ctime>
 #include <future>
 #include <random>
 #include <regex>
@@ -25,11 +26,21 @@ void send(httplib::Response& res, int status, const json& body) {
   res.set_content(body.dump(), "application/json");
 }
 
+// Headers promise a body that never comes: the connection closes mid-reply.
+void drop(httplib::Response& res) {
+  res.set_content_provider(64, "application/json",
+                           [](size_t, size_t, httplib::DataSink&) { return false; });
+}
+
 }  // namespace
 
 NeatoServer::NeatoServer(Executor& executor, SimulatorBackend& backend, std::vector<Zone> zones,
                          NeatoServerOptions options)
-    : executor_(executor), backend_(backend), zones_(std::move(zones)), options_(options) {
+    : executor_(executor),
+      backend_(backend),
+      zones_(std::move(zones)),
+      options_(options),
+      fault_rng_(options.faults.seed) {
   std::mt19937_64 rng(options.seed != 0 ? options.seed : std::random_device{}());
   const size_t n = on_loop([this] { return backend_.world().robot_count(); });
   for (size_t i = 1; i <= n; ++i) {
@@ -120,14 +131,131 @@ bool NeatoServer::apply_fault(const std::string& target, httplib::Response& res)
       res.status = 200;
       res.set_content(R"({"version":1,"reqId":"1","result":"ok","sta)", "application/json");
       return true;
-    case Fault::Kind::Drop: {
-      // Headers promise a body that never comes: the connection closes mid-reply.
-      res.set_content_provider(64, "application/json",
-                               [](size_t, size_t, httplib::DataSink&) { return false; });
+    case Fault::Kind::Drop:
+      drop(res);
       return true;
-    }
   }
   return false;
+}
+
+FaultCounts NeatoServer::fault_counts() const {
+  std::lock_guard g(mutex_);
+  return fault_counts_;
+}
+
+uint64_t NeatoServer::applied(RobotId id, const std::string& cmd) const {
+  std::lock_guard g(mutex_);
+  auto it = applied_.find({id, cmd});
+  return it == applied_.end() ? 0 : it->second;
+}
+
+NeatoServer::RandomKind NeatoServer::draw_fault() {
+  if (options_.faults.rate <= 0) return RandomKind::None;
+  std::lock_guard g(mutex_);
+  if (std::uniform_real_distribution<double>(0, 1)(fault_rng_) >= options_.faults.rate)
+    return RandomKind::None;
+  const auto kind = RandomKind(1 + fault_rng_() % 6);
+  switch (kind) {
+    case RandomKind::Status:
+      ++fault_counts_.status_5xx;
+      break;
+    case RandomKind::RateLimit:
+      ++fault_counts_.rate_limited;
+      break;
+    case RandomKind::Hang:
+      ++fault_counts_.hangs;
+      break;
+    case RandomKind::DropBefore:
+      ++fault_counts_.drops_before;
+      break;
+    case RandomKind::DropAfter:
+      ++fault_counts_.drops_after;
+      break;
+    case RandomKind::Malformed:
+      ++fault_counts_.malformed;
+      break;
+    case RandomKind::None:
+      break;
+  }
+  return kind;
+}
+
+bool NeatoServer::fault_before(RandomKind kind, httplib::Response& res) {
+  uint64_t pick = 0;
+  {
+    std::lock_guard g(mutex_);
+    pick = fault_rng_();
+  }
+  switch (kind) {
+    case RandomKind::Status: {
+      static constexpr int kStatus[] = {500, 502, 503, 504};
+      const int status = kStatus[pick % 4];
+      send(res, status, {{"message", "injected fault"}});
+      if (status == 503 && (pick >> 8) % 2 == 0) res.set_header("Retry-After", "1");
+      return true;
+    }
+    case RandomKind::RateLimit: {
+      // Every form a server may send, the absurd one included (the client clamps it).
+      static constexpr const char* kAfter[] = {"0", "1", "date", "99999999999999999999999"};
+      std::string after = kAfter[(pick >> 8) % 4];
+      if (after == "date") {
+        const auto t = std::chrono::system_clock::now() + std::chrono::seconds(2);
+        const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+        std::tm tm{};
+        gmtime_r(&tt, &tm);
+        char buf[64];
+        std::strftime(buf, sizeof buf, "%a, %d %b %Y %H:%M:%S GMT", &tm);
+        after = buf;
+      }
+      send(res, 429, {{"message", "Too Many Requests"}});
+      res.set_header("Retry-After", after);
+      return true;
+    }
+    case RandomKind::DropBefore:
+      drop(res);
+      return true;
+    default:
+      return false;
+  }
+}
+
+void NeatoServer::reply_after(RandomKind kind, int status, json body, httplib::Response& res) {
+  uint64_t pick = 0;
+  {
+    std::lock_guard g(mutex_);
+    pick = fault_rng_();
+  }
+  switch (kind) {
+    case RandomKind::Hang:
+      std::this_thread::sleep_for(std::chrono::milliseconds(options_.faults.hang_ms));
+      break;
+    case RandomKind::DropAfter:
+      return drop(res);
+    case RandomKind::Malformed: {
+      if (pick % 2 == 0) {
+        // Truncated, as a proxy cutting the reply would leave it.
+        const std::string text = body.dump();
+        res.status = status;
+        res.set_content(text.substr(0, text.size() / 2), "application/json");
+        return;
+      }
+      // Valid JSON, wrong types.
+      if (body.is_array() && !body.empty() && body[0].is_object()) {
+        body[0]["name"] = nullptr;
+      } else if (body.is_object() && body.contains("state")) {
+        body["state"] = "busy";
+        body["details"] = {{"charge", "full"}, {"isDocked", 1}};
+      } else if (body.is_object() && body.contains("access_token")) {
+        body["access_token"] = 12345;
+      } else if (body.is_object()) {
+        body["result"] = nullptr;
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  send(res, status, body);
 }
 
 bool NeatoServer::authorized(const httplib::Request& req) {
@@ -144,9 +272,15 @@ void NeatoServer::routes() {
   http.Post("/sessions", [this](const httplib::Request& req, httplib::Response& res) {
     ++requests_;
     if (apply_fault("beehive", res)) return;
+    const RandomKind fault = draw_fault();
+    if (fault_before(fault, res)) return;
     json body = json::parse(req.body, nullptr, false);
-    if (!body.is_object() || body.value("email", "") != email_ ||
-        body.value("password", "") != password_)
+    auto text = [&](const char* key) {
+      return body.is_object() && body.contains(key) && body[key].is_string()
+                 ? body[key].get<std::string>()
+                 : std::string();
+    };
+    if (text("email") != email_ || text("password") != password_)
       return send(res, 403, {{"message", "Invalid email or password"}});
     static thread_local std::mt19937_64 rng{std::random_device{}()};
     std::string session = hex(rng, 64, false);
@@ -154,11 +288,13 @@ void NeatoServer::routes() {
       std::lock_guard g(mutex_);
       sessions_.insert(session);
     }
-    send(res, 200, {{"access_token", session}});
+    reply_after(fault, 200, {{"access_token", session}}, res);
   });
   http.Get("/users/me/robots", [this](const httplib::Request& req, httplib::Response& res) {
     ++requests_;
     if (apply_fault("beehive", res)) return;
+    const RandomKind fault = draw_fault();
+    if (fault_before(fault, res)) return;
     if (!authorized(req)) return send(res, 401, {{"message", "Unauthorized"}});
     json list = json::array();
     for (const auto& r : robots_)
@@ -171,7 +307,7 @@ void NeatoServer::routes() {
                       {"linked_at", "2024-01-01T00:00:00Z"},
                       {"nucleo_url", base_url()},
                       {"traits", {"maps", "persistent_maps"}}});
-    send(res, 200, list);
+    reply_after(fault, 200, std::move(list), res);
   });
   http.Get(R"(/users/me/robots/([^/]+)/persistent_maps)",
            [this](const httplib::Request& req, httplib::Response& res) {
@@ -193,15 +329,26 @@ void NeatoServer::routes() {
               ++requests_;
               const std::string serial = req.matches[2];
               if (apply_fault(serial, res)) return;
+              const RandomKind fault = draw_fault();
+              if (fault_before(fault, res)) return;
               Reply r = nucleo(req, req.matches[1], serial);
-              res.status = r.status;
-              res.set_content(r.body.dump(), "application/json");
+              reply_after(fault, r.status, std::move(r.body), res);
             });
   if (!options_.admin) return;
   http.Get("/_sim/stats", [this](const httplib::Request& req, httplib::Response& res) {
     if (req.get_header_value("Authorization") != "Bearer " + admin_token_)
       return send(res, 401, {{"message", "Unauthorized"}});
-    send(res, 200, {{"handshakes", handshakes()}, {"requests", requests()}});
+    const FaultCounts f = fault_counts();
+    send(res, 200,
+         {{"handshakes", handshakes()},
+          {"requests", requests()},
+          {"faults",
+           {{"status_5xx", f.status_5xx},
+            {"rate_limited", f.rate_limited},
+            {"hangs", f.hangs},
+            {"drops_before", f.drops_before},
+            {"drops_after", f.drops_after},
+            {"malformed", f.malformed}}}});
   });
   http.Post("/_sim/faults", [this](const httplib::Request& req, httplib::Response& res) {
     if (req.get_header_value("Authorization") != "Bearer " + admin_token_)

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -21,12 +22,33 @@
 
 namespace roboclean::sim {
 
+// Faults drawn at random for a share of all requests (Beehive and Nucleo), reproducible by seed.
+struct RandomFaults {
+  double rate = 0;  // 0..1: the share of requests that go wrong
+  uint64_t seed = 1;
+  int32_t hang_ms = 35'000;  // past the client's timeout (30 s by default)
+};
+
 struct NeatoServerOptions {
   HttpsOptions https;
   std::string vendor = "neato";
   std::string map_id = "2024-01-01T00:00:00Z";
   uint64_t seed = 0;   // 0 = fresh random serials and keys
   bool admin = false;  // /_sim/ endpoints for fault injection (need the admin token)
+  RandomFaults faults;
+};
+
+// What the random faults did, by kind.
+struct FaultCounts {
+  uint64_t status_5xx = 0;    // 500/502/503/504, not run (503 sometimes with Retry-After)
+  uint64_t rate_limited = 0;  // 429 with Retry-After (seconds, an HTTP-date or a huge number)
+  uint64_t hangs = 0;         // run, then the reply waits past the client's timeout
+  uint64_t drops_before = 0;  // connection closed mid-reply, command not run
+  uint64_t drops_after = 0;   // command run, then the connection closed mid-reply
+  uint64_t malformed = 0;     // run, then truncated JSON, wrong types or "name": null
+  uint64_t total() const {
+    return status_5xx + rate_limited + hangs + drops_before + drops_after + malformed;
+  }
 };
 
 struct SimRobotCredentials {
@@ -67,6 +89,9 @@ class NeatoServer {
   void inject(Fault fault);
   uint64_t handshakes() const { return https_->handshakes(); }
   uint64_t requests() const { return requests_.load(); }
+  FaultCounts fault_counts() const;
+  // How often @p cmd was carried out on robot @p id (the world accepted it).
+  uint64_t applied(RobotId id, const std::string& cmd) const;
 
  private:
   struct Reply {
@@ -78,6 +103,12 @@ class NeatoServer {
   void routes();
   bool authorized(const httplib::Request& req);
   bool apply_fault(const std::string& target, httplib::Response& res);
+  enum class RandomKind { None, Status, RateLimit, Hang, DropBefore, DropAfter, Malformed };
+  RandomKind draw_fault();
+  // Answers with the random fault that comes before the request is handled; true if it did.
+  bool fault_before(RandomKind kind, httplib::Response& res);
+  // Sends @p body (the handled request's reply) as the random fault after it says.
+  void reply_after(RandomKind kind, int status, nlohmann::json body, httplib::Response& res);
   Reply nucleo(const httplib::Request& req, const std::string& vendor, const std::string& serial);
   Reply command(const SimRobotCredentials& robot, const nlohmann::json& msg);
   nlohmann::json state_json(RobotId id, const RobotStatus& s, const std::string& result);
@@ -101,12 +132,15 @@ class NeatoServer {
   std::vector<SimRobotCredentials> robots_;
   std::string email_, password_, token_, admin_token_;
 
-  std::mutex mutex_;  // sessions, faults, boundaries
+  mutable std::mutex mutex_;  // sessions, faults, boundaries, random faults, counts
   std::set<std::string> sessions_;
   std::vector<Fault> faults_;
   std::map<RobotId, std::vector<std::pair<nlohmann::json, Zone>>> boundaries_;
   ZoneId next_zone_id_ = 1'000'000;
   std::atomic<uint64_t> requests_{0};
+  std::mt19937_64 fault_rng_;
+  FaultCounts fault_counts_;
+  std::map<std::pair<RobotId, std::string>, uint64_t> applied_;
 };
 
 // Cell rectangle of a polygon with vertices normalised to the map (x / width, y / height).

@@ -175,6 +175,10 @@ NeatoServer::Reply NeatoServer::command(const SimRobotCredentials& robot, const 
                    {"result", "ok"},
                    {"data", json::object()}};
   auto with_state = [&](Result<void> r) -> Reply {
+    if (r && cmd != "getRobotState") {
+      std::lock_guard g(mutex_);
+      ++applied_[{id, cmd}];
+    }
     auto s = on_loop([&] { return backend_.world().status(id); });
     if (!s) return {404, kOffline};
     return {200, state_json(id, *s, r ? "ok" : result_for(r.error()))};

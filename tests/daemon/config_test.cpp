@@ -89,6 +89,28 @@ TEST(Config, ShippedNeatoExampleLoadsWithItsCredential) {
   EXPECT_THAT(describe(*c), Not(HasSubstr("s3cret")));
 }
 
+TEST(Config, NeatoBackendPollsAtTheCloudsPaceUnlessTold) {
+  roboclean::testing::TempDir dir;
+  dir.write("pw", "s3cret-pw\n", 0400);
+  const std::string neato = R"(config_version = 1
+[backend]
+kind = "neato"
+[backend.neato]
+email = "a@b.c"
+password_file = "pw"
+)";
+  auto c = load_config(options(dir, dir.write("neato.toml", neato)));
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->poll_interval, Duration{60'000});  // not the simulator's 1 s
+  auto told = load_config(
+      options(dir, dir.write("told.toml", neato + "[fleet]\npoll_interval = \"45s\"\n")));
+  ASSERT_TRUE(told) << told.error().message;
+  EXPECT_EQ(told->poll_interval, Duration{45'000});
+  auto sim = load_config(options(dir, dir.write("sim.toml", minimal())));
+  ASSERT_TRUE(sim) << sim.error().message;
+  EXPECT_EQ(sim->poll_interval, Duration{1'000});
+}
+
 TEST(Config, DropInsOverrideInLexicalOrderAndMergeZonesById) {
   roboclean::testing::TempDir dir;
   std::string main = dir.write("roboclean.toml", minimal() + "[fleet]\npoll_interval = \"5s\"\n");

@@ -38,9 +38,13 @@ class CurlEdgesTest : public ::testing::Test {
       res.set_content(std::string(size_t{1} << 20, 'x'), "application/json");
     });
     http.Get("/endless", [](const httplib::Request&, httplib::Response& res) {
-      // Chunked, no length: only the running count can stop it.
-      res.set_chunked_content_provider("application/json", [](size_t, httplib::DataSink& sink) {
+      // Chunked, no length: only the running count can stop it (2 MiB in 64 KiB chunks).
+      res.set_chunked_content_provider("text/plain", [](size_t offset, httplib::DataSink& sink) {
         static const std::string block(64 << 10, 'y');
+        if (offset >= (size_t{2} << 20)) {
+          sink.done();
+          return true;
+        }
         return sink.write(block.data(), block.size());
       });
     });
@@ -59,7 +63,7 @@ class CurlEdgesTest : public ::testing::Test {
     });
     ASSERT_TRUE(server->start());
     options.ca_file = dir + "/ca.pem";
-    options.timeouts = {scaled(Duration{2000}), Duration{400}, 1, scaled(Duration{1000})};
+    options.timeouts = {scaled(Duration{2000}), scaled(Duration{3000}), 1, scaled(Duration{1000})};
   }
   void TearDown() override {
     transport.reset();
@@ -117,6 +121,8 @@ TEST_F(CurlEdgesTest, RefusedConnectionIsNotSentButTimeoutsAndDropsMayBe) {
   ASSERT_FALSE(refused.result);
   EXPECT_FALSE(refused.sent) << refused.result.error().message;
 
+  options.timeouts.total = Duration{400};  // the server takes 700 ms
+  transport.reset();
   auto hang = curl().exchange({"POST", server->base_url() + "/hang", {}, "{}", "t"});
   ASSERT_FALSE(hang.result);
   EXPECT_EQ(hang.result.error().code, Errc::Timeout);
