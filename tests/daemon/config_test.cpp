@@ -98,7 +98,10 @@ kind = "neato"
 [backend.neato]
 email = "a@b.c"
 password_file = "pw"
-)";
+robots = ["OPS01234-ABCDEF012345", "OPS01234-ABCDEF012346", "OPS01234-ABCDEF012347"]
+[factory]
+map = ")" + source("config/factory.map") +
+                            "\"\n";
   auto c = load_config(options(dir, dir.write("neato.toml", neato)));
   ASSERT_TRUE(c) << c.error().message;
   EXPECT_EQ(c->poll_interval, Duration{60'000});  // not the simulator's 1 s

@@ -61,7 +61,7 @@ class CassetteTest : public ::testing::Test {
     config.email = subs["${EMAIL}"];
     config.password = subs["${PASSWORD}"];
     config.ca_file = ca_file();
-    config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
+    config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}, Duration{3'600'000}};
     // TLS handshakes are slow under the sanitizers: the client's limits follow the test scale.
     using roboclean::testing::scaled;
     config.timeouts = {scaled(Duration{2000}), scaled(Duration{1000}), 1, scaled(Duration{1000})};

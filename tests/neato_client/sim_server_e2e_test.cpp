@@ -51,7 +51,7 @@ class SimServerTest : public ::testing::Test {
     std::filesystem::create_directories(dir);
     ASSERT_TRUE(sim::write_tls_files(dir, *tls));
     auto s = sim::NeatoServer::create(sim_loop, *sim, {Zone{1, "Line 1", {}, {4, 3, 6, 5}}}, *tls,
-                                      {{}, "neato", "2024-01-01T00:00:00Z", 7, false});
+                                      {{}, "neato", "2024-01-01T00:00:00Z", 7, false, {}});
     ASSERT_TRUE(s) << s.error().message;
     server = std::move(*s);
     ASSERT_TRUE(server->start());
@@ -59,7 +59,7 @@ class SimServerTest : public ::testing::Test {
     config.ca_file = dir + "/ca.pem";
     config.email = server->email();
     config.password = server->password();
-    config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}};
+    config.retry = {3, Duration{1}, Duration{5}, 3, Duration{60'000}, Duration{3'600'000}};
     using roboclean::testing::scaled;  // TLS handshakes are slow under the sanitizers
     config.timeouts = {scaled(Duration{2000}), scaled(Duration{1500}), 1, scaled(Duration{1000})};
     config.factory_map = factory;
