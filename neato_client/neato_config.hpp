@@ -41,12 +41,20 @@ struct RobotPlacement {
   size_t base_index = 0;  // 0-based index into FactoryMap::grid.bases()
 };
 
+// How often each robot's state is read when the config does not say (neato_client/README.md):
+// once a minute per robot is what the Home Assistant integration does and what its maintainers
+// call the intended rate; no rate limit was ever seen at it, and FHEM (85 s) and openHAB (at
+// least 30 s) stay in the same range. Polls of different robots go to different robot URLs.
+inline constexpr Duration kDefaultPollInterval{60'000};
+
 struct RetryLimits {
   int32_t max_attempts = 3;  // per request, for transient faults (transport, 5xx, 429)
   Duration initial_backoff{500};
   Duration max_backoff{8000};
   int32_t not_found_before_refresh = 3;  // consecutive 404s before the robot list is re-read
   Duration login_cooldown{60'000};       // no new login attempt sooner than this after a failure
+  // A Retry-After beyond this (the cloud asking for hours, or a garbage number) is cut to it.
+  Duration max_retry_after{3'600'000};
 };
 
 struct Timeouts {
