@@ -345,6 +345,7 @@ void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
   TaskRecord& r = it->second;
   rearm_reauctions();
   if (done) {
+    handbacks_.erase(task);
     r.finished = executor_.now();
     set_state(r, TaskState::Done);
     unpark_all();  // a robot is free again
@@ -353,8 +354,26 @@ void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
   r.robot.reset();
   r.started.reset();
   r.note = reason;
+  int32_t n = ++handbacks_[task];
+  if (n > config_.max_handbacks) {
+    handbacks_.erase(task);
+    r.finished = executor_.now();
+    r.note = fmt::format("handed back {} times; the last time: {}", n, reason);
+    set_state(r, TaskState::Failed);
+    return;
+  }
   set_state(r, TaskState::Queued);
-  enqueue(task);
+  if (n == 1) {
+    enqueue(task);
+    return;
+  }
+  Duration wait = std::min<Duration>(std::chrono::seconds(1) * (int64_t(1) << std::min(n - 2, 6)),
+                                     std::chrono::seconds(60));
+  executor_.schedule_after(wait, [this, task, alive = alive_] {
+    if (!*alive) return;
+    auto found = tasks_.find(task);
+    if (found != tasks_.end() && found->second.task.state == TaskState::Queued) enqueue(task);
+  });
 }
 
 Result<void> AllocatorAgent::cancel(TaskId id) {
@@ -369,6 +388,7 @@ Result<void> AllocatorAgent::cancel(TaskId id) {
   if (r.robot) {
     if (RobotAgent* a = agent(*r.robot)) a->withdraw(id);
   }
+  handbacks_.erase(id);
   r.finished = executor_.now();
   set_state(r, TaskState::Cancelled);
   return {};

@@ -27,6 +27,10 @@ struct AllocatorConfig {
   // Tasks no robot bid for are announced again when a robot becomes available, and at least
   // this often: a robot may refuse for a reason that passes without a notice (its battery).
   Duration parked_retry = std::chrono::seconds(60);
+  // A task handed back again and again (a robot that keeps refusing its start, say) waits
+  // longer each time (1 s, 2 s, 4 s ... up to a minute) and fails, with the last reason, after
+  // this many hand-backs, rather than being auctioned in a tight loop forever.
+  int32_t max_handbacks = 20;
   size_t auction_log_size = 1000;
   const Grid* grid = nullptr;  // when set, zones are validated against the factory map
 };
@@ -124,6 +128,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::map<RobotId, std::vector<TaskId>> awaiting_robot_;
   Executor::TimerId adoption_timer_ = 0;
   Executor::TimerId parked_timer_ = 0;
+  std::unordered_map<TaskId, int32_t> handbacks_;
   bool started_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

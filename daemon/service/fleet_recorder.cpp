@@ -4,6 +4,7 @@
 
 #include "base/logging.hpp"
 #include "daemon/api/json.hpp"
+#include "daemon/api/safe_text.hpp"
 
 namespace roboclean::service {
 
@@ -12,7 +13,7 @@ FleetRecorder::FleetRecorder(Clock& clock, store::Store& store, api::EventHub& h
     : clock_(clock), store_(store), hub_(hub), metrics_(metrics), log_(logger("store")) {}
 
 void FleetRecorder::record(std::string_view kind, const nlohmann::json& data) {
-  std::string text = data.dump();
+  std::string text = api::safe_dump(data);  // robot names and errors come from outside
   if (auto ok = store_.append_event(clock_.now(), kind, text); !ok) {
     log_->error("event log: {}", ok.error().message);
   }
@@ -34,14 +35,14 @@ void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {
 
 void FleetRecorder::on_robot_changed(const RobotView& robot) {
   nlohmann::json j = api::to_json(robot);
-  hub_.publish("robot", j.dump());
+  hub_.publish("robot", api::safe_dump(j));
   std::string key = j["online"].dump() + j["agent"].dump() +
                     (robot.status ? to_string(robot.status->state) : "") +
                     (robot.status ? robot.status->alert : "");
   auto& last = robot_state_[robot.id];
   if (last != key) {
     last = key;
-    if (auto ok = store_.append_event(clock_.now(), "robot", j.dump()); !ok) {
+    if (auto ok = store_.append_event(clock_.now(), "robot", api::safe_dump(j)); !ok) {
       log_->error("event log: {}", ok.error().message);
     }
   }

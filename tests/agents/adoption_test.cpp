@@ -2,6 +2,8 @@
 // command whose reply went missing, a task that may be running is checked against its robot
 // before anything else happens to it. The invariant checked throughout: no robot works on a zone
 // for which it holds no open task (so no second robot is sent to a task that is being done).
+#include <gmock/gmock.h>
+
 #include "tests/agents/contract_net_fixture.hpp"
 
 namespace roboclean::testing {
@@ -92,6 +94,17 @@ TEST_F(ContractNet, AStartWhoseReplyWasLostIsFoundRunningAndNotSentTwice) {
   EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
   EXPECT_EQ(orphan_seconds_, 0);
   EXPECT_EQ(record(t).robot, 1);
+}
+
+TEST_F(ContractNet, AStartEveryRobotRefusesFailsWithItsReasonInsteadOfLoopingForever) {
+  build();
+  faulty_->refuse_cleans = true;
+  TaskId t = submit(3);
+  run(3600);
+  EXPECT_EQ(record(t).task.state, TaskState::Failed);
+  EXPECT_THAT(record(t).note, ::testing::HasSubstr("no boundary for zone 3"));
+  EXPECT_LE(record(t).auctions, 21);
+  EXPECT_LE(faulty_->clean_commands, 21);
 }
 
 TEST_F(ContractNet, ASlowBackendGetsOnePollPerRobotAtATime) {

@@ -59,6 +59,7 @@ class FaultyBackend final : public RobotBackend {
   explicit FaultyBackend(RobotBackend& inner) : inner_(inner) {}
   bool hold_status = false;
   bool lose_next_clean_reply = false;
+  bool refuse_cleans = false;  // every robot refuses every start, as for a zone it cannot map
   int status_queries = 0;
   int clean_commands = 0;
   std::deque<StatusCallback> held;
@@ -78,6 +79,12 @@ class FaultyBackend final : public RobotBackend {
   }
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override {
     ++clean_commands;
+    if (refuse_cleans) {
+      inner_.query_status(robot, [done = std::move(done), zone](Result<RobotStatus>) {
+        done(fail(Errc::Invalid, "no boundary for zone " + std::to_string(zone.id)));
+      });
+      return;
+    }
     if (lose_next_clean_reply) {
       lose_next_clean_reply = false;
       inner_.clean_zone(robot, zone, [done = std::move(done)](Result<void>) {

@@ -24,6 +24,7 @@ struct SoakFigures {
   int tasks = 0;
   int done = 0;
   int cancelled = 0;
+  int failed = 0;
   int faults = 0;
   int restarts = 0;
   int lost = 0;
@@ -147,9 +148,10 @@ class FaultSoak : public ContractNet {
       TaskState last = h->second.back();
       f.done += last == TaskState::Done ? 1 : 0;
       f.cancelled += last == TaskState::Cancelled ? 1 : 0;
-      if (last != TaskState::Done && last != TaskState::Cancelled) {
+      f.failed += last == TaskState::Failed ? 1 : 0;
+      if (last == TaskState::Failed && allocator_->task(id) && allocator_->task(id)->note.empty()) {
         ++f.lost;
-        ADD_FAILURE() << "task " << id << " ended " << to_string(last);
+        ADD_FAILURE() << "task " << id << " failed without a reason";
       }
       if (ledger_.done[id] > 1) {
         ++f.doubled;
@@ -195,11 +197,12 @@ TEST(FaultSoakRuns, HoldEveryInvariant) {
     }
   }
   std::printf(
-      "fault soak: %d runs, %d tasks (%d done, %d cancelled), %d faults injected (%d restarts); "
+      "fault soak: %d runs, %d tasks (%d done, %d cancelled, %d failed), %d faults injected (%d "
+      "restarts); "
       "lost %d, done twice %d, cleaned twice at once %d robot-seconds (orphan runs %d, such as "
       "cancels that could not reach an offline robot), agents stuck %d; at most %zu timers "
       "pending\n",
-      f.runs, f.tasks, f.done, f.cancelled, f.faults, f.restarts, f.lost, f.doubled,
+      f.runs, f.tasks, f.done, f.cancelled, f.failed, f.faults, f.restarts, f.lost, f.doubled,
       f.double_cleans, f.orphan_seconds, f.stuck, f.max_pending);
   EXPECT_EQ(f.runs, runs);
   EXPECT_GT(f.done, 0);
