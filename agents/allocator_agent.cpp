@@ -394,6 +394,15 @@ Result<void> AllocatorAgent::cancel(TaskId id) {
   return {};
 }
 
+void AllocatorAgent::forget(TaskId id) {
+  auto it = tasks_.find(id);
+  if (it == tasks_.end() || !is_final(it->second.task.state)) return;
+  queue_.erase(id);
+  parked_.erase(id);
+  handbacks_.erase(id);
+  tasks_.erase(it);
+}
+
 void AllocatorAgent::set_state(TaskRecord& r, TaskState state) {
   r.task.state = state;
   notify_task(r);

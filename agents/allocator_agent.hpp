@@ -55,6 +55,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Result<TaskRecord> submit(const TaskRequest& request) override;
   Result<TaskRecord> restore(const TaskRecord& saved) override;
   Result<void> cancel(TaskId id) override;
+  void forget(TaskId id) override;
   std::vector<TaskRecord> tasks() const override;
   std::optional<TaskRecord> task(TaskId id) const override;
   std::vector<RobotView> robots() const override;

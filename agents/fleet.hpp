@@ -88,6 +88,8 @@ class FleetControl {
   virtual Result<TaskRecord> restore(const TaskRecord& saved) = 0;
   /// Cancels a task; a robot running it is stopped and sent home.
   virtual Result<void> cancel(TaskId id) = 0;
+  /// Drops a finished task from memory (it has been stored); unfinished tasks stay.
+  virtual void forget(TaskId id) = 0;
   virtual std::vector<TaskRecord> tasks() const = 0;
   virtual std::optional<TaskRecord> task(TaskId id) const = 0;
   virtual std::vector<RobotView> robots() const = 0;

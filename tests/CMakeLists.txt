@@ -148,6 +148,12 @@ roboclean_test(robocleand_hostile_test
   DEPS roboclean_service)
 add_dependencies(robocleand_hostile_test robocleand)
 
+# kill -9 at seeded moments under a stream of tasks, robots on `roboclean sim serve`.
+roboclean_test(robocleand_crash_test
+  SOURCES daemon/crash_recovery_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_crash_test robocleand roboclean)
+
 roboclean_test(robocleand_clock_test
   SOURCES daemon/robocleand_clock_test.cpp
   DEPS roboclean_service)

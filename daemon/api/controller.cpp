@@ -156,6 +156,20 @@ ApiReply Controller::sensors(const ApiRequest&) {
   return ok(out);
 }
 
+// Open tasks as the fleet holds them; finished ones leave memory, so the store counts those.
+std::map<TaskState, int64_t> Controller::task_counts() {
+  std::map<TaskState, int64_t> counts;
+  for (const auto& t : fleet_.tasks()) {
+    if (!is_final(t.task.state)) ++counts[t.task.state];
+  }
+  if (auto stored = store_.count_tasks()) {
+    for (const auto& [state, n] : *stored) {
+      if (is_final(state)) counts[state] = n;
+    }
+  }
+  return counts;
+}
+
 ApiReply Controller::status(const ApiRequest&) {
   auto robots = fleet_.robots();
   int online = 0;
@@ -164,8 +178,8 @@ ApiReply Controller::status(const ApiRequest&) {
   json tasks = json::object();
   for (int s = 0; s <= int(TaskState::Cancelled); ++s)
     tasks[to_string(TaskState(s))] = 0;
-  for (const auto& t : fleet_.tasks())
-    tasks[to_string(t.task.state)] = tasks[to_string(t.task.state)].get<int>() + 1;
+  for (const auto& [state, n] : task_counts())
+    tasks[to_string(state)] = n;
   auto open_alerts = store_.alerts(true, 10'000);
   return ok({{"service", "robocleand"},
              {"version", info_.version},
@@ -369,6 +383,14 @@ ApiReply Controller::cancel_task(const ApiRequest& r) {
   // The store first (a robot once stopped cannot be unstopped): a refused write (a full disk,
   // 503) leaves the task running in both.
   std::optional<TaskRecord> before = fleet_.task(*id);
+  if (!before) {
+    // Finished tasks leave memory once stored: the store says what became of them.
+    auto stored = store_.task(*id);
+    if (stored && stored->has_value() && is_final((**stored).task.state)) {
+      return error_reply(409,
+                         fmt::format("task {}: already {}", *id, to_string((**stored).task.state)));
+    }
+  }
   if (before && !is_final(before->task.state)) {
     TaskRecord cancelled = *before;
     cancelled.task.state = TaskState::Cancelled;
@@ -444,7 +466,7 @@ ApiReply Controller::speech(const ApiRequest& r) {
 }
 
 ApiReply Controller::metrics(const ApiRequest&) {
-  return {200, metrics_.render(fleet_.robots(), fleet_.tasks(), fleet_.zones().size()),
+  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size()),
           "text/plain; version=0.0.4"};
 }
 

@@ -75,6 +75,7 @@ class Controller {
 
  private:
   static std::string render_map(const FactoryMap& map);
+  std::map<TaskState, int64_t> task_counts();
 
   Clock& clock_;
   FleetControl& fleet_;

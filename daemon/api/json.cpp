@@ -92,7 +92,8 @@ json to_json(const RobotView& v) {
           {"status", status},
           {"last_error", v.last_error},
           {"tasks", v.tasks},
-          {"running", opt(v.running)}};
+          {"running", opt(v.running)},
+          {"checking", v.checking}};
 }
 
 json to_json(const AuctionRecord& a) {

@@ -80,7 +80,7 @@ void counter(std::string& out, const char* name, const char* help, uint64_t valu
 }  // namespace
 
 std::string Metrics::render(const std::vector<RobotView>& robots,
-                            const std::vector<TaskRecord>& tasks, size_t zones) const {
+                            const std::map<TaskState, int64_t>& tasks, size_t zones) const {
   std::string out;
   header(out, "roboclean_robots", "gauge", "Robots by state (offline: the last poll failed).");
   std::map<std::string, int> by_state{{"offline", 0}, {"unallocated", 0}};
@@ -97,12 +97,13 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
   }
   for (const auto& [s, n] : by_state)
     out += fmt::format("roboclean_robots{{state=\"{}\"}} {}\n", s, n);
-  header(out, "roboclean_tasks", "gauge", "Tasks the fleet holds, by state.");
-  std::map<std::string, int> tasks_by_state;
+  header(out, "roboclean_tasks", "gauge",
+         "Tasks by state: the open ones the fleet holds, the finished ones stored.");
+  std::map<std::string, int64_t> tasks_by_state;
   for (int s = 0; s <= int(TaskState::Cancelled); ++s)
     tasks_by_state[to_string(TaskState(s))] = 0;
-  for (const auto& t : tasks)
-    ++tasks_by_state[to_string(t.task.state)];
+  for (const auto& [state, n] : tasks)
+    tasks_by_state[to_string(state)] += n;
   for (const auto& [s, n] : tasks_by_state) {
     out += fmt::format("roboclean_tasks{{state=\"{}\"}} {}\n", s, n);
   }

@@ -38,8 +38,8 @@ class Metrics {
   void reload(bool ok);
 
   // The whole exposition; the gauges come from the fleet snapshot.
-  std::string render(const std::vector<RobotView>& robots, const std::vector<TaskRecord>& tasks,
-                     size_t zones) const;
+  std::string render(const std::vector<RobotView>& robots,
+                     const std::map<TaskState, int64_t>& tasks, size_t zones) const;
 
  private:
   mutable std::mutex mutex_;

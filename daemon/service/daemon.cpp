@@ -152,6 +152,12 @@ Result<void> Daemon::start() {
   fleet_ = std::move(*fleet);
   recorder_ = std::make_unique<FleetRecorder>(executor_, *store_, hub_, metrics_);
   fleet_.control->add_observer(recorder_.get());
+  // Posted: the allocator is still telling its observers about the change.
+  recorder_->on_finished_stored([this](TaskId id) {
+    executor_.post([this, id] {
+      if (fleet_.control) fleet_.control->forget(id);
+    });
+  });
   intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
   if (auto ok = intake_->init(); !ok) return ok;
   metered_->start();

@@ -21,11 +21,14 @@ void FleetRecorder::record(std::string_view kind, const nlohmann::json& data) {
 }
 
 void FleetRecorder::on_task_changed(const TaskRecord& task) {
-  if (auto ok = store_.save_task(task, clock_.now(), store::Sync::Normal); !ok) {
+  auto ok = store_.save_task(task, clock_.now(), store::Sync::Normal);
+  if (!ok) {
     log_->error("task {}: state {} not stored: {}", task.task.id, to_string(task.task.state),
                 ok.error().message);
   }
   record("task", api::to_json(task));
+  // A finished task kept in memory would make a year of operation a year of RAM.
+  if (ok && is_final(task.task.state) && finished_stored_) finished_stored_(task.task.id);
 }
 
 void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {

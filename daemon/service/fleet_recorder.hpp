@@ -4,6 +4,7 @@
 
 #include <spdlog/logger.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -26,6 +27,8 @@ class FleetRecorder final : public FleetObserver {
   void on_zones_changed() override;
   // Events the daemon itself raises (reload, alert, stop).
   void record(std::string_view kind, const nlohmann::json& data);
+  // Called (on the executor) with each finished task once it is stored: it may leave memory.
+  void on_finished_stored(std::function<void(TaskId)> done) { finished_stored_ = std::move(done); }
 
  private:
   Clock& clock_;
@@ -35,6 +38,7 @@ class FleetRecorder final : public FleetObserver {
   std::shared_ptr<spdlog::logger> log_;
   // Robot state last written to the event log: polls that change only the charge are not logged.
   std::map<RobotId, std::string> robot_state_;
+  std::function<void(TaskId)> finished_stored_;
 };
 
 }  // namespace roboclean::service

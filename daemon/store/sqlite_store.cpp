@@ -238,6 +238,17 @@ class SqliteStore final : public Store {
     return TaskId(s.integer(0));
   }
 
+  Result<std::map<TaskState, int64_t>> count_tasks() override {
+    Statement s = db_.prepare("SELECT state, COUNT(*) FROM tasks GROUP BY state");
+    std::map<TaskState, int64_t> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      if (auto state = task_state_from_string(s.text(0))) out[*state] = s.integer(1);
+    }
+  }
+
   Result<void> put_zone(const Zone& z) override {
     return durably([&] { return put_zone_now(z); });
   }

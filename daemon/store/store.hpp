@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -77,6 +78,8 @@ class Store {
   virtual Result<size_t> prune_finished(TimePoint finished_before) = 0;
   /// The largest task id ever stored (0 when none), so ids are never reused.
   virtual Result<TaskId> max_task_id() = 0;
+  /// How many stored tasks are in each state (finished ones leave memory; the store counts them).
+  virtual Result<std::map<TaskState, int64_t>> count_tasks() = 0;
 
   virtual Result<void> put_zone(const Zone& zone) = 0;
   virtual Result<void> remove_zone(ZoneId id) = 0;

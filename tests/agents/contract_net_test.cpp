@@ -87,6 +87,22 @@ TEST_F(ContractNet, PollingAndAuctionsCarryOnWhenTheWallClockStepsBackAnHour) {
   expect_all_done_once();
 }
 
+TEST_F(ContractNet, AFinishedTaskCanLeaveMemoryAnOpenOneCannot) {
+  build();
+  TaskId a = submit(1);
+  TaskId b = submit(2);
+  run(2000);
+  TaskId c = submit(3);
+  ASSERT_EQ(record(a).task.state, TaskState::Done);
+  allocator_->forget(a);
+  allocator_->forget(c);  // still open: stays
+  EXPECT_FALSE(allocator_->task(a));
+  EXPECT_TRUE(allocator_->task(b));
+  EXPECT_TRUE(allocator_->task(c));
+  run(2000);
+  EXPECT_EQ(record(c).task.state, TaskState::Done);
+}
+
 TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
   build();
   for (RobotId r = 1; r <= 3; ++r)

@@ -40,6 +40,7 @@ class FakeFleet final : public FleetControl {
     for (auto* o : observers)
       o->on_task_changed(records[id]);
   }
+  void forget(TaskId id) override { records.erase(id); }
   Result<void> cancel(TaskId id) override {
     change(id, TaskState::Cancelled);
     return {};

@@ -15,6 +15,7 @@
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/eventually.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/sim_serve.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
@@ -154,72 +155,12 @@ TEST_F(Wired, ABadSensorConfigIsRefusedWithThePlace) {
   EXPECT_THAT(r.output, HasSubstr(path + ":"));
 }
 
-// `roboclean sim serve` in the background: a Neato-compatible cloud over loopback HTTPS.
-class SimServe {
- public:
-  SimServe(const TempDir& dir) : dir_(dir) {
-    std::string out = dir_ / "sim-serve.log";
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::string map = source_path("config/factory.map");
-      std::string zones = source_path("config/factory.zones.toml");
-      std::string creds = dir_ / "cloud.json";
-      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "serve", "--map", map.c_str(),
-              "--zones", zones.c_str(), "--port", "0", "--credentials-out", creds.c_str(), "--seed",
-              "5", "--step-ms", "5", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  ~SimServe() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  // The credentials file once the server listens (null on timeout).
-  json wait_ready() {
-    json creds;
-    eventually(
-        [&] {
-          if (read_file(dir_ / "sim-serve.log").find("credentials") == std::string::npos)
-            return false;
-          creds = json::parse(read_file(dir_ / "cloud.json"), nullptr, false);
-          return !creds.is_discarded();
-        },
-        10s);
-    return creds;
-  }
-  std::string output() const { return read_file(dir_ / "sim-serve.log"); }
-
- private:
-  const TempDir& dir_;
-  pid_t pid_ = -1;
-};
-
 TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
   SimServe cloud(dir_);
   json creds = cloud.wait_ready();
   ASSERT_TRUE(creds.contains("beehive_url")) << cloud.output();
-  dir_.write("ca.pem", creds["ca_pem"].get<std::string>());
-  dir_.write("neato-password", creds["password"].get<std::string>(), 0600);
   std::vector<std::string> serials;
-  for (const auto& r : creds["robots"])
-    serials.push_back(r["serial"]);
-  std::string config =
-      "config_version = 1\n[backend]\nkind = \"neato\"\n[backend.neato]\n"
-      "beehive_url = \"" +
-      creds["beehive_url"].get<std::string>() + "\"\nnucleo_url = \"" +
-      creds["nucleo_url"].get<std::string>() + "\"\nemail = \"" +
-      creds["email"].get<std::string>() + "\"\npassword_file = \"" + (dir_ / "neato-password") +
-      "\"\nca_file = \"" + (dir_ / "ca.pem") + "\"\nrobots = " + json(serials).dump() +
-      "\ncreate_boundaries = true\n"
-      "[factory]\nmap = \"" +
-      source_path("config/factory.map") + "\"\nzones_file = \"" +
-      source_path("config/factory.zones.toml") +
-      "\"\n[[zones]]\nid = 60\nname = \"Base corner\"\nrect = [4, 6, 6, 8]\n" + common("200ms");
+  std::string config = cloud.neato_config(creds, serials) + common("200ms");
   DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
   ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
 

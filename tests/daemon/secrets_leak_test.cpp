@@ -18,6 +18,7 @@
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/eventually.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/sim_serve.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
@@ -65,53 +66,9 @@ std::vector<std::string> forms(const std::string& secret) {
   return {secret, hex(secret, false), hex(secret, true), base64(secret)};
 }
 
-// `roboclean sim serve` in the background, as in robocleand_wiring_test.
-class SimServe {
- public:
-  explicit SimServe(const TempDir& dir) : dir_(dir) {
-    std::string out = dir_ / "sim-serve.log";
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::string map = source_path("config/factory.map");
-      std::string zones = source_path("config/factory.zones.toml");
-      std::string creds = dir_ / "cloud.json";
-      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "serve", "--map", map.c_str(),
-              "--zones", zones.c_str(), "--port", "0", "--credentials-out", creds.c_str(), "--seed",
-              "11", "--step-ms", "5", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-  }
-  ~SimServe() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  json wait_ready() {
-    json creds;
-    eventually(
-        [&] {
-          if (read_file(dir_ / "sim-serve.log").find("credentials") == std::string::npos)
-            return false;
-          creds = json::parse(read_file(dir_ / "cloud.json"), nullptr, false);
-          return !creds.is_discarded();
-        },
-        10s);
-    return creds;
-  }
-  std::string output() const { return read_file(dir_ / "sim-serve.log"); }
-
- private:
-  const TempDir& dir_;
-  pid_t pid_ = -1;
-};
-
 TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
   TempDir dir;
-  SimServe cloud(dir);
+  SimServe cloud(dir, "11");
   json creds = cloud.wait_ready();
   ASSERT_TRUE(creds.contains("beehive_url")) << cloud.output();
   dir.write("ca.pem", creds["ca_pem"].get<std::string>());

@@ -1,0 +1,97 @@
+// `roboclean sim serve` in the background: a Neato-compatible cloud over loopback HTTPS, and the
+// robocleand config that points the Neato backend at it. Its robots outlive robocleand, as real
+// ones do.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/support/eventually.hpp"
+#include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace roboclean::testing {
+
+inline std::string whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class SimServe {
+ public:
+  explicit SimServe(const TempDir& dir, const std::string& seed = "5") : dir_(dir) {
+    std::string out = dir_ / "sim-serve.log";
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::string map = source_path("config/factory.map");
+      std::string zones = source_path("config/factory.zones.toml");
+      std::string creds = dir_ / "cloud.json";
+      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "serve", "--map", map.c_str(),
+              "--zones", zones.c_str(), "--port", "0", "--credentials-out", creds.c_str(), "--seed",
+              seed.c_str(), "--step-ms", "5", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~SimServe() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  SimServe(const SimServe&) = delete;
+  SimServe& operator=(const SimServe&) = delete;
+
+  // The credentials file once the server listens (null on timeout).
+  nlohmann::json wait_ready() {
+    nlohmann::json creds;
+    eventually(
+        [&] {
+          if (whole_file(dir_ / "sim-serve.log").find("credentials") == std::string::npos)
+            return false;
+          creds = nlohmann::json::parse(whole_file(dir_ / "cloud.json"), nullptr, false);
+          return !creds.is_discarded();
+        },
+        std::chrono::seconds(10));
+    return creds;
+  }
+  std::string output() const { return whole_file(dir_ / "sim-serve.log"); }
+
+  // Writes the CA and the password file into the test dir and returns the [backend] and
+  // [factory] sections for robocleand (the factory zones plus zone 60, a small one by robot 1's
+  // base); `serials` gets the robots' serial numbers.
+  std::string neato_config(const nlohmann::json& creds, std::vector<std::string>& serials) {
+    dir_.write("ca.pem", creds["ca_pem"].get<std::string>());
+    dir_.write("neato-password", creds["password"].get<std::string>() + "\n", 0600);
+    for (const auto& r : creds["robots"])
+      serials.push_back(r["serial"]);
+    return "config_version = 1\n[backend]\nkind = \"neato\"\n[backend.neato]\n"
+           "beehive_url = \"" +
+           creds["beehive_url"].get<std::string>() + "\"\nnucleo_url = \"" +
+           creds["nucleo_url"].get<std::string>() + "\"\nemail = \"" +
+           creds["email"].get<std::string>() + "\"\npassword_file = \"" +
+           (dir_ / "neato-password") + "\"\nca_file = \"" + (dir_ / "ca.pem") +
+           "\"\nrobots = " + nlohmann::json(serials).dump() +
+           "\ncreate_boundaries = true\n[factory]\nmap = \"" + source_path("config/factory.map") +
+           "\"\nzones_file = \"" + source_path("config/factory.zones.toml") +
+           "\"\n[[zones]]\nid = 60\nname = \"Base corner\"\nrect = [4, 6, 6, 8]\n";
+  }
+
+ private:
+  const TempDir& dir_;
+  pid_t pid_ = -1;
+};
+
+}  // namespace roboclean::testing
