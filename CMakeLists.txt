@@ -14,6 +14,7 @@ option(ROBOCLEAN_WERROR "Treat compiler warnings in our own code as errors (CI, 
 option(ROBOCLEAN_TSAN "Build with ThreadSanitizer (tools/tsan.sh runs the threaded suites)" OFF)
 option(ROBOCLEAN_BUILD_TESTS "Build the test suite" ON)
 option(ROBOCLEAN_BUILD_BENCH "Build the benchmarks" ON)
+option(ROBOCLEAN_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; tools/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 
@@ -39,6 +40,10 @@ if(ROBOCLEAN_TSAN)
   endif()
   add_compile_options(-fsanitize=thread -O1 -g -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+endif()
+
+if(ROBOCLEAN_FUZZ)
+  include(cmake/fuzz.cmake)
 endif()
 
 include(cmake/components.cmake)
@@ -70,4 +75,8 @@ if(ROBOCLEAN_BUILD_TESTS)
 endif()
 if(ROBOCLEAN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(ROBOCLEAN_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
