@@ -48,7 +48,7 @@ std::optional<int32_t> parse_time_of_day(std::string_view text) {
   auto a = std::from_chars(text.data(), text.data() + 2, h);
   auto b = std::from_chars(text.data() + 3, text.data() + 5, m);
   if (a.ec != std::errc() || b.ec != std::errc() || a.ptr != text.data() + 2 ||
-      b.ptr != text.data() + 5 || h > 23 || m > 59) {
+      b.ptr != text.data() + 5 || h < 0 || h > 23 || m < 0 || m > 59) {
     return std::nullopt;
   }
   return h * 60 + m;

@@ -46,8 +46,11 @@ Result<HttpResponse> perform_with_retry(HttpTransport& transport,
       const std::string after = r->header("retry-after");
       int64_t secs = 0;
       auto [p, ec] = std::from_chars(after.data(), after.data() + after.size(), secs);
-      if (ec == std::errc{} && p == after.data() + after.size())
+      // Clamped before the conversion to ms, which overflows for huge values.
+      if (ec == std::errc{} && p == after.data() + after.size() && secs >= 0) {
+        secs = std::min<int64_t>(secs, limits.max_backoff.count() / 1000 + 1);
         delay = std::max(delay, std::min(Duration{secs * 1000}, limits.max_backoff));
+      }
     }
     env.sleep(delay);
   }

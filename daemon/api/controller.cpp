@@ -11,8 +11,10 @@ namespace roboclean::api {
 
 using nlohmann::json;
 
+// Messages and bodies may echo query keys and values, which need not be UTF-8: replaced (U+FFFD)
+// rather than thrown on by dump().
 ApiReply error_reply(int status, std::string_view message) {
-  return {status, json{{"error", message}}.dump()};
+  return {status, json{{"error", message}}.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 
 int status_for(Errc code) {
@@ -40,7 +42,7 @@ int status_for(Errc code) {
 namespace {
 
 ApiReply ok(const json& body, int status = 200) {
-  return {status, body.dump()};
+  return {status, body.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 ApiReply failed(const Error& e) {
   return error_reply(status_for(e.code), e.message);

@@ -13,6 +13,7 @@ namespace roboclean::nir {
 namespace {
 
 constexpr size_t kMaxLine = 512;  // no NIRONE reply is near this; longer means garbage
+constexpr double kMaxMeasurementMs = 3'600'000;  // an hour: far beyond any real exposure
 
 bool is_refusal(const std::string& line) {
   return line.starts_with("Error") || line.starts_with("ERR") || line.starts_with("error") ||
@@ -218,6 +219,10 @@ Result<void> NironeClient::configure() {
   if (!avg) return std::unexpected(avg.error());
   auto ms = query_number("E0");
   if (!ms) return std::unexpected(ms.error());
+  if (*ms > kMaxMeasurementMs) {
+    return fail(Errc::Protocol, fmt::format("{}: measurement time {} ms (E0) makes no sense",
+                                            transport_.describe(), *ms));
+  }
   measurement_time_ = Duration{static_cast<int64_t>(std::max(0.0, *ms))};
   wavelengths_ = std::move(vec);
   identity_ = std::move(id);

@@ -105,6 +105,9 @@ Result<json> parse_json(std::string_view text, const std::string& path) {
         ++col;
     }
     return fail(Errc::Invalid, fmt::format("{}:{}:{}: not valid JSON", path, line, col));
+  } catch (const json::exception& e) {
+    // A number too large for a double ("1e999999"): nlohmann names it, with no position.
+    return fail(Errc::Invalid, fmt::format("{}: not valid JSON: {}", path, e.what()));
   }
 }
 

@@ -4,8 +4,6 @@
 // "METHOD /path?query\n<body>"; the path is routed as HttpApi routes it (ids as -?\d+) and the
 // query decoded as cpp-httplib decodes it. Every reply must be a status and a body that is valid
 // JSON (or the /metrics text); an exception or a sanitizer report is a crash.
-#include <httplib.h>
-
 #include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -21,6 +19,10 @@
 #include "daemon/service/task_intake.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
+
+// After Eigen (through the config headers): clang 19 misparses Eigen 3.4's products when
+// cpp-httplib comes first.
+#include <httplib.h>
 
 namespace {
 

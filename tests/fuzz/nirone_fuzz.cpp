@@ -4,6 +4,7 @@
 // of the client makes the next part of the input readable; none left: a timeout, as from a
 // silent sensor. Any reply must give a value or an error.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
