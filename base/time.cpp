@@ -38,6 +38,8 @@ std::optional<Duration> parse_duration(std::string_view text) {
                                   : 0;
     if (scale == 0 || n > INT64_MAX / scale / 2) return std::nullopt;
     total += n * scale;
+    // So that the sum cannot overflow, and format_duration's spelling parses again.
+    if (total > INT64_MAX / 2) return std::nullopt;
   }
   return Duration{total};
 }

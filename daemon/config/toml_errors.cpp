@@ -54,7 +54,8 @@ std::optional<int64_t> read_int(const toml::table& t, std::string_view key, std:
     if (required) errors.add(t.source(), key_path(path, key), "missing (an integer is required)");
     return std::nullopt;
   }
-  if (auto v = node->value<int64_t>(); v && node->is_integer()) return *v;
+  // Type first: value<int64_t>() converts a float node, undefined beyond the int64 range.
+  if (node->is_integer()) return *node->value<int64_t>();
   errors.add(*node, key_path(path, key), "must be an integer");
   return std::nullopt;
 }
