@@ -38,6 +38,8 @@ std::optional<Duration> parse_duration(std::string_view text) {
                                   : 0;
     if (scale == 0 || n > INT64_MAX / scale / 2) return std::nullopt;
     total += n * scale;
+    // So that the sum cannot overflow, and format_duration's spelling parses again.
+    if (total > INT64_MAX / 2) return std::nullopt;
   }
   return Duration{total};
 }
@@ -48,7 +50,7 @@ std::optional<int32_t> parse_time_of_day(std::string_view text) {
   auto a = std::from_chars(text.data(), text.data() + 2, h);
   auto b = std::from_chars(text.data() + 3, text.data() + 5, m);
   if (a.ec != std::errc() || b.ec != std::errc() || a.ptr != text.data() + 2 ||
-      b.ptr != text.data() + 5 || h > 23 || m > 59) {
+      b.ptr != text.data() + 5 || h < 0 || h > 23 || m < 0 || m > 59) {
     return std::nullopt;
   }
   return h * 60 + m;
