@@ -3,8 +3,9 @@
 #   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
 #   tools/quickstart.sh test   install what is missing, build with ASan/UBSan and run the whole
 #                              test suite; run the threaded suites again under ThreadSanitizer;
-#                              then a Release build (as packagers build) must compile. Warnings
-#                              are errors in all three.
+#                              fuzz every parser for a bounded time; then a Release build (as
+#                              packagers build) must compile. Warnings are errors in the GCC
+#                              builds.
 set -eu
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-2}"
@@ -48,6 +49,9 @@ case "${1:-}" in
       ctest --test-dir build-asan -j "$JOBS" --output-on-failure
     # The suites that run threads of their own, under ThreadSanitizer.
     tools/tsan.sh build-tsan
+    # Every parser of outside input under libFuzzer (ASan + UBSan), a bounded slice per target
+    # (tools/fuzz.sh long runs them for longer).
+    FUZZ_SECONDS="${FUZZ_SECONDS:-10}" tools/fuzz.sh ci
     # Release is what packagers build (-O3 finds warnings -O2 does not): the programs only,
     # file by file as a user builds them.
     build build-release -DCMAKE_BUILD_TYPE=Release -DROBOCLEAN_WERROR=ON \

@@ -82,7 +82,9 @@ TEST(CrashRecovery, KillNineUnderLoadLosesNothingAndAdoptsRunningTasks) {
       if (state == "running" || state == "allocated") {
         ASSERT_FALSE(t["robot"].is_null()) << t.dump();
       }
-      if (state == "done") ASSERT_FALSE(t["finished"].is_null()) << t.dump();
+      if (state == "done") {
+        ASSERT_FALSE(t["finished"].is_null()) << t.dump();
+      }
       if (state == "running") {
         EXPECT_TRUE(robots_running.insert(t["robot"].get<int64_t>()).second)
             << "round " << round << ": robot " << t["robot"] << " holds two running tasks";
