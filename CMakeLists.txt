@@ -21,10 +21,12 @@ include(GNUInstallDirs)
 # Warnings in our own code only; errors only where we choose (CI, developers): a user's or
 # packager's compiler may know warnings ours does not.
 set(ROBOCLEAN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-qual
-    -Wimplicit-fallthrough
-    # GCC 12 reports false positives through std::expected and std::optional, and -Wrestrict
-    # ones inside std::string at -O3 (GCC bug 105329).
-    -Wno-maybe-uninitialized -Wno-restrict)
+    -Wimplicit-fallthrough)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false positives through std::expected and std::optional, and -Wrestrict
+  # ones inside std::string at -O3 (GCC bug 105329).
+  list(APPEND ROBOCLEAN_WARNINGS -Wno-maybe-uninitialized -Wno-restrict)
+endif()
 if(ROBOCLEAN_WERROR)
   list(APPEND ROBOCLEAN_WARNINGS -Werror)
 endif()

@@ -16,7 +16,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 # threaded_tests; tools/tsan.sh runs them under ThreadSanitizer. (Not robocleand_clock_test: it
 # preloads libfaketime, whose own unsynchronised reads of its offset file TSan reports.)
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
-    daemon_http_api_test
+    daemon_http_api_test neato_soak_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
     nir_ble_test nir_station_test base_test)
 

@@ -42,10 +42,11 @@ fi
 
 build=build-fuzz
 export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-$(command -v ccache || true)}"
-# A unity build: the libraries are compiled once more with clang, so CI time counts.
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_UNITY_BUILD=ON -DROBOCLEAN_FUZZ=ON -DROBOCLEAN_BUILD_TESTS=OFF \
-  -DROBOCLEAN_BUILD_BENCH=OFF >/dev/null
+# The libraries are compiled once more, with clang: a unity build at -O1 with line tables only
+# (enough for the sanitizers' stack traces), so that CI time goes to fuzzing, not compiling.
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_UNITY_BUILD=ON -DROBOCLEAN_FUZZ=ON \
+  -DROBOCLEAN_BUILD_TESTS=OFF -DROBOCLEAN_BUILD_BENCH=OFF >/dev/null
 nice -n 10 cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_targets
 [ "$mode" = build ] && exit 0
 
