@@ -383,9 +383,8 @@ void RobotAgent::adopt(TaskId task, bool was_running) {
 
 void RobotAgent::poll() {
   if (!active_) return;
-  if (poll_in_flight_) {
-    ++polls_skipped_;  // the last one has not been answered: asking again only adds a queue
-  } else {
+  // While the last poll is unanswered, asking again would only build a queue of stale polls.
+  if (!poll_in_flight_) {
     poll_in_flight_ = true;
     uint64_t seq = ++polls_sent_;
     backend_.query_status(info_.id, [this, seq, alive = alive_](Result<RobotStatus> s) {

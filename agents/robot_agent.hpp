@@ -78,7 +78,6 @@ class RobotAgent {
   RobotView view() const;
   bool available() const;
   size_t task_count() const { return tasks_.size(); }
-  uint64_t polls_skipped() const { return polls_skipped_; }
 
  private:
   struct Auction {
@@ -132,7 +131,6 @@ class RobotAgent {
   Executor::TimerId poll_timer_ = 0;
   bool poll_in_flight_ = false;  // at most one: a slow backend gets no queue of stale polls
   uint64_t polls_sent_ = 0;
-  uint64_t polls_skipped_ = 0;
 
   std::vector<TaskId> tasks_;  // execution order; tasks_[0] is the running one when running_
   std::optional<TaskId> running_;

@@ -43,19 +43,12 @@ int soak_runs() {
 class FaultSoak : public ContractNet {
  public:
   void TestBody() override {}
-  void run_once(uint64_t seed, SoakFigures& f);
-
- private:
-  uint64_t x_ = 0;
-  uint64_t next() { return (x_ = x_ * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; }
-  int below(int n) { return int(next() % uint64_t(n)); }
-
-  void run_faults(uint64_t seed, SoakFigures& f) {
+  // One seeded run; the figures add up across runs.
+  void run_once(uint64_t seed, SoakFigures& f) {
     x_ = seed * 2654435761ULL + 1;
     config_.agent.lost_run_hold = seconds(1800);
     build(below(2) == 0 ? "paper" : "recontract");
     std::set<TaskId> submitted;
-    std::set<RobotId> offline;
     const int tasks = 4 + below(10);
     int made = 0;
     for (int round = 0; round < 30; ++round) {
@@ -74,11 +67,9 @@ class FaultSoak : public ContractNet {
       switch (kind) {
         case 0:
           (void)world().set_online(r, false);
-          offline.insert(r);
           break;
         case 1:
           (void)world().set_online(r, true);
-          offline.erase(r);
           break;
         case 2:
           (void)world().fill_bin(r);
@@ -120,6 +111,11 @@ class FaultSoak : public ContractNet {
     run_checked(30000);
     check(submitted, f);
   }
+
+ private:
+  uint64_t x_ = 0;
+  uint64_t next() { return (x_ = x_ * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; }
+  int below(int n) { return int(next() % uint64_t(n)); }
 
   // Every poll is held for `secs`, then answered late with a timeout.
   void slow_backend(int secs) {
@@ -176,11 +172,6 @@ class FaultSoak : public ContractNet {
     EXPECT_LT(ex_.pending(), 64u);
   }
 };
-
-// One seeded run; the figures add up across runs.
-void FaultSoak::run_once(uint64_t seed, SoakFigures& f) {
-  run_faults(seed, f);
-}
 
 TEST(FaultSoakRuns, HoldEveryInvariant) {
   SoakFigures f;

@@ -18,21 +18,21 @@ using namespace roboclean;
 using namespace roboclean::store;
 using ::testing::HasSubstr;
 
-TimePoint at(int64_t ms) {
+TimePoint at_ms(int64_t ms) {
   return TimePoint(Duration(ms));
 }
 
-TaskRecord task(TaskId id, TaskState state = TaskState::Queued, int64_t finished_ms = 0) {
+TaskRecord stored_task(TaskId id, TaskState state = TaskState::Queued, int64_t finished_ms = 0) {
   TaskRecord r;
   r.task.id = id;
   r.task.zone = 2;
-  r.task.deadline = at(100'000 + id);
+  r.task.deadline = at_ms(100'000 + id);
   r.task.priority = 2;
   r.task.origin = TaskOrigin::Operator;
   r.task.arrival = uint64_t(id);
   r.task.state = state;
-  r.submitted = at(1000 * id);
-  if (finished_ms != 0) r.finished = at(finished_ms);
+  r.submitted = at_ms(1000 * id);
+  if (finished_ms != 0) r.finished = at_ms(finished_ms);
   r.note = "operator 127.0.0.1";
   return r;
 }
@@ -52,7 +52,7 @@ TEST(StoreTrouble, AFailedCommitIsRolledBackAndTheNextWriteWorks) {
   std::string path = dir / "state.db";
   auto s = open_sqlite_store(path);
   ASSERT_TRUE(s) << s.error().message;
-  ASSERT_TRUE((*s)->save_task(task(1), at(1), Sync::Durable));
+  ASSERT_TRUE((*s)->save_task(stored_task(1), at_ms(1), Sync::Durable));
   // A second connection plants a deferred foreign key that task 2 violates: every statement of
   // the transaction succeeds and COMMIT fails (SQLITE_CONSTRAINT), leaving the transaction open
   // unless the store rolls it back.
@@ -65,13 +65,13 @@ TEST(StoreTrouble, AFailedCommitIsRolledBackAndTheNextWriteWorks) {
       CREATE TRIGGER trap_task AFTER INSERT ON tasks WHEN NEW.id = 2
         BEGIN INSERT INTO trap VALUES(999); END;)"));
   }
-  auto failed = (*s)->save_task(task(2), at(2), Sync::Durable);
+  auto failed = (*s)->save_task(stored_task(2), at_ms(2), Sync::Durable);
   ASSERT_FALSE(failed);
   EXPECT_THAT(failed.error().message, HasSubstr("FOREIGN KEY"));
   // Nothing of task 2 is visible, not even to this connection, and the store takes writes again.
   EXPECT_EQ((*s)->task(2).value(), std::nullopt);
   EXPECT_TRUE((*s)->history(2).value().empty());
-  auto next = (*s)->save_task(task(3), at(3), Sync::Durable);
+  auto next = (*s)->save_task(stored_task(3), at_ms(3), Sync::Durable);
   ASSERT_TRUE(next) << next.error().message;
   EXPECT_EQ(ids(**s), (std::vector<TaskId>{1, 3}));
   s->reset();
@@ -93,9 +93,9 @@ TEST(StoreTrouble, AFullDatabaseRefusesWritesAsOfflineAndKeepsWhatItHad) {
   TaskId id = 0;
   Result<void> last;
   while (id < 100'000) {
-    TaskRecord t = task(++id);
+    TaskRecord t = stored_task(++id);
     t.note = std::string(2000, 'n');  // fills pages quickly
-    last = (*s)->save_task(t, at(id), Sync::Durable);
+    last = (*s)->save_task(t, at_ms(id), Sync::Durable);
     if (!last) break;
   }
   ASSERT_FALSE(last) << "the database never filled";
@@ -116,7 +116,7 @@ TEST(StoreTrouble, AFullDatabaseRefusesWritesAsOfflineAndKeepsWhatItHad) {
   s->reset();
   auto roomy = open_sqlite_store(path);
   ASSERT_TRUE(roomy) << roomy.error().message;
-  ASSERT_TRUE((*roomy)->save_task(task(id), at(id), Sync::Durable));
+  ASSERT_TRUE((*roomy)->save_task(stored_task(id), at_ms(id), Sync::Durable));
   EXPECT_EQ((*roomy)->max_task_id().value(), id);
 }
 
@@ -137,9 +137,9 @@ std::string filled_database(const roboclean::testing::TempDir& dir) {
   auto s = open_sqlite_store(path);
   EXPECT_TRUE(s) << s.error().message;
   for (TaskId id = 1; id <= 300; ++id) {
-    TaskRecord t = task(id);
+    TaskRecord t = stored_task(id);
     t.note = std::string(500, 'n');
-    EXPECT_TRUE((*s)->save_task(t, at(id), Sync::Normal));
+    EXPECT_TRUE((*s)->save_task(t, at_ms(id), Sync::Normal));
   }
   s->reset();  // the last connection's close checkpoints the WAL into the file
   EXPECT_FALSE(std::filesystem::exists(path + "-wal"));
@@ -177,13 +177,14 @@ TEST(StoreTrouble, PrunesFinishedTasksOlderThanTheCutoffButNeverTheNewest) {
     TaskState state = id % 3 == 0   ? TaskState::Cancelled
                       : id % 5 == 0 ? TaskState::Failed
                                     : TaskState::Done;
-    ASSERT_TRUE(s->save_task(task(id), at(id), Sync::Normal));  // a history of two entries
-    ASSERT_TRUE(s->save_task(task(id, state, 1000 * id), at(1000 * id), Sync::Normal));
+    ASSERT_TRUE(
+        s->save_task(stored_task(id), at_ms(id), Sync::Normal));  // a history of two entries
+    ASSERT_TRUE(s->save_task(stored_task(id, state, 1000 * id), at_ms(1000 * id), Sync::Normal));
   }
-  ASSERT_TRUE(s->save_task(task(41, TaskState::Running), at(41), Sync::Normal));
-  ASSERT_TRUE(s->save_task(task(42, TaskState::Queued), at(42), Sync::Normal));
-  ASSERT_TRUE(s->save_task(task(43, TaskState::Done, 1), at(1), Sync::Normal));
-  auto pruned = s->prune_finished(at(25'500));  // 1..25 finished before it
+  ASSERT_TRUE(s->save_task(stored_task(41, TaskState::Running), at_ms(41), Sync::Normal));
+  ASSERT_TRUE(s->save_task(stored_task(42, TaskState::Queued), at_ms(42), Sync::Normal));
+  ASSERT_TRUE(s->save_task(stored_task(43, TaskState::Done, 1), at_ms(1), Sync::Normal));
+  auto pruned = s->prune_finished(at_ms(25'500));  // 1..25 finished before it
   ASSERT_TRUE(pruned) << pruned.error().message;
   EXPECT_EQ(*pruned, 25u);
   std::vector<TaskId> left;
@@ -194,9 +195,9 @@ TEST(StoreTrouble, PrunesFinishedTasksOlderThanTheCutoffButNeverTheNewest) {
   EXPECT_EQ(s->history(26).value().size(), 2u);
   EXPECT_EQ(s->max_task_id().value(), 43);
   // Far in the future: every finished task but the newest goes; unfinished ones stay.
-  EXPECT_EQ(s->prune_finished(at(1'000'000'000)).value(), 15u);
+  EXPECT_EQ(s->prune_finished(at_ms(1'000'000'000)).value(), 15u);
   EXPECT_EQ(ids(*s), (std::vector<TaskId>{41, 42, 43}));
-  EXPECT_EQ(s->prune_finished(at(1'000'000'000)).value(), 0u);
+  EXPECT_EQ(s->prune_finished(at_ms(1'000'000'000)).value(), 0u);
 }
 
 }  // namespace

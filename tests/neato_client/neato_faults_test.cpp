@@ -17,10 +17,10 @@ using testing::FakeEnv;
 using testing::FakeTransport;
 using testing::json_response;
 
-constexpr const char* kSerial = "OPS01234-0123456789AB";
-constexpr const char* kSecret = "5EC2E7K3Y0123456789ABCDEF0123456";
+constexpr const char* kFaultsSerial = "OPS01234-0123456789AB";
+constexpr const char* kFaultsSecret = "5EC2E7K3Y0123456789ABCDEF0123456";
 
-json state(int st, int action) {
+json state_reply(int st, int action) {
   return {{"version", 1},
           {"reqId", "1"},
           {"result", "ok"},
@@ -32,9 +32,9 @@ json state(int st, int action) {
 }
 
 json robot_list(json name = "Robbie") {
-  return json::array({{{"serial", kSerial},
+  return json::array({{{"serial", kFaultsSerial},
                        {"name", name},
-                       {"secret_key", kSecret},
+                       {"secret_key", kFaultsSecret},
                        {"linked_at", "2024-01-01T00:00:00Z"},
                        {"nucleo_url", "https://nucleo.test:4443"}}});
 }
@@ -62,7 +62,7 @@ class FaultsTest : public ::testing::Test {
   NeatoBackendConfig config;
   json list = robot_list();
   std::function<Result<HttpResponse>(const std::string&)> answer = [](const std::string&) {
-    return json_response(200, state(1, 0));
+    return json_response(200, state_reply(1, 0));
   };
   std::map<std::string, int> sent;
   FakeTransport transport;
@@ -77,7 +77,7 @@ TEST_F(FaultsTest, CommandThatNeverLeftIsSentAgain) {
     if (cmd == "sendToBase" && fails-- > 0)
       return fail(Errc::Transport,
                   std::string("connect refused ") + std::string(testing::kNotSent));
-    return json_response(200, state(2, 4));
+    return json_response(200, state_reply(2, 4));
   };
   auto r = client().command(1, "sendToBase");
   ASSERT_TRUE(r) << r.error().message;
@@ -93,7 +93,7 @@ TEST_F(FaultsTest, CommandWithoutReplyIsNeverResentButSettledFromTheState) {
       started = true;
       return fail(Errc::Timeout, "POST /vendors/neato/robots/x/messages: timed out");
     }
-    return json_response(200, started ? state(2, 1) : state(1, 0));
+    return json_response(200, started ? state_reply(2, 1) : state_reply(1, 0));
   };
   auto r = client().command(1, "startCleaning");
   ASSERT_TRUE(r) << r.error().message;
@@ -109,7 +109,7 @@ TEST_F(FaultsTest, CommandThatDidNotRunFailsSoTheAgentCanTryLater) {
     sent.clear();
     answer = [&](const std::string& cmd) -> Result<HttpResponse> {
       if (cmd == "startCleaning") return json_response(status, {{"message", "down"}});
-      return json_response(200, state(1, 0));  // still idle
+      return json_response(200, state_reply(1, 0));  // still idle
     };
     auto r = client().command(1, "startCleaning");
     ASSERT_FALSE(r) << status;
@@ -121,7 +121,7 @@ TEST_F(FaultsTest, CommandThatDidNotRunFailsSoTheAgentCanTryLater) {
   // A timeout stays a timeout.
   answer = [&](const std::string& cmd) -> Result<HttpResponse> {
     if (cmd == "pauseCleaning") return fail(Errc::Timeout, "timed out");
-    return json_response(200, state(2, 1));
+    return json_response(200, state_reply(2, 1));
   };
   auto r = client().command(1, "pauseCleaning");
   ASSERT_FALSE(r);
@@ -132,11 +132,11 @@ TEST_F(FaultsTest, CommandThatDidNotRunFailsSoTheAgentCanTryLater) {
 TEST_F(FaultsTest, AcceptedCommandWithAnUnreadableStateIsASuccess) {
   answer = [&](const std::string& cmd) -> Result<HttpResponse> {
     if (cmd == "stopCleaning") {
-      json j = state(1, 0);
+      json j = state_reply(1, 0);
       j["details"] = "broken";
       return json_response(200, j);
     }
-    return json_response(200, state(1, 0));
+    return json_response(200, state_reply(1, 0));
   };
   EXPECT_TRUE(client().command(1, "stopCleaning"));
   EXPECT_EQ(sent["stopCleaning"], 1);
@@ -147,7 +147,7 @@ TEST_F(FaultsTest, UnreadableReplyToACommandIsSettledFromTheState) {
   answer = [&](const std::string& cmd) -> Result<HttpResponse> {
     if (cmd == "resumeCleaning")
       return HttpResponse{200, {{"content-type", "application/json"}}, R"({"version":1,"res)"};
-    return json_response(200, state(2, 11));
+    return json_response(200, state_reply(2, 11));
   };
   EXPECT_TRUE(client().command(1, "resumeCleaning"));
   EXPECT_EQ(sent["resumeCleaning"], 1);
@@ -174,7 +174,7 @@ TEST_F(FaultsTest, TooManyRequestsIsSentAgainAfterRetryAfter) {
       r.headers.emplace_back("retry-after", "2");
       return r;
     }
-    return json_response(200, state(2, 1));
+    return json_response(200, state_reply(2, 1));
   };
   ASSERT_TRUE(client().state(1));  // services known: no extra read
   env.sleeps.clear();
@@ -209,7 +209,7 @@ TEST_F(FaultsTest, LongRetryAfterHoldsTheRobotWithoutSleepingOrSending) {
     env.now += std::chrono::minutes(2);
   }
   answer = [](const std::string&) -> Result<HttpResponse> {
-    return json_response(200, state(1, 0));
+    return json_response(200, state_reply(1, 0));
   };
   EXPECT_TRUE(client().state(1));
 }
@@ -280,7 +280,7 @@ TEST_F(FaultsTest, NullNameInTheRobotListKeepsTheRobot) {
   auto robots = client().discover();
   ASSERT_TRUE(robots) << robots.error().message;
   ASSERT_EQ(robots->size(), 1u);
-  EXPECT_EQ(robots->front().name, kSerial);
+  EXPECT_EQ(robots->front().name, kFaultsSerial);
   // Every other field of a wrong type: the robot is skipped, nothing throws.
   for (const char* key : {"serial", "secret_key", "nucleo_url", "name"}) {
     list = robot_list();
@@ -294,14 +294,14 @@ TEST_F(FaultsTest, NullNameInTheRobotListKeepsTheRobot) {
 
 TEST_F(FaultsTest, WrongTypesInAStateReplyAreLocatedErrors) {
   answer = [&](const std::string&) -> Result<HttpResponse> {
-    json j = state(1, 0);
+    json j = state_reply(1, 0);
     j["details"]["charge"] = "full";
     return json_response(200, j);
   };
   auto r = client().state(1);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::Protocol);
-  EXPECT_NE(r.error().message.find(kSerial), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find(kFaultsSerial), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("details.charge"), std::string::npos) << r.error().message;
 }
 
@@ -317,7 +317,7 @@ TEST_F(FaultsTest, BoundariesOfWrongTypesDoNotThrow) {
           json::array({{{"name", 7}, {"type", nullptr}, {"id", 3}}, {{"name", nullptr}}, 5, "x"});
       return json_response(200, j);
     }
-    return json_response(200, state(1, 0));
+    return json_response(200, state_reply(1, 0));
   };
   transport.set_handler(
       [&, inner = transport.requests()](const HttpRequest& r) -> Result<HttpResponse> {
