@@ -7,6 +7,7 @@
 #include <random>
 #include <thread>
 
+#include "base/text.hpp"
 #include "neato_client/signing.hpp"
 
 namespace roboclean::neato {
@@ -38,10 +39,7 @@ bool is_transient(const Result<HttpResponse>& r) {
 }
 
 std::optional<Duration> parse_retry_after(std::string_view value, TimePoint now, Duration max) {
-  while (!value.empty() && (value.front() == ' ' || value.front() == '\t'))
-    value.remove_prefix(1);
-  while (!value.empty() && (value.back() == ' ' || value.back() == '\t'))
-    value.remove_suffix(1);
+  value = trim_blanks(value);
   if (value.empty()) return std::nullopt;
   max = std::max(max, Duration{0});
   if (std::all_of(value.begin(), value.end(), [](char c) { return c >= '0' && c <= '9'; })) {

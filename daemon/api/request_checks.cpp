@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "base/text.hpp"
 #include "daemon/api/safe_text.hpp"
 
 namespace roboclean::api {
@@ -13,14 +14,6 @@ namespace {
 bool iequals(std::string_view a, std::string_view b) {
   return std::ranges::equal(
       a, b, [](unsigned char x, unsigned char y) { return std::tolower(x) == std::tolower(y); });
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t'))
-    s.remove_suffix(1);
-  return s;
 }
 
 bool has_control(std::string_view s) {
@@ -75,7 +68,7 @@ std::optional<ApiReply> check_body(const httplib::Request& req, const RequestLim
   if (auto enc = req.headers.equal_range("Content-Encoding"); enc.first != enc.second) {
     for (auto it = enc.first; it != enc.second; ++it) {
       // cpp-httplib would inflate gzip or br with no cap on the result (a zip bomb).
-      if (!iequals(trim(it->second), "identity")) {
+      if (!iequals(trim_blanks(it->second), "identity")) {
         return refuse(415, "Content-Encoding: only identity is accepted");
       }
     }
@@ -90,7 +83,7 @@ std::optional<ApiReply> check_body(const httplib::Request& req, const RequestLim
     return refuse(411, "Content-Length: required (curl: -d '' for an empty body)");
   }
   if (req.has_header("Content-Length")) {
-    std::string_view text = trim(req.get_header_value("Content-Length"));
+    std::string_view text = trim_blanks(req.get_header_value("Content-Length"));
     bool digits = !text.empty() &&
                   std::ranges::all_of(text, [](unsigned char c) { return std::isdigit(c) != 0; });
     if (!digits) return refuse(400, "Content-Length: must be a decimal number");

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "base/text.hpp"
+
 namespace roboclean::nir {
 
 namespace {
@@ -57,16 +59,8 @@ Result<std::vector<Field>> split_line(std::string_view line, const std::string& 
   return out;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t'))
-    s.remove_suffix(1);
-  return s;
-}
-
 bool to_double(std::string_view s, double& out) {
-  s = trim(s);
+  s = trim_blanks(s);
   if (s.empty()) return false;
   if (s.front() == '+') s.remove_prefix(1);
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
@@ -102,20 +96,20 @@ Result<SpectraTable> parse_spectra_csv(std::string_view text, const std::string&
     pos = nl + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (trim(line).empty()) continue;
+    if (trim_blanks(line).empty()) continue;
     std::string where = fmt::format("{}:{}", path, line_no);
     auto fields = split_line(line, where);
     if (!fields) return std::unexpected(fields.error());
     if (!have_header) {
       have_header = true;
-      if (trim((*fields)[0].text) != "label") {
+      if (trim_blanks((*fields)[0].text) != "label") {
         return fail(Errc::Invalid, fmt::format("{}:1: header must start with 'label', found '{}'",
                                                where, (*fields)[0].text));
       }
       for (size_t j = 1; j < fields->size(); ++j) {
         const Field& f = (*fields)[j];
-        std::string_view w = trim(f.text);
-        if (w.ends_with("nm")) w = trim(w.substr(0, w.size() - 2));
+        std::string_view w = trim_blanks(f.text);
+        if (w.ends_with("nm")) w = trim_blanks(w.substr(0, w.size() - 2));
         double nm = 0;
         if (!to_double(w, nm)) {
           return fail(Errc::Invalid, fmt::format("{}:{}: header '{}' is not a wavelength in nm",
@@ -145,7 +139,7 @@ Result<SpectraTable> parse_spectra_csv(std::string_view text, const std::string&
                                                f.column, f.text, t.wavelengths_nm[j - 1]));
       }
     }
-    t.labels.emplace_back(trim((*fields)[0].text));
+    t.labels.emplace_back(trim_blanks((*fields)[0].text));
     t.lines.push_back(line_no);
     rows.push_back(std::move(row));
   }
