@@ -83,7 +83,8 @@ std::optional<ApiReply> check_body(const httplib::Request& req, const RequestLim
     return refuse(411, "Content-Length: required (curl: -d '' for an empty body)");
   }
   if (req.has_header("Content-Length")) {
-    std::string_view text = trim_blanks(req.get_header_value("Content-Length"));
+    const std::string value = req.get_header_value("Content-Length");  // a copy: keep it alive
+    std::string_view text = trim_blanks(value);
     bool digits = !text.empty() &&
                   std::ranges::all_of(text, [](unsigned char c) { return std::isdigit(c) != 0; });
     if (!digits) return refuse(400, "Content-Length: must be a decimal number");
