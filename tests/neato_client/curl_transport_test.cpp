@@ -54,7 +54,7 @@ class CurlEdgesTest : public ::testing::Test {
       res.set_content("{}", "application/json");
     });
     http.Post("/hang", [](const httplib::Request&, httplib::Response& res) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(700));
+      std::this_thread::sleep_for(std::chrono::milliseconds(3000));
       res.set_content("{}", "application/json");
     });
     http.Post("/drop", [](const httplib::Request&, httplib::Response& res) {
@@ -121,7 +121,9 @@ TEST_F(CurlEdgesTest, RefusedConnectionIsNotSentButTimeoutsAndDropsMayBe) {
   ASSERT_FALSE(refused.result);
   EXPECT_FALSE(refused.sent) << refused.result.error().message;
 
-  options.timeouts.total = Duration{400};  // the server takes 700 ms
+  // The server takes 3 s; 1.5 s leaves the TLS handshake time to finish even under TSan, so the
+  // request is surely sent before the timeout.
+  options.timeouts.total = Duration{1500};
   transport.reset();
   auto hang = curl().exchange({"POST", server->base_url() + "/hang", {}, "{}", "t"});
   ASSERT_FALSE(hang.result);
