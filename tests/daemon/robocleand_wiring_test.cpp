@@ -25,13 +25,6 @@ using ::testing::HasSubstr;
 using namespace roboclean::testing;
 using namespace std::chrono_literals;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class Wired : public ::testing::Test {
  protected:
   std::string token() const {
@@ -121,7 +114,7 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
 
   // The hit is also a JSON line in the logs directory, and every later hit in the same zone
   // while that task is pending makes no second task.
-  std::string lines = read_file(dir_ / "logs/allergens.jsonl");
+  std::string lines = whole_file(dir_ / "logs/allergens.jsonl");
   EXPECT_THAT(lines, HasSubstr("\"peanut_flour\"")) << lines;
   json allergen_tasks = get("/api/v1/tasks?origin=allergen");
   ASSERT_TRUE(allergen_tasks.is_array()) << allergen_tasks.dump();

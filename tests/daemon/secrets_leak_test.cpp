@@ -28,13 +28,6 @@ using ::testing::HasSubstr;
 using namespace roboclean::testing;
 using namespace std::chrono_literals;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string hex(const std::string& s, bool upper) {
   static constexpr char kLower[] = "0123456789abcdef", kUpper[] = "0123456789ABCDEF";
   const char* d = upper ? kUpper : kLower;
@@ -99,7 +92,7 @@ TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
       "[log]\nlevel = \"trace\"\n";
   DaemonProcess daemon(dir.write("roboclean.toml", config), dir.path());
   ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
-  std::string token = read_file(dir / "state/api-token");
+  std::string token = whole_file(dir / "state/api-token");
   while (!token.empty() && token.back() == '\n')
     token.pop_back();
   ASSERT_FALSE(token.empty());
@@ -153,11 +146,12 @@ TEST(Secrets, NoSecretReachesLogsApiMetricsFilesOrCrashOutput) {
   EXPECT_THAT(places["robocleand's output (stderr: the journal)"], HasSubstr(" debug "));
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir / "state")) {
     if (entry.is_regular_file() && entry.path().filename() != "api-token")
-      places[entry.path().string()] = read_file(entry.path().string());
+      places[entry.path().string()] = whole_file(entry.path().string());
   }
   if (std::filesystem::exists(dir / "logs")) {
     for (const auto& entry : std::filesystem::recursive_directory_iterator(dir / "logs"))
-      if (entry.is_regular_file()) places[entry.path().string()] = read_file(entry.path().string());
+      if (entry.is_regular_file())
+        places[entry.path().string()] = whole_file(entry.path().string());
   }
   ASSERT_GE(places.size(), 8u);  // the pages, the output, the database at least
   size_t checked = 0;
