@@ -61,7 +61,7 @@ class Dashboard : public ::testing::Test {
 };
 
 TEST_F(Dashboard, ShowsTheFleetGoesLiveAndAddsASpokenTaskWithTheToken) {
-  auto static_files = unix_client(dir_ / "api.sock")->Get("/app.js");
+  auto static_files = unix_client(dir_ / "api.sock")->Get("/js/main.js");
   ASSERT_TRUE(static_files);
   EXPECT_EQ(static_files->status, 200);
   EXPECT_THAT(static_files->get_header_value("Content-Security-Policy"),
