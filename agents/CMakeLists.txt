@@ -6,11 +6,13 @@ roboclean_component(agents DIR agents PURE
     estimates.cpp
     allocator_agent.cpp
     bid_strategy.cpp
+    deadline_risk.cpp
     factory_map.cpp
     grid.cpp
     in_process_bus.cpp
     pathfinding.cpp
     robot_agent.cpp
+    robot_agent_commands.cpp
     robot_status.cpp
     task.cpp
     zone.cpp

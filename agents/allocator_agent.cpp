@@ -394,6 +394,42 @@ Result<void> AllocatorAgent::cancel(TaskId id) {
   return {};
 }
 
+Result<TaskRecord> AllocatorAgent::update_task(TaskId id, std::optional<int32_t> priority,
+                                               std::optional<TimePoint> deadline) {
+  auto it = tasks_.find(id);
+  if (it == tasks_.end()) return fail(Errc::NotFound, fmt::format("task {}: no such task", id));
+  TaskRecord& r = it->second;
+  switch (r.task.state) {
+    case TaskState::Queued:
+    case TaskState::Allocated:
+      break;
+    case TaskState::Announced:
+      return fail(Errc::Rejected,
+                  fmt::format("task {}: its auction is open; try again in a moment", id));
+    default:
+      return fail(Errc::Rejected, fmt::format("task {}: already {}; only a task that has not "
+                                              "started can be changed",
+                                              id, to_string(r.task.state)));
+  }
+  if (r.task.state == TaskState::Allocated && r.robot) {
+    RobotAgent* a = agent(*r.robot);
+    if (a != nullptr && !a->release(id)) {
+      return fail(Errc::Rejected, fmt::format("task {}: robot {} is starting it", id, *r.robot));
+    }
+    robot_changed(*r.robot);
+    r.robot.reset();
+  }
+  // The queue is ordered by priority and deadline: out before the change, in after it.
+  queue_.erase(id);
+  parked_.erase(id);
+  if (priority) r.task.priority = *priority;
+  if (deadline) r.task.deadline = *deadline;
+  set_state(r, TaskState::Queued);
+  rearm_reauctions();
+  enqueue(id);
+  return r;
+}
+
 void AllocatorAgent::forget(TaskId id) {
   auto it = tasks_.find(id);
   if (it == tasks_.end() || !is_final(it->second.task.state)) return;
@@ -456,6 +492,18 @@ std::vector<RobotView> AllocatorAgent::robots() const {
   for (const auto& [id, a] : agents_)
     out.push_back(a->view());
   return out;
+}
+
+void AllocatorAgent::command_robot(RobotId robot, RobotCommand command, const std::string& actor,
+                                   std::function<void(Result<void>)> done) {
+  RobotAgent* a = agent(robot);
+  if (a == nullptr) {
+    executor_.post([robot, done = std::move(done)] {
+      done(fail(Errc::NotFound, fmt::format("robot {}: no such robot", robot)));
+    });
+    return;
+  }
+  a->command(command, actor, std::move(done));
 }
 
 std::vector<Zone> AllocatorAgent::zones() const {

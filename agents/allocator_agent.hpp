@@ -55,6 +55,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Result<TaskRecord> submit(const TaskRequest& request) override;
   Result<TaskRecord> restore(const TaskRecord& saved) override;
   Result<void> cancel(TaskId id) override;
+  Result<TaskRecord> update_task(TaskId id, std::optional<int32_t> priority,
+                                 std::optional<TimePoint> deadline) override;
   void forget(TaskId id) override;
   std::vector<TaskRecord> tasks() const override;
   std::optional<TaskRecord> task(TaskId id) const override;
@@ -62,6 +64,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::vector<Zone> zones() const override;
   Result<void> add_zone(const Zone& zone) override;
   Result<void> remove_zone(ZoneId id) override;
+  void command_robot(RobotId robot, RobotCommand command, const std::string& actor,
+                     std::function<void(Result<void>)> done) override;
   std::vector<AuctionRecord> recent_auctions(size_t limit) const override;
   void add_observer(FleetObserver* observer) override;
   void remove_observer(FleetObserver* observer) override;

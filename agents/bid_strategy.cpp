@@ -4,18 +4,10 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace roboclean {
 namespace {
-
-class PaperStrategy final : public BidStrategy {
- public:
-  std::string_view name() const override { return "paper"; }
-  std::optional<double> bid(const BidContext& c) const override {
-    if (!c.available) return std::nullopt;
-    return double(c.estimate.move + c.estimate.clean) * double(c.queue->size());
-  }
-};
 
 // Walks the robot's plan: every zone is a trip out from the base, a sweep and a trip back; the
 // robot recharges on the base before a trip its battery could not finish.
@@ -29,8 +21,11 @@ class Planner {
   }
   // Returns the step at which the zone is clean.
   int64_t trip(int64_t out, int64_t clean, int64_t back, int64_t already_done = 0) {
-    double need = battery_.drain_per_travel_step * double(out + back) +
-                  battery_.drain_per_clean_step * double(clean);
+    double travel = battery_.drain_per_travel_step * double(out + back);
+    double need = travel + battery_.drain_per_clean_step * double(clean);
+    if (already_done == 0 && need > 100.0 - battery_.reserve && travel < 100.0 - battery_.reserve) {
+      return trip_in_legs(out, clean, back, travel);
+    }
     if (already_done == 0 && charge_ - need < battery_.reserve) {
       double target = std::min(100.0, battery_.reserve + need);
       time_ += int64_t((target - charge_) / battery_.charge_per_step) + 1;
@@ -48,9 +43,51 @@ class Planner {
   int64_t now() const { return time_; }
 
  private:
+  // A zone no full charge covers: clean until the reserve, home, charge full, back to where it
+  // stopped; every extra leg costs the trip out and back and a full charge.
+  int64_t trip_in_legs(int64_t out, int64_t clean, int64_t back, double travel) {
+    const double usable = 100.0 - battery_.reserve;
+    const double per_leg = usable - travel;  // cleaning a full leg can do
+    const double full_charge_steps = usable / battery_.charge_per_step;
+    double sweeping = battery_.drain_per_clean_step * double(clean);
+    double first = std::max(0.0, charge_ - battery_.reserve - travel);
+    if (first < 0.25 * per_leg) {  // not worth starting: charge first
+      time_ += int64_t((100.0 - charge_) / battery_.charge_per_step) + 1;
+      charge_ = 100.0;
+      first = per_leg;
+    }
+    double rest = std::max(0.0, sweeping - first);
+    int64_t extra = int64_t(std::ceil(rest / per_leg));
+    time_ += out + clean + extra * (out + back + int64_t(full_charge_steps));
+    int64_t finished = time_;
+    time_ += back;
+    double last = extra > 0 ? rest - double(extra - 1) * per_leg : sweeping;
+    charge_ = std::max(0.0, (extra > 0 ? 100.0 : charge_) - travel - last);
+    return finished;
+  }
+
   const BatteryModel& battery_;
   double charge_;
   int64_t time_ = 0;
+};
+
+// What a zone too big for one charge adds to its CleanTime even from a full battery: the trips
+// home and back and the charges between its legs (0 for a zone one charge covers).
+int64_t charging_between_legs(const BidContext& c, int64_t out, int64_t clean, int64_t back) {
+  BidContext full = c;
+  full.charge = 100.0;
+  return Planner(full).trip(out, clean, back) - (out + clean);
+}
+
+// The paper's bid, with CleanTime counting the charges a zone bigger than one charge needs.
+class PaperStrategy final : public BidStrategy {
+ public:
+  std::string_view name() const override { return "paper"; }
+  std::optional<double> bid(const BidContext& c) const override {
+    if (!c.available) return std::nullopt;
+    int64_t legs = charging_between_legs(c, c.out, c.estimate.clean, c.out);
+    return double(c.estimate.move + c.estimate.clean + legs) * double(c.queue->size());
+  }
 };
 
 // The finer estimates when the backend has them, else the paper's.

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "agents/robot_status.hpp"
@@ -37,14 +39,36 @@ struct TaskRecord {
 
 enum class AgentState : uint8_t { Allocated, Unallocated };
 
+// What an operator can tell one robot to do (docs/operating.md says what each one means).
+enum class RobotCommand : uint8_t {
+  Pause,            // the run halts where the robot is and stays its own
+  Resume,           // a paused run goes on
+  Stop,             // the run ends; its task goes back; the robot waits where it is
+  SendToBase,       // the run ends; its task goes back; the robot drives home
+  FindMe,           // the robot beeps
+  OutOfService,     // all its tasks go back; it goes home and takes no work
+  ReturnToService,  // it takes work again
+  BinEmptied,       // someone emptied its dust bin: the bin-full alert is cleared
+};
+
+const char* to_string(RobotCommand command);
+std::optional<RobotCommand> robot_command_from(std::string_view name);
+
+enum class ErrorSource : uint8_t { None, Poll, Command };
+
 struct RobotView {
   RobotId id = 0;
   std::string name;
   std::string model;
   AgentState agent = AgentState::Unallocated;
   std::optional<RobotStatus> status;  // last polled state; nullopt when never reached
-  std::string last_error;             // why the last poll or command failed
-  std::vector<TaskId> tasks;          // in execution order; the first may be running
+  bool online = false;                // the agent hears from the robot (AgentState::Allocated)
+  bool in_service = true;             // false: taken out of service by an operator
+  bool held = false;                  // stopped by an operator: no new work until sent home
+  std::string last_error;             // why the last poll or command failed; cleared on recovery
+  ErrorSource last_error_source = ErrorSource::None;
+  std::optional<TimePoint> last_error_at;
+  std::vector<TaskId> tasks;  // in execution order; the first may be running
   std::optional<TaskId> running;
   bool checking = false;  // what the robot does is being checked (a restart, a lost link)
 };
@@ -86,6 +110,10 @@ class FleetControl {
   /// running stays with its robot until that robot's state has been checked (adopted when it is
   /// still cleaning the zone, re-queued otherwise); the rest are queued again.
   virtual Result<TaskRecord> restore(const TaskRecord& saved) = 0;
+  /// Changes the priority and/or deadline of a task that has not started; it is auctioned
+  /// again. Fails with Errc::Rejected once it runs (or while its auction is open, for a moment).
+  virtual Result<TaskRecord> update_task(TaskId id, std::optional<int32_t> priority,
+                                         std::optional<TimePoint> deadline) = 0;
   /// Cancels a task; a robot running it is stopped and sent home.
   virtual Result<void> cancel(TaskId id) = 0;
   /// Drops a finished task from memory (it has been stored); unfinished tasks stay.
@@ -98,6 +126,10 @@ class FleetControl {
   virtual Result<void> add_zone(const Zone& zone) = 0;
   /// Removes a zone; fails with Errc::Rejected while unfinished tasks use it.
   virtual Result<void> remove_zone(ZoneId id) = 0;
+  /// Tells a robot what to do; @p done runs on the executor with the outcome (a robot that is
+  /// unknown fails with Errc::NotFound at once). @p actor is who asked, for the record.
+  virtual void command_robot(RobotId robot, RobotCommand command, const std::string& actor,
+                             std::function<void(Result<void>)> done) = 0;
   /// The most recent auctions, newest last.
   virtual std::vector<AuctionRecord> recent_auctions(size_t limit) const = 0;
   virtual void add_observer(FleetObserver* observer) = 0;

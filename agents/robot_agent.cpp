@@ -6,20 +6,6 @@
 #include <iterator>
 
 namespace roboclean {
-namespace {
-
-bool cleaning(const RobotStatus& s) {
-  return s.state == RobotState::Busy &&
-         (s.action == RobotAction::MapCleaning || s.action == RobotAction::HouseCleaning ||
-          s.action == RobotAction::SpotCleaning || s.action == RobotAction::SuspendedCleaning);
-}
-
-// In the middle of a run: cleaning, or paused in it (a paused robot resumes where it stopped).
-bool in_a_run(const RobotStatus& s) {
-  return cleaning(s) || s.state == RobotState::Paused;
-}
-
-}  // namespace
 
 RobotAgent::RobotAgent(RobotInfo info, Executor& executor, RobotBackend& backend, Bus& bus,
                        const BidStrategy& strategy, const AgentConfig& config, AgentHost& host)
@@ -49,8 +35,8 @@ void RobotAgent::activate() {
 }
 
 bool RobotAgent::available() const {
-  return state_ == AgentState::Allocated && status_ && is_serviceable(*status_) &&
-         status_->error.empty() && status_->alert != kAlertBinFull;
+  return state_ == AgentState::Allocated && !out_of_service_ && !held_ && status_ &&
+         is_serviceable(*status_) && status_->error.empty() && status_->alert != kAlertBinFull;
 }
 
 RobotView RobotAgent::view() const {
@@ -60,7 +46,12 @@ RobotView RobotAgent::view() const {
   v.model = info_.model;
   v.agent = state_;
   v.status = status_;
+  v.online = state_ == AgentState::Allocated;
+  v.in_service = !out_of_service_;
+  v.held = held_;
   v.last_error = last_error_;
+  v.last_error_source = error_source_;
+  if (error_source_ != ErrorSource::None) v.last_error_at = error_at_;
   v.tasks = tasks_;
   v.running = running_;
   v.checking = checking_;
@@ -153,7 +144,10 @@ void RobotAgent::on_cfp(const Message& m) {
   if (zone == nullptr) {
     reply.reason = "unknown task or zone";
   } else if (!available()) {
-    reply.reason = state_ == AgentState::Unallocated ? "robot offline" : "robot unavailable";
+    reply.reason = state_ == AgentState::Unallocated ? "robot offline"
+                   : out_of_service_                 ? "robot out of service"
+                   : held_                           ? "robot held by an operator"
+                                                     : "robot unavailable";
   } else if (auto estimate = backend_.estimate(info_.id, *zone); !estimate) {
     reply.reason = estimate.error().message;
   } else {
@@ -400,7 +394,7 @@ void RobotAgent::poll() {
 
 void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   if (!result) {
-    last_error_ = result.error().message;
+    set_error(ErrorSource::Poll, result.error().message);
     bool definite = result.error().code == Errc::Offline || result.error().code == Errc::NotFound;
     // An adopted robot that does not answer is offline too: what it had not begun goes back.
     bool holds_more = checking_ && tasks_.size() > 1;
@@ -411,6 +405,8 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
     return;
   }
   failed_polls_ = 0;
+  clear_error(ErrorSource::Poll);
+  if (held_ && result->docked) held_ = false;  // recalled by an operator, and home now
   bool was_available = available();
   bool changed = !status_ || status_->state != result->state || status_->action != result->action ||
                  status_->charge != result->charge || status_->docked != result->docked ||
@@ -418,7 +414,7 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   status_ = std::move(*result);
   if (state_ == AgentState::Unallocated) {
     state_ = AgentState::Allocated;
-    last_error_.clear();
+    clear_error(ErrorSource::Command);
     bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
     changed = true;
   }
@@ -429,7 +425,7 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
     check_running(*status_);
   }
   if (stop_owed_ && !command_in_flight_ && !running_ && !maybe_started_) {
-    if (in_a_run(*status_)) {
+    if (is_in_a_run(*status_)) {
       stop_robot();
     } else {
       stop_owed_ = false;
@@ -449,7 +445,7 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
 
 void RobotAgent::check_running(const RobotStatus& s) {
   if (!running_ || command_in_flight_) return;
-  if (cleaning(s)) {
+  if (is_cleaning(s)) {
     run_seen_busy_ = true;
     return;
   }
@@ -492,7 +488,7 @@ void RobotAgent::reconcile(const RobotStatus& s) {
   checking_ = false;
   executor_.cancel(hold_timer_);
   std::optional<TaskId> match;
-  if (in_a_run(s)) {
+  if (is_in_a_run(s)) {
     if (s.zone) {
       match = task_on_zone(*s.zone);
     } else {
@@ -588,10 +584,11 @@ void RobotAgent::try_start() {
       run_started_ = executor_.steady_now();
       run_seen_busy_ = false;
       if (status_) status_->alert.clear();  // the last run's alert no longer applies
+      clear_error(ErrorSource::Command);
       host_.task_started(task, info_.id);
       return;
     }
-    last_error_ = r.error().message;
+    set_error(ErrorSource::Command, r.error().message);
     switch (r.error().code) {
       case Errc::Timeout:
       case Errc::Transport:

@@ -75,6 +75,10 @@ class RobotAgent {
   // still cleaning that zone → it stays running here; otherwise it is re-queued.
   void adopt(TaskId task, bool was_running);
 
+  // An operator's command (FleetControl::command_robot); @p done runs on the executor.
+  void command(RobotCommand command, const std::string& actor,
+               std::function<void(Result<void>)> done);
+
   RobotView view() const;
   bool available() const;
   size_t task_count() const { return tasks_.size(); }
@@ -109,6 +113,9 @@ class RobotAgent {
   void finish_running(bool done, const std::string& reason);
   void hand_back_all(const std::string& reason);
   void go_offline(const std::string& reason);
+  void stop_where_it_is(std::function<void(Result<void>)> done);
+  void set_error(ErrorSource source, std::string message);
+  void clear_error(ErrorSource source);
   void report_to_manager(TaskId task, bool done, const std::string& reason);
   void insert_task(TaskId task);
   BidContext bid_context(const Task& task, Estimate estimate);
@@ -127,6 +134,10 @@ class RobotAgent {
   bool active_ = false;
   std::optional<RobotStatus> status_;
   std::string last_error_;
+  ErrorSource error_source_ = ErrorSource::None;
+  TimePoint error_at_{};
+  bool out_of_service_ = false;  // an operator took it out: no work until returned
+  bool held_ = false;            // an operator stopped or recalled it: no work until docked
   int32_t failed_polls_ = 0;
   Executor::TimerId poll_timer_ = 0;
   bool poll_in_flight_ = false;  // at most one: a slow backend gets no queue of stale polls

@@ -42,6 +42,10 @@ class RobotBackend {
   virtual void pause(RobotId robot, CommandCallback done) = 0;
   virtual void resume(RobotId robot, CommandCallback done) = 0;
   virtual void send_to_base(RobotId robot, CommandCallback done) = 0;
+  /// Makes the robot beep so that people can find it (Neato findMe).
+  virtual void find_me(RobotId robot, CommandCallback done) = 0;
+  /// Someone emptied the robot's dust bin: clears the bin-full alert (Neato dismissCurrentAlert).
+  virtual void bin_emptied(RobotId robot, CommandCallback done) = 0;
 
   /// The paper's MoveTime and CleanTime for @p robot and @p zone, in steps. Synchronous: it is
   /// computed from the factory map, not asked of the robot.

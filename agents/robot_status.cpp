@@ -24,4 +24,14 @@ bool is_serviceable(const RobotStatus& status) {
          status.state == RobotState::Paused;
 }
 
+bool is_cleaning(const RobotStatus& s) {
+  return s.state == RobotState::Busy &&
+         (s.action == RobotAction::MapCleaning || s.action == RobotAction::HouseCleaning ||
+          s.action == RobotAction::SpotCleaning || s.action == RobotAction::SuspendedCleaning);
+}
+
+bool is_in_a_run(const RobotStatus& s) {
+  return is_cleaning(s) || s.state == RobotState::Paused;
+}
+
 }  // namespace roboclean

@@ -67,5 +67,9 @@ const char* to_string(RobotState state);
 const char* to_string(RobotAction action);
 // True when a robot in this state can take new work now or after finishing its current run.
 bool is_serviceable(const RobotStatus& status);
+// Busy with a clean (house, map, spot, or suspended to recharge mid-run).
+bool is_cleaning(const RobotStatus& status);
+// In the middle of a run: cleaning, or paused in it (a paused robot resumes where it stopped).
+bool is_in_a_run(const RobotStatus& status);
 
 }  // namespace roboclean

@@ -116,6 +116,11 @@ void NeatoBackend::find_me(RobotId robot, CommandCallback done) {
   run<Result<void>>(robot, std::move(done), [this, robot] { return client_->find_me(robot); });
 }
 
+void NeatoBackend::bin_emptied(RobotId robot, CommandCallback done) {
+  run<Result<void>>(robot, std::move(done),
+                    [this, robot] { return client_->dismiss_current_alert(robot); });
+}
+
 Result<Estimate> NeatoBackend::estimate(RobotId robot, const Zone& zone) {
   if (!estimator_)
     return fail(Errc::Unsupported, "estimates need the factory map in the neato config");

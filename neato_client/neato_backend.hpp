@@ -36,9 +36,11 @@ class NeatoBackend final : public RobotBackend {
   void pause(RobotId robot, CommandCallback done) override;
   void resume(RobotId robot, CommandCallback done) override;
   void send_to_base(RobotId robot, CommandCallback done) override;
+  void find_me(RobotId robot, CommandCallback done) override;
+  // A Botvac notices an emptied bin itself; what remains is its alert: dismissCurrentAlert.
+  void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
 
-  void find_me(RobotId robot, CommandCallback done);
   NeatoClient& client() { return *client_; }
   // Transport counters when the backend owns a CurlTransport (zeros otherwise).
   TransportStats transport_stats() const;

@@ -228,6 +228,12 @@ Result<void> NeatoClient::find_me(RobotId robot) {
   return {};
 }
 
+Result<void> NeatoClient::dismiss_current_alert(RobotId robot) {
+  auto reply = message(robot, "dismissCurrentAlert");
+  if (!reply) return std::unexpected(reply.error());
+  return {};
+}
+
 Result<json> NeatoClient::get_map_boundaries(RobotId robot, const std::string& map_id) {
   auto reply = message(robot, "getMapBoundaries", json{{"mapId", map_id}});
   if (!reply) return std::unexpected(reply.error());

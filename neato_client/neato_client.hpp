@@ -42,6 +42,7 @@ class NeatoClient {
   /// startCleaning (whole floor), stopCleaning, pauseCleaning, resumeCleaning, sendToBase.
   Result<NeatoState> command(RobotId robot, std::string_view cmd);
   Result<void> find_me(RobotId robot);
+  Result<void> dismiss_current_alert(RobotId robot);
   Result<nlohmann::json> get_map_boundaries(RobotId robot, const std::string& map_id);
   Result<nlohmann::json> set_map_boundaries(RobotId robot, const std::string& map_id,
                                             const nlohmann::json& boundaries);

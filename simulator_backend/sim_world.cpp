@@ -8,6 +8,8 @@
 namespace roboclean::sim {
 namespace {
 
+constexpr int64_t kBeepSteps = 10;
+
 // splitmix64: small, seedable and the same on every platform.
 uint64_t next_random(uint64_t& state) {
   uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
@@ -34,6 +36,8 @@ const char* to_string(SimWorld::Phase phase) {
       return "cleaning";
     case SimWorld::Phase::ToBase:
       return "to base";
+    case SimWorld::Phase::Recharging:
+      return "recharging";
   }
   return "?";
 }
@@ -45,6 +49,7 @@ SimWorld::SimWorld(FactoryMap map, SimulatorConfig config)
       routes_(map_.grid),
       dirt_(map_.grid.cell_count(), 0.0),
       dirt_material_(map_.grid.cell_count(), 0),
+      cleaned_at_(map_.grid.cell_count(), -1),
       rng_state_(config.seed) {
   const auto& bases = map_.grid.bases();
   robots_.resize(bases.size());
@@ -88,6 +93,10 @@ void SimWorld::step_robot(Robot& r) {
     case Phase::Docked:
       r.charge = std::min(100.0, r.charge + config_.charge_per_step);
       return;
+    case Phase::Recharging:
+      r.charge = std::min(100.0, r.charge + config_.charge_per_step);
+      if (r.charge >= 100.0) resume_after_charge(r);
+      return;
     case Phase::Stopped:
       return;
     case Phase::ToZone:
@@ -111,14 +120,48 @@ void SimWorld::step_robot(Robot& r) {
     case Phase::ToBase:
       walk(r);
       if (r.route_next >= r.route.size()) {
-        r.phase = Phase::Docked;
+        r.phase = r.leg_home ? Phase::Recharging : Phase::Docked;
+        r.leg_home = false;
         r.route.clear();
       }
       return;  // a low battery on the way home changes nothing
   }
   if ((r.phase == Phase::ToZone || r.phase == Phase::Cleaning) && r.charge <= config_.low_battery) {
-    ++r.stats.runs_aborted;
-    head_home(r, kRunIncomplete);
+    if (r.in_legs && r.phase == Phase::Cleaning) {
+      head_home_to_recharge(r);
+    } else {
+      ++r.stats.runs_aborted;
+      head_home(r, kRunIncomplete);
+    }
+  }
+}
+
+// Like a Botvac D7 on a house clean: home on the reserve, charge, then back to the next cell
+// of the sweep that is not clean yet.
+void SimWorld::head_home_to_recharge(Robot& r) {
+  ++r.stats.recharges;
+  r.clean_progress = 0;  // the cell it was on is cleaned again from the start
+  auto path = route(r.pos, r.base);
+  r.route = path ? std::move(*path) : std::vector<Cell>{};
+  r.route_next = 0;
+  r.leg_home = !r.route.empty();
+  r.phase = r.route.empty() ? Phase::Recharging : Phase::ToBase;
+}
+
+void SimWorld::resume_after_charge(Robot& r) {
+  if (r.sweep_next >= r.sweep.size()) {
+    ++r.stats.runs_completed;
+    head_home(r, kRunCompleted);
+    return;
+  }
+  ++r.legs;
+  auto path = route(r.pos, r.sweep[r.sweep_next]);
+  r.route = path ? std::move(*path) : std::vector<Cell>{};
+  r.route_next = 0;
+  r.phase = Phase::ToZone;
+  if (r.route.empty()) {
+    r.phase = Phase::Cleaning;
+    begin_cell(r);
   }
 }
 
@@ -152,6 +195,7 @@ void SimWorld::finish_cell(Robot& r) {
   }
   dirt_[i] = 0.0;
   dirt_material_[i] = 0;
+  cleaned_at_[i] = steps_;
   r.bin += picked;
   ++r.stats.cleaned_cells;
   ++r.sweep_next;
@@ -185,6 +229,8 @@ void SimWorld::finish_cell(Robot& r) {
 
 void SimWorld::head_home(Robot& r, const char* alert) {
   r.alert = alert;
+  r.in_legs = false;
+  r.leg_home = false;
   r.zone.reset();
   r.sweep.clear();
   r.sweep_next = 0;
@@ -223,18 +269,30 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
     return fail(Errc::Invalid, fmt::format("robot {}: zone {} cannot be reached from {}", id,
                                            zone.id, to_string(robot.pos)));
   }
-  // Refuse a zone the battery cannot finish: out, sweep and back home must leave the charge above
-  // the low-battery level (where the robot would abandon the run) by the start reserve.
+  // Out, sweep and back home must leave the charge above the low-battery level (where the robot
+  // heads home) by the start reserve. A zone that no full charge covers is cleaned in legs; it
+  // needs enough for the way there and back and a first stretch of cleaning.
   auto sweep = sweep_order(map_.grid, zone.rect);
   auto back = estimator_.base_to_zone(size_t(id - 1), zone.rect);
-  double need = config_.drain_per_travel_step * double(path->size() + size_t(back.value_or(0))) +
-                config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size()) +
-                config_.low_battery + config_.start_reserve;
-  if (robot.charge < need) {
+  double travel = config_.drain_per_travel_step * double(path->size() + size_t(back.value_or(0)));
+  double sweeping =
+      config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size());
+  double reserve = config_.low_battery + config_.start_reserve;
+  bool in_legs = travel + sweeping + reserve > 100.0;
+  double need =
+      in_legs ? travel + reserve + config_.first_leg_share * sweeping : travel + sweeping + reserve;
+  if (in_legs && travel + reserve >= 100.0) {
+    return fail(Errc::Invalid,
+                fmt::format("robot {}: zone {} is too far for one charge", id, zone.id));
+  }
+  if (robot.charge < std::min(need, 100.0 - config_.start_reserve)) {
     return fail(Errc::Rejected, fmt::format("robot {}: battery {:.0f}% is too low for zone {} "
                                             "(needs {:.0f}%)",
                                             id, robot.charge, zone.id, need));
   }
+  robot.in_legs = in_legs;
+  robot.leg_home = false;
+  robot.legs = 1;
   robot.zone = zone;
   robot.sweep = std::move(sweep);
   robot.sweep_next = 0;
@@ -254,8 +312,16 @@ Result<void> SimWorld::stop(RobotId id) {
   auto r = reachable(id);
   if (!r) return std::unexpected(r.error());
   Robot& robot = **r;
-  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning) ++robot.stats.runs_aborted;
-  if (robot.phase != Phase::Docked) {
+  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning || robot.in_legs)
+    ++robot.stats.runs_aborted;
+  robot.in_legs = false;
+  robot.leg_home = false;
+  if (robot.phase == Phase::Recharging) {
+    robot.phase = Phase::Docked;  // it is on its base already
+    robot.alert = kRunIncomplete;
+    robot.zone.reset();
+    robot.sweep.clear();
+  } else if (robot.phase != Phase::Docked) {
     robot.phase = Phase::Stopped;
     if (robot.zone) robot.alert = kRunIncomplete;
     robot.zone.reset();
@@ -289,10 +355,11 @@ Result<void> SimWorld::send_to_base(RobotId id) {
   auto r = reachable(id);
   if (!r) return std::unexpected(r.error());
   Robot& robot = **r;
-  if (robot.phase == Phase::Docked) {
+  if (robot.phase == Phase::Docked || robot.phase == Phase::Recharging) {
     return fail(Errc::Rejected, fmt::format("robot {}: already on its base", id));
   }
-  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning) ++robot.stats.runs_aborted;
+  if (robot.phase == Phase::ToZone || robot.phase == Phase::Cleaning || robot.in_legs)
+    ++robot.stats.runs_aborted;
   head_home(robot, robot.zone ? kRunIncomplete : "");
   return {};
 }
@@ -303,7 +370,7 @@ Result<RobotStatus> SimWorld::status(RobotId id) const {
   if (!r->online) return fail(Errc::Offline, fmt::format("robot {}: offline", id));
   RobotStatus s;
   s.charge = int32_t(std::lround(std::clamp(r->charge, 0.0, 100.0)));
-  s.docked = r->phase == Phase::Docked;
+  s.docked = r->phase == Phase::Docked || r->phase == Phase::Recharging;
   s.charging = s.docked && r->charge < 100.0;
   s.alert = r->alert;
   if (r->zone) s.zone = r->zone->id;
@@ -319,7 +386,11 @@ Result<RobotStatus> SimWorld::status(RobotId id) const {
       break;
     case Phase::ToBase:
       s.state = RobotState::Busy;
-      s.action = RobotAction::Docking;
+      s.action = r->leg_home ? RobotAction::SuspendedCleaning : RobotAction::Docking;
+      break;
+    case Phase::Recharging:
+      s.state = RobotState::Busy;
+      s.action = RobotAction::SuspendedCleaning;  // what a Botvac reports while it recharges
       break;
   }
   if (r->paused) s.state = RobotState::Paused;
@@ -356,6 +427,34 @@ Result<void> SimWorld::set_charge(RobotId id, double percent) {
   if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
   r->charge = std::clamp(percent, 0.0, 100.0);
   return {};
+}
+
+Result<void> SimWorld::find_me(RobotId id) {
+  auto r = reachable(id);
+  if (!r) return std::unexpected(r.error());
+  (*r)->beep_until = steps_ + kBeepSteps;
+  return {};
+}
+
+std::vector<Cell> SimWorld::route_ahead(RobotId id, size_t max_cells) const {
+  std::vector<Cell> out;
+  const Robot* r = find(id);
+  if (r == nullptr) return out;
+  for (size_t i = r->route_next; i < r->route.size() && out.size() < max_cells; ++i)
+    out.push_back(r->route[i]);
+  for (size_t i = r->sweep_next; i < r->sweep.size() && out.size() < max_cells; ++i)
+    out.push_back(r->sweep[i]);
+  return out;
+}
+
+int32_t SimWorld::legs(RobotId id) const {
+  const Robot* r = find(id);
+  return r != nullptr ? r->legs : 0;
+}
+
+bool SimWorld::beeping(RobotId id) const {
+  const Robot* r = find(id);
+  return r != nullptr && steps_ < r->beep_until;
 }
 
 Result<void> SimWorld::fill_bin(RobotId id) {

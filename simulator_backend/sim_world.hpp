@@ -32,6 +32,7 @@ struct RobotStats {
   int64_t busy_steps = 0;  // travelling or cleaning
   int64_t runs_completed = 0;
   int64_t runs_aborted = 0;
+  int64_t recharges = 0;  // mid-run trips home to recharge
 };
 
 struct CleanedCell {
@@ -44,7 +45,8 @@ struct CleanedCell {
 
 class SimWorld {
  public:
-  enum class Phase : uint8_t { Docked, Stopped, ToZone, Cleaning, ToBase };
+  // Recharging: docked in the middle of a run too big for one charge; it resumes when full.
+  enum class Phase : uint8_t { Docked, Stopped, ToZone, Cleaning, ToBase, Recharging };
 
   SimWorld(FactoryMap map, SimulatorConfig config);
 
@@ -63,6 +65,7 @@ class SimWorld {
   Result<void> pause(RobotId robot);
   Result<void> resume(RobotId robot);
   Result<void> send_to_base(RobotId robot);
+  Result<void> find_me(RobotId robot);  // beeps for a few steps (the floor view shows it)
   Result<RobotStatus> status(RobotId robot) const;
   Result<Estimate> estimate(RobotId robot, const Zone& zone);
   // Computes a zone's route tables now rather than on its first use (part of loading the zones).
@@ -84,8 +87,15 @@ class SimWorld {
   std::optional<ZoneId> zone(RobotId robot) const;  // of the current or last run
   double charge(RobotId robot) const;
   double bin_level(RobotId robot) const;
+  int32_t legs(RobotId robot) const;  // legs begun in the current or last run
+  bool beeping(RobotId robot) const;
   const RobotStats& stats(RobotId robot) const;
   double dirt_at(Cell c) const { return dirt_[map_.grid.index(c)]; }
+  double dirt_at(size_t index) const { return dirt_[index]; }
+  MaterialId material_at(size_t index) const { return dirt_material_[index]; }
+  // The step a cell was last cleaned at (-1: never).
+  int64_t cleaned_at(size_t index) const { return cleaned_at_[index]; }
+  std::vector<Cell> route_ahead(RobotId robot, size_t max_cells) const;
 
   void on_cell_cleaned(std::function<void(const CleanedCell&)> listener) {
     cell_listener_ = std::move(listener);
@@ -101,7 +111,11 @@ class SimWorld {
     bool online = true;
     bool paused = false;
     bool out_of_service = false;
+    int64_t beep_until = 0;  // step
     Phase phase = Phase::Docked;
+    bool in_legs = false;   // the run needs more than one charge: dock, charge, resume
+    bool leg_home = false;  // driving home to recharge mid-run (ToBase)
+    int32_t legs = 0;       // legs begun in this run
     std::string alert;
     std::optional<Zone> zone;
     std::vector<Cell> route;  // cells still to walk on the current leg
@@ -120,6 +134,8 @@ class SimWorld {
   void begin_cell(Robot& r);
   void finish_cell(Robot& r);
   void head_home(Robot& r, const char* alert);
+  void head_home_to_recharge(Robot& r);
+  void resume_after_charge(Robot& r);
   void spawn_dirt();
   std::optional<std::vector<Cell>> route(Cell from, Cell to);
 
@@ -130,6 +146,7 @@ class SimWorld {
   std::vector<Robot> robots_;
   std::vector<double> dirt_;
   std::vector<MaterialId> dirt_material_;
+  std::vector<int64_t> cleaned_at_;
   std::vector<uint32_t> empty_cells_;
   std::vector<std::string> materials_{"dust"};
   std::function<void(const CleanedCell&)> cell_listener_;

@@ -84,6 +84,12 @@ void SimulatorBackend::resume(RobotId robot, CommandCallback done) {
 void SimulatorBackend::send_to_base(RobotId robot, CommandCallback done) {
   reply(std::move(done), [&] { return world_->send_to_base(robot); });
 }
+void SimulatorBackend::find_me(RobotId robot, CommandCallback done) {
+  reply(std::move(done), [&] { return world_->find_me(robot); });
+}
+void SimulatorBackend::bin_emptied(RobotId robot, CommandCallback done) {
+  reply(std::move(done), [&] { return world_->empty_bin(robot); });
+}
 Result<Estimate> SimulatorBackend::estimate(RobotId robot, const Zone& zone) {
   return world_->estimate(robot, zone);
 }
@@ -98,6 +104,39 @@ void SimulatorBackend::on_cell_cleaned(CellListener listener) {
     bool marked = c.material != 0 && c.material < names.size();
     listener(FloorView::CleanedCell{c.robot, c.cell, c.zone, marked ? names[c.material] : ""});
   });
+}
+
+std::vector<FloorView::RobotSpot> SimulatorBackend::robot_spots() const {
+  std::vector<RobotSpot> out;
+  for (RobotId id = 1; id <= RobotId(world_->robot_count()); ++id) {
+    out.push_back(RobotSpot{id, world_->position(id), to_string(world_->phase(id)),
+                            world_->zone(id), world_->legs(id), world_->beeping(id)});
+  }
+  return out;
+}
+
+// One simulated step is one second of factory time.
+FloorView::Layers SimulatorBackend::layers(Duration recent) const {
+  const Grid& g = world_->grid();
+  Layers l;
+  l.width = g.width();
+  l.height = g.height();
+  l.cleaned.assign(g.cell_count(), 0);
+  const int64_t since =
+      world_->steps() - std::chrono::duration_cast<std::chrono::seconds>(recent).count();
+  const auto& names = world_->materials();
+  for (size_t i = 0; i < g.cell_count(); ++i) {
+    int64_t at = world_->cleaned_at(i);
+    if (at >= 0 && at >= since) l.cleaned[i] = 1;
+    if (double d = world_->dirt_at(i); d > 0.0) l.dirt.emplace_back(uint32_t(i), d);
+    if (MaterialId m = world_->material_at(i); m != 0 && m < names.size())
+      l.spills.emplace_back(uint32_t(i), names[m]);
+  }
+  return l;
+}
+
+std::vector<Cell> SimulatorBackend::route_ahead(RobotId robot, size_t max_cells) const {
+  return world_->route_ahead(robot, max_cells);
 }
 
 }  // namespace roboclean::sim

@@ -33,9 +33,14 @@ class SimulatorBackend final : public RobotBackend, public FloorView {
   void pause(RobotId robot, CommandCallback done) override;
   void resume(RobotId robot, CommandCallback done) override;
   void send_to_base(RobotId robot, CommandCallback done) override;
+  void find_me(RobotId robot, CommandCallback done) override;
+  void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
   FloorView* floor_view() override { return this; }
   void on_cell_cleaned(CellListener listener) override;
+  std::vector<RobotSpot> robot_spots() const override;
+  Layers layers(Duration recent) const override;
+  std::vector<Cell> route_ahead(RobotId robot, size_t max_cells) const override;
 
  private:
   void tick();

@@ -60,6 +60,7 @@ roboclean_test(agents_core_test
 
 roboclean_test(contract_net_test
   SOURCES agents/contract_net_test.cpp agents/adoption_test.cpp agents/fault_soak_test.cpp
+    agents/operator_command_test.cpp
   DEPS roboclean_simulator)
 
 roboclean_test(simulator_test
@@ -163,6 +164,11 @@ roboclean_test(dashboard_test
   SOURCES daemon/dashboard_test.cpp
   DEPS roboclean_service)
 add_dependencies(dashboard_test robocleand)
+
+roboclean_test(dashboard_operator_test
+  SOURCES daemon/dashboard_operator_test.cpp
+  DEPS roboclean_service)
+add_dependencies(dashboard_operator_test robocleand)
 
 roboclean_test(robocleand_wiring_test
   SOURCES daemon/robocleand_wiring_test.cpp

@@ -6,12 +6,15 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "agents/factory_map.hpp"
 #include "agents/fleet.hpp"
+#include "agents/floor_view.hpp"
 #include "base/executor.hpp"
+#include "daemon/api/event_hub.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/api/service_port.hpp"
 #include "daemon/store/store.hpp"
@@ -26,9 +29,16 @@ struct ApiRequest {
 };
 
 struct ApiReply {
+  using Deliver = std::function<void(ApiReply)>;
+  ApiReply() = default;
+  ApiReply(int status_code, std::string body_text, std::string type = "application/json")
+      : status(status_code), body(std::move(body_text)), content_type(std::move(type)) {}
   int status = 200;
   std::string body;
   std::string content_type = "application/json";
+  // Set when the answer comes later (a command on its way to a robot): the loop calls it with
+  // a function that takes the answer; that is called once, on the loop.
+  std::function<void(Deliver)> later;
 };
 
 // Facts about the service that /status reports.
@@ -43,9 +53,13 @@ struct ServiceInfo {
   std::vector<std::string> restart_needed;  // changed settings that wait for a restart
   std::shared_ptr<const FactoryMap> map;    // the factory map, for /map (null: none configured)
   std::function<std::vector<SensorStatus>()> sensors;  // thread-safe; empty: none
+  Duration step{1000};         // one estimate step in factory time (deadline risk)
+  FloorView* floor = nullptr;  // the simulated floor (on the loop only); null for real robots
 };
 
 ApiReply error_reply(int status, std::string_view message);
+// The robots of a floor view as /api/v1/floor and the "floor" event show them.
+nlohmann::json floor_robots_json(const std::vector<FloorView::RobotSpot>& spots);
 int status_for(Errc code);
 
 class Controller {
@@ -56,6 +70,7 @@ class Controller {
   ApiReply status(const ApiRequest& r);
   ApiReply robots(const ApiRequest& r);
   ApiReply robot(const ApiRequest& r);
+  ApiReply command_robot(const ApiRequest& r);
   ApiReply zones(const ApiRequest& r);
   ApiReply add_zone(const ApiRequest& r);
   ApiReply delete_zone(const ApiRequest& r);
@@ -63,15 +78,19 @@ class Controller {
   ApiReply task(const ApiRequest& r);
   ApiReply add_task(const ApiRequest& r);
   ApiReply cancel_task(const ApiRequest& r);
+  ApiReply update_task(const ApiRequest& r);
   ApiReply alerts(const ApiRequest& r);
   ApiReply acknowledge_alert(const ApiRequest& r);
   ApiReply auctions(const ApiRequest& r);
   ApiReply speech(const ApiRequest& r);
   ApiReply map(const ApiRequest& r);
+  ApiReply floor(const ApiRequest& r);
   ApiReply sensors(const ApiRequest& r);
   ApiReply metrics(const ApiRequest& r);
 
   void set_default_deadline(Duration d) { default_deadline_ = d; }
+  // Where operator commands are announced live (optional).
+  void set_event_hub(EventHub* hub) { hub_ = hub; }
 
  private:
   static std::string render_map(const FactoryMap& map);
@@ -84,6 +103,7 @@ class Controller {
   Metrics& metrics_;
   const ServiceInfo& info_;
   Duration default_deadline_;
+  EventHub* hub_ = nullptr;
   std::shared_ptr<const FactoryMap> map_rendered_;  // the map map_body_ shows (held: no reuse)
   std::string map_body_;
 };

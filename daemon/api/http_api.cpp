@@ -83,11 +83,23 @@ ApiReply HttpApi::run_on_loop(std::function<ApiReply()> handler) {
       if (job->stage == Stage::Cancelled) return;
       job->stage = Stage::Running;
     }
+    auto finish = [job](ApiReply reply) {
+      std::lock_guard lock(job->mutex);
+      job->reply = std::move(reply);
+      job->stage = Stage::Done;
+      job->done.notify_all();
+    };
     ApiReply reply = guarded(handler, *log);
-    std::lock_guard lock(job->mutex);
-    job->reply = std::move(reply);
-    job->stage = Stage::Done;
-    job->done.notify_all();
+    if (!reply.later) return finish(std::move(reply));
+    // The answer comes later, on the loop (a robot command): the job stays Running until then.
+    auto later = std::move(reply.later);
+    ApiReply failed = guarded(
+        [&] {
+          later(finish);
+          return ApiReply{};
+        },
+        *log);
+    if (failed.status != 200) finish(std::move(failed));
   });
   auto deadline = std::chrono::steady_clock::now() + loop_timeout_;
   std::unique_lock lock(job->mutex);
@@ -125,6 +137,7 @@ const Route kRoutes[] = {
     {"GET", "/api/v1/status", &Controller::status, false},
     {"GET", "/api/v1/robots", &Controller::robots, false},
     {"GET", "/api/v1/robots/{id}", &Controller::robot, false},
+    {"POST", "/api/v1/robots/{id}/commands", &Controller::command_robot, true},
     {"GET", "/api/v1/zones", &Controller::zones, false},
     {"POST", "/api/v1/zones", &Controller::add_zone, true},
     {"DELETE", "/api/v1/zones/{id}", &Controller::delete_zone, true},
@@ -132,11 +145,13 @@ const Route kRoutes[] = {
     {"GET", "/api/v1/tasks/{id}", &Controller::task, false},
     {"POST", "/api/v1/tasks", &Controller::add_task, true},
     {"DELETE", "/api/v1/tasks/{id}", &Controller::cancel_task, true},
+    {"PATCH", "/api/v1/tasks/{id}", &Controller::update_task, true},
     {"GET", "/api/v1/alerts", &Controller::alerts, false},
     {"POST", "/api/v1/alerts/{id}/ack", &Controller::acknowledge_alert, true},
     {"GET", "/api/v1/auctions", &Controller::auctions, false},
     {"POST", "/api/v1/speech", &Controller::speech, true},
     {"GET", "/api/v1/map", &Controller::map, false},
+    {"GET", "/api/v1/floor", &Controller::floor, false},
     {"GET", "/api/v1/sensors", &Controller::sensors, false},
     {"GET", "/metrics", &Controller::metrics, false},
 };
@@ -268,6 +283,10 @@ void HttpApi::add_api_route(httplib::Server& s, std::string_view method, std::st
     s.Get(pattern, fn);
   } else if (method == "POST") {
     s.Post(pattern, fn);
+  } else if (method == "PATCH") {
+    s.Patch(pattern, fn);
+  } else if (method == "PUT") {
+    s.Put(pattern, fn);
   } else {
     s.Delete(pattern, fn);
   }

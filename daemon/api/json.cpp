@@ -88,9 +88,15 @@ json to_json(const RobotView& v) {
           {"name", v.name},
           {"model", v.model},
           {"agent", v.agent == AgentState::Allocated ? "allocated" : "unallocated"},
-          {"online", v.status.has_value() && v.last_error.empty()},
+          {"online", v.online},
+          {"in_service", v.in_service},
+          {"held", v.held},
           {"status", status},
           {"last_error", v.last_error},
+          {"last_error_source", v.last_error_source == ErrorSource::Poll      ? "poll"
+                                : v.last_error_source == ErrorSource::Command ? "command"
+                                                                              : ""},
+          {"last_error_at", v.last_error_at ? json(format_time(*v.last_error_at)) : json()},
           {"tasks", v.tasks},
           {"running", opt(v.running)},
           {"checking", v.checking}};

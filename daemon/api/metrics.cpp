@@ -68,6 +68,12 @@ void Metrics::reload(bool ok) {
   ++(ok ? reloads_ok_ : reloads_failed_);
 }
 
+void Metrics::deadlines(int64_t overdue, int64_t at_risk) {
+  std::lock_guard lock(mutex_);
+  overdue_ = overdue;
+  at_risk_ = at_risk;
+}
+
 namespace {
 void header(std::string& out, const char* name, const char* type, const char* help) {
   out += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
@@ -82,18 +88,21 @@ void counter(std::string& out, const char* name, const char* help, uint64_t valu
 std::string Metrics::render(const std::vector<RobotView>& robots,
                             const std::map<TaskState, int64_t>& tasks, size_t zones) const {
   std::string out;
-  header(out, "roboclean_robots", "gauge", "Robots by state (offline: the last poll failed).");
-  std::map<std::string, int> by_state{{"offline", 0}, {"unallocated", 0}};
+  header(out, "roboclean_robots", "gauge",
+         "Robots by state (offline: the agent does not hear from it; out_of_service: taken out "
+         "by an operator).");
+  std::map<std::string, int> by_state{{"offline", 0}, {"unallocated", 0}, {"out_of_service", 0}};
   for (RobotState s : {RobotState::Idle, RobotState::Busy, RobotState::Paused, RobotState::Error}) {
     by_state[to_string(s)] = 0;
   }
   for (const auto& r : robots) {
-    if (!r.last_error.empty() || !r.status) {
+    if (!r.online || !r.status) {
       ++by_state["offline"];
     } else {
       ++by_state[to_string(r.status->state)];
     }
     if (r.agent == AgentState::Unallocated) ++by_state["unallocated"];
+    if (!r.in_service) ++by_state["out_of_service"];
   }
   for (const auto& [s, n] : by_state)
     out += fmt::format("roboclean_robots{{state=\"{}\"}} {}\n", s, n);
@@ -111,6 +120,11 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
   out += fmt::format("roboclean_zones {}\n", zones);
 
   std::lock_guard lock(mutex_);
+  header(out, "roboclean_tasks_overdue", "gauge", "Open tasks past their deadline.");
+  out += fmt::format("roboclean_tasks_overdue {}\n", overdue_);
+  header(out, "roboclean_tasks_at_risk", "gauge",
+         "Open tasks whose zone takes longer to sweep than the time left.");
+  out += fmt::format("roboclean_tasks_at_risk {}\n", at_risk_);
   header(out, "roboclean_tasks_submitted_total", "counter", "Tasks accepted, by origin.");
   for (int o = 0; o <= int(TaskOrigin::Allergen); ++o) {
     auto it = submitted_.find(TaskOrigin(o));

@@ -36,6 +36,8 @@ class Metrics {
   void api_request(const std::string& route, int status, double seconds);
   void task_submitted(TaskOrigin origin);
   void reload(bool ok);
+  // Open tasks past their deadline, and at risk of missing it (DeadlineWatch).
+  void deadlines(int64_t overdue, int64_t at_risk);
 
   // The whole exposition; the gauges come from the fleet snapshot.
   std::string render(const std::vector<RobotView>& robots,
@@ -46,6 +48,7 @@ class Metrics {
   uint64_t auctions_ = 0, auctions_unawarded_ = 0, proposals_ = 0, refusals_ = 0;
   uint64_t polls_ = 0, poll_errors_ = 0, commands_ = 0, command_errors_ = 0, allergen_hits_ = 0;
   uint64_t reloads_ok_ = 0, reloads_failed_ = 0;
+  int64_t overdue_ = 0, at_risk_ = 0;
   std::map<TaskOrigin, uint64_t> submitted_;
   std::map<std::pair<std::string, int>, uint64_t> requests_;
   Histogram poll_latency_, auction_duration_;

@@ -70,9 +70,10 @@ Result<ApiResponse> ApiClient::send(const std::string& method, const std::string
     }
     headers.emplace("Authorization", "Bearer " + *token);
   }
-  httplib::Result r = method == "GET"    ? client->Get(path, headers)
-                      : method == "POST" ? client->Post(path, headers, body, "application/json")
-                                         : client->Delete(path, headers);
+  httplib::Result r = method == "GET"     ? client->Get(path, headers)
+                      : method == "POST"  ? client->Post(path, headers, body, "application/json")
+                      : method == "PATCH" ? client->Patch(path, headers, body, "application/json")
+                                          : client->Delete(path, headers);
   if (!r) {
     return fail(Errc::Transport, fmt::format("cannot reach robocleand at {}: {}", where(),
                                              httplib::to_string(r.error())));
@@ -89,6 +90,9 @@ Result<ApiResponse> ApiClient::get(const std::string& path) {
 }
 Result<ApiResponse> ApiClient::post(const std::string& path, const nlohmann::json& body) {
   return send("POST", path, body.dump(), true);
+}
+Result<ApiResponse> ApiClient::patch(const std::string& path, const nlohmann::json& body) {
+  return send("PATCH", path, body.dump(), true);
 }
 Result<ApiResponse> ApiClient::del(const std::string& path) {
   return send("DELETE", path, "", true);

@@ -26,6 +26,7 @@ class ApiClient {
 
   Result<ApiResponse> get(const std::string& path);
   Result<ApiResponse> post(const std::string& path, const nlohmann::json& body);
+  Result<ApiResponse> patch(const std::string& path, const nlohmann::json& body);
   Result<ApiResponse> del(const std::string& path);
   std::string where() const { return endpoint_.url(); }
 

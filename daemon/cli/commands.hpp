@@ -18,6 +18,7 @@ int sim_command(Args& args);
 // Operator commands over robocleand's control API (operator_command.cpp).
 int status_command(Args& args);
 int robots_command(Args& args);
+int robot_command(Args& args);
 int zones_command(Args& args);
 int tasks_command(Args& args);
 int alerts_command(Args& args);

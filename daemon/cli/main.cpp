@@ -40,9 +40,12 @@ constexpr const char* kTopUsage =
     "[--json]):\n"
     "  status                               the service, robots, tasks and alerts in brief\n"
     "  robots                               each robot: agent, state, charge, its task list\n"
+    "  robot ID COMMAND [--by NAME]         pause, resume, stop, send_to_base, find_me,\n"
+    "                                       out_of_service, return_to_service, bin_emptied\n"
     "  zones                                the cleaning zones\n"
     "  tasks [list [--state S] [--zone Z] [--robot R] [--origin O]]\n"
     "  tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note TEXT]\n"
+    "  tasks change ID [--priority N] [--within 2h | --deadline HH:MM]\n"
     "  tasks cancel ID\n"
     "  alerts [list [--open]] | alerts ack ID\n";
 
@@ -54,8 +57,8 @@ struct Group {
 constexpr Group kGroups[] = {
     {"map", map_command},       {"scenario", scenario_command}, {"bench", bench_command},
     {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
-    {"robots", robots_command}, {"zones", zones_command},       {"tasks", tasks_command},
-    {"alerts", alerts_command},
+    {"robots", robots_command}, {"robot", robot_command},       {"zones", zones_command},
+    {"tasks", tasks_command},   {"alerts", alerts_command},
 };
 
 }  // namespace

@@ -194,7 +194,11 @@ int classify(Args& args) {
 
 }  // namespace
 
-int nir_train(Args& args) { return train(args); }
-int nir_classify(Args& args) { return classify(args); }
+int nir_train(Args& args) {
+  return train(args);
+}
+int nir_classify(Args& args) {
+  return classify(args);
+}
 
 }  // namespace roboclean::cli

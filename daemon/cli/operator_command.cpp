@@ -120,14 +120,39 @@ int robots_command(Args& args) {
       std::string tasks;
       for (const auto& t : r["tasks"])
         tasks += (tasks.empty() ? "" : ",") + t.dump();
-      rows.push_back({text(r["id"]), text(r["name"]), text(r["agent"]),
-                      s.is_null() ? "offline" : text(s["state"]),
-                      s.is_null() ? "-" : text(s["action"]),
+      std::string state = !r.value("online", false)      ? "offline"
+                          : !r.value("in_service", true) ? "out of service"
+                          : s.is_null()                  ? "-"
+                                                         : text(s["state"]);
+      if (r.value("held", false)) state += " (held)";
+      std::string error = text(r["last_error"]);
+      if (!r["last_error_at"].is_null()) error += " (" + text(r["last_error_at"]) + ")";
+      rows.push_back({text(r["id"]), text(r["name"]), state, s.is_null() ? "-" : text(s["action"]),
                       s.is_null() ? "-" : text(s["charge"]) + "%", text(r["running"]),
-                      tasks.empty() ? "-" : tasks});
+                      tasks.empty() ? "-" : tasks, error.empty() ? "-" : error});
     }
-    print_table({"ID", "NAME", "AGENT", "STATE", "ACTION", "CHARGE", "RUNNING", "TASKS"}, rows);
+    print_table({"ID", "NAME", "STATE", "ACTION", "CHARGE", "RUNNING", "TASKS", "LAST ERROR"},
+                rows);
   });
+}
+
+int robot_command(Args& args) {
+  static const std::string usage =
+      std::string("usage: roboclean robot ID COMMAND [--by NAME] ") + kConnection +
+      "\n  COMMAND: pause | resume | stop | send_to_base | find_me | out_of_service |"
+      "\n           return_to_service | bin_emptied";
+  ApiClient api = ApiClient::from_args(args);
+  bool as_json = args.flag("--json");
+  auto id = args.next_positional();
+  auto command = args.next_positional();
+  auto by = args.value("--by");
+  if (!id || !command) args.error("robot: ID and COMMAND are required");
+  args.finish();
+  if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
+  json body{{"command", *command}};
+  if (by) body["by"] = *by;
+  return show(api.post("/api/v1/robots/" + *id + "/commands", body), as_json,
+              [&](const json&) { std::cout << fmt::format("robot {}: {} done\n", *id, *command); });
 }
 
 int zones_command(Args& args) {
@@ -155,16 +180,18 @@ int zones_command(Args& args) {
 int tasks_command(Args& args) {
   static const std::string usage =
       std::string(
-          "usage: roboclean tasks [list] [--state S] [--zone Z] [--robot R] [--origin O] ") +
+          "usage: roboclean tasks [list] [--state S] [--zone Z] [--robot R] [--origin O] "
+          "[--from T] [--to T] [--limit N] [--offset N] ") +
       kConnection +
       "\n       roboclean tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note "
-      "TEXT]\n       roboclean tasks cancel ID";
+      "TEXT]\n       roboclean tasks change ID [--priority N] [--within 2h | --deadline HH:MM]"
+      "\n       roboclean tasks cancel ID";
   ApiClient api = ApiClient::from_args(args);
   bool as_json = args.flag("--json");
   std::string verb = args.next_positional().value_or("list");
   if (verb == "list") {
     std::string query;
-    for (const char* key : {"state", "zone", "robot", "origin"}) {
+    for (const char* key : {"state", "zone", "robot", "origin", "from", "to", "limit", "offset"}) {
       if (auto v = args.value(std::string("--") + key)) {
         query += fmt::format("{}{}={}", query.empty() ? "?" : "&", key, *v);
       }
@@ -192,6 +219,23 @@ int tasks_command(Args& args) {
                                text(t["zone"]), text(t["deadline"]));
     });
   }
+  if (verb == "change") {
+    auto id = args.next_positional();
+    json body = json::object();
+    if (auto v = args.value("--within")) body["within"] = *v;
+    if (auto v = args.value("--deadline")) body["deadline"] = *v;
+    if (auto v = args.value("--priority")) {
+      if (auto n = to_integer(args, "--priority", *v)) body["priority"] = *n;
+    }
+    if (!id) args.error("tasks change: ID is required");
+    if (body.empty()) args.error("tasks change: give --priority, --within or --deadline");
+    args.finish();
+    if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
+    return show(api.patch("/api/v1/tasks/" + *id, body), as_json, [](const json& t) {
+      std::cout << fmt::format("task {}: priority {}, deadline {}; auctioned again\n",
+                               text(t["id"]), text(t["priority"]), text(t["deadline"]));
+    });
+  }
   if (verb == "cancel") {
     auto id = args.next_positional();
     if (!id) args.error("tasks cancel: ID is required");
@@ -202,7 +246,7 @@ int tasks_command(Args& args) {
       std::cout << fmt::format("task {} {}\n", text(t["id"]), text(t["state"]));
     });
   }
-  args.error("tasks: unknown action '" + verb + "' (list, add, cancel)");
+  args.error("tasks: unknown action '" + verb + "' (list, add, change, cancel)");
   return usage_error(args, usage.c_str());
 }
 

@@ -5,7 +5,9 @@ roboclean_component(service DIR daemon/service
   SOURCES
     allergen_pipeline.cpp
     daemon.cpp
+    deadline_watch.cpp
     fleet_recorder.cpp
+    floor_publisher.cpp
     planner.cpp
     reload_plan.cpp
     robocleand.cpp

@@ -15,12 +15,18 @@
 #include "base/version.hpp"
 #include "daemon/api/json.hpp"
 #include "daemon/api/token.hpp"
+#include "daemon/config/step_period.hpp"
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/reload_plan.hpp"
 #include "daemon/service/robocleand.hpp"
 
 namespace roboclean::service {
 namespace {
+
+// How often live dashboards hear where the simulated robots are.
+constexpr Duration kFloorEventPeriod = std::chrono::milliseconds(500);
+// How often open tasks are checked against their deadlines.
+constexpr Duration kDeadlineCheckPeriod = std::chrono::seconds(5);
 
 sigset_t handled_signals() {
   sigset_t set;
@@ -178,9 +184,24 @@ Result<void> Daemon::start() {
   sensors_->on_hit_handled([this](const service::HandledHit& h) { record_alert(h); });
   sensors_->start();
   info_.sensors = [this] { return sensors_->status(); };
+  info_.step = config_.backend == config::BackendKind::Simulator
+                   ? config::step_period(*config_.factory_map, config_.simulator.step_period)
+                   : Duration(1000);
+  deadline_watch_ = std::make_unique<DeadlineWatch>(
+      executor_, *fleet_.control, metrics_,
+      [this](std::string_view kind, const nlohmann::json& data) { recorder_->record(kind, data); },
+      info_.step, kDeadlineCheckPeriod);
+  deadline_watch_->start();
+  info_.floor = metered_->floor_view();
+  if (info_.floor != nullptr) {
+    floor_publisher_ =
+        std::make_unique<FloorPublisher>(executor_, *info_.floor, hub_, kFloorEventPeriod);
+    floor_publisher_->start();
+  }
 
   controller_ = std::make_unique<api::Controller>(executor_, *fleet_.control, *store_, *intake_,
                                                   metrics_, info_, config_.default_deadline);
+  controller_->set_event_hub(&hub_);
   http_ = std::make_unique<api::HttpApi>(executor_, *controller_, hub_, metrics_, *token);
   auto endpoints = http_->start(config_.api);
   if (!endpoints) return std::unexpected(endpoints.error());
@@ -229,7 +250,7 @@ std::string Daemon::status_line() const {
   auto robots = fleet_.control->robots();
   int online = 0;
   for (const auto& r : robots)
-    online += r.status && r.last_error.empty() ? 1 : 0;
+    online += r.online ? 1 : 0;
   int queued = 0, running = 0;
   for (const auto& t : fleet_.control->tasks()) {
     if (t.task.state == TaskState::Running) {
@@ -326,6 +347,8 @@ void Daemon::shutdown() {
   log_->info("stopping");
   http_->begin_shutdown();
   planner_->stop();
+  if (floor_publisher_) floor_publisher_->stop();
+  if (deadline_watch_) deadline_watch_->stop();
   recorder_->record("stopping", {{"send_robots_home", config_.send_robots_home_on_stop}});
   uint64_t commands_before = metered_->completed_commands();
   fleet_.shutdown(config_.send_robots_home_on_stop);

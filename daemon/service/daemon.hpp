@@ -12,7 +12,9 @@
 #include "daemon/api/http_api.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/config/config_load.hpp"
+#include "daemon/service/deadline_watch.hpp"
 #include "daemon/service/fleet_recorder.hpp"
+#include "daemon/service/floor_publisher.hpp"
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/planner.hpp"
 #include "daemon/service/task_intake.hpp"
@@ -58,6 +60,8 @@ class Daemon {
   std::unique_ptr<Planner> planner_;
   api::ServiceInfo info_;
   std::unique_ptr<api::Controller> controller_;
+  std::unique_ptr<FloorPublisher> floor_publisher_;
+  std::unique_ptr<DeadlineWatch> deadline_watch_;
   std::unique_ptr<api::HttpApi> http_;
   std::unique_ptr<service::AllergenPipeline> sensors_;
   Duration heartbeat_period_{5000};

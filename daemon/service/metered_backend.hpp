@@ -42,6 +42,12 @@ class MeteredBackend final : public RobotBackend {
   void send_to_base(RobotId robot, CommandCallback done) override {
     inner_.send_to_base(robot, counted(std::move(done)));
   }
+  void find_me(RobotId robot, CommandCallback done) override {
+    inner_.find_me(robot, counted(std::move(done)));
+  }
+  void bin_emptied(RobotId robot, CommandCallback done) override {
+    inner_.bin_emptied(robot, counted(std::move(done)));
+  }
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
   }

@@ -65,6 +65,12 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
   ac.agent.step = config.backend == config::BackendKind::Simulator
                       ? config::step_period(*config.factory_map, config.simulator.step_period)
                       : Duration(1000);
+  if (config.backend == config::BackendKind::Simulator) {
+    // The bids plan with the simulated robots' own battery (a Botvac's figures otherwise).
+    const auto& sim = config.simulator.rates;
+    ac.agent.battery = BatteryModel{sim.drain_per_travel_step, sim.drain_per_clean_step,
+                                    sim.charge_per_step, sim.low_battery};
+  }
   auto bus = std::make_unique<InProcessBus>(executor);
   auto allocator = std::make_unique<AllocatorAgent>(executor, backend, *bus, std::move(*strategy),
                                                     ac, std::move(zones));

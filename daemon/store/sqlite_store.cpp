@@ -192,13 +192,18 @@ class SqliteStore final : public Store {
     if (f.robot) sql += " AND robot = ?3";
     if (f.origin) sql += " AND origin = ?4";
     if (f.unfinished_only) sql += " AND state NOT IN ('done', 'failed', 'cancelled')";
-    sql += " ORDER BY id DESC LIMIT ?5";
+    if (f.submitted_from) sql += " AND submitted_ms >= ?6";
+    if (f.submitted_to) sql += " AND submitted_ms < ?7";
+    sql += " ORDER BY id DESC LIMIT ?5 OFFSET ?8";
     Statement s = db_.prepare(sql);
     if (f.state) s.bind(1, std::string_view(to_string(*f.state)));
     if (f.zone) s.bind(2, int64_t(*f.zone));
     if (f.robot) s.bind(3, int64_t(*f.robot));
     if (f.origin) s.bind(4, std::string_view(to_string(*f.origin)));
     s.bind(5, int64_t(f.limit));
+    if (f.submitted_from) s.bind(6, ms(*f.submitted_from));
+    if (f.submitted_to) s.bind(7, ms(*f.submitted_to));
+    s.bind(8, int64_t(f.offset));
     std::vector<TaskRecord> out;
     if (auto ok = s.each_row([&](Statement& r) { out.push_back(read_task(r)); }); !ok) {
       return std::unexpected(ok.error());

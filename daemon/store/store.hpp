@@ -41,7 +41,10 @@ struct TaskFilter {
   std::optional<RobotId> robot;
   std::optional<TaskOrigin> origin;
   bool unfinished_only = false;
-  size_t limit = 1000;  // the newest ones
+  std::optional<TimePoint> submitted_from;  // inclusive
+  std::optional<TimePoint> submitted_to;    // exclusive
+  size_t limit = 1000;  // the newest ones ...
+  size_t offset = 0;    // ... after skipping this many newer ones (paging)
 };
 
 struct TaskHistoryEntry {

@@ -1,5 +1,9 @@
-// The summary line, robots, sensors and auctions tables.
-import { fill, row } from "./dom.js";
+// The summary line, the robots table, the selected robot's panel with its commands, the
+// sensors and auctions tables.
+import { change } from "./api.js";
+import { button, fill, row, say } from "./dom.js";
+import { selectRobot, selectedRobot } from "./floor.js";
+import { state } from "./state.js";
 
 export function renderSummary(s) {
   const t = s.tasks;
@@ -10,19 +14,78 @@ export function renderSummary(s) {
     `${t.failed} failed · ${s.open_alerts} open alerts`;
 }
 
+// What a robot is doing, in a few words.
+export function robotState(r) {
+  const s = r.status;
+  if (!r.online) return "offline";
+  if (!r.in_service) return "out of service";
+  let what = s ? `${s.state}${s.action !== "none" ? " / " + s.action : ""}` : "–";
+  if (r.held) what += " (held)";
+  return what;
+}
+
+function lastError(r) {
+  if (!r.last_error) return (r.status && r.status.error) || "";
+  const at = r.last_error_at ? new Date(r.last_error_at).toLocaleTimeString() : "";
+  return at ? `${r.last_error} (${at})` : r.last_error;
+}
+
 export function renderRobots(robots) {
   fill("robots", robots.map((r) => {
     const s = r.status;
-    const what = !r.online ? "offline" : `${s.state}${s.action !== "none" ? " / " + s.action : ""}`;
-    return row([
-      `${r.id} ${r.name}`,
-      what,
+    const name = document.createElement("button");
+    name.type = "button";
+    name.className = "link";
+    name.textContent = `${r.id} ${r.name}`;
+    name.title = "select on the floor";
+    name.addEventListener("click", () => selectRobot(r.id));
+    const tr = row([
+      name,
+      robotState(r),
       s ? `${Math.round(s.charge)} %${s.charging ? " ⚡" : ""}` : null,
       r.running,
       r.tasks.length ? r.tasks.join(", ") : "",
-      r.last_error || (s && s.error) || "",
+      lastError(r),
     ]);
+    tr.className = (r.online ? "" : "robot-offline ") + (r.id === selectedRobot() ? "selected" : "");
+    return tr;
   }));
+  renderRobotPanel();
+}
+
+const COMMANDS = [
+  ["pause", "pause"], ["resume", "resume"], ["stop", "stop"], ["send_to_base", "send home"],
+  ["find_me", "find me"], ["bin_emptied", "bin emptied"],
+];
+
+// The selected robot: what it does, and buttons for every command.
+export function renderRobotPanel() {
+  const id = selectedRobot();
+  const panel = document.getElementById("robot-panel");
+  const r = state.robots.find((x) => x.id === id);
+  panel.hidden = !r;
+  if (!r) return;
+  const s = r.status;
+  const task = r.running !== null ? state.tasks.find((t) => t.id === r.running) : null;
+  document.getElementById("robot-panel-text").textContent =
+    `Robot ${r.id} ${r.name}: ${robotState(r)}` +
+    (s ? `, battery ${Math.round(s.charge)} %` : "") +
+    (task ? `; cleaning zone ${task.zone} for task ${task.id}` : "; no task running") +
+    (r.tasks.length > (task ? 1 : 0) ? `; queue ${r.tasks.join(", ")}` : "");
+  const buttons = COMMANDS.map(([command, label]) => commandButton(r, command, label));
+  buttons.push(r.in_service
+    ? commandButton(r, "out_of_service", "take out of service")
+    : commandButton(r, "return_to_service", "return to service"));
+  document.getElementById("robot-commands").replaceChildren(...buttons);
+}
+
+function commandButton(r, command, label) {
+  const b = button(label, async () => {
+    await change("POST", `robots/${r.id}/commands`, { command });
+    say(`robot ${r.id}: ${label} done`);
+  }, `${label}: robot ${r.id}`);
+  b.dataset.command = command;
+  return b;
 }
 
 export function renderSensors(sensors) {

@@ -3,10 +3,14 @@
 import { apiPath, change, getJson, setToken } from "./api.js";
 import { hooks, say } from "./dom.js";
 import { renderAlerts } from "./alerts.js";
-import { renderAuctions, renderRobots, renderSensors, renderSummary } from "./fleet_panels.js";
-import { drawFloor } from "./floor.js";
+import {
+  renderAuctions, renderRobotPanel, renderRobots, renderSensors, renderSummary,
+} from "./fleet_panels.js";
+import {
+  cellAt, drawFloor, floorHooks, onFloorEvent, refreshFloor, robotNear, selectRobot,
+} from "./floor.js";
 import { state, zoneName } from "./state.js";
-import { renderTasks, renderZoneChoice } from "./tasks.js";
+import { refreshHistory, renderHistory, renderTasks, renderZoneChoice } from "./tasks.js";
 
 let refreshing = false, again = false;
 async function refresh() {
@@ -14,7 +18,7 @@ async function refresh() {
   refreshing = true;
   try {
     const [status, robots, zones, tasks, alerts, auctions, sensors] = await Promise.all([
-      getJson("status"), getJson("robots"), getJson("zones"), getJson("tasks"),
+      getJson("status"), getJson("robots"), getJson("zones"), getJson("tasks?state=unfinished"),
       getJson("alerts?open=true"), getJson("auctions"), getJson("sensors"),
     ]);
     Object.assign(state, { zones, tasks, alerts, robots });
@@ -22,6 +26,7 @@ async function refresh() {
     renderZoneChoice();
     renderRobots(robots);
     renderTasks(tasks);
+    refreshHistory();
     renderAlerts(alerts);
     renderAuctions(auctions);
     renderSensors(sensors);
@@ -35,15 +40,26 @@ async function refresh() {
   }
 }
 hooks.changed = refresh;
+floorHooks.selected = () => { renderRobots(state.robots); renderRobotPanel(); };
 
+let robotRefresh = 0;
 function listen() {
   const live = document.getElementById("live");
   const events = new EventSource(apiPath("events"));
   events.onopen = () => { live.textContent = "live"; live.className = "pill on"; };
   events.onerror = () => { live.textContent = "reconnecting"; live.className = "pill off"; };
-  for (const kind of ["task", "auction", "alert", "zones", "reload", "started"]) {
+  for (const kind of ["task", "auction", "alert", "zones", "reload", "started",
+    "robot_command", "deadline"]) {
     events.addEventListener(kind, () => refresh());
   }
+  // Robots change with every poll: redraw at most twice a second for them.
+  events.addEventListener("robot", () => {
+    if (robotRefresh) return;
+    robotRefresh = setTimeout(() => { robotRefresh = 0; refresh(); }, 500);
+  });
+  events.addEventListener("floor", (e) => {
+    try { onFloorEvent(JSON.parse(e.data)); } catch (_) { /* a torn event: the next one */ }
+  });
 }
 
 document.getElementById("add-task").addEventListener("submit", async (e) => {
@@ -72,7 +88,16 @@ document.getElementById("token-form").addEventListener("submit", (e) => {
   say("token set for this browser tab");
 });
 
-getJson("map").then((m) => { state.map = m; drawFloor(); }).catch(() => {});
+// A click or tap near a robot selects it; its route and commands show.
+document.getElementById("map").addEventListener("click", (e) => {
+  const id = robotNear(cellAt(e));
+  if (id !== null) selectRobot(id);
+});
+
+getJson("map").then((m) => { state.map = m; drawFloor(); refreshFloor().catch(() => {}); })
+  .catch(() => {});
 // Subscribe once the first picture is drawn; every event redraws from the API.
-refresh().then(listen);
+refresh().then(listen).catch(() => {});
 setInterval(refresh, 5000);
+setInterval(() => refreshFloor().catch(() => {}), 2000);
+window.addEventListener("resize", () => drawFloor());

@@ -184,7 +184,14 @@ NeatoServer::Reply NeatoServer::command(const SimRobotCredentials& robot, const 
     return {200, state_json(id, *s, r ? "ok" : result_for(r.error()))};
   };
   if (cmd == "getRobotState") return with_state({});
-  if (cmd == "findMe" || cmd == "dismissCurrentAlert") return {200, ok};
+  if (cmd == "findMe" || cmd == "dismissCurrentAlert") {
+    // The simulated robot stands for the real one: someone emptied the bin before dismissing.
+    auto r = on_loop([&] {
+      return cmd == "findMe" ? backend_.world().find_me(id) : backend_.world().empty_bin(id);
+    });
+    if (!r) return {404, kOffline};
+    return {200, ok};
+  }
   if (cmd == "stopCleaning") return with_state(on_loop([&] { return backend_.world().stop(id); }));
   if (cmd == "pauseCleaning")
     return with_state(on_loop([&] { return backend_.world().pause(id); }));

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace roboclean {
 namespace {
 
@@ -93,6 +95,35 @@ TEST(BidStrategy, RecontractBidsTheDeadlineBidAndAsksForReauctions) {
   EXPECT_FALSE(make_deadline_strategy()->recontracts());
   EXPECT_FALSE(make_paper_strategy()->recontracts());
   EXPECT_EQ((*make_strategy("recontract"))->name(), "recontract");
+}
+
+}  // namespace
+}  // namespace roboclean
+
+namespace roboclean {
+namespace {
+
+// A sweep of 14,400 steps drains 200 %: two legs and one full charge between them (at the
+// default Botvac rates, 85 % usable a charge).
+TEST(BidStrategy, AZoneBiggerThanOneChargeCountsTheChargesBetweenLegs) {
+  Fixture f;
+  auto finish = make_finish_time_strategy();
+  const BatteryModel& b = f.battery;
+  const int64_t out = 100, clean = 14'400, back = 100;
+  double bid = *finish->bid(f.context(out, clean, out));
+  double travel = b.drain_per_travel_step * double(out + back);
+  double per_leg = 100.0 - b.reserve - travel;
+  double sweeping = b.drain_per_clean_step * double(clean);
+  int64_t extra_legs = int64_t(std::ceil((sweeping - per_leg) / per_leg));
+  EXPECT_EQ(extra_legs, 2);
+  int64_t charge = int64_t((100.0 - b.reserve) / b.charge_per_step);
+  EXPECT_EQ(bid, double(out + clean + extra_legs * (out + back + charge)));
+  // A zone that fits in one charge has no such cost.
+  EXPECT_EQ(*finish->bid(f.context(out, 3000, out)), double(out + 3000));
+  // The paper's bid counts them in CleanTime.
+  f.queue_task(1, 10, 10, 10);
+  EXPECT_EQ(*make_paper_strategy()->bid(f.context(out, clean, out)),
+            double(out + clean + extra_legs * (out + back + charge)));
 }
 
 }  // namespace

@@ -104,6 +104,12 @@ class FaultyBackend final : public RobotBackend {
   void send_to_base(RobotId robot, CommandCallback done) override {
     inner_.send_to_base(robot, std::move(done));
   }
+  void find_me(RobotId robot, CommandCallback done) override {
+    inner_.find_me(robot, std::move(done));
+  }
+  void bin_emptied(RobotId robot, CommandCallback done) override {
+    inner_.bin_emptied(robot, std::move(done));
+  }
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
   }

@@ -63,6 +63,14 @@ class FakeFleet final : public FleetControl {
     return {};
   }
   Result<void> remove_zone(ZoneId) override { return fail(Errc::Unsupported, "fake"); }
+  Result<TaskRecord> update_task(TaskId, std::optional<int32_t>,
+                                 std::optional<TimePoint>) override {
+    return fail(Errc::Unsupported, "fake");
+  }
+  void command_robot(RobotId, RobotCommand, const std::string&,
+                     std::function<void(Result<void>)> done) override {
+    done(fail(Errc::Unsupported, "fake"));
+  }
   std::vector<AuctionRecord> recent_auctions(size_t) const override { return {}; }
   void add_observer(FleetObserver* o) override { observers.push_back(o); }
   void remove_observer(FleetObserver* o) override { std::erase(observers, o); }

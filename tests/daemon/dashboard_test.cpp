@@ -101,8 +101,8 @@ TEST_F(Dashboard, ShowsTheFleetGoesLiveAndAddsASpokenTaskWithTheToken) {
       << browser.evaluate(tab, "document.getElementById('message').textContent");
   // The task appears through the event stream and runs to the end on the simulator.
   ASSERT_TRUE(browser.wait_for(
-      tab, rows_js("tasks") + ".some(r => r.startsWith('1|60 Base corner|done|1|'))", 20s))
-      << browser.evaluate(tab, rows_js("tasks")).dump();
+      tab, rows_js("history") + ".some(r => r.startsWith('1|60 Base corner|done|1|'))", 20s))
+      << browser.evaluate(tab, rows_js("history")).dump();
   json auctions = browser.evaluate(tab, rows_js("auctions"));
   ASSERT_GE(auctions.size(), 1u);
   EXPECT_THAT(auctions.back().get<std::string>(), ::testing::EndsWith("|1"));  // robot 1 won

@@ -43,6 +43,7 @@ const std::vector<Route>& routes() {
     const std::pair<const char*, const char*> table[] = {{"GET", "/api/v1/status"},
                                                          {"GET", "/api/v1/robots"},
                                                          {"GET", "/api/v1/robots/{id}"},
+                                                         {"POST", "/api/v1/robots/{id}/commands"},
                                                          {"GET", "/api/v1/zones"},
                                                          {"POST", "/api/v1/zones"},
                                                          {"DELETE", "/api/v1/zones/{id}"},
@@ -50,17 +51,32 @@ const std::vector<Route>& routes() {
                                                          {"GET", "/api/v1/tasks/{id}"},
                                                          {"POST", "/api/v1/tasks"},
                                                          {"DELETE", "/api/v1/tasks/{id}"},
+                                                         {"PATCH", "/api/v1/tasks/{id}"},
                                                          {"GET", "/api/v1/alerts"},
                                                          {"POST", "/api/v1/alerts/{id}/ack"},
                                                          {"GET", "/api/v1/auctions"},
                                                          {"POST", "/api/v1/speech"},
                                                          {"GET", "/api/v1/map"},
+                                                         {"GET", "/api/v1/floor"},
                                                          {"GET", "/api/v1/sensors"},
                                                          {"GET", "/metrics"}};
-    const Call calls[] = {&C::status,   &C::robots,      &C::robot,  &C::zones,
-                          &C::add_zone, &C::delete_zone, &C::tasks,  &C::task,
-                          &C::add_task, &C::cancel_task, &C::alerts, &C::acknowledge_alert,
-                          &C::auctions, &C::speech,      &C::map,    &C::sensors,
+    const Call calls[] = {&C::status,
+                          &C::robots,
+                          &C::robot,
+                          &C::command_robot,
+                          &C::zones,
+                          &C::add_zone,
+                          &C::delete_zone,
+                          &C::tasks,
+                          &C::task,
+                          &C::add_task,
+                          &C::cancel_task, &C::update_task,
+                          &C::alerts,
+                          &C::acknowledge_alert,
+                          &C::auctions,
+                          &C::speech,
+                          &C::map, &C::floor,
+                          &C::sensors,
                           &C::metrics};
     std::vector<Route> out;
     for (size_t i = 0; i < std::size(table); ++i) {
@@ -164,7 +180,18 @@ void handle(Fleet& fleet, std::string_view request) {
       ar.query.emplace(k, v);
     ar.body = std::move(body);
     ar.client = "127.0.0.1";
-    check_reply((fleet.controller.*route.call)(ar));
+    api::ApiReply reply = (fleet.controller.*route.call)(ar);
+    if (reply.later) {
+      // As HttpApi does: the answer is delivered once, later, on the loop.
+      auto answers = std::make_shared<int>(0);
+      reply.later([answers](api::ApiReply late) {
+        if (++*answers > 1) std::abort();
+        check_reply(late);
+      });
+      fleet.executor.run_for(1s);
+      return;
+    }
+    check_reply(reply);
     return;
   }
 }

@@ -43,7 +43,7 @@ class SimServerTest : public ::testing::Test {
     factory = std::make_shared<FactoryMap>(*map);
     sim_loop.start_thread();
     sim = std::make_unique<sim::SimulatorBackend>(
-        sim_loop, std::make_unique<sim::SimWorld>(*map, sim::SimulatorConfig{}), Duration{2});
+        sim_loop, std::make_unique<sim::SimWorld>(*map, rates), Duration{2});
     sim_loop.post([this] { sim->start(); });
     auto tls = sim::make_tls_material({"127.0.0.1"});
     ASSERT_TRUE(tls);
@@ -88,6 +88,7 @@ class SimServerTest : public ::testing::Test {
     return wait<Result<RobotStatus>>([&](auto cb) { backend->query_status(id, cb); });
   }
 
+  sim::SimulatorConfig rates;
   std::shared_ptr<FactoryMap> factory;
   RealExecutor sim_loop;
   std::unique_ptr<sim::SimulatorBackend> sim;
@@ -151,6 +152,40 @@ TEST_F(SimServerTest, ZoneCleanThroughABoundaryTheClientCreates) {
   auto& b = make_backend();
   clean_to_the_end(*this, b, 2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}});
   EXPECT_EQ(b.estimate(2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}}).error().code, Errc::Unsupported);
+}
+
+// A battery that covers a tenth of the floor: the house clean every Neato client sends
+// (startCleaning, category 2) is taken and done in legs, recharging between them.
+class SimServerSmallBatteryTest : public SimServerTest {
+ public:
+  SimServerSmallBatteryTest() {
+    rates.drain_per_clean_step = 1.0;
+    rates.charge_per_step = 20.0;
+  }
+};
+
+TEST_F(SimServerSmallBatteryTest, AHouseCleanBiggerThanOneChargeIsDoneInLegs) {
+  config.auth = AuthMode::Token;
+  config.token = server->token();
+  auto& b = make_backend();
+  auto started = b.client().command(1, "startCleaning");
+  ASSERT_TRUE(started) << started.error().message;
+  bool done = roboclean::testing::eventually(
+      [&] {
+        auto s = status(1);
+        return s && s->state == RobotState::Idle && s->alert == "clean_completed_to_start";
+      },
+      std::chrono::seconds(60));
+  ASSERT_TRUE(done);
+  auto stats = std::make_shared<std::atomic<int64_t>>(-1);
+  auto cells = std::make_shared<std::atomic<int64_t>>(-1);
+  sim_loop.post([this, stats, cells] {
+    *cells = sim->world().stats(1).cleaned_cells;
+    *stats = sim->world().stats(1).recharges;
+  });
+  ASSERT_TRUE(roboclean::testing::eventually([&] { return *stats >= 0; }, std::chrono::seconds(5)));
+  EXPECT_GE(*stats, 3) << "recharged between legs";
+  EXPECT_EQ(*cells, 38) << "every free cell of the floor";
 }
 
 TEST_F(SimServerTest, CloudRepliesForBadSignatureUnknownSerialAndOfflineRobot) {

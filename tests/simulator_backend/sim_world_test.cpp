@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 namespace roboclean::sim {
 namespace {
 
@@ -101,6 +103,54 @@ TEST(SimWorld, RefusesZoneItCannotFinishAndGoesHomeWhenLow) {
   run_until_docked(low, 1);
   EXPECT_EQ(low.stats(1).runs_aborted, 1);
   EXPECT_EQ(low.status(1)->alert, kRunIncomplete);
+}
+
+// A zone no full charge covers: like a Botvac D7 on a house clean, the robot cleans to the
+// low-battery level, docks, charges full and resumes at the first cell it had not cleaned.
+TEST(SimWorld, AZoneBiggerThanOneChargeIsCleanedInLegs) {
+  SimulatorConfig c;
+  c.drain_per_clean_step = 1.0;  // 10 % a cell: about 8 cells a charge
+  c.charge_per_step = 5.0;
+  SimWorld w = make_world(c);
+  Zone zone{1, "z", {}, Rect{0, 1, 8, 4}};  // 24 cells
+  ASSERT_TRUE(w.clean_zone(1, zone)) << "accepted, to be done in legs";
+  std::vector<Cell> cleaned;
+  w.on_cell_cleaned([&](const CleanedCell& cell) { cleaned.push_back(cell.cell); });
+  bool reported_suspended = false;
+  int64_t steps = 0;
+  while (!(w.phase(1) == SimWorld::Phase::Docked && w.status(1)->alert == kRunCompleted) &&
+         steps < 10000) {
+    w.step();
+    ++steps;
+    auto s = w.status(1);
+    if (w.phase(1) == SimWorld::Phase::Recharging) {
+      EXPECT_EQ(s->state, RobotState::Busy);
+      EXPECT_EQ(s->action, RobotAction::SuspendedCleaning);
+      EXPECT_TRUE(s->docked);
+      EXPECT_EQ(s->zone, 1);
+      reported_suspended = true;
+    }
+  }
+  EXPECT_TRUE(reported_suspended);
+  EXPECT_EQ(w.status(1)->alert, kRunCompleted);
+  EXPECT_GE(w.stats(1).recharges, 2);
+  EXPECT_EQ(w.legs(1), w.stats(1).recharges + 1);
+  EXPECT_EQ(w.stats(1).runs_completed, 1);
+  EXPECT_EQ(w.stats(1).runs_aborted, 0);
+  // Every cell once, in sweep order: each leg resumed where the last one stopped.
+  ASSERT_EQ(cleaned.size(), 24u);
+  std::set<std::pair<int, int>> distinct;
+  for (Cell cell : cleaned)
+    distinct.insert({cell.x, cell.y});
+  EXPECT_EQ(distinct.size(), 24u);
+
+  // A zone too far for any charge is refused for good, not for now.
+  SimulatorConfig far;
+  far.drain_per_travel_step = 30.0;
+  SimWorld w2 = make_world(far);
+  auto refused = w2.clean_zone(1, Zone{2, "far", {}, Rect{6, 2, 8, 4}});
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, Errc::Invalid);
 }
 
 TEST(SimWorld, FullBinRaisesAlertAndTakesRobotOutOfService) {

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -93,6 +94,23 @@ class HeadlessBrowser {
     return r["result"].value("value", nlohmann::json());
   }
 
+  // The page as a device of that size would show it (CSS pixels).
+  void set_viewport(const std::string& session, int width, int height) {
+    call("Emulation.setDeviceMetricsOverride",
+         {{"width", width}, {"height", height}, {"deviceScaleFactor", 1}, {"mobile", false}},
+         session);
+  }
+
+  // Saves what the tab shows as a PNG; returns @p path.
+  std::string screenshot(const std::string& session, const std::string& path) {
+    auto shot = call("Page.captureScreenshot", {{"format", "png"}}, session);
+    std::string png = base64_decode(shot["data"].get<std::string>());
+    std::ofstream out(path, std::ios::binary);
+    out.write(png.data(), std::streamsize(png.size()));
+    if (!out) throw std::runtime_error("cannot write " + path);
+    return path;
+  }
+
   // Evaluates @p condition until it is true; false after scaled(@p timeout).
   bool wait_for(const std::string& session, const std::string& condition,
                 std::chrono::milliseconds timeout) {
@@ -100,6 +118,28 @@ class HeadlessBrowser {
   }
 
  private:
+  static std::string base64_decode(const std::string& in) {
+    std::string out;
+    uint32_t acc = 0;
+    int bits = 0;
+    for (char c : in) {
+      int v = c >= 'A' && c <= 'Z'   ? c - 'A'
+              : c >= 'a' && c <= 'z' ? c - 'a' + 26
+              : c >= '0' && c <= '9' ? c - '0' + 52
+              : c == '+'             ? 62
+              : c == '/'             ? 63
+                                     : -1;
+      if (v < 0) continue;
+      acc = (acc << 6) | uint32_t(v);
+      bits += 6;
+      if (bits >= 8) {
+        bits -= 8;
+        out += char((acc >> bits) & 0xFF);
+      }
+    }
+    return out;
+  }
+
   nlohmann::json next_message(std::chrono::steady_clock::time_point end) {
     for (;;) {
       if (auto nul = buffer_.find('\0'); nul != std::string::npos) {

@@ -1,0 +1,85 @@
+// The robots: what each one is doing, and the operator's commands to one of them.
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "base/logging.hpp"
+#include "daemon/api/controller.hpp"
+#include "daemon/api/handler_support.hpp"
+#include "daemon/api/json.hpp"
+#include "daemon/api/safe_text.hpp"
+
+namespace roboclean::api {
+
+using nlohmann::json;
+
+ApiReply Controller::robots(const ApiRequest&) {
+  json out = json::array();
+  for (const auto& r : fleet_.robots())
+    out.push_back(to_json(r));
+  return ok(out);
+}
+
+ApiReply Controller::robot(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  for (const auto& v : fleet_.robots()) {
+    if (v.id == *id) return ok(to_json(v));
+  }
+  return error_reply(404, fmt::format("no robot {}", *id));
+}
+
+// POST /api/v1/robots/{id}/commands {"command": "pause", "by": "shift lead A. Jones"}: the
+// answer waits for the robot's (or the backend's) reply. Every command is logged and kept in
+// the event log with who gave it: the name given, and the client it came from.
+ApiReply Controller::command_robot(const ApiRequest& r) {
+  ApiReply reply;
+  auto id = id_param(r, reply);
+  if (!id) return reply;
+  auto body = object_body(r, {"command", "by"}, reply);
+  if (!body) return reply;
+  auto c = body->find("command");
+  std::optional<RobotCommand> command;
+  if (c != body->end() && c->is_string()) command = robot_command_from(c->get<std::string>());
+  if (!command) {
+    return error_reply(400,
+                       "command: must be one of pause, resume, stop, send_to_base, find_me, "
+                       "out_of_service, return_to_service, bin_emptied");
+  }
+  std::string actor = r.client;
+  if (auto by = body->find("by"); by != body->end()) {
+    if (!by->is_string() || by->get<std::string>().empty() || by->get<std::string>().size() > 100)
+      return error_reply(400, "by: must be a name of 1 to 100 characters");
+    actor = fmt::format("{} ({})", by->get<std::string>(), r.client);
+  }
+  const RobotId robot = *id;
+  const char* name = to_string(*command);
+  reply.later = [this, robot, command = *command, name, actor](ApiReply::Deliver deliver) {
+    fleet_.command_robot(
+        robot, command, actor,
+        [this, robot, name, actor, deliver = std::move(deliver)](Result<void> done) {
+          json record{{"robot", robot},
+                      {"command", name},
+                      {"by", actor},
+                      {"ok", done.has_value()},
+                      {"error", done ? "" : done.error().message}};
+          std::string text = safe_dump(record);
+          logger("api")->info("robot {}: {} by {}: {}", robot, name, quote_bytes(actor),
+                              done ? "done" : quote_bytes(done.error().message));
+          if (auto stored = store_.append_event(clock_.now(), "robot_command", text); !stored)
+            logger("api")->error("event log: {}", stored.error().message);
+          if (hub_ != nullptr) hub_->publish("robot_command", text);
+          if (!done) return deliver(failed(done.error()));
+          json out = record;
+          out.erase("error");
+          for (const auto& v : fleet_.robots()) {
+            if (v.id == robot) out["robot_state"] = to_json(v);
+          }
+          deliver(ok(out));
+        });
+  };
+  return reply;
+}
+
+}  // namespace roboclean::api
