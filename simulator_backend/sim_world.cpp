@@ -339,6 +339,7 @@ Result<void> SimWorld::pause(RobotId id) {
   if (robot.phase == Phase::Docked || robot.phase == Phase::Stopped) {
     return fail(Errc::Rejected, fmt::format("robot {}: nothing to pause", id));
   }
+  if (robot.paused) return fail(Errc::Rejected, fmt::format("robot {}: already paused", id));
   robot.paused = true;
   return {};
 }

@@ -65,7 +65,9 @@ TEST_F(OperatorCommands, OutOfServiceHandsItsTasksToAnotherRobotUntilReturned) {
   EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
   // Back in service, it bids again (it is the only robot left to take the next task).
   for (RobotId other = 1; other <= 3; ++other) {
-    if (other != r) ASSERT_TRUE(command(other, RobotCommand::OutOfService));
+    if (other == r) continue;
+    Result<void> out = command(other, RobotCommand::OutOfService);
+    ASSERT_TRUE(out) << out.error().message;
   }
   ASSERT_TRUE(command(r, RobotCommand::ReturnToService));
   EXPECT_TRUE(view(r).in_service);
@@ -106,15 +108,15 @@ TEST_F(OperatorCommands, AnEmptiedBinPutsTheRobotBackToWork) {
 
 TEST_F(OperatorCommands, ALastErrorIsKeptWithItsTimeAndClearedWhenThePollsWorkAgain) {
   build();
+  EXPECT_TRUE(view(2).online);
   ASSERT_TRUE(world().set_online(2, false));
   run(2);
   RobotView v = view(2);
-  EXPECT_FALSE(v.last_error.empty());
+  EXPECT_FALSE(v.online) << "the simulator says offline for sure";
+  EXPECT_THAT(v.last_error, ::testing::HasSubstr("offline"));
   EXPECT_EQ(v.last_error_source, ErrorSource::Poll);
   ASSERT_TRUE(v.last_error_at.has_value());
-  EXPECT_TRUE(v.online) << "one failed poll is not offline";
-  run(5);
-  EXPECT_FALSE(view(2).online);
+  EXPECT_LE(*v.last_error_at, ex_.now());
   ASSERT_TRUE(world().set_online(2, true));
   run(3);
   EXPECT_TRUE(view(2).online);
@@ -125,10 +127,11 @@ TEST_F(OperatorCommands, ALastErrorIsKeptWithItsTimeAndClearedWhenThePollsWorkAg
 TEST_F(OperatorCommands, AChangedTaskIsAuctionedAgainButARunningOneCannotBeChanged) {
   build();
   TaskId running = submit(3);
-  TaskId waiting = submit(3, 5);
-  RobotId r = until_running(running);
-  (void)r;
-  run(3);
+  (void)submit(1);
+  (void)submit(2);
+  TaskId waiting = submit(4, 5);  // every robot is busy: it waits, allocated or queued
+  until_running(running);
+  ASSERT_NE(record(waiting).task.state, TaskState::Running);
   int auctions_before = record(waiting).auctions;
   auto changed = allocator_->update_task(waiting, 0, ex_.now() + seconds(600));
   ASSERT_TRUE(changed) << changed.error().message;

@@ -12,6 +12,7 @@
 
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/headless_browser.hpp"
+#include "tests/support/process.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
