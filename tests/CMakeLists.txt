@@ -178,5 +178,9 @@ roboclean_test(daemon_intake_test
   SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp
   DEPS roboclean_service)
 
+roboclean_test(speech_language_test
+  SOURCES speech/language_test.cpp speech/grammar_test.cpp
+  DEPS roboclean_speech_language)
+
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})

@@ -1,0 +1,47 @@
+// The recogniser's grammar follows the zones and leaves out words it cannot say.
+#include "speech/language/grammar.hpp"
+
+#include <gtest/gtest.h>
+
+#include "speech/language/parser.hpp"
+
+namespace roboclean::speech {
+namespace {
+
+TEST(SpeechGrammar, NamesEveryZonePhraseSpelledOut) {
+  GrammarInput in;
+  in.zones = {{2, "Line 2", {"next to the coffee roaster"}, {0, 0, 1, 1}},
+              {12, "Dispatch", {}, {0, 0, 1, 1}}};
+  in.robots = {1, 2};
+  GrammarOutput g = make_grammar(in);
+  EXPECT_TRUE(g.jsgf.starts_with("#JSGF V1.0;"));
+  EXPECT_NE(g.jsgf.find("line two"), std::string::npos);
+  EXPECT_NE(g.jsgf.find("next to the coffee roaster"), std::string::npos);
+  EXPECT_NE(g.jsgf.find("zone twelve"), std::string::npos);
+  EXPECT_NE(g.jsgf.find("robot two"), std::string::npos);
+  EXPECT_NE(g.jsgf.find("robo clean"), std::string::npos);
+  EXPECT_TRUE(std::binary_search(g.words.begin(), g.words.end(), "dispatch"));
+  EXPECT_TRUE(g.skipped.empty());
+}
+
+TEST(SpeechGrammar, LeavesOutPhrasesWithUnknownWords) {
+  GrammarInput in;
+  in.zones = {{1, "Oven hall", {"by the zyxxo"}, {0, 0, 1, 1}}};
+  in.known_word = [](std::string_view w) { return w != "zyxxo"; };
+  GrammarOutput g = make_grammar(in);
+  EXPECT_EQ(g.skipped, std::vector<std::string>{"by the zyxxo"});
+  EXPECT_EQ(g.jsgf.find("zyxxo"), std::string::npos);
+  EXPECT_NE(g.jsgf.find("oven hall"), std::string::npos);
+}
+
+TEST(SpeechGrammar, SpokenFormsParseBackToTheSameZone) {
+  ParseContext c;
+  c.zones = {{2, "Line 2", {}, {0, 0, 1, 1}}, {21, "Bay 21", {}, {0, 0, 1, 1}}};
+  EXPECT_EQ(spoken_form("Line 2"), "line two");
+  EXPECT_EQ(spoken_form("Bay 21"), "bay twenty one");
+  EXPECT_EQ(describe(parse_command("clean " + spoken_form("Bay 21"), c)), "clean zones=21");
+  EXPECT_EQ(describe(parse_command("clean " + spoken_form("Line 2"), c)), "clean zones=2");
+}
+
+}  // namespace
+}  // namespace roboclean::speech
