@@ -119,6 +119,7 @@ Result<TaskRecord*> AllocatorAgent::add_record(const TaskRequest& request) {
   r.task.state = TaskState::Queued;
   r.submitted = executor_.now();
   r.note = request.note;
+  r.requested = request.robot;
   return &tasks_.emplace(id, std::move(r)).first->second;
 }
 

@@ -22,6 +22,7 @@ struct TaskRequest {
   TaskOrigin origin = TaskOrigin::Operator;
   std::optional<TaskId> id;  // given when restoring persisted tasks; otherwise assigned
   std::string note;          // free text: who asked, the phrase heard, the allergen seen
+  std::optional<RobotId> robot = std::nullopt;  // only this robot may take it ("robot 2, clean line 2")
 };
 
 struct TaskRecord {
@@ -33,6 +34,7 @@ struct TaskRecord {
   std::optional<TimePoint> finished;
   int32_t auctions = 0;  // how many times it was announced
   std::string note;
+  std::optional<RobotId> requested;  // TaskRequest::robot (not stored: lost on a restart)
 };
 
 enum class AgentState : uint8_t { Allocated, Unallocated };

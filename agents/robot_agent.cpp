@@ -152,6 +152,8 @@ void RobotAgent::on_cfp(const Message& m) {
   std::optional<double> value;
   if (zone == nullptr) {
     reply.reason = "unknown task or zone";
+  } else if (record->requested && *record->requested != info_.id) {
+    reply.reason = fmt::format("robot {} was asked for", *record->requested);
   } else if (!available()) {
     reply.reason = state_ == AgentState::Unallocated ? "robot offline" : "robot unavailable";
   } else if (auto estimate = backend_.estimate(info_.id, *zone); !estimate) {

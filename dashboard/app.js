@@ -235,7 +235,7 @@ document.getElementById("add-task").addEventListener("submit", async (e) => {
         priority: Number(document.getElementById("task-priority").value),
         within: document.getElementById("task-within").value,
       });
-    say(`task ${t.id} added for zone ${zoneName(t.zone)}`);
+    say(phrase ? t.reply : `task ${t.id} added for zone ${zoneName(t.zone)}`, phrase && !t.understood);
     document.getElementById("task-phrase").value = "";
     refresh();
   } catch (err) {

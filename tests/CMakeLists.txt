@@ -175,7 +175,7 @@ roboclean_test(systemd_unit_test
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
-  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp
+  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp daemon/speech_executor_test.cpp
   DEPS roboclean_service)
 
 roboclean_test(speech_language_test

@@ -1,7 +1,8 @@
 # The control API: handlers free of HTTP (Controller), the HTTP server, the event stream,
 # /metrics and the bearer token. It reaches the service only through service_port.hpp.
 roboclean_component(api DIR daemon/api
-  USES agents base store
+  USES agents base speech_language store
   SOURCES controller.cpp event_hub.cpp host_check.cpp http_api.cpp json.cpp metrics.cpp
-    request_checks.cpp safe_text.cpp token.cpp
+    request_checks.cpp safe_text.cpp speech_answers.cpp speech_executor.cpp speech_handler.cpp
+    token.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)

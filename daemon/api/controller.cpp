@@ -452,19 +452,6 @@ ApiReply Controller::auctions(const ApiRequest& r) {
   return ok(out);
 }
 
-ApiReply Controller::speech(const ApiRequest& r) {
-  ApiReply reply;
-  auto body = object_body(r, {"phrase"}, reply);
-  if (!body) return reply;
-  auto phrase = body->find("phrase");
-  if (phrase == body->end() || !phrase->is_string() || phrase->get<std::string>().empty()) {
-    return error_reply(400, "phrase: required, what the person said");
-  }
-  auto task = intake_.speech(phrase->get<std::string>(), default_deadline_, 1);
-  if (!task) return failed(task.error());
-  return ok(to_json(*task), 201);
-}
-
 ApiReply Controller::metrics(const ApiRequest&) {
   return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size()),
           "text/plain; version=0.0.4"};

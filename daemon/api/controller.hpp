@@ -13,7 +13,9 @@
 #include "agents/fleet.hpp"
 #include "base/executor.hpp"
 #include "daemon/api/metrics.hpp"
+#include "daemon/api/robot_control_port.hpp"
 #include "daemon/api/service_port.hpp"
+#include "daemon/api/speech_executor.hpp"
 #include "daemon/store/store.hpp"
 
 namespace roboclean::api {
@@ -73,6 +75,13 @@ class Controller {
 
   void set_default_deadline(Duration d) { default_deadline_ = d; }
 
+  /// What /api/v1/speech and the voice front end use (speech_handler.cpp); robot commands are
+  /// unavailable until set_robot_control() wires them.
+  SpeechExecutor& speech_executor();
+  void set_robot_control(RobotControlPort& robots);
+  /// A sentence from the voice front end or the API, carried out on the executor.
+  SpeechOutcome say(std::string_view text, const SpeechSource& source);
+
  private:
   static std::string render_map(const FactoryMap& map);
   std::map<TaskState, int64_t> task_counts();
@@ -86,6 +95,9 @@ class Controller {
   Duration default_deadline_;
   std::shared_ptr<const FactoryMap> map_rendered_;  // the map map_body_ shows (held: no reuse)
   std::string map_body_;
+  UnavailableRobotControl no_robot_control_;
+  RobotControlPort* robot_control_ = &no_robot_control_;
+  std::unique_ptr<SpeechExecutor> speech_;
 };
 
 }  // namespace roboclean::api

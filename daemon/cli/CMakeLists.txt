@@ -6,6 +6,7 @@ roboclean_component(cli DIR daemon/cli
     api_client.cpp
     args.cpp
     operator_command.cpp
+    say_command.cpp
     bench_command.cpp
     map_command.cpp
     nir_command.cpp

@@ -21,6 +21,8 @@ int robots_command(Args& args);
 int zones_command(Args& args);
 int tasks_command(Args& args);
 int alerts_command(Args& args);
+// roboclean say "…" (say_command.cpp).
+int say_command(Args& args);
 
 // Prints the errors collected in `args` with the command's usage line; returns kExitCliUsage.
 int usage_error(const Args& args, const char* usage);

@@ -44,7 +44,8 @@ constexpr const char* kTopUsage =
     "  tasks [list [--state S] [--zone Z] [--robot R] [--origin O]]\n"
     "  tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note TEXT]\n"
     "  tasks cancel ID\n"
-    "  alerts [list [--open]] | alerts ack ID\n";
+    "  alerts [list [--open]] | alerts ack ID\n"
+    "  say \"SENTENCE\" [--session NAME]       a command in words: \"clean line two urgently\"\n";
 
 struct Group {
   std::string_view name;
@@ -55,7 +56,7 @@ constexpr Group kGroups[] = {
     {"map", map_command},       {"scenario", scenario_command}, {"bench", bench_command},
     {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
     {"robots", robots_command}, {"zones", zones_command},       {"tasks", tasks_command},
-    {"alerts", alerts_command},
+    {"alerts", alerts_command}, {"say", say_command},
 };
 
 }  // namespace

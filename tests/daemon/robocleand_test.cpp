@@ -172,12 +172,18 @@ TEST_F(Robocleand, TasksByIdNameAliasAndSpeechAreStoredListedAndCancelled) {
       api()->Post("/api/v1/speech", auth(),
                   R"({"phrase": "Clean next to the coffee roaster, please"})", "application/json");
   ASSERT_EQ(said->status, 201) << said->body;
-  EXPECT_EQ(json::parse(said->body)["zone"], 2);
-  EXPECT_EQ(json::parse(said->body)["origin"], "speech");
-  EXPECT_EQ(api()
-                ->Post("/api/v1/speech", auth(), R"({"phrase": "sing a song"})", "application/json")
-                ->status,
-            404);
+  EXPECT_EQ(json::parse(said->body)["tasks"][0]["zone"], 2);
+  EXPECT_EQ(json::parse(said->body)["tasks"][0]["origin"], "speech");
+  EXPECT_EQ(json::parse(said->body)["action"], "tasks_added");
+  auto song =
+      api()->Post("/api/v1/speech", auth(), R"({"phrase": "sing a song"})", "application/json");
+  EXPECT_EQ(song->status, 200);
+  EXPECT_EQ(json::parse(song->body)["action"], "none");
+  EXPECT_EQ(json::parse(song->body)["understood"], false);
+  auto negated = api()->Post("/api/v1/speech", auth(),
+                             R"({"phrase": "don't clean next to the coffee roaster"})",
+                             "application/json");
+  EXPECT_EQ(json::parse(negated->body)["action"], "none");
 
   EXPECT_EQ(get("/api/v1/tasks").size(), 4u);
   EXPECT_EQ(get("/api/v1/tasks?zone=2").size(), 2u);
