@@ -24,3 +24,6 @@ roboclean_bench(allergen_pipeline_bench SOURCES allergen_pipeline_bench.cpp DEPS
 add_executable(api_load api_load.cpp)
 target_compile_options(api_load PRIVATE ${ROBOCLEAN_WARNINGS})
 target_link_libraries(api_load PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+
+# The speech benchmark over a corpus from tools/speech/make_corpus.sh (docs: speech/README.md).
+roboclean_bench(speech_bench SOURCES speech_bench.cpp DEPS roboclean_speech_voice roboclean_config)

@@ -1,0 +1,128 @@
+// The speech benchmark (not a ctest test): every utterance of a corpus made by
+// tools/speech/make_corpus.sh through the recogniser and the command language, on the bundled
+// zones. Prints intent accuracy clean and noisy (the intent heard equals the intent of the
+// sentence said), the false-trigger rate on factory talk (anything that would act), and the
+// latency from the end of an utterance to its intent.
+//   build/bench/speech_bench CORPUS/manifest.tsv [--verbose]
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+#include "daemon/config/config_load.hpp"
+#include "speech/language/grammar.hpp"
+#include "speech/language/parser.hpp"
+#include "speech/voice/recognizer.hpp"
+
+using namespace roboclean;
+using namespace roboclean::speech;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "usage: speech_bench MANIFEST [--verbose] [--wake-threshold X]\n";
+    return 2;
+  }
+  bool verbose = false;
+  RecognizerSettings rs;
+  for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--verbose") == 0) verbose = true;
+    if (std::strcmp(argv[i], "--wake-threshold") == 0 && i + 1 < argc)
+      rs.wake_threshold = std::atof(argv[++i]);
+  }
+  config::LoadOptions o;
+  o.path = std::string(ROBOCLEAN_SOURCE_DIR) + "/config/roboclean.sim.toml";
+  o.env.state_directory = "/tmp";
+  auto cfg = config::load_config(o);
+  if (!cfg) {
+    std::cerr << cfg.error().message << "\n";
+    return 1;
+  }
+  auto rec = Recognizer::make(rs);
+  if (!rec) {
+    std::cerr << rec.error().message << "\n";
+    return 1;
+  }
+  GrammarInput gi;
+  gi.zones = cfg->zones;
+  gi.robots = {1, 2, 3};
+  gi.known_word = [&](std::string_view w) { return (*rec)->knows(std::string(w)); };
+  if (auto g = (*rec)->set_grammar(make_grammar(gi).jsgf); !g) {
+    std::cerr << g.error().message << "\n";
+    return 1;
+  }
+  ParseContext ctx;
+  ctx.zones = cfg->zones;
+  ctx.robots = {{1, ""}, {2, ""}, {3, ""}};
+  ctx.now = TimePoint(std::chrono::hours(24 * 365 * 54));
+
+  std::string base = argv[1];
+  base = base.substr(0, base.rfind('/') + 1);
+  std::ifstream manifest(argv[1]);
+  struct Tally {
+    int n = 0, right = 0;
+  };
+  Tally clean, noisy, talk_clean, talk_noisy;
+  std::vector<double> latency_ms;
+  for (std::string line; std::getline(manifest, line);) {
+    std::istringstream in(line);
+    std::string file, kind, noisy_flag, said;
+    std::getline(in, file, '\t');
+    std::getline(in, kind, '\t');
+    std::getline(in, noisy_flag, '\t');
+    std::getline(in, said);
+    std::ifstream f(base + file, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(f)), {});
+    std::vector<int16_t> pcm(bytes.size() / 2);
+    std::memcpy(pcm.data(), bytes.data(), pcm.size() * 2);
+    // The whole utterance has arrived: from here to the intent is what a speaker waits for.
+    auto t0 = std::chrono::steady_clock::now();
+    Recognition r = (*rec)->recognize(pcm);
+    Intent heard = r.woke ? parse_command(r.text, ctx) : Intent{};
+    auto t1 = std::chrono::steady_clock::now();
+    latency_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    bool is_noisy = noisy_flag == "1";
+    bool right = false;
+    if (kind == "command") {
+      Intent meant = parse_command(said, ctx);
+      right = r.woke && describe(heard) == describe(meant);
+      Tally& t = is_noisy ? noisy : clean;
+      ++t.n;
+      t.right += right;
+    } else {
+      bool acted = r.woke && heard.kind != IntentKind::NotUnderstood;
+      right = !acted;
+      Tally& t = is_noisy ? talk_noisy : talk_clean;
+      ++t.n;
+      t.right += right;
+    }
+    if (verbose && !right) {
+      std::cout << fmt::format("MISS {} [{}] said \"{}\" heard \"{}\" (woke {}) -> {}\n", file,
+                               kind, said, r.text, r.woke, describe(heard));
+    }
+  }
+  std::sort(latency_ms.begin(), latency_ms.end());
+  auto pct = [&](double p) {
+    return latency_ms.empty() ? 0.0 : latency_ms[size_t(p * double(latency_ms.size() - 1))];
+  };
+  auto rate = [](const Tally& t) { return t.n ? 100.0 * t.right / t.n : 0.0; };
+  auto false_rate = [](const Tally& t) { return t.n ? 100.0 * (t.n - t.right) / t.n : 0.0; };
+  std::cout << fmt::format("intent accuracy, clean: {:.1f} % ({}/{})\n", rate(clean), clean.right,
+                           clean.n);
+  std::cout << fmt::format("intent accuracy, noisy (10 dB SNR): {:.1f} % ({}/{})\n", rate(noisy),
+                           noisy.right, noisy.n);
+  std::cout << fmt::format(
+      "false triggers on factory talk: clean {:.1f} % ({}/{}), noisy {:.1f} % "
+      "({}/{})\n",
+      false_rate(talk_clean), talk_clean.n - talk_clean.right, talk_clean.n, false_rate(talk_noisy),
+      talk_noisy.n - talk_noisy.right, talk_noisy.n);
+  std::cout << fmt::format(
+      "latency end of utterance -> intent: median {:.0f} ms, p95 {:.0f} ms, "
+      "max {:.0f} ms\n",
+      pct(0.5), pct(0.95), pct(1.0));
+  return 0;
+}

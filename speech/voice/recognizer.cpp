@@ -1,0 +1,82 @@
+#include "speech/voice/recognizer.hpp"
+
+#include <fmt/format.h>
+#include <pocketsphinx.h>
+
+#include <cmath>
+
+namespace roboclean::speech {
+
+struct Recognizer::Impl {
+  cmd_ln_t* config = nullptr;
+  ps_decoder_t* ps = nullptr;
+  RecognizerSettings settings;
+  bool has_grammar = false;
+  ~Impl() {
+    if (ps) ps_free(ps);
+    if (config) cmd_ln_free_r(config);
+  }
+  // One pass of the search @p name over @p pcm; the hypothesis or "".
+  std::string decode(const char* name, std::span<const int16_t> pcm, double* confidence,
+                     int32* path_score = nullptr) {
+    if (ps_set_search(ps, name) < 0) return {};
+    if (ps_start_utt(ps) < 0) return {};
+    ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE);
+    ps_end_utt(ps);
+    int32 score = 0;
+    const char* hyp = ps_get_hyp(ps, &score);
+    if (path_score) *path_score = score;
+    if (confidence) *confidence = logmath_exp(ps_get_logmath(ps), ps_get_prob(ps));
+    return hyp ? hyp : "";
+  }
+};
+
+Recognizer::Recognizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recognizer::~Recognizer() = default;
+
+Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s) {
+  auto impl = std::make_unique<Impl>();
+  impl->settings = s;
+  std::string threshold = fmt::format("{:g}", s.wake_threshold);
+  impl->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", s.hmm.c_str(), "-dict",
+                             s.dict.c_str(), "-logfn", "/dev/null", "-bestpath", "yes",
+                             "-kws_threshold", threshold.c_str(), nullptr);
+  if (!impl->config) return fail(Errc::Invalid, "pocketsphinx: bad settings");
+  impl->ps = ps_init(impl->config);
+  if (!impl->ps) {
+    return fail(Errc::Io, fmt::format("pocketsphinx: cannot load the model {} or dictionary {}",
+                                      s.hmm, s.dict));
+  }
+  if (ps_set_keyphrase(impl->ps, "wake", s.wake.c_str()) < 0)
+    return fail(Errc::Invalid,
+                fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));
+  return std::unique_ptr<Recognizer>(new Recognizer(std::move(impl)));
+}
+
+Result<void> Recognizer::set_grammar(const std::string& jsgf) {
+  if (ps_set_jsgf_string(impl_->ps, "command", jsgf.c_str()) < 0)
+    return fail(Errc::Invalid, "pocketsphinx: the command grammar was refused");
+  impl_->has_grammar = true;
+  return {};
+}
+
+bool Recognizer::knows(const std::string& word) const {
+  char* phones = ps_lookup_word(impl_->ps, word.c_str());
+  bool known = phones != nullptr;
+  ckd_free(phones);
+  return known;
+}
+
+Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
+  Recognition r;
+  r.woke = !impl_->decode("wake", pcm, nullptr).empty();
+  if (!r.woke || !impl_->has_grammar) return r;
+  int32 score = 0;
+  r.text = impl_->decode("command", pcm, &r.confidence, &score);
+  r.score_per_frame = double(score) / std::max(1.0, double(pcm.size()) / 160.0);
+  const std::string& wake = impl_->settings.wake;
+  if (r.text.starts_with(wake)) r.text = r.text.substr(std::min(r.text.size(), wake.size() + 1));
+  return r;
+}
+
+}  // namespace roboclean::speech
