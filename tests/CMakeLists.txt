@@ -181,8 +181,12 @@ roboclean_test(systemd_unit_test
 add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
-  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp
+  SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp daemon/speech_executor_test.cpp
   DEPS roboclean_service)
+
+roboclean_test(speech_language_test
+  SOURCES speech/language_test.cpp speech/grammar_test.cpp
+  DEPS roboclean_speech_language)
 
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})
