@@ -48,7 +48,11 @@ Controller::Controller(Clock& clock, FleetControl& fleet, store::Store& store,
       intake_(intake),
       metrics_(metrics),
       info_(info),
-      default_deadline_(default_deadline) {}
+      default_deadline_(default_deadline),
+      fleet_robot_control_(fleet, [this](RobotId robot, RobotCommand command,
+                                         const std::string& actor, const Result<void>& result) {
+        record_command(robot, command, actor, result);
+      }) {}
 
 ApiReply Controller::map(const ApiRequest&) {
   if (!info_.map) return error_reply(404, "no factory map is configured");
@@ -216,19 +220,6 @@ ApiReply Controller::auctions(const ApiRequest& r) {
   for (const auto& a : fleet_.recent_auctions(limit))
     out.push_back(to_json(a));
   return ok(out);
-}
-
-ApiReply Controller::speech(const ApiRequest& r) {
-  ApiReply reply;
-  auto body = object_body(r, {"phrase"}, reply);
-  if (!body) return reply;
-  auto phrase = body->find("phrase");
-  if (phrase == body->end() || !phrase->is_string() || phrase->get<std::string>().empty()) {
-    return error_reply(400, "phrase: required, what the person said");
-  }
-  auto task = intake_.speech(phrase->get<std::string>(), default_deadline_, 1);
-  if (!task) return failed(task.error());
-  return ok(to_json(*task), 201);
 }
 
 ApiReply Controller::metrics(const ApiRequest&) {

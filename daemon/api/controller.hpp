@@ -16,7 +16,9 @@
 #include "base/executor.hpp"
 #include "daemon/api/event_hub.hpp"
 #include "daemon/api/metrics.hpp"
+#include "daemon/api/robot_control_port.hpp"
 #include "daemon/api/service_port.hpp"
+#include "daemon/api/speech_executor.hpp"
 #include "daemon/store/store.hpp"
 
 namespace roboclean::api {
@@ -92,8 +94,18 @@ class Controller {
   // Where operator commands are announced live (optional).
   void set_event_hub(EventHub* hub) { hub_ = hub; }
 
+  /// What /api/v1/speech and the voice front end use (speech_handler.cpp); robot commands go
+  /// to the fleet unless set_robot_control() says otherwise (tests).
+  SpeechExecutor& speech_executor();
+  void set_robot_control(RobotControlPort& robots);
+  /// A sentence from the voice front end or the API, carried out on the executor.
+  SpeechOutcome say(std::string_view text, const SpeechSource& source);
+
  private:
   static std::string render_map(const FactoryMap& map);
+  // Logs an operator's robot command with who gave it, keeps it in the event log, announces it.
+  void record_command(RobotId robot, RobotCommand command, const std::string& actor,
+                      const Result<void>& result);
   std::map<TaskState, int64_t> task_counts();
 
   Clock& clock_;
@@ -106,6 +118,9 @@ class Controller {
   EventHub* hub_ = nullptr;
   std::shared_ptr<const FactoryMap> map_rendered_;  // the map map_body_ shows (held: no reuse)
   std::string map_body_;
+  FleetRobotControl fleet_robot_control_;
+  RobotControlPort* robot_control_ = &fleet_robot_control_;
+  std::unique_ptr<SpeechExecutor> speech_;
 };
 
 }  // namespace roboclean::api

@@ -1,6 +1,7 @@
 // The robots: what each one is doing, and the operator's commands to one of them.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "base/logging.hpp"
@@ -58,21 +59,10 @@ ApiReply Controller::command_robot(const ApiRequest& r) {
   reply.later = [this, robot, command = *command, name, actor](ApiReply::Deliver deliver) {
     fleet_.command_robot(
         robot, command, actor,
-        [this, robot, name, actor, deliver = std::move(deliver)](Result<void> done) {
-          json record{{"robot", robot},
-                      {"command", name},
-                      {"by", actor},
-                      {"ok", done.has_value()},
-                      {"error", done ? "" : done.error().message}};
-          std::string text = safe_dump(record);
-          logger("api")->info("robot {}: {} by {}: {}", robot, name, quote_bytes(actor),
-                              done ? "done" : quote_bytes(done.error().message));
-          if (auto stored = store_.append_event(clock_.now(), "robot_command", text); !stored)
-            logger("api")->error("event log: {}", stored.error().message);
-          if (hub_ != nullptr) hub_->publish("robot_command", text);
+        [this, robot, command, name, actor, deliver = std::move(deliver)](Result<void> done) {
+          record_command(robot, command, actor, done);
           if (!done) return deliver(failed(done.error()));
-          json out = record;
-          out.erase("error");
+          json out{{"robot", robot}, {"command", name}, {"by", actor}, {"ok", true}};
           for (const auto& v : fleet_.robots()) {
             if (v.id == robot) out["robot_state"] = to_json(v);
           }
@@ -80,6 +70,35 @@ ApiReply Controller::command_robot(const ApiRequest& r) {
         });
   };
   return reply;
+}
+
+void Controller::record_command(RobotId robot, RobotCommand command, const std::string& actor,
+                                const Result<void>& result) {
+  json record{{"robot", robot},
+              {"command", to_string(command)},
+              {"by", actor},
+              {"ok", result.has_value()},
+              {"error", result ? "" : result.error().message}};
+  std::string text = safe_dump(record);
+  logger("api")->info("robot {}: {} by {}: {}", robot, to_string(command), quote_bytes(actor),
+                      result ? "done" : quote_bytes(result.error().message));
+  if (auto stored = store_.append_event(clock_.now(), "robot_command", text); !stored)
+    logger("api")->error("event log: {}", stored.error().message);
+  if (hub_ != nullptr) hub_->publish("robot_command", text);
+}
+
+Result<void> FleetRobotControl::command(int64_t robot, std::string_view name,
+                                        std::string_view actor) {
+  auto command = robot_command_from(name);
+  if (!command) return fail(Errc::Invalid, fmt::format("no robot command \"{}\"", name));
+  auto robots = fleet_.robots();
+  if (std::none_of(robots.begin(), robots.end(), [&](const RobotView& v) { return v.id == robot; }))
+    return fail(Errc::NotFound, fmt::format("robot {}: no such robot", robot));
+  fleet_.command_robot(RobotId(robot), *command, std::string(actor),
+                       [this, robot, command = *command, who = std::string(actor)](Result<void> r) {
+                         if (outcome_) outcome_(RobotId(robot), command, who, r);
+                       });
+  return {};
 }
 
 }  // namespace roboclean::api

@@ -97,7 +97,7 @@ TEST_F(Dashboard, ShowsTheFleetGoesLiveAndAddsASpokenTaskWithTheToken) {
                             "; document.getElementById('token-form').requestSubmit()");
   submit("clean by the first base");
   ASSERT_TRUE(browser.wait_for(
-      tab, "document.getElementById('message').textContent.startsWith('task 1 added')", 5s))
+      tab, "document.getElementById('message').textContent.includes('(task 1)')", 5s))
       << browser.evaluate(tab, "document.getElementById('message').textContent");
   // The task appears through the event stream and runs to the end on the simulator.
   ASSERT_TRUE(browser.wait_for(
