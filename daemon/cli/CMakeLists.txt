@@ -9,6 +9,7 @@ roboclean_component(cli DIR daemon/cli
     bench_command.cpp
     map_command.cpp
     nir_command.cpp
+    nir_evaluate_command.cpp
     nir_model_command.cpp
     nir_scan_command.cpp
     nir_sensor_command.cpp

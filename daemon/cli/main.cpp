@@ -33,6 +33,8 @@ constexpr const char* kTopUsage =
     "  nir train --csv FILE -o MODEL ...    train the allergen classifier on labelled spectra\n"
     "  nir classify --model MODEL --csv FILE [--json]\n"
     "                                       classify spectra, with accuracy if labelled\n"
+    "  nir evaluate --csv TRAIN (--test FILE | --cv K) [--json]\n"
+    "                                       confusion matrix, refusals, open-set check\n"
 
     "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
     "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n"

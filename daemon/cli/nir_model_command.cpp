@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "daemon/cli/commands.hpp"
+#include "daemon/cli/nir_options.hpp"
 #include "nir_sensor/spectral/allergen_model.hpp"
 #include "nir_sensor/spectral/spectra_csv.hpp"
 
@@ -21,7 +22,7 @@ constexpr const char* kUsage =
     "usage: roboclean nir train --csv FILE -o MODEL [--input absorbance|reflectance]\n"
     "           [--validation FILE] [--range LO HI] [--grid LO HI STEP]\n"
     "           [--window N] [--polyorder N] [--deriv N] [--no-savgol] [--no-snv] [--trim N]\n"
-    "           [--components K] [--max-components K] [--folds F] [--reject-quantile Q]\n"
+    "           [--components K] [--max-components K] [--folds F] [--alpha A]\n"
     "       roboclean nir classify --model MODEL --csv FILE [--json]\n"
     "           [--input absorbance|reflectance]";
 
@@ -54,8 +55,7 @@ InputKind input_option(Args& args) {
 }
 
 int report(const Error& e) {
-  std::cerr << "roboclean nir: " << e.message << "\n";
-  return kExitFailure;
+  return nir_report(e);
 }
 
 int train(Args& args) {
@@ -64,51 +64,18 @@ int train(Args& args) {
   if (!out) out = args.value("--output");
   auto validation_path = args.value("--validation");
   TrainOptions opt;
-  opt.input = input_option(args);
-  std::optional<std::pair<double, double>> range;
-  if (auto w = args.values("--range", 2)) {
-    auto lo = to_number(args, "--range", (*w)[0]), hi = to_number(args, "--range", (*w)[1]);
-    if (lo && hi) range = {*lo, *hi};
-  }
-  std::vector<double> grid;
-  if (auto w = args.values("--grid", 3)) {
-    auto lo = to_number(args, "--grid", (*w)[0]), hi = to_number(args, "--grid", (*w)[1]);
-    auto step = to_number(args, "--grid", (*w)[2]);
-    if (lo && hi && step) grid = uniform_grid(*lo, *hi, *step);
-    if (lo && hi && step && grid.size() < 2) args.error("--grid: needs LO < HI and STEP > 0");
-  }
-  int_option(args, "--window", opt.preprocess.savgol.window);
-  int_option(args, "--polyorder", opt.preprocess.savgol.polyorder);
-  int_option(args, "--deriv", opt.preprocess.savgol.deriv);
-  int_option(args, "--trim", opt.preprocess.trim);
-  int_option(args, "--components", opt.components);
-  int_option(args, "--max-components", opt.max_components);
-  int_option(args, "--folds", opt.folds);
-  if (args.flag("--no-savgol")) opt.preprocess.use_savgol = false;
-  if (args.flag("--no-snv")) opt.preprocess.use_snv = false;
-  if (auto w = args.value("--reject-quantile")) {
-    if (auto q = to_number(args, "--reject-quantile", *w)) {
-      if (*q > 0 && *q <= 1)
-        opt.reject_quantile = *q;
-      else
-        args.error("--reject-quantile: must be in (0, 1]");
-    }
-  }
+  auto shape = NirTableShape::parse(args);
+  nir_training_options(args, opt);
   if (!csv) args.error("missing --csv FILE");
   if (!out) args.error("missing -o MODEL");
   args.finish();
   if (!args.ok()) return usage_error(args, kUsage);
 
-  auto shape = [&](Result<SpectraTable> t) -> Result<SpectraTable> {
-    if (t && range) t = crop(*t, range->first, range->second);
-    if (t && !grid.empty()) t = resample(*t, grid);
-    return t;
-  };
-  auto table = shape(read_spectra_csv(*csv));
+  auto table = shape.read(*csv);
   if (!table) return report(table.error());
   std::optional<SpectraTable> validation;
   if (validation_path) {
-    auto v = shape(read_spectra_csv(*validation_path));
+    auto v = shape.read(*validation_path);
     if (!v) return report(v.error());
     validation = std::move(*v);
   }
@@ -119,13 +86,25 @@ int train(Args& args) {
   const auto& g = model->wavelengths();
   std::cout << fmt::format("{}: {} spectra, {} classes, {} points {}-{} nm\n", *csv, table->rows(),
                            model->classes().size(), g.size(), g.front(), g.back());
+  std::cout << fmt::format(
+      "chosen by {}-fold cross-validation on the training set ({} "
+      "candidates): {}\n",
+      opt.folds, rep.scores.size(), describe(rep.chosen.candidate));
   std::cout << fmt::format("PCA-LDA: {} components, {}-fold cross-validated accuracy {:.1f}%\n",
                            rep.components, opt.folds, 100 * rep.chosen_cv_accuracy);
-  std::cout << fmt::format("unknown-material limits ({} quantile of {}):\n", opt.reject_quantile,
+  std::cout << fmt::format("training set: {:.1f}% of held-out spectra accepted and right",
+                           100 * rep.chosen.known_accepted);
+  if (rep.chosen.open_set_refused >= 0) {
+    std::cout << fmt::format(", {:.1f}% of left-out-class spectra refused",
+                             100 * rep.chosen.open_set_refused);
+  }
+  std::cout << "\n";
+  std::cout << fmt::format("unknown-material limits (alpha {}, scales from {}):\n", rep.alpha,
                            rep.limits_from);
   for (const auto& c : model->classes()) {
-    std::cout << fmt::format("  {:<16} {:>4} spectra  distance <= {:.3f}  Q <= {:.4g}\n", c.label,
-                             c.training_rows, c.distance_limit, c.q_limit);
+    std::cout << fmt::format("  {:<16} {:>4} spectra  d0 {:.3f}  q0 {:.4g}  Nq {}  limit {:.2f}\n",
+                             c.label, c.training_rows, c.distance_scale, c.q_scale, c.q_dof,
+                             c.limit);
   }
   std::cout << "wrote " << *out << "\n";
   return kExitOk;
@@ -194,7 +173,70 @@ int classify(Args& args) {
 
 }  // namespace
 
-int nir_train(Args& args) { return train(args); }
-int nir_classify(Args& args) { return classify(args); }
+// Any preprocessing option fixes the preprocessing (the others at their defaults: SG 11/2/1st
+// derivative, SNV, trim 5) instead of searching the grid.
+void nir_training_options(Args& args, TrainOptions& opt) {
+  opt.input = input_option(args);
+  PreprocessParams p;
+  bool fixed = false;
+  auto fix_int = [&](const char* name, int& out) {
+    if (auto w = args.value(name)) {
+      fixed = true;
+      if (auto v = to_integer(args, name, *w)) out = static_cast<int>(*v);
+    }
+  };
+  fix_int("--window", p.savgol.window);
+  fix_int("--polyorder", p.savgol.polyorder);
+  fix_int("--deriv", p.savgol.deriv);
+  fix_int("--trim", p.trim);
+  if (args.flag("--no-savgol")) p.use_savgol = false, fixed = true;
+  if (args.flag("--no-snv")) p.use_snv = false, fixed = true;
+  if (fixed) opt.preprocessing = {p};
+  int_option(args, "--components", opt.components);
+  int_option(args, "--max-components", opt.max_components);
+  int_option(args, "--folds", opt.folds);
+  if (auto w = args.value("--alpha")) {
+    if (auto a = to_number(args, "--alpha", *w)) {
+      if (*a > 0 && *a < 1)
+        opt.alphas = {*a};
+      else
+        args.error("--alpha: must be in (0, 1)");
+    }
+  }
+}
+
+NirTableShape NirTableShape::parse(Args& args) {
+  NirTableShape s;
+  if (auto w = args.values("--range", 2)) {
+    auto lo = to_number(args, "--range", (*w)[0]), hi = to_number(args, "--range", (*w)[1]);
+    if (lo && hi) s.range = {*lo, *hi};
+  }
+  if (auto w = args.values("--grid", 3)) {
+    auto lo = to_number(args, "--grid", (*w)[0]), hi = to_number(args, "--grid", (*w)[1]);
+    auto step = to_number(args, "--grid", (*w)[2]);
+    if (lo && hi && step) s.grid = uniform_grid(*lo, *hi, *step);
+    if (lo && hi && step && s.grid.size() < 2) args.error("--grid: needs LO < HI and STEP > 0");
+  }
+  return s;
+}
+
+Result<SpectraTable> NirTableShape::read(const std::string& path) const {
+  auto t = read_spectra_csv(path);
+  if (t && range) t = crop(*t, range->first, range->second);
+  if (t && !grid.empty()) t = resample(*t, grid);
+  return t;
+}
+
+int nir_report(const Error& e) {
+  std::cerr << "roboclean nir: " << e.message << "\n";
+  return kExitFailure;
+}
+
+int nir_train(Args& args) {
+  return train(args);
+}
+int nir_classify(Args& args) {
+  return classify(args);
+}
 
 }  // namespace roboclean::cli

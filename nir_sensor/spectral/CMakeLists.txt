@@ -4,7 +4,10 @@ roboclean_component(nir_spectral DIR nir_sensor/spectral
   USES base
   SOURCES
     allergen_model.cpp
+    chi_square.cpp
+    evaluation.cpp
     model_file.cpp
+    model_selection.cpp
     pca_lda.cpp
     preprocess.cpp
     references.cpp

@@ -6,19 +6,11 @@
 #include <cmath>
 #include <map>
 
+#include "nir_sensor/spectral/model_selection.hpp"
+
 namespace roboclean::nir {
 
 namespace {
-
-// numpy.quantile's default (linear) interpolation.
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  double h = (static_cast<double>(v.size()) - 1) * q;
-  auto lo = static_cast<size_t>(std::floor(h));
-  size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 // Every row of @p table, on @p grid, as preprocessed vectors.
 Result<Eigen::MatrixXd> prepare_rows(const SpectraTable& table, const std::vector<double>& grid,
@@ -45,13 +37,6 @@ Result<Eigen::MatrixXd> prepare_rows(const SpectraTable& table, const std::vecto
   return out;
 }
 
-Eigen::MatrixXd select_rows(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& rows) {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), m.cols());
-  for (size_t i = 0; i < rows.size(); ++i)
-    out.row(static_cast<Eigen::Index>(i)) = m.row(rows[i]);
-  return out;
-}
-
 Result<void> require_labels(const SpectraTable& training) {
   if (training.all_labelled()) return {};
   for (size_t i = 0; i < training.labels.size(); ++i) {
@@ -64,10 +49,9 @@ Result<void> require_labels(const SpectraTable& training) {
 }
 
 // The preprocessing options, with the Savitzky-Golay step set from @p grid when asked.
-Result<PreprocessParams> preprocess_for_grid(const TrainOptions& options,
+Result<PreprocessParams> preprocess_for_grid(PreprocessParams pp, bool delta_from_grid,
                                              const std::vector<double>& grid) {
-  PreprocessParams pp = options.preprocess;
-  if (pp.use_savgol && options.delta_from_grid) {
+  if (pp.use_savgol && delta_from_grid) {
     auto step = uniform_step(grid);
     if (!step) {
       return fail(Errc::Invalid,
@@ -78,146 +62,12 @@ Result<PreprocessParams> preprocess_for_grid(const TrainOptions& options,
   return pp;
 }
 
-// The classes of the training rows, numbered in sorted label order so that the model file does
-// not depend on row order.
-struct ClassIndex {
-  std::map<std::string, int> of_label;
-  std::vector<ClassInfo> classes;
-  std::vector<int> y;                              ///< class of each row
-  std::vector<std::vector<Eigen::Index>> members;  ///< rows of each class
-
-  int count() const { return static_cast<int>(classes.size()); }
-};
-
-Result<ClassIndex> index_classes(const std::vector<std::string>& labels, Eigen::Index rows) {
-  ClassIndex ci;
-  for (const auto& l : labels)
-    ci.of_label.emplace(l, 0);
-  for (auto& [label, i] : ci.of_label) {
-    i = static_cast<int>(ci.classes.size());
-    ci.classes.push_back(ClassInfo{label, 0, 0, 0});
-  }
-  if (ci.count() < 2) return fail(Errc::Invalid, "training needs at least 2 classes");
-  ci.members.resize(static_cast<size_t>(ci.count()));
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    int c = ci.of_label[labels[static_cast<size_t>(i)]];
-    ci.y.push_back(c);
-    ci.members[static_cast<size_t>(c)].push_back(i);
-    ++ci.classes[static_cast<size_t>(c)].training_rows;
-  }
-  for (const auto& c : ci.classes) {
-    if (c.training_rows < 2) {
-      return fail(Errc::Invalid, fmt::format("class '{}' has {} training spectrum; need at "
-                                             "least 2",
-                                             c.label, c.training_rows));
-    }
-  }
-  return ci;
-}
-
-// Folds: contiguous blocks within each class, so that replicate scans of one sample (stored
-// next to each other) mostly stay in one fold instead of leaking into the training part.
-std::vector<int> assign_folds(const ClassIndex& ci, Eigen::Index rows, int folds) {
-  std::vector<int> fold(static_cast<size_t>(rows));
-  for (const auto& members : ci.members) {
-    for (size_t j = 0; j < members.size(); ++j) {
-      fold[static_cast<size_t>(members[j])] = static_cast<int>(j * folds / members.size());
-    }
-  }
-  return fold;
-}
-
-// The most components cross-validation may try: each fold's training part must keep more rows
-// than classes + components, and no more components than columns - 1.
-Result<int> max_components(const TrainOptions& options, const Eigen::MatrixXd& x, int classes) {
-  const Eigen::Index n = x.rows();
-  int max_k = std::min<int>(
-      options.max_components,
-      static_cast<int>(std::min<Eigen::Index>(n - n / options.folds - classes - 1, x.cols() - 1)));
-  if (options.components > 0) max_k = std::min(max_k, options.components);
-  if (max_k < 1) return fail(Errc::Invalid, "too few training spectra for cross-validation");
-  return max_k;
-}
-
-// Held-out results for each component count k (index k - 1) and row.
-struct HeldOut {
-  std::vector<std::vector<double>> d2_own;  ///< squared distance to the row's own class
-  std::vector<std::vector<double>> q_own;   ///< Q residual
-  std::vector<int> correct;                 ///< rows classified right
-};
-
-Result<HeldOut> cross_validate(const Eigen::MatrixXd& x, const ClassIndex& ci,
-                               const std::vector<int>& fold, int folds, int max_k) {
-  const Eigen::Index n = x.rows();
-  HeldOut h;
-  h.d2_own.assign(static_cast<size_t>(max_k), std::vector<double>(static_cast<size_t>(n)));
-  h.q_own = h.d2_own;
-  h.correct.assign(static_cast<size_t>(max_k), 0);
-  for (int f = 0; f < folds; ++f) {
-    std::vector<Eigen::Index> train_rows, test_rows;
-    std::vector<int> train_y;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (fold[static_cast<size_t>(i)] == f) {
-        test_rows.push_back(i);
-      } else {
-        train_rows.push_back(i);
-        train_y.push_back(ci.y[static_cast<size_t>(i)]);
-      }
-    }
-    if (test_rows.empty()) continue;
-    Eigen::MatrixXd xt = select_rows(x, train_rows);
-    PcaBasis basis = fit_pca(xt, max_k);
-    for (int k = 1; k <= std::min<int>(max_k, static_cast<int>(basis.loadings.cols())); ++k) {
-      auto lda = fit_lda(basis, xt, train_y, ci.count(), k);
-      if (!lda) return std::unexpected(lda.error());
-      for (Eigen::Index i : test_rows) {
-        auto e = lda->evaluate(x.row(i).transpose());
-        int truth = ci.y[static_cast<size_t>(i)];
-        h.correct[static_cast<size_t>(k - 1)] += e.best == truth;
-        h.d2_own[static_cast<size_t>(k - 1)][static_cast<size_t>(i)] = e.d2(truth);
-        h.q_own[static_cast<size_t>(k - 1)][static_cast<size_t>(i)] = e.q;
-      }
-    }
-  }
-  return h;
-}
-
-// The fewest components reaching the best held-out accuracy (more would fit noise), but no
-// fewer than the classes - 1 directions LDA can use: with fewer, the class differences left
-// out of the subspace would all land in Q. A fixed component count wins.
-int choose_components(const std::vector<double>& cv_accuracy, const TrainOptions& options,
-                      int classes, int max_k) {
-  int k = options.components > 0 ? max_k : std::min(classes - 1, max_k);
-  if (options.components <= 0) {
-    for (int j = k; j <= max_k; ++j) {
-      if (cv_accuracy[static_cast<size_t>(j - 1)] > cv_accuracy[static_cast<size_t>(k - 1)]) k = j;
-    }
-  }
-  return k;
-}
-
-// Distances and Q residuals by class, from which the rejection limits are taken.
-struct LimitSamples {
-  std::vector<std::vector<double>> distance;
-  std::vector<std::vector<double>> q;
-
-  explicit LimitSamples(int classes)
-      : distance(static_cast<size_t>(classes)), q(static_cast<size_t>(classes)) {}
-};
-
-LimitSamples held_out_samples(const HeldOut& h, const ClassIndex& ci, int k) {
-  LimitSamples out(ci.count());
-  for (size_t i = 0; i < ci.y.size(); ++i) {
-    auto c = static_cast<size_t>(ci.y[i]);
-    out.distance[c].push_back(std::sqrt(h.d2_own[static_cast<size_t>(k - 1)][i]));
-    out.q[c].push_back(h.q_own[static_cast<size_t>(k - 1)][i]);
-  }
-  return out;
-}
-
-Result<LimitSamples> validation_samples(const SpectraTable& validation, const Eigen::MatrixXd& xv,
-                                        const ClassIndex& ci, const PcaLda& core) {
-  LimitSamples out(ci.count());
+// Per-class d^2 and Q of the validation spectra under the fitted model.
+Result<std::vector<selection::ClassScale>> validation_scales(const SpectraTable& validation,
+                                                             const Eigen::MatrixXd& xv,
+                                                             const selection::ClassIndex& ci,
+                                                             const PcaLda& core) {
+  std::vector<std::vector<double>> d2(static_cast<size_t>(ci.count())), q = d2;
   for (Eigen::Index i = 0; i < xv.rows(); ++i) {
     auto it = ci.of_label.find(validation.labels[static_cast<size_t>(i)]);
     if (it == ci.of_label.end()) {
@@ -226,26 +76,42 @@ Result<LimitSamples> validation_samples(const SpectraTable& validation, const Ei
                                              validation.labels[static_cast<size_t>(i)]));
     }
     auto e = core.evaluate(xv.row(i).transpose());
-    out.distance[static_cast<size_t>(it->second)].push_back(std::sqrt(e.d2(it->second)));
-    out.q[static_cast<size_t>(it->second)].push_back(e.q);
+    d2[static_cast<size_t>(it->second)].push_back(e.d2(it->second));
+    q[static_cast<size_t>(it->second)].push_back(e.q);
+  }
+  std::vector<selection::ClassScale> out;
+  for (size_t c = 0; c < d2.size(); ++c) {
+    if (d2[c].size() < 2) {
+      return fail(Errc::Invalid,
+                  fmt::format("fewer than 2 validation spectra for class '{}'", ci.labels[c]));
+    }
+    out.push_back(selection::fit_scale(d2[c], q[c]));
   }
   return out;
 }
 
-Result<void> set_limits(std::vector<ClassInfo>& classes, const LimitSamples& samples,
-                        double reject_quantile) {
-  for (size_t c = 0; c < classes.size(); ++c) {
-    if (samples.distance[c].empty()) {
-      return fail(Errc::Invalid,
-                  fmt::format("no validation spectra for class '{}'", classes[c].label));
-    }
-    classes[c].distance_limit = quantile(samples.distance[c], reject_quantile);
-    classes[c].q_limit = quantile(samples.q[c], reject_quantile);
-  }
-  return {};
+}  // namespace
+
+std::string describe(const Candidate& c) {
+  const PreprocessParams& p = c.preprocess;
+  std::string out = p.use_savgol ? fmt::format("SG(window {}, polyorder {}, deriv {})",
+                                               p.savgol.window, p.savgol.polyorder, p.savgol.deriv)
+                                 : "no SG";
+  out += p.use_snv ? " + SNV" : ", no SNV";
+  out += fmt::format(", trim {}, {} components, alpha {}", p.trim, c.components, c.alpha);
+  return out;
 }
 
-}  // namespace
+std::vector<PreprocessParams> default_preprocessing_grid() {
+  std::vector<PreprocessParams> out;
+  for (int window : {5, 7, 11}) {
+    for (int deriv : {1, 2}) {
+      out.push_back(PreprocessParams{true, SavgolParams{window, 2, deriv, 1.0}, true, window / 2});
+    }
+  }
+  out.push_back(PreprocessParams{false, SavgolParams{}, true, 0});
+  return out;
+}
 
 Result<AllergenModel> AllergenModel::train(const SpectraTable& training,
                                            const TrainOptions& options,
@@ -253,52 +119,78 @@ Result<AllergenModel> AllergenModel::train(const SpectraTable& training,
   if (auto ok = require_labels(training); !ok) return std::unexpected(ok.error());
   AllergenModel m;
   m.grid_ = training.wavelengths_nm;
-  auto pp = preprocess_for_grid(options, m.grid_);
-  if (!pp) return std::unexpected(pp.error());
-  auto pre = Preprocessor::make(*pp, static_cast<Eigen::Index>(m.grid_.size()));
-  if (!pre) return std::unexpected(pre.error());
-  m.pre_ = std::move(*pre);
-  auto x = prepare_rows(training, m.grid_, options.input, *m.pre_, "training");
-  if (!x) return std::unexpected(x.error());
-
-  auto ci = index_classes(training.labels, x->rows());
+  auto ci = selection::index_classes(training.labels);
   if (!ci) return std::unexpected(ci.error());
-  if (options.folds < 2) return fail(Errc::Invalid, "--folds must be at least 2");
-  auto max_k = max_components(options, *x, ci->count());
-  if (!max_k) return std::unexpected(max_k.error());
-  auto held_out =
-      cross_validate(*x, *ci, assign_folds(*ci, x->rows(), options.folds), options.folds, *max_k);
-  if (!held_out) return std::unexpected(held_out.error());
 
-  TrainReport rep;
-  for (int correct : held_out->correct) {
-    rep.cv_accuracy.push_back(static_cast<double>(correct) / static_cast<double>(x->rows()));
+  std::vector<PreprocessParams> candidates =
+      options.preprocessing.empty() ? default_preprocessing_grid() : options.preprocessing;
+  std::vector<Preprocessor> pres;
+  std::vector<Eigen::MatrixXd> rows;
+  for (const PreprocessParams& c : candidates) {
+    auto pp = preprocess_for_grid(c, options.delta_from_grid, m.grid_);
+    if (!pp) return std::unexpected(pp.error());
+    auto pre = Preprocessor::make(*pp, static_cast<Eigen::Index>(m.grid_.size()));
+    if (!pre) return std::unexpected(pre.error());
+    auto x = prepare_rows(training, m.grid_, options.input, *pre, "training");
+    if (!x) return std::unexpected(x.error());
+    pres.push_back(std::move(*pre));
+    rows.push_back(std::move(*x));
   }
-  const int k = choose_components(rep.cv_accuracy, options, ci->count(), *max_k);
-  rep.components = k;
-  rep.chosen_cv_accuracy = rep.cv_accuracy[static_cast<size_t>(k - 1)];
+  auto found = selection::search(rows, candidates, *ci, options);
+  if (!found) return std::unexpected(found.error());
+  const Eigen::MatrixXd& x = rows[found->preprocessing];
+  const int k = found->best.candidate.components;
+  const double alpha = found->best.candidate.alpha;
+  m.pre_ = pres[found->preprocessing];
 
-  auto core = fit_lda(fit_pca(*x, k), *x, ci->y, ci->count(), k);
+  auto core = fit_lda(fit_pca(x, k), x, ci->y, ci->count(), k);
   if (!core) return std::unexpected(core.error());
   m.core_ = std::move(*core);
 
-  LimitSamples samples(ci->count());
+  TrainReport rep;
+  rep.components = k;
+  rep.cv_accuracy = found->cv_accuracy;
+  rep.chosen_cv_accuracy = found->best.nearest_correct;
+  rep.folds = options.folds;
+  rep.alpha = alpha;
+  rep.chosen = found->best;
+  rep.chosen.candidate.preprocess = m.pre_->params();
+  rep.scores = std::move(found->scores);
+
+  std::vector<selection::ClassScale> scales;
   if (validation != nullptr) {
     auto xv = prepare_rows(*validation, m.grid_, options.input, *m.pre_, "validation");
     if (!xv) return std::unexpected(xv.error());
-    auto v = validation_samples(*validation, *xv, *ci, m.core_);
+    auto v = validation_scales(*validation, *xv, *ci, m.core_);
     if (!v) return std::unexpected(v.error());
-    samples = std::move(*v);
+    scales = std::move(*v);
     rep.limits_from = "validation spectra";
   } else {
-    samples = held_out_samples(*held_out, *ci, k);
+    auto h = selection::held_out_rows(x, *ci, options.folds, k);
+    if (!h) return std::unexpected(h.error());
+    for (const auto& members : ci->members) {
+      std::vector<double> d2, q;
+      for (Eigen::Index i : members)
+        d2.push_back(h->d2[static_cast<size_t>(i)]), q.push_back(h->q[static_cast<size_t>(i)]);
+      scales.push_back(selection::fit_scale(d2, q));
+    }
     rep.limits_from = fmt::format("{}-fold cross-validation", options.folds);
   }
-  m.classes_ = std::move(ci->classes);
-  if (auto ok = set_limits(m.classes_, samples, options.reject_quantile); !ok)
-    return std::unexpected(ok.error());
+  for (int c = 0; c < ci->count(); ++c) {
+    const auto& s = scales[static_cast<size_t>(c)];
+    ClassInfo info;
+    info.label = ci->labels[static_cast<size_t>(c)];
+    info.training_rows = static_cast<int>(ci->members[static_cast<size_t>(c)].size());
+    info.distance_scale = s.d0;
+    info.q_scale = s.q0;
+    info.q_dof = s.nq;
+    info.limit = selection::limit(k, s, alpha);
+    m.classes_.push_back(std::move(info));
+  }
+  m.rejection_ = Rejection::Combined;
   m.report_ = rep;
-  if (report != nullptr) *report = rep;
+  m.report_.scores.clear();
+  if (report != nullptr) *report = std::move(rep);
   return m;
 }
 
@@ -324,7 +216,16 @@ Result<Classification> AllergenModel::classify_on_grid(const Eigen::VectorXd& ab
   out.score = e.posterior;
   out.distance = std::sqrt(e.d2(e.best));
   out.q_residual = e.q;
-  out.unknown = out.distance > c.distance_limit || out.q_residual > c.q_limit;
+  if (rejection_ == Rejection::Quantile) {
+    // Version 1: both ratios must stay within 1.
+    out.statistic = std::max(out.distance / c.distance_limit, out.q_residual / c.q_limit);
+    out.limit = 1;
+  } else {
+    out.statistic = selection::statistic(core_.components(), e.d2(e.best), e.q,
+                                         {c.distance_scale, c.q_scale, c.q_dof});
+    out.limit = c.limit;
+  }
+  out.unknown = !(out.statistic <= out.limit);
   return out;
 }
 

@@ -111,23 +111,23 @@ Result<json> parse_json(std::string_view text, const std::string& path) {
   }
 }
 
-// The format tag, a version this build reads, and absorbance input.
-Result<void> check_header(const Reader& r, const json& j) {
+// The format tag, a version this build reads (returned), and absorbance input.
+Result<int> check_header(const Reader& r, const json& j) {
   if (!j.is_object() || !j.contains("format") || j["format"] != kFormat) {
     return fail(Errc::Invalid,
                 r.path + ": not a RoboClean NIR model (\"format\" is not \"" + kFormat + "\")");
   }
   TRY_ASSIGN(version, r.integer_at(j, "version", "version"));
-  if (version != kModelVersion) {
+  if (version != 1 && version != kModelVersion) {
     return fail(Errc::Unsupported,
-                fmt::format("{}: model version {} is not supported (this build reads version {}); "
-                            "retrain it with `roboclean nir train`",
+                fmt::format("{}: model version {} is not supported (this build reads versions 1 "
+                            "to {}); retrain it with `roboclean nir train`",
                             r.path, version, kModelVersion));
   }
   if (!j.contains("input") || j["input"] != "absorbance") {
     return std::unexpected(r.bad("input", "must be \"absorbance\""));
   }
-  return {};
+  return version;
 }
 
 Result<std::vector<double>> read_grid(const Reader& r, const json& j) {
@@ -197,7 +197,31 @@ struct ClassEntry {
   Eigen::VectorXd centroid;
 };
 
-Result<ClassEntry> read_class(const Reader& r, const json& cj, size_t c, Eigen::Index k) {
+// Version 1 limits: a distance and a Q quantile.
+Result<void> read_quantile_limits(const Reader& r, const json& cj, const std::string& f,
+                                  ClassInfo& info) {
+  TRY_ASSIGN(dl, r.number_at(cj, f + "distance_limit", "distance_limit"));
+  TRY_ASSIGN(ql, r.number_at(cj, f + "q_limit", "q_limit"));
+  info.distance_limit = dl;
+  info.q_limit = ql;
+  return {};
+}
+
+// Version 2 limits: the scales of the combined statistic and its limit, all positive.
+Result<void> read_combined_limits(const Reader& r, const json& cj, const std::string& f,
+                                  ClassInfo& info) {
+  for (auto [key, out] :
+       {std::pair{"distance_scale", &info.distance_scale}, std::pair{"q_scale", &info.q_scale},
+        std::pair{"q_dof", &info.q_dof}, std::pair{"limit", &info.limit}}) {
+    TRY_ASSIGN(v, r.number_at(cj, f + key, key));
+    if (!(v > 0)) return std::unexpected(r.bad(f + key, "must be positive"));
+    *out = v;
+  }
+  return {};
+}
+
+Result<ClassEntry> read_class(const Reader& r, const json& cj, size_t c, Eigen::Index k,
+                              int version) {
   const std::string f = fmt::format("classes[{}].", c);
   ClassEntry out;
   TRY_ASSIGN(label_j, r.member(cj, f + "label", "label"));
@@ -205,21 +229,21 @@ Result<ClassEntry> read_class(const Reader& r, const json& cj, size_t c, Eigen::
     return std::unexpected(r.bad(f + "label", "expected a non-empty string"));
   }
   out.info.label = label_j->get<std::string>();
-  TRY_ASSIGN(dl, r.number_at(cj, f + "distance_limit", "distance_limit"));
-  TRY_ASSIGN(ql, r.number_at(cj, f + "q_limit", "q_limit"));
+  auto limits = version == 1 ? read_quantile_limits(r, cj, f, out.info)
+                             : read_combined_limits(r, cj, f, out.info);
+  if (!limits) return std::unexpected(limits.error());
   TRY_ASSIGN(cen_j, r.member(cj, f + "centroid", "centroid"));
   TRY_ASSIGN(cen, r.vector(*cen_j, f + "centroid", k));
   if (cj.contains("training_rows") && cj["training_rows"].is_number_integer()) {
     out.info.training_rows = cj["training_rows"].get<int>();
   }
-  out.info.distance_limit = dl;
-  out.info.q_limit = ql;
   out.centroid = std::move(cen);
   return out;
 }
 
 // The classes, their centroids written into @p core.
-Result<std::vector<ClassInfo>> read_classes(const Reader& r, const json& j, PcaLda& core) {
+Result<std::vector<ClassInfo>> read_classes(const Reader& r, const json& j, PcaLda& core,
+                                            int version) {
   TRY_ASSIGN(classes_j, r.member(j, "classes", "classes"));
   if (!classes_j->is_array() || classes_j->size() < 2) {
     return std::unexpected(r.bad("classes", "expected an array of at least 2 classes"));
@@ -228,7 +252,7 @@ Result<std::vector<ClassInfo>> read_classes(const Reader& r, const json& j, PcaL
   core.centroids.resize(static_cast<Eigen::Index>(classes_j->size()), k);
   std::vector<ClassInfo> classes;
   for (size_t c = 0; c < classes_j->size(); ++c) {
-    TRY_ASSIGN(entry, read_class(r, (*classes_j)[c], c, k));
+    TRY_ASSIGN(entry, read_class(r, (*classes_j)[c], c, k, version));
     core.centroids.row(static_cast<Eigen::Index>(c)) = entry.centroid.transpose();
     classes.push_back(std::move(entry.info));
   }
@@ -239,8 +263,20 @@ Result<std::vector<ClassInfo>> read_classes(const Reader& r, const json& j, PcaL
 TrainReport read_report(const json& j, int components) {
   TrainReport rep;
   rep.components = components;
+  if (j.contains("rejection") && j["rejection"].is_object() &&
+      j["rejection"].value("alpha", json()).is_number()) {
+    rep.alpha = j["rejection"]["alpha"].get<double>();
+  }
   if (j.contains("training") && j["training"].is_object()) {
     const json& t = j["training"];
+    auto num = [&](const char* key, double& out) {
+      if (t.contains(key) && t[key].is_number()) out = t[key].get<double>();
+    };
+    num("known_accepted", rep.chosen.known_accepted);
+    num("open_set_refused", rep.chosen.open_set_refused);
+    num("criterion", rep.chosen.criterion);
+    num("cv_accuracy", rep.chosen_cv_accuracy);
+    if (t.contains("folds") && t["folds"].is_number_integer()) rep.folds = t["folds"].get<int>();
     if (t.contains("limits_from") && t["limits_from"].is_string()) {
       rep.limits_from = t["limits_from"].get<std::string>();
     }
@@ -259,7 +295,7 @@ std::string AllergenModel::to_json() const {
   const PreprocessParams& p = pre_->params();
   json j;
   j["format"] = kFormat;
-  j["version"] = kModelVersion;
+  j["version"] = rejection_ == Rejection::Quantile ? 1 : kModelVersion;
   j["input"] = "absorbance";
   j["wavelengths_nm"] = grid_;
   json pre;
@@ -277,28 +313,46 @@ std::string AllergenModel::to_json() const {
   j["mean_centring"] = to_json_vector(core_.mean);
   j["pca_loadings"] = to_json_rows(core_.loadings.transpose());
   j["lda_whitening"] = to_json_rows(core_.whitening);
+  if (rejection_ == Rejection::Combined) {
+    j["rejection"] = {{"method", "combined-chi-square"}, {"alpha", report_.alpha}};
+  }
   json classes = json::array();
   for (size_t c = 0; c < classes_.size(); ++c) {
-    classes.push_back(
-        {{"label", classes_[c].label},
-         {"training_rows", classes_[c].training_rows},
-         {"distance_limit", classes_[c].distance_limit},
-         {"q_limit", classes_[c].q_limit},
-         {"centroid",
-          to_json_vector(core_.centroids.row(static_cast<Eigen::Index>(c)).transpose())}});
+    const ClassInfo& ci = classes_[c];
+    json cj = {{"label", ci.label}, {"training_rows", ci.training_rows}};
+    if (rejection_ == Rejection::Quantile) {
+      cj["distance_limit"] = ci.distance_limit;
+      cj["q_limit"] = ci.q_limit;
+    } else {
+      cj["distance_scale"] = ci.distance_scale;
+      cj["q_scale"] = ci.q_scale;
+      cj["q_dof"] = ci.q_dof;
+      cj["limit"] = ci.limit;
+    }
+    cj["centroid"] = to_json_vector(core_.centroids.row(static_cast<Eigen::Index>(c)).transpose());
+    classes.push_back(std::move(cj));
   }
   j["classes"] = classes;
   j["training"] = {{"components", report_.components},
                    {"cv_accuracy_by_components", report_.cv_accuracy},
                    {"limits_from", report_.limits_from}};
+  if (rejection_ == Rejection::Combined) {
+    j["training"]["selection"] = "cross-validation on the training set (model_selection.hpp)";
+    j["training"]["folds"] = report_.folds;
+    j["training"]["cv_accuracy"] = report_.chosen_cv_accuracy;
+    j["training"]["known_accepted"] = report_.chosen.known_accepted;
+    j["training"]["open_set_refused"] = report_.chosen.open_set_refused;
+    j["training"]["criterion"] = report_.chosen.criterion;
+  }
   return j.dump(1) + "\n";
 }
 
 Result<AllergenModel> AllergenModel::from_json(std::string_view text, const std::string& path) {
   TRY_ASSIGN(j, parse_json(text, path));
   const Reader r{path};
-  if (auto ok = check_header(r, j); !ok) return std::unexpected(ok.error());
+  TRY_ASSIGN(version, check_header(r, j));
   AllergenModel m;
+  m.rejection_ = version == 1 ? Rejection::Quantile : Rejection::Combined;
   TRY_ASSIGN(grid, read_grid(r, j));
   m.grid_ = std::move(grid);
   TRY_ASSIGN(p, read_preprocessing(r, j));
@@ -307,7 +361,7 @@ Result<AllergenModel> AllergenModel::from_json(std::string_view text, const std:
   m.pre_ = std::move(*pre);
   TRY_ASSIGN(core, read_projection(r, j, m.pre_->output_size()));
   m.core_ = std::move(core);
-  TRY_ASSIGN(classes, read_classes(r, j, m.core_));
+  TRY_ASSIGN(classes, read_classes(r, j, m.core_, version));
   m.classes_ = std::move(classes);
   m.report_ = read_report(j, m.core_.components());
   return m;

@@ -6,18 +6,40 @@
 
 namespace roboclean::nir {
 
+// Through the eigenvectors of the smaller Gram matrix rather than an SVD of the data: the
+// model search fits a few hundred bases, and only the leading components (squared condition
+// number notwithstanding) are ever used.
 PcaBasis fit_pca(const Eigen::MatrixXd& rows, int max_components) {
   PcaBasis b;
   b.mean = rows.colwise().mean().transpose();
   Eigen::MatrixXd centred = rows.rowwise() - b.mean.transpose();
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
-  Eigen::Index r = std::min<Eigen::Index>(max_components, svd.rank());
-  b.loadings = svd.matrixV().leftCols(r);
+  const bool wide = centred.rows() < centred.cols();
+  Eigen::MatrixXd gram = wide ? Eigen::MatrixXd(centred * centred.transpose())
+                              : Eigen::MatrixXd(centred.transpose() * centred);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
+  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  const Eigen::Index m = lambda.size();
+  const double floor = 1e-12 * std::max(lambda(m - 1), 0.0);
+  Eigen::Index r = 0;
+  while (r < std::min<Eigen::Index>(max_components, m) && lambda(m - 1 - r) > floor)
+    ++r;
+  b.loadings.resize(centred.cols(), r);
+  for (Eigen::Index j = 0; j < r; ++j) {
+    Eigen::VectorXd v = eig.eigenvectors().col(m - 1 - j);
+    if (wide) v = centred.transpose() * v;
+    v.normalize();
+    // A fixed sign (largest entry positive) keeps model files stable across platforms.
+    Eigen::Index at = 0;
+    v.cwiseAbs().maxCoeff(&at);
+    if (v(at) < 0) v = -v;
+    b.loadings.col(j) = v;
+  }
   return b;
 }
 
 Result<PcaLda> fit_lda(const PcaBasis& basis, const Eigen::MatrixXd& rows,
-                       const std::vector<int>& labels, int classes, int k) {
+                       const std::vector<int>& labels, int classes, int k,
+                       const Eigen::MatrixXd* all_scores) {
   const Eigen::Index n = rows.rows();
   if (k < 1 || k > basis.loadings.cols()) {
     return fail(Errc::Invalid,
@@ -31,7 +53,10 @@ Result<PcaLda> fit_lda(const PcaBasis& basis, const Eigen::MatrixXd& rows,
   PcaLda m;
   m.mean = basis.mean;
   m.loadings = basis.loadings.leftCols(k);
-  Eigen::MatrixXd scores = (rows.rowwise() - basis.mean.transpose()) * m.loadings;  // n x k
+  Eigen::MatrixXd scores =
+      all_scores != nullptr
+          ? Eigen::MatrixXd(all_scores->leftCols(k))
+          : Eigen::MatrixXd((rows.rowwise() - basis.mean.transpose()) * m.loadings);  // n x k
   Eigen::MatrixXd means = Eigen::MatrixXd::Zero(classes, k);
   Eigen::VectorXd counts = Eigen::VectorXd::Zero(classes);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -57,6 +82,10 @@ Result<PcaLda> fit_lda(const PcaBasis& basis, const Eigen::MatrixXd& rows,
   m.whitening = l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(k, k));
   m.centroids = means * m.whitening.transpose();
   return m;
+}
+
+Eigen::MatrixXd pca_scores(const PcaBasis& basis, const Eigen::MatrixXd& rows) {
+  return (rows.rowwise() - basis.mean.transpose()) * basis.loadings;
 }
 
 PcaLda::Evaluation PcaLda::evaluate(const Eigen::VectorXd& x) const {

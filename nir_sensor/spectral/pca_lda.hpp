@@ -37,8 +37,13 @@ struct PcaLda {
 };
 
 /// LDA on the first @p k axes of @p basis; @p labels are class indices 0..classes-1. Every class
-/// needs a row; the pooled covariance needs more rows than classes.
+/// needs a row; the pooled covariance needs more rows than classes. @p all_scores, if given, are
+/// the rows' scores on (at least k of) the basis's axes, computed once for many k.
 Result<PcaLda> fit_lda(const PcaBasis& basis, const Eigen::MatrixXd& rows,
-                       const std::vector<int>& labels, int classes, int k);
+                       const std::vector<int>& labels, int classes, int k,
+                       const Eigen::MatrixXd* all_scores = nullptr);
+
+/// The rows' scores on all of @p basis's axes.
+Eigen::MatrixXd pca_scores(const PcaBasis& basis, const Eigen::MatrixXd& rows);
 
 }  // namespace roboclean::nir
