@@ -100,9 +100,11 @@ void print(const EvaluationReport& r) {
   }
   if (r.open_set) {
     std::cout << (r.open_set->mode == OpenSetMode::Chosen
-                      ? "open set (each class left out in turn; parameters as chosen above):\n"
-                      : "open set (each class left out in turn; model choice re-run without "
-                        "it):\n");
+                      ? "open set (each class left out in turn; parameters as chosen on the "
+                        "whole training set: " +
+                            r.open_set->parameters + "):\n"
+                      : std::string("open set (each class left out in turn; model choice re-run "
+                                    "without it):\n"));
     for (const auto& oc : r.open_set->classes) {
       std::cout << fmt::format("  {:<16} {}", oc.label, percent(oc.refused, oc.spectra));
       if (oc.refused < oc.spectra) std::cout << " refused, others named " << oc.most_named;

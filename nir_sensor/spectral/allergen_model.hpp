@@ -87,7 +87,7 @@ struct TrainOptions {
   int max_components = 20;
   int folds = 5;
   /// False-refusal rate candidates for the limits; a single entry fixes it.
-  std::vector<double> alphas{1e-2, 1e-3, 1e-4};
+  std::vector<double> alphas{1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
 };
 
 /// The preprocessing the search tries by default: Savitzky-Golay (polyorder 2) first or second

@@ -167,7 +167,11 @@ Result<OpenSet> open_set_check(const SpectraTable& training, const SpectraTable*
                                 mode == OpenSetMode::Chosen
                                     ? fixed_to(options, whole.training_report().chosen.candidate)
                                     : options);
-  if (os) os->mode = mode;
+  if (os) {
+    os->mode = mode;
+    if (mode == OpenSetMode::Chosen)
+      os->parameters = describe(whole.training_report().chosen.candidate);
+  }
   return os;
 }
 

@@ -53,6 +53,7 @@ struct OpenSetClass {
 
 struct OpenSet {
   OpenSetMode mode = OpenSetMode::Chosen;
+  std::string parameters;  ///< Chosen: describe() of the parameters used
   std::vector<OpenSetClass> classes;
   int spectra = 0;
   int refused = 0;

@@ -326,6 +326,17 @@ Result<SearchResult> search(const std::vector<Eigen::MatrixXd>& rows,
     }
     if (out.preprocessing == p && out.cv_accuracy.empty()) out.cv_accuracy = cv_accuracy;
   }
+  // Of the winner's alphas that tie with it, the middle one: the limit furthest from both
+  // edges of the plateau where the training set cannot tell them apart.
+  std::vector<const CandidateScore*> tied;
+  for (const CandidateScore& s : out.scores) {
+    if (s.candidate.components == out.best.candidate.components &&
+        s.candidate.preprocess == out.best.candidate.preprocess &&
+        s.criterion >= out.best.criterion - 1e-12) {
+      tied.push_back(&s);
+    }
+  }
+  if (!tied.empty()) out.best = *tied[(tied.size() - 1) / 2];
   return out;
 }
 

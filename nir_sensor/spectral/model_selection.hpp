@@ -1,7 +1,7 @@
 // Model choice by cross-validation on the training set alone (used by AllergenModel::train).
 //
 // The procedure, for every candidate preprocessing p (default_preprocessing_grid()), component
-// count k (classes - 1 .. max) and false-refusal rate alpha (1e-2, 1e-3, 1e-4):
+// count k (classes - 1 .. max) and false-refusal rate alpha (1e-2 .. 1e-6):
 //  1. K-fold cross-validation (folds are contiguous blocks within each class, so replicate scans
 //     of one sample stay together): every training spectrum is classified by a PCA-LDA fitted
 //     without its fold; its squared Mahalanobis distance d^2 to its own class and its Q residual
@@ -14,8 +14,8 @@
 //  4. open_set_refused: each class in turn is left out entirely; steps 1-2 run on the others,
 //     and the left-out class's spectra are classified: the share refused as unknown.
 //  5. The criterion is min(known_accepted, open_set_refused) (known_accepted alone with fewer
-//     than 3 classes); the highest wins, ties going to the first in grid order (preprocessing
-//     list order, then fewer components, then the larger alpha).
+//     than 3 classes); the highest wins, ties going to the first preprocessing in list order,
+//     then the fewest components; of that pair's alphas tying with the best, the middle one.
 #pragma once
 
 #include <Eigen/Dense>

@@ -36,6 +36,8 @@ struct PreprocessParams {
   SavgolParams savgol{11, 2, 1, 2.0};  // the S2.0 defaults of the reference (window 22 nm)
   bool use_snv = true;
   int trim = 5;  ///< points dropped at each end after filtering (half the SG window)
+
+  bool operator==(const PreprocessParams&) const = default;
 };
 
 /// Applies one PreprocessParams to spectra of one length.

@@ -12,6 +12,8 @@ struct SavgolParams {
   int polyorder = 2;   ///< degree of the local polynomial
   int deriv = 0;       ///< 0 = smoothing, 1 = first derivative, ...; <= polyorder
   double delta = 1.0;  ///< sample spacing (nm) so that derivatives are per nm
+
+  bool operator==(const SavgolParams&) const = default;
 };
 
 Result<void> validate(const SavgolParams& p);

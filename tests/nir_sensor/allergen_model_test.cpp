@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "nir_sensor/spectral/chi_square.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -17,6 +18,7 @@ using namespace roboclean::nir;
 using roboclean::testing::run_command;
 using roboclean::testing::source_path;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kModel = source_path("config/nir/allergen-model.json");
 const std::string kMaterials = source_path("config/nir/materials.csv");
@@ -173,10 +175,10 @@ std::string load_error(const nlohmann::json& j) {
 TEST(ModelFile, MalformedOrWrongVersionFilesAreRefusedClearly) {
   auto j = nlohmann::json::parse(model_text());
   EXPECT_EQ(load_error(j), "loaded");
-  auto v2 = j;
-  v2["version"] = 2;
-  EXPECT_THAT(load_error(v2), HasSubstr("m.json: model version 2 is not supported (this build "
-                                        "reads version 1)"));
+  auto v3 = j;
+  v3["version"] = 3;
+  EXPECT_THAT(load_error(v3), HasSubstr("m.json: model version 3 is not supported (this build "
+                                        "reads versions 1 to 2)"));
   auto other = j;
   other["format"] = "something-else";
   EXPECT_THAT(load_error(other), HasSubstr("not a RoboClean NIR model"));
@@ -187,8 +189,14 @@ TEST(ModelFile, MalformedOrWrongVersionFilesAreRefusedClearly) {
   no_classes.erase("classes");
   EXPECT_EQ(load_error(no_classes), "m.json: classes: missing");
   auto bad_limit = j;
-  bad_limit["classes"][2]["q_limit"] = "big";
-  EXPECT_EQ(load_error(bad_limit), "m.json: classes[2].q_limit: expected a finite number");
+  bad_limit["classes"][2]["q_scale"] = "big";
+  EXPECT_EQ(load_error(bad_limit), "m.json: classes[2].q_scale: expected a finite number");
+  auto zero_limit = j;
+  zero_limit["classes"][1]["limit"] = 0;
+  EXPECT_EQ(load_error(zero_limit), "m.json: classes[1].limit: must be positive");
+  auto no_limit = j;
+  no_limit["classes"][0].erase("q_dof");
+  EXPECT_EQ(load_error(no_limit), "m.json: classes[0].q_dof: missing");
   auto bad_sg = j;
   bad_sg["preprocessing"]["savgol"]["window"] = 4;
   EXPECT_THAT(load_error(bad_sg), HasSubstr("m.json: preprocessing: savgol: window 4 must be odd"));
@@ -197,6 +205,88 @@ TEST(ModelFile, MalformedOrWrongVersionFilesAreRefusedClearly) {
   EXPECT_EQ(broken.error().message, "m.json:3:3: not valid JSON");
   EXPECT_EQ(AllergenModel::load("/nonexistent.json").error().message,
             "/nonexistent.json: cannot open");
+}
+
+// Version 1 files (quantile limits) still load and classify as they did.
+TEST(ModelFile, Version1FilesStillWork) {
+  const std::string v1_path = source_path("tests/nir_sensor/data/allergen-model-v1.json");
+  auto m = AllergenModel::load(v1_path);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->rejection(), Rejection::Quantile);
+  SpectraTable lib = materials();
+  for (Eigen::Index i = 0; i < lib.rows(); ++i) {
+    auto c = m->classify(lib.spectrum(i));
+    ASSERT_TRUE(c);
+    const bool cocoa = lib.labels[static_cast<size_t>(i)] == "cocoa_powder";
+    EXPECT_EQ(c->unknown, cocoa) << lib.labels[static_cast<size_t>(i)];
+    if (!cocoa) EXPECT_EQ(c->label, lib.labels[static_cast<size_t>(i)]);
+    // Version 1 semantics: unknown exactly when distance or Q exceeds its limit.
+    const ClassInfo* info = nullptr;
+    for (const auto& ci : m->classes())
+      if (ci.label == c->label) info = &ci;
+    ASSERT_NE(info, nullptr);
+    EXPECT_EQ(c->unknown, c->distance > info->distance_limit || c->q_residual > info->q_limit);
+  }
+  auto again = AllergenModel::from_json(m->to_json(), "v1.json");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(nlohmann::json::parse(m->to_json())["version"], 1);
+  EXPECT_EQ(again->rejection(), Rejection::Quantile);
+}
+
+TEST(ModelFile, RoundTripKeepsTheChosenParameters) {
+  TrainOptions opt;
+  opt.max_components = 6;
+  TrainReport rep;
+  auto m = AllergenModel::train(noisy_library(12, 5, false), opt, nullptr, &rep);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->rejection(), Rejection::Combined);
+  EXPECT_FALSE(rep.scores.empty());
+  auto again = AllergenModel::from_json(m->to_json(), "mem.json");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(again->preprocess_params(), m->preprocess_params());
+  EXPECT_EQ(again->preprocess_params(), rep.chosen.candidate.preprocess);
+  EXPECT_EQ(again->components(), rep.chosen.candidate.components);
+  EXPECT_EQ(again->alpha(), rep.chosen.candidate.alpha);
+  EXPECT_EQ(again->training_report().chosen.known_accepted, rep.chosen.known_accepted);
+  EXPECT_EQ(again->training_report().chosen.open_set_refused, rep.chosen.open_set_refused);
+  EXPECT_EQ(again->training_report().folds, 5);
+  ASSERT_EQ(again->classes().size(), m->classes().size());
+  for (size_t c = 0; c < m->classes().size(); ++c) {
+    EXPECT_EQ(again->classes()[c].distance_scale, m->classes()[c].distance_scale);
+    EXPECT_EQ(again->classes()[c].q_dof, m->classes()[c].q_dof);
+    EXPECT_EQ(again->classes()[c].limit, m->classes()[c].limit);
+    EXPECT_GT(m->classes()[c].limit, 0);
+  }
+  // A fixed candidate is used as given.
+  TrainOptions fixed = opt;
+  PreprocessParams p;
+  p.savgol = {7, 2, 2, 1.0};
+  p.trim = 3;
+  fixed.preprocessing = {p};
+  fixed.components = 5;
+  fixed.alphas = {0.005};
+  auto f = AllergenModel::train(noisy_library(12, 5, false), fixed, nullptr, &rep);
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_EQ(f->components(), 5);
+  EXPECT_EQ(f->alpha(), 0.005);
+  EXPECT_EQ(f->preprocess_params().savgol.window, 7);
+  EXPECT_EQ(rep.scores.size(), 1u);
+  EXPECT_EQ(describe(rep.chosen.candidate),
+            "SG(window 7, polyorder 2, deriv 2) + SNV, trim 3, 5 components, alpha 0.005");
+}
+
+// Oracle: scipy.stats.chi2.ppf(p, dof).
+TEST(ChiSquare, QuantileMatchesScipy) {
+  struct Case {
+    double p, dof, expected;
+  };
+  for (auto [p, dof, expected] :
+       {Case{0.99, 1, 6.6348966010212145}, Case{0.999, 16, 39.252354790768464},
+        Case{0.9999, 3, 21.107513466160444}, Case{0.95, 40, 55.75847927888702},
+        Case{0.5, 2.5, 1.8738477677808791}, Case{0.999, 120, 173.6174364561601}}) {
+    EXPECT_NEAR(chi_square_quantile(p, dof), expected, 1e-9 * expected) << p << " " << dof;
+  }
+  EXPECT_TRUE(std::isnan(chi_square_quantile(1.0, 3)));
 }
 
 roboclean::testing::CommandResult cli(const std::string& args) {
@@ -232,6 +322,54 @@ TEST(NirCli, TrainAndClassifyFreshSyntheticSamples) {
   auto text = cli("classify --model " + kModel + " --csv " + kMaterials);
   EXPECT_EQ(text.exit_code, 0) << text.output;
   EXPECT_THAT(text.output, HasSubstr("accuracy: 5/6 = 83.3% (1 flagged unknown)"));
+}
+
+// nir evaluate on a small synthetic fixture: every mode, text and JSON.
+TEST(NirCli, EvaluateReportsConfusionRefusalsAndOpenSet) {
+  std::string dir = ::testing::TempDir();
+  std::string gen = "/usr/bin/python3 " + source_path("tools/nir/make_synthetic_library.py");
+  ASSERT_EQ(run_command(gen + " samples " + dir + "/etrain.csv --seed 31 --count 10").exit_code, 0);
+  ASSERT_EQ(
+      run_command(gen + " samples " + dir + "/etest.csv --seed 32 --count 6 --unknown").exit_code,
+      0);
+  const std::string fixed = " --window 11 --trim 5 --max-components 6";
+  auto split =
+      cli("evaluate --json --csv " + dir + "/etrain.csv --test " + dir + "/etest.csv" + fixed);
+  ASSERT_EQ(split.exit_code, 0) << split.output;
+  auto doc = nlohmann::json::parse(split.output);
+  EXPECT_EQ(doc["mode"], "test split");
+  EXPECT_EQ(doc["known"], 30);
+  EXPECT_EQ(doc["accepted_correct"], 30);
+  EXPECT_EQ(doc["foreign"], 6);
+  EXPECT_EQ(doc["foreign_refused"], 6);
+  auto columns = doc["confusion"]["columns"];
+  EXPECT_EQ(columns.size(), 6u);
+  EXPECT_EQ(columns.back(), "unknown");
+  EXPECT_EQ(doc["confusion"]["truths"].back(), "cocoa_powder");
+  EXPECT_EQ(doc["confusion"]["counts"].back().back(), 6);  // cocoa, all in "unknown"
+  EXPECT_EQ(doc["open_set"]["mode"], "chosen");
+  EXPECT_EQ(doc["open_set"]["spectra"], 50 + 30);  // 10 training + 6 test spectra per class
+  EXPECT_EQ(doc["open_set"]["refused"], 80);
+  EXPECT_EQ(doc["open_set"]["test_spectra"], 30);
+
+  auto cv = cli("evaluate --csv " + dir + "/etrain.csv --cv 2 --open-set nested" + fixed);
+  ASSERT_EQ(cv.exit_code, 0) << cv.output;
+  EXPECT_THAT(cv.output, HasSubstr("2-fold cross-validation: confusion matrix"));
+  EXPECT_THAT(cv.output, HasSubstr("fold 2: SG(window 11, polyorder 2, deriv 1) + SNV, trim 5"));
+  EXPECT_THAT(cv.output, HasSubstr("accepted and correct: 50/50 = 100.0%"));
+  EXPECT_THAT(cv.output, HasSubstr("model choice re-run without it"));
+  EXPECT_THAT(cv.output, HasSubstr("left-out-class spectra refused: 50/50 = 100.0%"));
+
+  auto given = cli("evaluate --model " + kModel + " --test " + dir + "/etest.csv");
+  ASSERT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_THAT(given.output, HasSubstr("accepted and correct: 30/30 = 100.0%"));
+  EXPECT_THAT(given.output, HasSubstr("materials the model has no class for, refused: 6/6"));
+  EXPECT_THAT(given.output, Not(HasSubstr("open set")));
+
+  EXPECT_THAT(cli("evaluate --csv x.csv").output, HasSubstr("--csv needs --test FILE or --cv K"));
+  EXPECT_THAT(cli("evaluate --model m.json").output, HasSubstr("--model needs --test FILE"));
+  EXPECT_THAT(cli("evaluate --csv x --cv 2 --open-set maybe").output,
+              HasSubstr("'maybe' is neither 'chosen' nor 'nested'"));
 }
 
 TEST(NirCli, BadInputGetsClearErrors) {

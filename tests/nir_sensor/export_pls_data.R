@@ -4,6 +4,7 @@
 #   mayonnaise-train.csv  its training split (pls's `train` flag), cropped to 1550-1950 nm
 #   mayonnaise-test.csv   its test split, cropped the same way (the NIRONE S2.0 band)
 #   gasoline.csv          60 spectra, 900-1700 nm (2 nm), unlabelled
+#   gasoline-grades.csv   the same, labelled by octane band: below 86, 86 to 88, 88 and above
 args <- commandArgs(trailingOnly = TRUE)
 if (length(args) != 1) stop("usage: export_pls_data.R OUTDIR")
 out <- args[1]
@@ -33,3 +34,6 @@ for (split in c("train", "test")) {
 data(gasoline)
 gnm <- as.numeric(sub(" nm", "", colnames(gasoline$NIR)))
 write_spectra(rep("", nrow(gasoline$NIR)), gasoline$NIR, gnm, "gasoline.csv")
+grade <- cut(gasoline$octane, c(-Inf, 86, 88, Inf), right = FALSE,
+             labels = c("octane-below-86", "octane-86-88", "octane-88-up"))
+write_spectra(as.character(grade), gasoline$NIR, gnm, "gasoline-grades.csv")

@@ -76,8 +76,13 @@ roboclean::testing::CommandResult run(const std::string& args) {
 }
 
 // Mayonnaise (Indahl et al. 1999; pls's train/test split), cropped to the S2.0 band 1552-1948 nm:
-// 120 training spectra, 42 test spectra of 5 oil types (type 5 has no test spectra).
-TEST(MayonnaiseValidation, TestSplitAccuracyAboveFloor) {
+// 120 training spectra, 42 test spectra of 5 oil types (type 5 has no test spectra). The model
+// is chosen by cross-validation on the training spectra alone (model_selection.hpp); the test
+// split is only classified. Training is deterministic (no random folds), so the figures move only
+// if the pipeline changes. At the time of writing: 42/42 accepted and correct, 159/162 of the
+// left-out classes' spectra refused (41/42 of the test split's). The floors leave one or two
+// spectra of slack for floating-point differences between platforms.
+TEST(MayonnaiseValidation, TestSplitAcceptedAndLeftOutClassesRefused) {
   std::string model = kData + "/mayonnaise-model.json";
   auto t = run("nir train --csv " + kData + "/mayonnaise-train.csv -o " + model);
   ASSERT_EQ(t.exit_code, 0) << t.output;
@@ -88,18 +93,44 @@ TEST(MayonnaiseValidation, TestSplitAccuracyAboveFloor) {
   int nearest_correct = 0;
   for (const auto& r : doc["rows"])
     nearest_correct += r["predicted"] == r["label"];
-  double accuracy = doc["accuracy"].get<double>();
-  double nearest = nearest_correct / 42.0;
-  std::cout << "mayonnaise test split: accuracy " << accuracy << " (" << doc["correct"] << "/42, "
-            << doc["unknown"] << " flagged unknown), nearest class correct " << nearest_correct
-            << "/42\n";
-  // Floors. Chance is 1/6. The split is deterministic and so is training (no random folds), so
-  // the figures only move if the pipeline changes: at the time of writing 42/42 nearest-class and
-  // 37/42 accepted-and-correct (5 new mixtures fall beyond the 0.99 limits set by 5-fold CV on
-  // only 12-30 spectra per class). The floors leave two spectra (~5 %) of slack for floating-
-  // point differences between platforms; losing more means the pipeline or the model broke.
-  EXPECT_GE(nearest, 40.0 / 42) << c.output;
-  EXPECT_GE(accuracy, 35.0 / 42) << c.output;
+  std::cout << t.output << "mayonnaise test split: " << doc["correct"] << "/42 accepted and "
+            << "correct, nearest class correct " << nearest_correct << "/42\n";
+  EXPECT_GE(nearest_correct, 41) << c.output;
+  EXPECT_GE(doc["correct"].get<int>(), 41) << c.output;  // >= 97 %
+
+  auto e = run("nir evaluate --json --csv " + kData + "/mayonnaise-train.csv --test " + kData +
+               "/mayonnaise-test.csv");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  auto ev = nlohmann::json::parse(e.output);
+  std::cout << "nir evaluate: " << ev["chosen"][0] << ", accepted and correct "
+            << ev["accepted_correct"] << "/" << ev["known"] << ", wrongly named "
+            << ev["wrongly_named"] << ", left-out-class spectra refused "
+            << ev["open_set"]["refused"] << "/" << ev["open_set"]["spectra"] << " (test split "
+            << ev["open_set"]["test_refused"] << "/" << ev["open_set"]["test_spectra"] << ")\n";
+  EXPECT_EQ(ev["accepted_correct"], doc["correct"]);  // evaluate trains the same model
+  EXPECT_EQ(ev["wrongly_named"], 0);
+  EXPECT_EQ(ev["open_set"]["spectra"], 162);
+  EXPECT_GE(ev["open_set"]["refused"].get<int>(), 157);      // >= 96.9 %
+  EXPECT_GE(ev["open_set"]["test_refused"].get<int>(), 40);  // of 42
+}
+
+// Gasoline (Kalivas 1997): 60 spectra, 900-1700 nm, labelled by octane band (below 86, 86-88,
+// 88 and up). Bands of one continuous property: the middle band lies between the others, so the
+// open-set check cannot refuse much; what matters is that few spectra are named wrongly. At the
+// time of writing (5-fold CV of the whole procedure): 49/60 accepted and correct, 2 wrongly
+// named, 9 refused; 24/60 of left-out bands refused.
+TEST(GasolineValidation, OctaneBandsByCrossValidation) {
+  auto e = run("nir evaluate --json --cv 5 --csv " + kData + "/gasoline-grades.csv");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  auto ev = nlohmann::json::parse(e.output);
+  std::cout << "gasoline octane bands: accepted and correct " << ev["accepted_correct"] << "/"
+            << ev["known"] << ", wrongly named " << ev["wrongly_named"] << ", refused "
+            << ev["refused"] << "; left-out bands refused " << ev["open_set"]["refused"] << "/"
+            << ev["open_set"]["spectra"] << "\n";
+  EXPECT_EQ(ev["known"], 60);
+  EXPECT_GE(ev["accepted_correct"].get<int>(), 47);
+  EXPECT_LE(ev["wrongly_named"].get<int>(), 4);
+  EXPECT_GE(ev["open_set"]["refused"].get<int>(), 20);
 }
 
 }  // namespace
