@@ -151,7 +151,12 @@ ApiReply Controller::sensors(const ApiRequest&) {
                    {"positives", s.positives},
                    {"errors", s.errors},
                    {"hits", s.hits},
-                   {"labels", s.labels}});
+                   {"labels", s.labels},
+                   {"warm_up_ms", s.warm_up_ms},
+                   {"warming_up", s.warming_up},
+                   {"warm_up_remaining_ms", s.warm_up_remaining_ms},
+                   {"white_refused", s.white_refused},
+                   {"drift_rereferences", s.drift_rereferences}});
   }
   return ok(out);
 }

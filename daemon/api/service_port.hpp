@@ -37,6 +37,11 @@ struct SensorStatus {
   uint64_t errors = 0;
   uint64_t hits = 0;
   std::map<std::string, uint64_t> labels;  ///< scans by classified label
+  int64_t warm_up_ms = 0;                  ///< the configured lamp warm-up
+  bool warming_up = false;                 ///< the lamp is warming up: no scans yet
+  int64_t warm_up_remaining_ms = 0;
+  uint64_t white_refused = 0;       ///< white references refused by the white check
+  uint64_t drift_rereferences = 0;  ///< drift checks that asked for new references
 };
 
 }  // namespace roboclean::api

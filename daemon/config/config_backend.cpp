@@ -331,6 +331,10 @@ void parse_sensors(Section& top, DaemonConfig& c) {
     }
     if (auto v = s.number("min_score", 0.0, 1.0)) e.min_score = *v;
     if (auto v = s.duration("scan_interval", Duration{10})) e.scan_interval = *v;
+    if (auto v = s.duration("warm_up", Duration{0})) e.warm_up = *v;
+    if (auto v = s.duration("drift_check", Duration{0})) {
+      e.white_check.drift_check_interval = *v;
+    }
     if (auto w = s.choice("white_tile", {"base", "none"})) {
       e.white_tile_on_base = *w == "base";
       if (e.white_tile_on_base && !e.robot) s.error("white_tile", "\"base\" needs robot = N");

@@ -141,8 +141,14 @@ std::vector<api::SensorStatus> AllergenPipeline::status() const {
   std::vector<api::SensorStatus> out;
   for (const Sensor& s : sensors_) {
     nir::StationCounters c = s.station->counters();
-    out.push_back({s.config.name, s.station->describe(), c.scans, c.references, c.rejected,
-                   c.unknown, c.positives, c.errors, c.hits, c.labels});
+    api::SensorStatus st{s.config.name, s.station->describe(), c.scans,  c.references, c.rejected,
+                         c.unknown,     c.positives,           c.errors, c.hits,       c.labels};
+    st.warm_up_ms = s.station->config().warm_up.count();
+    st.warming_up = c.warming_up;
+    st.warm_up_remaining_ms = c.warm_up_remaining.count();
+    st.white_refused = c.white_refused;
+    st.drift_rereferences = c.drift_rereferences;
+    out.push_back(std::move(st));
   }
   return out;
 }

@@ -62,6 +62,11 @@ void NironeEmulator::inject(const EmulatorFaults& faults) {
   faults_ = faults;
 }
 
+void NironeEmulator::set_lamp_output(double factor) {
+  std::lock_guard lock(mutex_);
+  lamp_output_ = factor;
+}
+
 void NironeEmulator::set_temperature(double celsius) {
   std::lock_guard lock(mutex_);
   config_.temperature_c = celsius;
@@ -102,7 +107,7 @@ std::string NironeEmulator::scan_now() {
   std::normal_distribution<double> noise(0.0, config_.noise / std::sqrt(double(averaging_)));
   last_scan_.clear();
   for (double nm : vector_) {
-    double white = white_signal(nm) * lamp_ / 100.0;
+    double white = white_signal(nm) * lamp_output_ * lamp_ / 100.0;
     double r = white_tile_ ? kWhiteTileReflectance : library_.reflectance(config_.material, nm);
     last_scan_.push_back(static_cast<float>(dark_signal(nm) + white * r + noise(rng_)));
   }

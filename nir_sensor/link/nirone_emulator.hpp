@@ -53,6 +53,9 @@ class NironeEmulator {
   bool white_tile() const;
   void inject(const EmulatorFaults& faults);
   void set_temperature(double celsius);
+  /// The lamp's output relative to new (1): an ageing lamp or a dirty window, which moves the
+  /// white tile's spectrum without any temperature change.
+  void set_lamp_output(double factor);
   uint64_t scans() const;
   std::vector<std::string> materials() const { return library_.names(); }
 
@@ -68,6 +71,7 @@ class NironeEmulator {
   std::vector<double> vector_;
   std::vector<float> last_scan_;
   int lamp_ = 0;
+  double lamp_output_ = 1.0;
   int averaging_ = 1;  // readings per scan, as set by the host
   bool white_tile_ = false;
   uint64_t scans_ = 0;

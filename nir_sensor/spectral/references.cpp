@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace roboclean::nir {
@@ -41,6 +42,8 @@ const char* to_string(RereferenceReason r) {
       return "references expired";
     case RereferenceReason::TemperatureDrift:
       return "sensor temperature drifted";
+    case RereferenceReason::WhiteDrift:
+      return "white reference drifted";
   }
   return "?";
 }
@@ -55,6 +58,57 @@ std::optional<RereferenceReason> rereference_reason(const ReferencePolicy& polic
     return RereferenceReason::TemperatureDrift;
   }
   return std::nullopt;
+}
+
+Result<void> check_white(const References& candidate, const References* previous,
+                         const WhiteCheck& check) {
+  const auto& w = candidate.white.raw.values;
+  const auto& d = candidate.dark.raw.values;
+  double signal = 0, white = 0;
+  for (size_t i = 0; i < w.size(); ++i)
+    signal += w[i] - d[i], white += std::abs(w[i]);
+  if (!(white > 0) || signal / white < check.min_contrast) {
+    return fail(Errc::Invalid,
+                fmt::format("white reference refused: white - dark is {:.1f}% of white (at least "
+                            "{:.0f}% expected; lamp off or window covered?)",
+                            white > 0 ? 100 * signal / white : 0.0, 100 * check.min_contrast));
+  }
+  if (previous == nullptr ||
+      previous->white.raw.wavelengths_nm != candidate.white.raw.wavelengths_nm)
+    return {};
+  std::vector<double> ratio(w.size());
+  double mean = 0;
+  for (size_t i = 0; i < w.size(); ++i) {
+    ratio[i] = (w[i] - d[i]) / (previous->white.raw.values[i] - previous->dark.raw.values[i]);
+    mean += ratio[i] / static_cast<double>(w.size());
+  }
+  double var = 0;
+  for (double r : ratio)
+    var += (r / mean - 1) * (r / mean - 1) / static_cast<double>(ratio.size());
+  const double shape = std::sqrt(var);
+  if (std::abs(mean - 1) > check.max_level_change) {
+    return fail(Errc::Invalid, fmt::format("white reference refused: {:.0f}% of the previous "
+                                           "white's signal (allowed {:.0f}-{:.0f}%; is the tile "
+                                           "under the sensor?)",
+                                           100 * mean, 100 * (1 - check.max_level_change),
+                                           100 * (1 + check.max_level_change)));
+  }
+  if (shape > check.max_shape_change) {
+    return fail(Errc::Invalid,
+                fmt::format("white reference refused: its spectrum differs in shape from the "
+                            "previous white by {:.1f}% (allowed {:.1f}%; a dirty or wrong tile?)",
+                            100 * shape, 100 * check.max_shape_change));
+  }
+  return {};
+}
+
+Result<double> white_drift(const Spectrum& white_scan, const References& refs) {
+  auto r = reflectance(white_scan, refs);
+  if (!r) return std::unexpected(r.error());
+  double worst = 0;
+  for (double v : r->values)
+    worst = std::max(worst, std::abs(v - 1));
+  return worst;
 }
 
 Result<Spectrum> reflectance(const Spectrum& sample, const References& refs) {

@@ -36,7 +36,7 @@ struct ReferencePolicy {
   double max_temperature_drift_c = 2.0;
 };
 
-enum class RereferenceReason { Missing, Expired, TemperatureDrift };
+enum class RereferenceReason { Missing, Expired, TemperatureDrift, WhiteDrift };
 const char* to_string(RereferenceReason r);
 
 /// Why the references must be re-taken before scanning at @p now and @p temperature_c, or
@@ -44,6 +44,33 @@ const char* to_string(RereferenceReason r);
 std::optional<RereferenceReason> rereference_reason(const ReferencePolicy& policy,
                                                     const References* refs, TimePoint now,
                                                     double temperature_c);
+
+/// What a new white reference must look like to be trusted, and when the white tile is measured
+/// again to catch drift that the temperature does not show (lamp ageing, a dirty window).
+struct WhiteCheck {
+  /// (W - D) must be at least this share of W on average: a white scanned with the lamp off or
+  /// the window covered is barely brighter than dark.
+  double min_contrast = 0.5;
+  /// Against the previous accepted white: the mean of (W - D) / (W' - D') per point may move by
+  /// this much (lamp ageing between references is slow) ...
+  double max_level_change = 0.25;
+  /// ... and that ratio's relative standard deviation (its shape) by this much: a white tile
+  /// reflects all wavelengths alike, a powder in its place does not.
+  double max_shape_change = 0.03;
+  /// Drift check: a scan of the white tile under the current references must read R = 1 within
+  /// this (largest deviation over the points), or the references are re-taken.
+  double max_drift = 0.02;
+  /// How often the drift check runs; zero: never.
+  Duration drift_check_interval = std::chrono::minutes(5);
+};
+
+/// Checks a new dark/white pair; @p previous is the last accepted pair (null for the first).
+/// The error says which test failed and by how much.
+Result<void> check_white(const References& candidate, const References* previous,
+                         const WhiteCheck& check);
+
+/// Largest |R - 1| of a white-tile scan under @p refs.
+Result<double> white_drift(const Spectrum& white_scan, const References& refs);
 
 /// R = (S - D) / (W - D) per wavelength. Fails if the grids differ.
 Result<Spectrum> reflectance(const Spectrum& sample, const References& refs);

@@ -13,6 +13,10 @@
 
 namespace roboclean::nir {
 
+/// The lamp warm-up a real sensor waits when the config gives none. The NIRONE's own figure is
+/// not public (its `Lt` command reports one); a minute is a cautious guess for a tungsten lamp.
+inline constexpr Duration kDefaultWarmUp{60'000};
+
 enum class SensorTransport : uint8_t { Emulated, Tty, UnixSocket, Ble, Rfcomm };
 Result<SensorTransport> parse_sensor_transport(const std::string& word);
 const char* to_string(SensorTransport t);
@@ -34,8 +38,12 @@ struct AllergenSensorConfig {
   Duration scan_interval{1000};
   NironeConfig link;
   ReferencePolicy references;
+  WhiteCheck white_check;
   QualityLimits quality;
   BackoffPolicy backoff;
+  /// Lamp warm-up before the first reference or scan of a link session; unset: kDefaultWarmUp
+  /// for a real sensor, none for an emulated one (its lamp is ready at once).
+  std::optional<Duration> warm_up;
   /// How this installation puts the white reference tile under a real sensor (a tile on the
   /// robot's base, a shutter). Without one a real sensor cannot be calibrated and its station
   /// reports that on every step. Emulated sensors use the emulator's tile.

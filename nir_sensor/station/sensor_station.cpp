@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -18,6 +19,11 @@ Scan to_scan(const RawScan& raw) {
   // No temperature: the temperature gate rejects the scan rather than guessing.
   s.temperature_c = raw.temperature_c.value_or(std::nan(""));
   return s;
+}
+
+// The previous white is a baseline for the white check only for the same sensor.
+std::string sensor_serial(const NironeClient& client) {
+  return client.identity() ? client.identity()->serial : std::string();
 }
 
 }  // namespace
@@ -69,31 +75,95 @@ StepReport SensorStation::step() {
   }
 }
 
-Result<void> SensorStation::take_references(const std::string& why) {
-  log(fmt::format("taking dark and white references ({})", why));
-  auto dark = client_.scan(false);  // lamp off
-  if (!dark) return fail(dark.error().code, "dark reference: " + dark.error().message);
+Result<Scan> SensorStation::scan_white_tile() {
   if (!white_) return fail(Errc::Unsupported, "no way to present the white reference tile");
   if (auto p = white_(true); !p) return fail(p.error().code, "white tile: " + p.error().message);
   auto white = client_.scan(true);
   (void)white_(false);  // withdraw whatever happened, or every later sample sees the tile
   if (!white) return fail(white.error().code, "white reference: " + white.error().message);
-  Scan d = to_scan(*dark), w = to_scan(*white);
+  Scan w = to_scan(*white);
   if (std::isnan(w.temperature_c)) {
     return fail(Errc::Protocol, "white reference: the sensor gave no temperature");
   }
-  auto refs = make_references(std::move(d), std::move(w));
+  return w;
+}
+
+Result<void> SensorStation::take_references(const std::string& why) {
+  log(fmt::format("taking dark and white references ({})", why));
+  auto dark = client_.scan(false);  // lamp off
+  if (!dark) return fail(dark.error().code, "dark reference: " + dark.error().message);
+  auto w = scan_white_tile();
+  if (!w) return std::unexpected(w.error());
+  auto refs = make_references(to_scan(*dark), std::move(*w));
   if (!refs) return std::unexpected(refs.error());
+  const std::string serial = sensor_serial(client_);
+  const References* previous = refs_ && refs_serial_ == serial ? &*refs_ : nullptr;
+  if (auto ok = check_white(*refs, previous, config_.white_check); !ok) {
+    std::lock_guard lock(counters_mutex_);
+    ++counters_.white_refused;
+    return std::unexpected(ok.error());
+  }
   refs_ = std::move(*refs);
   refs_session_ = transport_->session();
+  refs_serial_ = serial;
   refs_stale_ = false;
+  last_white_check_ = clock_.now();
   std::lock_guard lock(counters_mutex_);
   ++counters_.references;
   return {};
 }
 
+Result<bool> SensorStation::white_drifted() {
+  const Duration every = config_.white_check.drift_check_interval;
+  if (!refs_ || every <= Duration{0} || clock_.now() - last_white_check_ < every) return false;
+  auto w = scan_white_tile();
+  if (!w) return fail(w.error().code, "drift check: " + w.error().message);
+  auto drift = white_drift(w->raw, *refs_);
+  if (!drift) return fail(drift.error().code, "drift check: " + drift.error().message);
+  last_white_check_ = clock_.now();
+  const bool moved = *drift > config_.white_check.max_drift;
+  {
+    std::lock_guard lock(counters_mutex_);
+    ++counters_.drift_checks;
+    counters_.drift_rereferences += moved;
+  }
+  if (moved) {
+    log(
+        fmt::format("white tile reads {:.1f}% off under the current references (allowed "
+                    "{:.1f}%): new references needed",
+                    100 * *drift, 100 * config_.white_check.max_drift));
+  }
+  return moved;
+}
+
+Result<Duration> SensorStation::warm_up_left() {
+  if (warm_session_ != transport_->session()) {
+    if (auto l = client_.set_lamp(config_.link.lamp_percent); !l) {
+      return fail(l.error().code, "lamp: " + l.error().message);
+    }
+    warm_session_ = transport_->session();
+    lamp_on_since_ = clock_.now();
+    if (config_.warm_up > Duration{0}) {
+      log(fmt::format("lamp on: warming up for {:.0f} s before the first scan",
+                      std::chrono::duration<double>(config_.warm_up).count()));
+    }
+  }
+  Duration left = std::max(Duration{0}, config_.warm_up - (clock_.now() - lamp_on_since_));
+  std::lock_guard lock(counters_mutex_);
+  counters_.warming_up = left > Duration{0};
+  counters_.warm_up_remaining = left;
+  return left;
+}
+
 StepReport SensorStation::run_step() {
   if (auto c = client_.connect(); !c) return error(describe() + ": " + c.error().message);
+  auto left = warm_up_left();
+  if (!left) return error(left.error().message);
+  if (*left > Duration{0}) {
+    return {StepReport::Kind::WarmingUp, false, std::nullopt, std::nullopt,
+            fmt::format("lamp warming up: {:.0f} s left",
+                        std::ceil(std::chrono::duration<double>(*left).count()))};
+  }
 
   bool referenced = false;
   std::optional<std::string> why;
@@ -104,6 +174,11 @@ StepReport SensorStation::run_step() {
   if (auto r = rereference_reason(config_.references, refs_ ? &*refs_ : nullptr, clock_.now(),
                                   refs_ ? refs_->white.temperature_c : 0.0)) {
     why = to_string(*r);
+  }
+  if (!why) {
+    auto moved = white_drifted();
+    if (!moved) return error(moved.error().message);
+    if (*moved) why = to_string(RereferenceReason::WhiteDrift);
   }
   if (why) {
     if (auto r = take_references(*why); !r) return error(r.error().message);

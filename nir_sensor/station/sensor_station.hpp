@@ -30,9 +30,13 @@ struct SensorStationConfig {
   std::optional<ZoneId> fixed_zone;  ///< a sensor over a fixed spot (a line, a hopper)
   NironeConfig link;
   ReferencePolicy references;
+  WhiteCheck white_check;
   QualityLimits quality;
   AllergenDetectorConfig detector;
   Duration scan_interval{1000};  ///< worker thread: pause between two steps
+  /// Lamp warm-up: after the lamp is switched on at the start of a link session, no reference
+  /// or scan until this has passed (the lamp's output and spectrum settle meanwhile).
+  Duration warm_up{0};
 };
 
 /// Presents (true) or withdraws (false) the white reference tile under the sensor. How depends
@@ -51,12 +55,17 @@ struct StationCounters {
   uint64_t positives = 0;   ///< classified as one of the detector's allergens
   uint64_t errors = 0;      ///< link, protocol or pipeline errors
   uint64_t hits = 0;
+  uint64_t white_refused = 0;       ///< new white references refused by the white check
+  uint64_t drift_checks = 0;        ///< white-tile scans under the current references
+  uint64_t drift_rereferences = 0;  ///< ... that found drift and asked for new references
+  bool warming_up = false;          ///< the lamp is warming up: no scans yet
+  Duration warm_up_remaining{0};
   std::map<std::string, uint64_t> labels;  ///< scans by classified label ("unknown" included)
 };
 
 /// What one step did.
 struct StepReport {
-  enum class Kind : uint8_t { Classified, Rejected, Error };
+  enum class Kind : uint8_t { Classified, Rejected, Error, WarmingUp };
   Kind kind = Kind::Error;
   bool referenced = false;  ///< dark/white references were (re)taken in this step
   std::optional<Classification> classification;
@@ -105,6 +114,11 @@ class SensorStation {
  private:
   StepReport run_step();
   Result<void> take_references(const std::string& why);
+  Result<Scan> scan_white_tile();
+  /// Runs the drift check if it is due; true if the white tile has moved.
+  Result<bool> white_drifted();
+  /// Switches the lamp on at the start of a session; the time left to wait, or zero.
+  Result<Duration> warm_up_left();
   StepReport error(std::string message);
   void log(const std::string& line);
 
@@ -119,6 +133,10 @@ class SensorStation {
   std::optional<References> refs_;
   uint64_t refs_session_ = 0;  // a new link session may be another sensor: re-reference
   bool refs_stale_ = false;
+  std::string refs_serial_;  // the sensor the references (and the white check's baseline) are of
+  TimePoint last_white_check_{};
+  uint64_t warm_session_ = 0;
+  TimePoint lamp_on_since_{};
   HitCallback on_hit_;
   LogCallback on_log_;
 

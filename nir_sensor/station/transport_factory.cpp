@@ -73,6 +73,9 @@ SensorStationConfig make_station_config(const AllergenSensorConfig& c) {
   s.fixed_zone = c.zone;
   s.link = c.link;
   s.references = c.references;
+  s.white_check = c.white_check;
+  s.warm_up =
+      c.warm_up.value_or(c.transport == SensorTransport::Emulated ? Duration{0} : kDefaultWarmUp);
   s.quality = c.quality;
   s.detector.consecutive = c.consecutive;
   s.detector.allergens = c.allergens;

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <future>
 
 #include "base/clock.hpp"
@@ -51,7 +53,8 @@ class Station : public ::testing::Test {
   }
 
   // Over the pty by default; over a Unix socket when @p socket_path is given.
-  std::unique_ptr<SensorStation> make(bool with_white = true, const std::string& socket_path = {}) {
+  std::unique_ptr<SensorStation> make(bool with_white = true, const std::string& socket_path = {},
+                                      const std::function<void(SensorStationConfig&)>& tweak = {}) {
     SensorStationConfig c;
     c.name = "nir-7";
     c.robot = RobotId{2};
@@ -61,6 +64,7 @@ class Station : public ::testing::Test {
     c.link.scan_margin = milliseconds(500);
     c.link.data_timeout = milliseconds(300);
     c.scan_interval = milliseconds(5);
+    if (tweak) tweak(c);
     BackoffPolicy backoff;
     backoff.initial = milliseconds(5);
     backoff.max = milliseconds(20);
@@ -74,7 +78,7 @@ class Station : public ::testing::Test {
     WhiteTarget white;
     if (with_white) {
       white = [this](bool on) -> Result<void> {
-        emulator_.set_white_tile(on);
+        emulator_.set_white_tile(on && !tile_missing_);
         return {};
       };
     }
@@ -101,6 +105,7 @@ class Station : public ::testing::Test {
   std::unique_ptr<EmulatorServer> server_;
   std::shared_ptr<const AllergenModel> model_;
   std::atomic<ZoneId> zone_{4};
+  std::atomic<bool> tile_missing_{false};  // the white target "presents" a tile that is not there
   std::vector<std::string> logs_;
 };
 
@@ -227,6 +232,101 @@ TEST_F(Station, WithoutAWhiteTileItReportsAndKeepsTrying) {
     EXPECT_NE(r.message.find("white reference tile"), std::string::npos) << r.message;
   }
   EXPECT_EQ(st->counters().references, 0u);
+}
+
+TEST_F(Station, LampWarmUpComesBeforeTheFirstReferenceAndScan) {
+  auto st = make(true, {}, [](SensorStationConfig& c) { c.warm_up = std::chrono::minutes(2); });
+  auto first = st->step();
+  EXPECT_EQ(first.kind, StepReport::Kind::WarmingUp);
+  EXPECT_EQ(first.message, "lamp warming up: 120 s left");
+  auto c = st->counters();
+  EXPECT_TRUE(c.warming_up);
+  EXPECT_GT(c.warm_up_remaining, std::chrono::seconds(110));
+  EXPECT_EQ(c.references, 0u);
+  EXPECT_EQ(emulator_.scans(), 0u);  // the lamp is on, nothing scanned
+  clock_.offset_ms += 60'000;
+  EXPECT_EQ(st->step().kind, StepReport::Kind::WarmingUp);
+  clock_.offset_ms += 61'000;
+  auto ready = st->step();
+  EXPECT_EQ(ready.kind, StepReport::Kind::Classified) << ready.message;
+  EXPECT_TRUE(ready.referenced);
+  EXPECT_FALSE(st->counters().warming_up);
+  EXPECT_EQ(st->counters().warm_up_remaining, Duration{0});
+}
+
+TEST_F(Station, RefusesAWhiteReferenceThatLooksWrong) {
+  auto st = make();
+  ASSERT_TRUE(st->step().referenced);
+  ASSERT_TRUE(emulator_.set_material("peanut_flour"));
+  tile_missing_ = true;  // the tile is not where the white target put it: the powder is seen
+  clock_.offset_ms += 31 * 60 * 1000;
+  auto refused = st->step();
+  EXPECT_EQ(refused.kind, StepReport::Kind::Error);
+  EXPECT_NE(refused.message.find("white reference refused"), std::string::npos) << refused.message;
+  EXPECT_EQ(st->counters().white_refused, 1u);
+  EXPECT_EQ(st->counters().references, 1u);
+  tile_missing_ = false;
+  auto fixed = st->step();
+  EXPECT_TRUE(fixed.referenced);
+  EXPECT_EQ(fixed.kind, StepReport::Kind::Classified) << fixed.message;
+  EXPECT_EQ(st->counters().references, 2u);
+}
+
+TEST_F(Station, DriftCheckAsksForNewReferencesWhenTheWhiteTileMoves) {
+  auto st = make();
+  ASSERT_TRUE(st->step().referenced);
+  clock_.offset_ms += 6 * 60 * 1000;  // past the 5 min drift check interval
+  auto steady = st->step();
+  EXPECT_FALSE(steady.referenced);
+  EXPECT_EQ(steady.kind, StepReport::Kind::Classified) << steady.message;
+  EXPECT_EQ(st->counters().drift_checks, 1u);
+  EXPECT_EQ(st->counters().drift_rereferences, 0u);
+  emulator_.set_lamp_output(0.95);      // the lamp dims by 5 %, at the same temperature
+  EXPECT_FALSE(st->step().referenced);  // not due yet
+  clock_.offset_ms += 6 * 60 * 1000;
+  auto drifted = st->step();
+  EXPECT_TRUE(drifted.referenced);
+  EXPECT_EQ(drifted.kind, StepReport::Kind::Classified) << drifted.message;
+  auto c = st->counters();
+  EXPECT_EQ(c.drift_checks, 2u);
+  EXPECT_EQ(c.drift_rereferences, 1u);
+  EXPECT_EQ(c.references, 2u);
+  bool asked = false;
+  for (const auto& l : logs_)
+    asked |= l.find("new references needed") != std::string::npos;
+  EXPECT_TRUE(asked);
+}
+
+Scan flat_scan(double level, double tilt = 0) {
+  Scan s;
+  for (int i = 0; i < 50; ++i) {
+    s.raw.wavelengths_nm.push_back(1550 + 8 * i);
+    s.raw.values.push_back(level * (1 + tilt * (i - 25) / 25.0) + 20 * std::sin(i / 7.0) + 50);
+  }
+  return s;
+}
+
+TEST(WhiteCheck, RefusesLampOffLevelJumpsAndShapeChanges) {
+  WhiteCheck check;
+  Scan dark = flat_scan(0);
+  auto good = make_references(dark, flat_scan(1000));
+  ASSERT_TRUE(good);
+  EXPECT_TRUE(check_white(*good, nullptr, check));
+  auto lamp_off = make_references(dark, flat_scan(5));  // barely above dark
+  ASSERT_TRUE(lamp_off);
+  EXPECT_NE(check_white(*lamp_off, nullptr, check).error().message.find("lamp off"),
+            std::string::npos);
+  auto dimmer = make_references(dark, flat_scan(900));  // -10 %: ageing, accepted
+  EXPECT_TRUE(check_white(*dimmer, &*good, check));
+  auto half = make_references(dark, flat_scan(500));
+  EXPECT_NE(check_white(*half, &*good, check).error().message.find("50% of the previous"),
+            std::string::npos);
+  auto tilted = make_references(dark, flat_scan(1000, 0.2));
+  EXPECT_NE(check_white(*tilted, &*good, check).error().message.find("differs in shape"),
+            std::string::npos);
+  auto drift = white_drift(flat_scan(1030).raw, *good);
+  ASSERT_TRUE(drift);
+  EXPECT_NEAR(*drift, 0.03, 1e-9);
 }
 
 TEST_F(Station, WorkerThreadDeliversHitsAndStops) {
