@@ -44,11 +44,13 @@ void keep_map(DaemonConfig& to, const DaemonConfig& from) {
 }
 
 // What [[sensors]] can set. The rest of AllergenSensorConfig (link, references, quality,
-// backoff, white_tile) is filled in by code, not read from the file.
+// backoff, white_tile, white_check but its interval) is filled in by code, not read from the
+// file.
 auto sensor_settings(const nir::AllergenSensorConfig& s) {
   return std::tie(s.name, s.transport, s.address, s.rfcomm_channel, s.robot, s.zone, s.model_path,
                   s.consecutive, s.allergens, s.min_score, s.priority, s.deadline, s.scan_interval,
-                  s.white_tile_on_base, s.emulator_library, s.emulator_noise, s.emulator_seed);
+                  s.warm_up, s.white_check.drift_check_interval, s.white_tile_on_base,
+                  s.emulator_library, s.emulator_noise, s.emulator_seed);
 }
 
 bool same_sensors(const DaemonConfig& a, const DaemonConfig& b) {

@@ -67,6 +67,7 @@ TEST(Config, ShippedSimulatorExampleLoads) {
   EXPECT_EQ(s.emulator_library, source("config/nir"));
   EXPECT_EQ(s.consecutive, 3);
   EXPECT_EQ(s.scan_interval, Duration{500});
+  EXPECT_FALSE(s.warm_up);  // emulated: no lamp warm-up unless configured
   EXPECT_EQ(s.priority, 0);
   EXPECT_EQ(s.deadline, Duration{15 * 60'000});
   EXPECT_TRUE(s.allergens.contains("peanut_flour"));

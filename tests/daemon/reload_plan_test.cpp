@@ -124,13 +124,15 @@ auto fields(LogSettings& l) {
 auto fields(nir::AllergenSensorConfig& s) {
   [[maybe_unused]] auto& [name, transport, address, rfcomm_channel, robot, zone, model_path,
                           consecutive, allergens, min_score, priority, deadline, scan_interval,
-                          link, references, quality, backoff, white_tile, white_tile_on_base,
-                          emulator_library, emulator_noise, emulator_seed] = s;
-  // Left out: link, references, quality, backoff and white_tile are set by code; [[sensors]]
-  // has no key for them (config_backend.cpp), so a reload cannot change them.
+                          link, references, white_check, quality, backoff, warm_up, white_tile,
+                          white_tile_on_base, emulator_library, emulator_noise, emulator_seed] = s;
+  // Left out: link, references, quality, backoff, white_tile and white_check (but for its
+  // interval) are set by code; [[sensors]] has no key for them (config_backend.cpp), so a
+  // reload cannot change them.
   return std::tie(name, transport, address, rfcomm_channel, robot, zone, model_path, consecutive,
-                  allergens, min_score, priority, deadline, scan_interval, white_tile_on_base,
-                  emulator_library, emulator_noise, emulator_seed);
+                  allergens, min_score, priority, deadline, scan_interval, warm_up,
+                  white_check.drift_check_interval, white_tile_on_base, emulator_library,
+                  emulator_noise, emulator_seed);
 }
 
 auto fields(DaemonConfig& c) {
@@ -243,7 +245,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 76);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 78);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";

@@ -86,7 +86,12 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
       "model = \"" +
       source_path("config/nir/allergen-model.json") + "\"\nemulator_library = \"" +
       source_path("config/nir") +
-      "\"\nscan_interval = \"15ms\"\npriority = 0\ndeadline = \"10m\"\n" + common("100ms");
+      "\"\nscan_interval = \"15ms\"\npriority = 0\ndeadline = \"10m\"\n"
+      // A second sensor whose lamp is still warming up: it shows so and scans nothing.
+      "[[sensors]]\nid = \"nir-r2\"\ntransport = \"emulated\"\nrobot = 2\nwarm_up = \"1h\"\n"
+      "model = \"" +
+      source_path("config/nir/allergen-model.json") + "\"\nemulator_library = \"" +
+      source_path("config/nir") + "\"\nscan_interval = \"15ms\"\n" + common("100ms");
   DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
   ASSERT_THAT(daemon.start_ready(), HasSubstr("READY=1")) << daemon.output();
   ASSERT_TRUE(robots_online(3)) << daemon.output();
@@ -122,6 +127,15 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
   for (const auto& t : allergen_tasks)
     unfinished += t["state"] != "done" && t["state"] != "failed" && t["state"] != "cancelled";
   EXPECT_LE(unfinished, 1) << allergen_tasks.dump();
+  json sensors = get("/api/v1/sensors");
+  ASSERT_EQ(sensors.size(), 2u) << sensors.dump();
+  EXPECT_EQ(sensors[0]["warm_up_ms"], 0);
+  EXPECT_EQ(sensors[0]["warming_up"], false);
+  EXPECT_EQ(sensors[1]["id"], "nir-r2");
+  EXPECT_EQ(sensors[1]["warm_up_ms"], 3'600'000);
+  EXPECT_EQ(sensors[1]["warming_up"], true) << sensors.dump();
+  EXPECT_GT(sensors[1]["warm_up_remaining_ms"].get<int64_t>(), 3'000'000);
+  EXPECT_EQ(sensors[1]["scans"], 0);
   auto metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr("roboclean_allergen_hits_total 0")));
