@@ -159,6 +159,8 @@ TrainOptions fixed_to(const TrainOptions& options, const Candidate& c) {
   return out;
 }
 
+namespace {
+
 // Leave-one-class-out in @p mode, the parameters (for Chosen) from @p whole.
 Result<OpenSet> open_set_check(const SpectraTable& training, const SpectraTable* test,
                                const TrainOptions& options, OpenSetMode mode,
@@ -174,6 +176,8 @@ Result<OpenSet> open_set_check(const SpectraTable& training, const SpectraTable*
   }
   return os;
 }
+
+}  // namespace
 
 Result<EvaluationReport> evaluate_split(const SpectraTable& training, const SpectraTable& test,
                                         const TrainOptions& options,

@@ -87,6 +87,7 @@ csv = (ROOT / "config/nir/materials.csv").read_text().splitlines()
 put("spectra_csv", "materials-head.csv", "\n".join(csv[:4]) + "\n")
 put("spectra_csv", "quoted.csv", 'label,"1550 nm","1552 nm"\n"peanut",0.5,0.6\n,0.1,0.2\n')
 copy("model_file", "allergen-model.json", "config/nir/allergen-model.json")
+copy("model_file", "allergen-model-v1.json", "tests/nir_sensor/data/allergen-model-v1.json")
 
 # API requests: "METHOD /path?query\nbody", several per input.
 api = {
