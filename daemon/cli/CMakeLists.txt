@@ -11,6 +11,7 @@ roboclean_component(cli DIR daemon/cli
     nir_command.cpp
     nir_evaluate_command.cpp
     nir_model_command.cpp
+    nir_options.cpp
     nir_scan_command.cpp
     nir_sensor_command.cpp
     scenario_command.cpp

@@ -1,4 +1,4 @@
-// Options `nir train` and `nir evaluate` share (implemented in nir_model_command.cpp).
+// Options `nir train` and `nir evaluate` share.
 #pragma once
 
 #include <optional>
@@ -11,6 +11,9 @@
 #include "nir_sensor/spectral/spectra_csv.hpp"
 
 namespace roboclean::cli {
+
+/// --input absorbance|reflectance (default absorbance).
+nir::InputKind nir_input_option(Args& args);
 
 /// --input, --window/--polyorder/--deriv/--trim/--no-savgol/--no-snv (any of them fixes the
 /// preprocessing instead of searching), --components, --max-components, --folds, --alpha.
