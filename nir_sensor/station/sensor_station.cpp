@@ -117,6 +117,10 @@ Result<bool> SensorStation::white_drifted() {
   const Duration every = config_.white_check.drift_check_interval;
   if (!refs_ || every <= Duration{0} || clock_.now() - last_white_check_ < every) return false;
   auto w = scan_white_tile();
+  // The tile out of reach (a robot away from its base): scan samples meanwhile, check later.
+  if (!w && (w.error().code == Errc::NotOnBase || w.error().code == Errc::Unsupported)) {
+    return false;
+  }
   if (!w) return fail(w.error().code, "drift check: " + w.error().message);
   auto drift = white_drift(w->raw, *refs_);
   if (!drift) return fail(drift.error().code, "drift check: " + drift.error().message);

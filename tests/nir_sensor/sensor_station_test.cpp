@@ -78,6 +78,7 @@ class Station : public ::testing::Test {
     WhiteTarget white;
     if (with_white) {
       white = [this](bool on) -> Result<void> {
+        if (on && tile_away_) return fail(Errc::NotOnBase, "robot 2 is not on its base");
         emulator_.set_white_tile(on && !tile_missing_);
         return {};
       };
@@ -105,7 +106,9 @@ class Station : public ::testing::Test {
   std::unique_ptr<EmulatorServer> server_;
   std::shared_ptr<const AllergenModel> model_;
   std::atomic<ZoneId> zone_{4};
-  std::atomic<bool> tile_missing_{false};  // the white target "presents" a tile that is not there
+  std::atomic<bool> tile_missing_{false};
+  std::atomic<bool> tile_away_{false};  // the white target cannot present its tile now  // the
+                                        // white target "presents" a tile that is not there
   std::vector<std::string> logs_;
 };
 
