@@ -3,12 +3,12 @@
 // roboclean nir classify --model MODEL --csv FILE [--json] [--input absorbance|reflectance]
 #include <fmt/format.h>
 
-#include <charconv>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "daemon/cli/commands.hpp"
+#include "daemon/cli/nir_options.hpp"
 #include "nir_sensor/spectral/allergen_model.hpp"
 #include "nir_sensor/spectral/spectra_csv.hpp"
 
@@ -21,41 +21,12 @@ constexpr const char* kUsage =
     "usage: roboclean nir train --csv FILE -o MODEL [--input absorbance|reflectance]\n"
     "           [--validation FILE] [--range LO HI] [--grid LO HI STEP]\n"
     "           [--window N] [--polyorder N] [--deriv N] [--no-savgol] [--no-snv] [--trim N]\n"
-    "           [--components K] [--max-components K] [--folds F] [--reject-quantile Q]\n"
+    "           [--components K] [--max-components K] [--folds F] [--alpha A]\n"
     "       roboclean nir classify --model MODEL --csv FILE [--json]\n"
     "           [--input absorbance|reflectance]";
 
-std::optional<double> to_number(Args& args, const std::string& name, const std::string& word) {
-  double v = 0;
-  auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), v);
-  if (ec != std::errc{} || end != word.data() + word.size()) {
-    args.error(name + ": '" + word + "' is not a number");
-    return std::nullopt;
-  }
-  return v;
-}
-
-// Reads an optional integer option into @p out.
-void int_option(Args& args, const std::string& name, int& out) {
-  if (auto w = args.value(name)) {
-    if (auto v = to_integer(args, name, *w)) out = static_cast<int>(*v);
-  }
-}
-
-InputKind input_option(Args& args) {
-  auto w = args.value("--input");
-  if (!w) return InputKind::Absorbance;
-  auto k = parse_input_kind(*w);
-  if (!k) {
-    args.error(k.error().message);
-    return InputKind::Absorbance;
-  }
-  return *k;
-}
-
 int report(const Error& e) {
-  std::cerr << "roboclean nir: " << e.message << "\n";
-  return kExitFailure;
+  return nir_report(e);
 }
 
 int train(Args& args) {
@@ -64,51 +35,18 @@ int train(Args& args) {
   if (!out) out = args.value("--output");
   auto validation_path = args.value("--validation");
   TrainOptions opt;
-  opt.input = input_option(args);
-  std::optional<std::pair<double, double>> range;
-  if (auto w = args.values("--range", 2)) {
-    auto lo = to_number(args, "--range", (*w)[0]), hi = to_number(args, "--range", (*w)[1]);
-    if (lo && hi) range = {*lo, *hi};
-  }
-  std::vector<double> grid;
-  if (auto w = args.values("--grid", 3)) {
-    auto lo = to_number(args, "--grid", (*w)[0]), hi = to_number(args, "--grid", (*w)[1]);
-    auto step = to_number(args, "--grid", (*w)[2]);
-    if (lo && hi && step) grid = uniform_grid(*lo, *hi, *step);
-    if (lo && hi && step && grid.size() < 2) args.error("--grid: needs LO < HI and STEP > 0");
-  }
-  int_option(args, "--window", opt.preprocess.savgol.window);
-  int_option(args, "--polyorder", opt.preprocess.savgol.polyorder);
-  int_option(args, "--deriv", opt.preprocess.savgol.deriv);
-  int_option(args, "--trim", opt.preprocess.trim);
-  int_option(args, "--components", opt.components);
-  int_option(args, "--max-components", opt.max_components);
-  int_option(args, "--folds", opt.folds);
-  if (args.flag("--no-savgol")) opt.preprocess.use_savgol = false;
-  if (args.flag("--no-snv")) opt.preprocess.use_snv = false;
-  if (auto w = args.value("--reject-quantile")) {
-    if (auto q = to_number(args, "--reject-quantile", *w)) {
-      if (*q > 0 && *q <= 1)
-        opt.reject_quantile = *q;
-      else
-        args.error("--reject-quantile: must be in (0, 1]");
-    }
-  }
+  auto shape = NirTableShape::parse(args);
+  nir_training_options(args, opt);
   if (!csv) args.error("missing --csv FILE");
   if (!out) args.error("missing -o MODEL");
   args.finish();
   if (!args.ok()) return usage_error(args, kUsage);
 
-  auto shape = [&](Result<SpectraTable> t) -> Result<SpectraTable> {
-    if (t && range) t = crop(*t, range->first, range->second);
-    if (t && !grid.empty()) t = resample(*t, grid);
-    return t;
-  };
-  auto table = shape(read_spectra_csv(*csv));
+  auto table = shape.read(*csv);
   if (!table) return report(table.error());
   std::optional<SpectraTable> validation;
   if (validation_path) {
-    auto v = shape(read_spectra_csv(*validation_path));
+    auto v = shape.read(*validation_path);
     if (!v) return report(v.error());
     validation = std::move(*v);
   }
@@ -119,13 +57,25 @@ int train(Args& args) {
   const auto& g = model->wavelengths();
   std::cout << fmt::format("{}: {} spectra, {} classes, {} points {}-{} nm\n", *csv, table->rows(),
                            model->classes().size(), g.size(), g.front(), g.back());
+  std::cout << fmt::format(
+      "chosen by {}-fold cross-validation on the training set ({} "
+      "candidates): {}\n",
+      opt.folds, rep.scores.size(), describe(rep.chosen.candidate));
   std::cout << fmt::format("PCA-LDA: {} components, {}-fold cross-validated accuracy {:.1f}%\n",
                            rep.components, opt.folds, 100 * rep.chosen_cv_accuracy);
-  std::cout << fmt::format("unknown-material limits ({} quantile of {}):\n", opt.reject_quantile,
+  std::cout << fmt::format("training set: {:.1f}% of held-out spectra accepted and right",
+                           100 * rep.chosen.known_accepted);
+  if (rep.chosen.open_set_refused >= 0) {
+    std::cout << fmt::format(", {:.1f}% of left-out-class spectra refused",
+                             100 * rep.chosen.open_set_refused);
+  }
+  std::cout << "\n";
+  std::cout << fmt::format("unknown-material limits (alpha {}, scales from {}):\n", rep.alpha,
                            rep.limits_from);
   for (const auto& c : model->classes()) {
-    std::cout << fmt::format("  {:<16} {:>4} spectra  distance <= {:.3f}  Q <= {:.4g}\n", c.label,
-                             c.training_rows, c.distance_limit, c.q_limit);
+    std::cout << fmt::format("  {:<16} {:>4} spectra  d0 {:.3f}  q0 {:.4g}  Nq {}  limit {:.2f}\n",
+                             c.label, c.training_rows, c.distance_scale, c.q_scale, c.q_dof,
+                             c.limit);
   }
   std::cout << "wrote " << *out << "\n";
   return kExitOk;
@@ -135,7 +85,7 @@ int classify(Args& args) {
   bool json = args.flag("--json");
   auto model_path = args.value("--model");
   auto csv = args.value("--csv");
-  InputKind kind = input_option(args);
+  InputKind kind = nir_input_option(args);
   if (!model_path) args.error("missing --model MODEL");
   if (!csv) args.error("missing --csv FILE");
   args.finish();
