@@ -89,8 +89,11 @@ function commandButton(r, command, label) {
 }
 
 export function renderSensors(sensors) {
-  fill("sensors", sensors.map((s) => row([s.id, s.link, s.scans, s.hits, s.rejected, s.errors])),
-    "sensors-empty");
+  fill("sensors", sensors.map((s) => {
+    const warming = s.warming_up
+      ? ` · lamp warming up, ${Math.ceil((s.warm_up_remaining_ms || 0) / 1000)} s left` : "";
+    return row([s.id, s.link + warming, s.scans, s.hits, s.rejected, s.errors]);
+  }), "sensors-empty");
 }
 
 export function renderAuctions(auctions) {
