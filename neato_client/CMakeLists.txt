@@ -15,6 +15,7 @@ roboclean_component(neato DIR neato_client
     signing.cpp
     state_parser.cpp
     work_pool.cpp
+    zone_boundaries.cpp
   LINKS PkgConfig::CURL OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json
     Threads::Threads)
 

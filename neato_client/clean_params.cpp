@@ -62,4 +62,27 @@ json zone_boundary(const Zone& zone, const Grid& grid) {
               {"relevancy", json::array({(nx(r.x0) + nx(r.x1)) / 2, (ny(r.y0) + ny(r.y1)) / 2})}};
 }
 
+bool is_zone_boundary_name(std::string_view name, ZoneId id) {
+  const std::string stem = "RoboClean " + std::to_string(id);
+  return name == stem ||
+         (name.starts_with(stem) && name.size() > stem.size() && name[stem.size()] == ' ');
+}
+
+bool fit_boundary(json& b, const Zone& zone, const Grid& grid, bool rename) {
+  if (!b.is_object()) return false;
+  const json want = zone_boundary(zone, grid);
+  bool changed = false;
+  for (const char* key : {"vertices", "relevancy"}) {
+    if (!b.contains(key) || b[key] != want[key]) {
+      b[key] = want[key];
+      changed = true;
+    }
+  }
+  if (rename && b.value("name", json()) != want["name"]) {
+    b["name"] = want["name"];
+    changed = true;
+  }
+  return changed;
+}
+
 }  // namespace roboclean::neato

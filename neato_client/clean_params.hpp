@@ -31,4 +31,13 @@ std::string boundary_name(const Zone& zone);
 // right for maps that RoboClean's own server serves, and an assumption for real robots.
 nlohmann::json zone_boundary(const Zone& zone, const Grid& grid);
 
+// Whether @p name is one RoboClean gave zone @p id's boundary, under any name of the zone
+// ("RoboClean 5" or "RoboClean 5 Dock"), so a renamed zone finds its boundary again.
+bool is_zone_boundary_name(std::string_view name, ZoneId id);
+
+// Brings boundary @p b in line with @p zone: its vertices and relevancy point, and its name when
+// @p rename (a boundary RoboClean made; an operator's own keeps its name). Other fields stay.
+// @returns whether anything changed.
+bool fit_boundary(nlohmann::json& b, const Zone& zone, const Grid& grid, bool rename);
+
 }  // namespace roboclean::neato

@@ -116,6 +116,14 @@ void NeatoBackend::find_me(RobotId robot, CommandCallback done) {
   run<Result<void>>(robot, std::move(done), [this, robot] { return client_->find_me(robot); });
 }
 
+void NeatoBackend::update_zone(const Zone& zone, std::function<void(RobotId, Result<bool>)> done) {
+  for (RobotId robot = 1; client_->serial(robot); ++robot) {
+    run<Result<bool>>(
+        robot, [robot, done](Result<bool> r) { done(robot, std::move(r)); },
+        [this, robot, zone] { return client_->update_zone(robot, zone); });
+  }
+}
+
 Result<Estimate> NeatoBackend::estimate(RobotId robot, const Zone& zone) {
   if (!estimator_)
     return fail(Errc::Unsupported, "estimates need the factory map in the neato config");

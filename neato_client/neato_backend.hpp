@@ -39,6 +39,9 @@ class NeatoBackend final : public RobotBackend {
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
 
   void find_me(RobotId robot, CommandCallback done);
+  // A zone changed at run time: each robot's boundary for it follows (NeatoClient::update_zone),
+  // on that robot's strand; @p done gets each robot's answer (true: its boundary was changed).
+  void update_zone(const Zone& zone, std::function<void(RobotId, Result<bool>)> done);
   NeatoClient& client() { return *client_; }
   // Transport counters when the backend owns a CurlTransport (zeros otherwise).
   TransportStats transport_stats() const;

@@ -304,15 +304,29 @@ Result<ZoneBinding> NeatoClient::create_boundary(RobotId id, const NeatoRobot& r
     return it != o.end() && it->is_string() ? std::string_view(it->get_ref<const std::string&>())
                                             : std::string_view();
   };
+  // Ours under any name of the zone: a zone renamed or resized since keeps its boundary.
   auto find_named = [&](const json& list) -> std::string {
     for (const auto& b : list)
-      if (b.is_object() && text(b, "name") == name && text(b, "type") == "polygon" &&
-          !text(b, "id").empty())
+      if (b.is_object() && is_zone_boundary_name(text(b, "name"), zone.id) &&
+          text(b, "type") == "polygon" && !text(b, "id").empty())
         return std::string(text(b, "id"));
     return "";
   };
   std::string boundary_id = find_named(*existing);
-  if (boundary_id.empty()) {
+  if (!boundary_id.empty()) {
+    // Made in an earlier run: the zone may have changed while we were away.
+    json all = *existing;
+    bool changed = false;
+    for (auto& b : all)
+      if (b.is_object() && text(b, "id") == boundary_id)
+        changed = fit_boundary(b, zone, config_.factory_map->grid, true);
+    if (changed) {
+      if (auto reply = set_map_boundaries(id, map_id, all); !reply)
+        return std::unexpected(reply.error());
+      spdlog::info("neato: updated boundary '{}' for zone {} on robot {}", name, zone.id,
+                   robot.serial);
+    }
+  } else {
     json all = *existing;  // setMapBoundaries replaces the whole list
     all.push_back(zone_boundary(zone, config_.factory_map->grid));
     auto reply = set_map_boundaries(id, map_id, all);
@@ -336,6 +350,18 @@ Result<NeatoState> NeatoClient::clean_zone(RobotId id, const Zone& zone) {
   if (!r) return std::unexpected(r.error());
   auto b = binding(id, *r, zone);
   if (!b) return std::unexpected(b.error());
+  bool stale;
+  {
+    std::lock_guard g(mutex_);
+    stale = stale_boundaries_.contains({r->serial, zone.id});
+  }
+  // A zone changed while the robot could not be told: never clean the old rectangle.
+  if (stale) {
+    if (auto u = update_boundary(id, *r, zone); !u)
+      return fail(u.error().code, fmt::format("robot {}: the boundary of zone {} is out of date "
+                                              "and could not be updated: {}",
+                                              r->serial, zone.id, u.error().message));
+  }
   auto params = zone_clean_params(services(id), *b, config_.clean_mode, config_.navigation_mode);
   if (!params) return std::unexpected(params.error());
   // No fallback to category 2 (as pybotvac does): that would clean the whole floor.

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,12 @@ class NeatoClient {
   /// Cleans @p zone through its boundary (configured, or created when allowed).
   Result<NeatoState> clean_zone(RobotId robot, const Zone& zone);
 
+  /// Brings the robot's boundary for @p zone in line with its rectangle (and its name, for a
+  /// boundary RoboClean made): after a zone changed at run time. Nothing to do (no boundary of
+  /// that zone on the robot) is false; a failure is kept, and the next clean of the zone on
+  /// that robot updates the boundary first (zone_boundaries.cpp).
+  Result<bool> update_zone(RobotId robot, const Zone& zone);
+
   /// The RoboClean zone a robot reports cleaning, from its boundary id.
   std::optional<ZoneId> zone_of(RobotId robot, const std::string& boundary_id) const;
   std::optional<std::string> serial(RobotId robot) const;
@@ -71,6 +78,7 @@ class NeatoClient {
   Result<NeatoState> state_reply(RobotId id, const nlohmann::json& reply);
   Result<ZoneBinding> binding(RobotId id, const NeatoRobot& robot, const Zone& zone);
   Result<ZoneBinding> create_boundary(RobotId id, const NeatoRobot& robot, const Zone& zone);
+  Result<bool> update_boundary(RobotId id, const NeatoRobot& robot, const Zone& zone);
   Services services(RobotId id);
 
   NeatoBackendConfig config_;
@@ -85,6 +93,7 @@ class NeatoClient {
   std::map<std::string, int32_t> not_found_;
   std::map<std::string, Services> services_;
   std::vector<ZoneBinding> bindings_;
+  std::set<std::pair<std::string, ZoneId>> stale_boundaries_;  // serial, zone: update failed
   bool listed_ = false;
   bool stale_ = false;
   uint64_t list_fetches_ = 0;

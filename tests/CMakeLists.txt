@@ -124,7 +124,7 @@ roboclean_test(daemon_reload_test
   DEPS roboclean_service)
 
 roboclean_test(daemon_store_test
-  SOURCES daemon/store_test.cpp daemon/store_trouble_test.cpp
+  SOURCES daemon/store_test.cpp daemon/store_trouble_test.cpp daemon/store_record_test.cpp
   DEPS roboclean_store)
 
 roboclean_test(robocleand_test
@@ -137,6 +137,12 @@ roboclean_test(robocleand_store_test
   SOURCES daemon/robocleand_store_test.cpp daemon/secrets_leak_test.cpp
   DEPS roboclean_service)
 add_dependencies(robocleand_store_test robocleand roboclean)
+
+# The operator's handlers (zones, alerts with their spectrum, the hygiene record) on the real
+# fleet in virtual time.
+roboclean_test(daemon_controller_test
+  SOURCES daemon/controller_operator_test.cpp
+  DEPS roboclean_service)
 
 roboclean_test(daemon_http_api_test
   SOURCES daemon/http_api_test.cpp
@@ -160,14 +166,20 @@ roboclean_test(robocleand_clock_test
 add_dependencies(robocleand_clock_test robocleand)
 
 roboclean_test(dashboard_test
-  SOURCES daemon/dashboard_test.cpp
+  SOURCES daemon/dashboard_test.cpp daemon/dashboard_operator_test.cpp
   DEPS roboclean_service)
-add_dependencies(dashboard_test robocleand)
+add_dependencies(dashboard_test robocleand roboclean)
 
 roboclean_test(robocleand_wiring_test
   SOURCES daemon/robocleand_wiring_test.cpp
   DEPS roboclean_service)
 add_dependencies(robocleand_wiring_test robocleand roboclean)
+
+# A zone changed through the API moves its boundary on robots behind `roboclean sim serve`.
+roboclean_test(robocleand_neato_zone_test
+  SOURCES daemon/neato_zone_sync_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_neato_zone_test robocleand roboclean)
 
 roboclean_test(systemd_unit_test
   SOURCES systemd/unit_test.cpp

@@ -2,6 +2,7 @@
 # /metrics and the bearer token. It reaches the service only through service_port.hpp.
 roboclean_component(api DIR daemon/api
   USES agents base store
-  SOURCES controller.cpp event_hub.cpp handler_support.cpp host_check.cpp http_api.cpp json.cpp metrics.cpp
+  SOURCES controller.cpp controller_alerts.cpp controller_record.cpp controller_zones.cpp csv.cpp
+    event_hub.cpp handler_support.cpp host_check.cpp http_api.cpp json.cpp metrics.cpp
     request_checks.cpp safe_text.cpp token.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)

@@ -155,45 +155,6 @@ ApiReply Controller::robot(const ApiRequest& r) {
   return error_reply(404, fmt::format("no robot {}", *id));
 }
 
-ApiReply Controller::zones(const ApiRequest&) {
-  json out = json::array();
-  for (const auto& z : fleet_.zones())
-    out.push_back(to_json(z));
-  return ok(out);
-}
-
-ApiReply Controller::add_zone(const ApiRequest& r) {
-  ApiReply reply;
-  auto body = object_body(r, {"id", "name", "aliases", "rect"}, reply);
-  if (!body) return reply;
-  auto zone = zone_from_json(*body);
-  if (!zone) return failed(zone.error());
-  std::optional<Zone> before = zone_by_id(fleet_.zones(), zone->id);
-  if (auto added = fleet_.add_zone(*zone); !added) return failed(added.error());
-  if (auto saved = store_.put_zone(*zone); !saved) {
-    // The fleet validates zones, so it goes first; a refused write (a full disk) is undone there.
-    if (before)
-      (void)fleet_.add_zone(*before);
-    else
-      (void)fleet_.remove_zone(zone->id);
-    return failed(saved.error());
-  }
-  return ok(to_json(*zone), 201);
-}
-
-ApiReply Controller::delete_zone(const ApiRequest& r) {
-  ApiReply reply;
-  auto id = id_param(r, reply);
-  if (!id) return reply;
-  std::optional<Zone> before = zone_by_id(fleet_.zones(), *id);
-  if (auto removed = fleet_.remove_zone(*id); !removed) return failed(removed.error());
-  if (auto saved = store_.remove_zone(*id); !saved) {
-    if (before) (void)fleet_.add_zone(*before);  // a refused write leaves the zone in both
-    return failed(saved.error());
-  }
-  return ok({{"removed", *id}});
-}
-
 ApiReply Controller::tasks(const ApiRequest& r) {
   store::TaskFilter f;
   ApiReply reply;
@@ -312,7 +273,7 @@ ApiReply Controller::add_task(const ApiRequest& r) {
     req.note = n->get<std::string>();
   }
   if (req.note.empty()) req.note = "operator " + r.client;
-  auto task = intake_.submit(req);
+  auto task = intake_.submit(req, r.client);
   if (!task) return failed(task.error());
   return ok(to_json(*task), 201);
 }
@@ -352,36 +313,6 @@ ApiReply Controller::cancel_task(const ApiRequest& r) {
   return ok({{"id", *id}, {"state", "cancelled"}});
 }
 
-ApiReply Controller::alerts(const ApiRequest& r) {
-  ApiReply reply;
-  bool bad = false;
-  size_t limit = limit_param(r, 100, reply, bad);
-  if (bad) return reply;
-  bool open_only = false;
-  if (auto it = r.query.find("open"); it != r.query.end()) {
-    if (it->second != "true" && it->second != "false") {
-      return error_reply(400, "open: must be true or false");
-    }
-    open_only = it->second == "true";
-  }
-  auto found = store_.alerts(open_only, limit);
-  if (!found) return failed(found.error());
-  json out = json::array();
-  for (const auto& a : *found)
-    out.push_back(to_json(a));
-  return ok(out);
-}
-
-ApiReply Controller::acknowledge_alert(const ApiRequest& r) {
-  ApiReply reply;
-  auto id = id_param(r, reply);
-  if (!id) return reply;
-  auto done = store_.acknowledge_alert(*id, clock_.now(), r.client);
-  if (!done) return failed(done.error());
-  if (!*done) return error_reply(404, fmt::format("no alert {}", *id));
-  return ok({{"acknowledged", *id}});
-}
-
 ApiReply Controller::auctions(const ApiRequest& r) {
   ApiReply reply;
   bool bad = false;
@@ -401,7 +332,7 @@ ApiReply Controller::speech(const ApiRequest& r) {
   if (phrase == body->end() || !phrase->is_string() || phrase->get<std::string>().empty()) {
     return error_reply(400, "phrase: required, what the person said");
   }
-  auto task = intake_.speech(phrase->get<std::string>(), default_deadline_, 1);
+  auto task = intake_.speech(phrase->get<std::string>(), default_deadline_, 1, r.client);
   if (!task) return failed(task.error());
   return ok(to_json(*task), 201);
 }

@@ -29,6 +29,7 @@ struct ApiReply {
   int status = 200;
   std::string body;
   std::string content_type = "application/json";
+  std::vector<std::pair<std::string, std::string>> headers{};  // more response headers
 };
 
 // Facts about the service that /status reports.
@@ -58,13 +59,16 @@ class Controller {
   ApiReply robot(const ApiRequest& r);
   ApiReply zones(const ApiRequest& r);
   ApiReply add_zone(const ApiRequest& r);
+  ApiReply update_zone(const ApiRequest& r);
   ApiReply delete_zone(const ApiRequest& r);
   ApiReply tasks(const ApiRequest& r);
   ApiReply task(const ApiRequest& r);
   ApiReply add_task(const ApiRequest& r);
   ApiReply cancel_task(const ApiRequest& r);
   ApiReply alerts(const ApiRequest& r);
+  ApiReply alert(const ApiRequest& r);
   ApiReply acknowledge_alert(const ApiRequest& r);
+  ApiReply record(const ApiRequest& r);
   ApiReply auctions(const ApiRequest& r);
   ApiReply speech(const ApiRequest& r);
   ApiReply map(const ApiRequest& r);
@@ -75,6 +79,8 @@ class Controller {
 
  private:
   static std::string render_map(const FactoryMap& map);
+  // Puts @p zone into the fleet and the store (controller_zones.cpp); 201 or 200 on success.
+  ApiReply store_zone(const Zone& zone, int status);
   std::map<TaskState, int64_t> task_counts();
 
   Clock& clock_;

@@ -127,13 +127,16 @@ const Route kRoutes[] = {
     {"GET", "/api/v1/robots/{id}", &Controller::robot, false},
     {"GET", "/api/v1/zones", &Controller::zones, false},
     {"POST", "/api/v1/zones", &Controller::add_zone, true},
+    {"PUT", "/api/v1/zones/{id}", &Controller::update_zone, true},
     {"DELETE", "/api/v1/zones/{id}", &Controller::delete_zone, true},
     {"GET", "/api/v1/tasks", &Controller::tasks, false},
     {"GET", "/api/v1/tasks/{id}", &Controller::task, false},
     {"POST", "/api/v1/tasks", &Controller::add_task, true},
     {"DELETE", "/api/v1/tasks/{id}", &Controller::cancel_task, true},
     {"GET", "/api/v1/alerts", &Controller::alerts, false},
+    {"GET", "/api/v1/alerts/{id}", &Controller::alert, false},
     {"POST", "/api/v1/alerts/{id}/ack", &Controller::acknowledge_alert, true},
+    {"GET", "/api/v1/record", &Controller::record, false},
     {"GET", "/api/v1/auctions", &Controller::auctions, false},
     {"POST", "/api/v1/speech", &Controller::speech, true},
     {"GET", "/api/v1/map", &Controller::map, false},
@@ -254,6 +257,8 @@ void HttpApi::add_api_route(httplib::Server& s, std::string_view method, std::st
           run_on_loop([this, call, ar = to_api_request(req)] { return (controller_.*call)(ar); });
     }
     res.status = reply.status;
+    for (const auto& [name, value] : reply.headers)
+      res.set_header(name, value);
     res.set_content(reply.body, reply.content_type.c_str());
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     metrics_.api_request(path, reply.status, secs);
@@ -268,6 +273,8 @@ void HttpApi::add_api_route(httplib::Server& s, std::string_view method, std::st
     s.Get(pattern, fn);
   } else if (method == "POST") {
     s.Post(pattern, fn);
+  } else if (method == "PUT") {
+    s.Put(pattern, fn);
   } else {
     s.Delete(pattern, fn);
   }

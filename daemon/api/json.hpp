@@ -21,6 +21,8 @@ nlohmann::json to_json(const RobotView& robot);
 nlohmann::json to_json(const AuctionRecord& auction);
 nlohmann::json to_json(const store::AllergenAlert& alert);
 nlohmann::json to_json(const store::TaskHistoryEntry& entry);
+// The spectrum and class limits an alert keeps (null when it has none).
+nlohmann::json alert_evidence(const store::AllergenAlert& alert);
 
 // A zone from a request body; the error says which field is wrong.
 Result<Zone> zone_from_json(const nlohmann::json& body);

@@ -17,12 +17,13 @@ namespace roboclean::api {
 class TaskIntakePort {
  public:
   virtual ~TaskIntakePort() = default;
-  /// Submits and stores @p request.
+  /// Submits and stores @p request; @p client (the API client that asked, "" for none) goes
+  /// into the hygiene record with the zone as it is now.
   /// @returns Errc::NotFound for an unknown zone, Errc::Io when the store fails.
-  virtual Result<TaskRecord> submit(TaskRequest request) = 0;
+  virtual Result<TaskRecord> submit(TaskRequest request, const std::string& client = {}) = 0;
   /// A task for the zone that @p phrase names ("clean next to the coffee roaster").
-  virtual Result<TaskRecord> speech(std::string_view phrase, Duration deadline,
-                                    int32_t priority) = 0;
+  virtual Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority,
+                                    const std::string& client = {}) = 0;
 };
 
 /// One NIR sensor as /api/v1/sensors shows it.

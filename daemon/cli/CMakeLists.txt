@@ -12,6 +12,7 @@ roboclean_component(cli DIR daemon/cli
     nir_model_command.cpp
     nir_scan_command.cpp
     nir_sensor_command.cpp
+    record_command.cpp
     scenario_command.cpp
     sim_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

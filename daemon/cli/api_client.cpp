@@ -72,6 +72,7 @@ Result<ApiResponse> ApiClient::send(const std::string& method, const std::string
   }
   httplib::Result r = method == "GET"    ? client->Get(path, headers)
                       : method == "POST" ? client->Post(path, headers, body, "application/json")
+                      : method == "PUT"  ? client->Put(path, headers, body, "application/json")
                                          : client->Delete(path, headers);
   if (!r) {
     return fail(Errc::Transport, fmt::format("cannot reach robocleand at {}: {}", where(),
@@ -81,6 +82,13 @@ Result<ApiResponse> ApiClient::send(const std::string& method, const std::string
   out.status = r->status;
   out.body = nlohmann::json::parse(r->body, nullptr, false);
   if (out.body.is_discarded()) out.body = r->body;
+  out.text = std::move(r->body);
+  // RFC 8288: Link: <PATH>; rel="next"
+  const std::string link = r->get_header_value("Link");
+  if (auto open = link.find('<'), close = link.find('>');
+      open == 0 && close != std::string::npos &&
+      link.find("rel=\"next\"", close) != std::string::npos)
+    out.next = link.substr(1, close - 1);
   return out;
 }
 
@@ -89,6 +97,9 @@ Result<ApiResponse> ApiClient::get(const std::string& path) {
 }
 Result<ApiResponse> ApiClient::post(const std::string& path, const nlohmann::json& body) {
   return send("POST", path, body.dump(), true);
+}
+Result<ApiResponse> ApiClient::put(const std::string& path, const nlohmann::json& body) {
+  return send("PUT", path, body.dump(), true);
 }
 Result<ApiResponse> ApiClient::del(const std::string& path) {
   return send("DELETE", path, "", true);

@@ -16,7 +16,9 @@ namespace roboclean::cli {
 
 struct ApiResponse {
   int status = 0;
-  nlohmann::json body;
+  nlohmann::json body;  // parsed JSON, or the text when the reply is not JSON
+  std::string text;     // the body as sent
+  std::string next;     // the path of the next page (Link: <...>; rel="next"), if any
 };
 
 class ApiClient {
@@ -26,6 +28,7 @@ class ApiClient {
 
   Result<ApiResponse> get(const std::string& path);
   Result<ApiResponse> post(const std::string& path, const nlohmann::json& body);
+  Result<ApiResponse> put(const std::string& path, const nlohmann::json& body);
   Result<ApiResponse> del(const std::string& path);
   std::string where() const { return endpoint_.url(); }
 

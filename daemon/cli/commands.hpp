@@ -21,6 +21,8 @@ int robots_command(Args& args);
 int zones_command(Args& args);
 int tasks_command(Args& args);
 int alerts_command(Args& args);
+// The hygiene record (record_command.cpp).
+int record_command(Args& args);
 
 // Prints the errors collected in `args` with the command's usage line; returns kExitCliUsage.
 int usage_error(const Args& args, const char* usage);

@@ -44,7 +44,9 @@ constexpr const char* kTopUsage =
     "  tasks [list [--state S] [--zone Z] [--robot R] [--origin O]]\n"
     "  tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note TEXT]\n"
     "  tasks cancel ID\n"
-    "  alerts [list [--open]] | alerts ack ID\n";
+    "  alerts [list [--open]] | alerts ack ID [--note TEXT]\n"
+    "  record export [--from T] [--to T] [--format csv|json] [-o FILE]\n"
+    "                                       the hygiene record (default: the last 7 days)\n";
 
 struct Group {
   std::string_view name;
@@ -55,7 +57,7 @@ constexpr Group kGroups[] = {
     {"map", map_command},       {"scenario", scenario_command}, {"bench", bench_command},
     {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
     {"robots", robots_command}, {"zones", zones_command},       {"tasks", tasks_command},
-    {"alerts", alerts_command},
+    {"alerts", alerts_command}, {"record", record_command},
 };
 
 }  // namespace

@@ -208,7 +208,7 @@ int tasks_command(Args& args) {
 
 int alerts_command(Args& args) {
   static const std::string usage = std::string("usage: roboclean alerts [list] [--open] ") +
-                                   kConnection + "\n       roboclean alerts ack ID";
+                                   kConnection + "\n       roboclean alerts ack ID [--note TEXT]";
   ApiClient api = ApiClient::from_args(args);
   bool as_json = args.flag("--json");
   std::string verb = args.next_positional().value_or("list");
@@ -216,23 +216,28 @@ int alerts_command(Args& args) {
     bool open = args.flag("--open");
     args.finish();
     if (!args.ok()) return usage_error(args, usage.c_str());
-    return show(api.get(std::string("/api/v1/alerts") + (open ? "?open=true" : "")), as_json,
-                [](const json& alerts) {
-                  std::vector<std::vector<std::string>> rows;
-                  for (const auto& a : alerts) {
-                    rows.push_back({text(a["id"]), text(a["at"]), text(a["allergen"]),
-                                    text(a["sensor"]), text(a["zone"]), text(a["task"]),
-                                    a["acknowledged"].is_null() ? "open" : "acknowledged"});
-                  }
-                  print_table({"ID", "AT", "ALLERGEN", "SENSOR", "ZONE", "TASK", "STATE"}, rows);
-                });
+    return show(
+        api.get(std::string("/api/v1/alerts") + (open ? "?open=true" : "")), as_json,
+        [](const json& alerts) {
+          std::vector<std::vector<std::string>> rows;
+          for (const auto& a : alerts) {
+            rows.push_back({text(a["id"]), text(a["at"]), text(a["allergen"]), text(a["sensor"]),
+                            text(a["zone"]), text(a["task"]),
+                            a["acknowledged"].is_null() ? "open" : "acknowledged",
+                            text(a.value("acknowledged_note", json()))});
+          }
+          print_table({"ID", "AT", "ALLERGEN", "SENSOR", "ZONE", "TASK", "STATE", "NOTE"}, rows);
+        });
   }
   if (verb == "ack") {
     auto id = args.next_positional();
+    auto note = args.value("--note");
     if (!id) args.error("alerts ack: ID is required");
     args.finish();
     if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
-    return show(api.post("/api/v1/alerts/" + *id + "/ack", json::object()), as_json,
+    json body = json::object();
+    if (note) body["note"] = *note;
+    return show(api.post("/api/v1/alerts/" + *id + "/ack", body), as_json,
                 [&](const json&) { std::cout << "alert " << *id << " acknowledged\n"; });
   }
   args.error("alerts: unknown action '" + verb + "' (list, ack)");

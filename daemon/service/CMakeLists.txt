@@ -11,4 +11,5 @@ roboclean_component(service DIR daemon/service
     robocleand.cpp
     task_intake.cpp
     wiring.cpp
+    zone_sync.cpp
   LINKS PkgConfig::LIBSYSTEMD spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)

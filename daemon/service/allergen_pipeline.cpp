@@ -2,12 +2,40 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "nir_sensor/station/transport_factory.hpp"
 
 namespace roboclean::service {
-namespace {}  // namespace
+namespace {
+
+// The alert's evidence: the spectrum as the classifier got it (absorbance on the sensor's
+// grid, rounded: a plot and an audit need no more) and the class limits it was held to.
+std::string evidence_json(const nir::StationHit& h) {
+  auto rounded = [](const std::vector<double>& v, double scale) {
+    nlohmann::json out = nlohmann::json::array();
+    for (double x : v)
+      out.push_back(std::isfinite(x) ? std::round(x * scale) / scale : 0.0);
+    return out;
+  };
+  const nir::Classification& c = h.classification;
+  nlohmann::json e = {{"wavelengths_nm", rounded(h.absorbance.wavelengths_nm, 100)},
+                      {"absorbance", rounded(h.absorbance.values, 1e5)},
+                      {"label", c.label},
+                      {"score", c.score},
+                      {"distance", c.distance},
+                      {"q_residual", c.q_residual},
+                      {"unknown", c.unknown}};
+  if (h.limits) {
+    e["distance_limit"] = h.limits->distance_limit;
+    e["q_limit"] = h.limits->q_limit;
+  }
+  return e.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace
 
 AllergenPipeline::AllergenPipeline(Executor& executor, FleetControl& fleet,
                                    AllergenPipelineConfig config, nir::AllergenLog log,
@@ -232,9 +260,9 @@ void AllergenPipeline::handle_hit(const nir::StationHit& h) {
   }();
   log(fmt::format("{}: allergen hit: {} (score {:.2f}) in zone {}", h.hit.sensor, h.hit.material,
                   h.hit.score, h.hit.zone ? std::to_string(*h.hit.zone) : "unknown"));
-  executor_.post([this, alive = alive_, h, logged] {
+  executor_.post([this, alive = alive_, h, logged, evidence = evidence_json(h)] {
     if (!*alive) return;
-    HandledHit done{h.hit, {}, h.scanned, logged, {}};
+    HandledHit done{h.hit, {}, evidence, h.scanned, logged, {}};
     if (h.hit.zone) {
       const nir::AllergenSensorConfig* c = sensor_config(h.hit.sensor);
       done.decision = tasks_.on_hit({*h.hit.zone, h.hit.material, h.hit.score, h.hit.time,

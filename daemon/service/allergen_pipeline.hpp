@@ -48,6 +48,7 @@ struct AllergenPipelineConfig {
 struct HandledHit {
   nir::AllergenHit hit;
   AllergenDecision decision;
+  std::string evidence;  ///< JSON: the spectrum and class limits behind the hit (the alert's)
   std::chrono::steady_clock::time_point scanned;  ///< the scan completing the run was read
   std::chrono::steady_clock::time_point logged;   ///< the log line was fsync'ed
   std::chrono::steady_clock::time_point queued;   ///< AllergenTasks decided (task submitted)

@@ -119,6 +119,7 @@ int Daemon::run() {
   if (http_) http_->stop();
   if (planner_) planner_->stop();
   if (fleet_.control && recorder_) fleet_.control->remove_observer(recorder_.get());
+  if (fleet_.control && zone_sync_) fleet_.control->remove_observer(zone_sync_.get());
   log_->info("robocleand stopped");
   return exit_code_;
 }
@@ -152,6 +153,10 @@ Result<void> Daemon::start() {
   fleet_ = std::move(*fleet);
   recorder_ = std::make_unique<FleetRecorder>(executor_, *store_, hub_, metrics_);
   fleet_.control->add_observer(recorder_.get());
+  if (auto* neato = dynamic_cast<neato::NeatoBackend*>(backend_.get())) {
+    zone_sync_ = std::make_unique<ZoneBoundarySync>(*fleet_.control, *neato);
+    fleet_.control->add_observer(zone_sync_.get());
+  }
   // Posted: the allocator is still telling its observers about the change.
   recorder_->on_finished_stored([this](TaskId id) {
     executor_.post([this, id] {
@@ -217,7 +222,7 @@ void Daemon::prune_store() {
 }
 
 void Daemon::record_alert(const service::HandledHit& h) {
-  auto stored = intake_->record_alert(h.hit, h.decision.task);
+  auto stored = intake_->record_alert(h.hit, h.decision.task, h.evidence);
   if (!stored) {
     log_->error("allergen alert from {} not stored: {}", h.hit.sensor, stored.error().message);
     return;

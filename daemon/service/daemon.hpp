@@ -17,6 +17,7 @@
 #include "daemon/service/planner.hpp"
 #include "daemon/service/task_intake.hpp"
 #include "daemon/service/wiring.hpp"
+#include "daemon/service/zone_sync.hpp"
 
 namespace roboclean::service {
 
@@ -54,6 +55,7 @@ class Daemon {
   std::unique_ptr<MeteredBackend> metered_;
   Fleet fleet_;
   std::unique_ptr<FleetRecorder> recorder_;
+  std::unique_ptr<ZoneBoundarySync> zone_sync_;  // Neato only: changed zones reach the robots
   std::unique_ptr<TaskIntake> intake_;
   std::unique_ptr<Planner> planner_;
   api::ServiceInfo info_;

@@ -77,7 +77,7 @@ Result<void> TaskIntake::init() {
   return {};
 }
 
-Result<TaskRecord> TaskIntake::submit(TaskRequest request) {
+Result<TaskRecord> TaskIntake::submit(TaskRequest request, const std::string& client) {
   // The store first, then the fleet: a write the store refuses (a full disk: Errc::Offline, a
   // 503) leaves the task nowhere, so memory and store agree and the caller may retry.
   auto zones = fleet_.zones();
@@ -97,6 +97,13 @@ Result<TaskRecord> TaskIntake::submit(TaskRequest request) {
     return fail(saved.error().code, "the task could not be stored: " + saved.error().message);
   }
   last_id_ = std::max(last_id_, *request.id);
+  // Who asked and the zone as it is now: the hygiene record keeps them even when the zone
+  // changes later. Not fatal: the task itself is stored.
+  store::TaskRequestInfo info{client, {}};
+  for (const Zone& z : zones)
+    if (z.id == request.zone) info.zone = z;
+  if (auto ok = store_.save_task_request(*request.id, info); !ok)
+    log_->warn("task {}: its requester was not stored: {}", *request.id, ok.error().message);
   auto record = fleet_.submit(request);  // its observer stores the record again, with arrival
   if (!record) {
     pending.task.state = TaskState::Failed;
@@ -142,19 +149,21 @@ Result<size_t> TaskIntake::restore() {
   return restored;
 }
 
-Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline,
-                                      int32_t priority) {
+Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline, int32_t priority,
+                                      const std::string& client) {
   auto zones = fleet_.zones();
   const Zone* zone = zone_for_phrase(zones, phrase);
   if (zone == nullptr) {
     return fail(Errc::NotFound, fmt::format("no zone is called anything in \"{}\"", phrase));
   }
   return submit(TaskRequest{zone->id, executor_.now() + deadline, priority, TaskOrigin::Speech,
-                            std::nullopt, std::string(phrase)});
+                            std::nullopt, std::string(phrase)},
+                client);
 }
 
 Result<store::AllergenAlert> TaskIntake::record_alert(const nir::AllergenHit& hit,
-                                                      std::optional<TaskId> task) {
+                                                      std::optional<TaskId> task,
+                                                      std::string evidence) {
   metrics_.allergen_hit();
   store::AllergenAlert alert;
   alert.at = hit.time;
@@ -164,6 +173,8 @@ Result<store::AllergenAlert> TaskIntake::record_alert(const nir::AllergenHit& hi
   alert.robot = hit.robot;
   alert.zone = hit.zone;
   alert.task = task;
+  alert.evidence = std::move(evidence);
+  alert.has_evidence = !alert.evidence.empty();
   auto id = store_.add_alert(alert);
   if (!id) return std::unexpected(id.error());
   alert.id = *id;

@@ -26,15 +26,17 @@ class TaskIntake final : public api::TaskIntakePort {
   Result<void> init();
   // Submits and stores; Errc::NotFound for an unknown zone, Errc::Io when the store fails
   // (then the fleet forgets the task again).
-  Result<TaskRecord> submit(TaskRequest request) override;
+  Result<TaskRecord> submit(TaskRequest request, const std::string& client = {}) override;
   // Announces the stored unfinished tasks again, with their ids; returns how many.
   Result<size_t> restore();
   // "clean next to the coffee roaster" -> a task for the zone with that alias.
-  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority) override;
+  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority,
+                            const std::string& client = {}) override;
   // Stores the alert for a sensor's hit and the task it caused (submitted through submit(), or
   // none); counts it.
-  Result<store::AllergenAlert> record_alert(const nir::AllergenHit& hit,
-                                            std::optional<TaskId> task);
+  // @p evidence: the spectrum and class limits as JSON ("" for none).
+  Result<store::AllergenAlert> record_alert(const nir::AllergenHit& hit, std::optional<TaskId> task,
+                                            std::string evidence = {});
 
  private:
   Executor& executor_;

@@ -38,6 +38,15 @@ constexpr std::array<const char*, kSchemaVersion> kMigrations = {
          data TEXT NOT NULL);)",
     R"(CREATE INDEX task_history_task ON task_history(task);
        CREATE INDEX alerts_open ON alerts(acknowledged_ms);)",
+    // 3: the note left with an acknowledgement, the evidence of an alert, who asked for a task
+    // and its zone at the time (the hygiene record), and the record's time windows.
+    R"(ALTER TABLE alerts ADD COLUMN acknowledged_note TEXT NOT NULL DEFAULT '';
+       ALTER TABLE alerts ADD COLUMN evidence TEXT NOT NULL DEFAULT '';
+       CREATE TABLE task_requests(
+         task INTEGER PRIMARY KEY, client TEXT NOT NULL DEFAULT '', zone_name TEXT,
+         x0 INTEGER, y0 INTEGER, x1 INTEGER, y1 INTEGER);
+       CREATE INDEX tasks_submitted ON tasks(submitted_ms);
+       CREATE INDEX alerts_at ON alerts(at_ms);)",
 };
 
 constexpr int64_t kEventsKept = 100'000;
@@ -172,9 +181,11 @@ class SqliteStore final : public Store {
       constexpr const char* kOld =
           "SELECT id FROM tasks WHERE state IN ('done', 'failed', 'cancelled') AND "
           "COALESCE(finished_ms, submitted_ms) < ?1 AND id < (SELECT MAX(id) FROM tasks)";
-      Statement h = db_.prepare(fmt::format("DELETE FROM task_history WHERE task IN ({})", kOld));
-      h.bind(1, ms(finished_before));
-      if (auto done = h.run(); !done) return done;
+      for (const char* table : {"task_history", "task_requests"}) {
+        Statement h = db_.prepare(fmt::format("DELETE FROM {} WHERE task IN ({})", table, kOld));
+        h.bind(1, ms(finished_before));
+        if (auto done = h.run(); !done) return done;
+      }
       Statement t = db_.prepare(fmt::format("DELETE FROM tasks WHERE id IN ({})", kOld));
       t.bind(1, ms(finished_before));
       if (auto done = t.run(); !done) return done;
@@ -258,8 +269,9 @@ class SqliteStore final : public Store {
   Result<int64_t> add_alert(const AllergenAlert& a) override {
     return durably([&] { return add_alert_now(a); });
   }
-  Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) override {
-    return durably([&] { return acknowledge_now(id, at, by); });
+  Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by,
+                                 const std::string& note) override {
+    return durably([&] { return acknowledge_now(id, at, by, note); });
   }
 
   Result<void> put_zone_now(const Zone& z) {
@@ -313,49 +325,127 @@ class SqliteStore final : public Store {
 
   Result<int64_t> add_alert_now(const AllergenAlert& a) {
     Statement s = db_.prepare(
-        "INSERT INTO alerts(at_ms, sensor, allergen, confidence, robot, zone, task) "
-        "VALUES(?,?,?,?,?,?,?)");
+        "INSERT INTO alerts(at_ms, sensor, allergen, confidence, robot, zone, task, evidence) "
+        "VALUES(?,?,?,?,?,?,?,?)");
     s.bind(1, ms(a.at))
         .bind(2, std::string_view(a.sensor))
         .bind(3, std::string_view(a.allergen))
         .bind(4, a.confidence)
         .bind(5, a.robot)
         .bind(6, a.zone)
-        .bind(7, a.task);
+        .bind(7, a.task)
+        .bind(8, std::string_view(a.evidence));
     if (auto ok = s.run(); !ok) return std::unexpected(ok.error());
     return int64_t(sqlite3_last_insert_rowid(db_.handle()));
   }
 
-  Result<bool> acknowledge_now(int64_t id, TimePoint at, const std::string& by) {
+  Result<bool> acknowledge_now(int64_t id, TimePoint at, const std::string& by,
+                               const std::string& note) {
+    // The first acknowledgement stays: who, when and the note go together.
     Statement s = db_.prepare(
-        "UPDATE alerts SET acknowledged_ms = COALESCE(acknowledged_ms, ?), acknowledged_by = "
-        "CASE WHEN acknowledged_ms IS NULL THEN ? ELSE acknowledged_by END WHERE id = ?");
-    s.bind(1, ms(at)).bind(2, std::string_view(by)).bind(3, id);
+        "UPDATE alerts SET acknowledged_by = CASE WHEN acknowledged_ms IS NULL THEN ?2 ELSE "
+        "acknowledged_by END, acknowledged_note = CASE WHEN acknowledged_ms IS NULL THEN ?3 ELSE "
+        "acknowledged_note END, acknowledged_ms = COALESCE(acknowledged_ms, ?1) WHERE id = ?4");
+    s.bind(1, ms(at)).bind(2, std::string_view(by)).bind(3, std::string_view(note)).bind(4, id);
     if (auto ok = s.run(); !ok) return std::unexpected(ok.error());
     return sqlite3_changes(db_.handle()) > 0;
   }
 
+  static constexpr const char* kAlertColumns =
+      "id, at_ms, sensor, allergen, confidence, robot, zone, task, acknowledged_ms, "
+      "acknowledged_by, acknowledged_note, evidence != ''";
+
+  // Reads kAlertColumns, then the evidence in column 12 when @p with_evidence.
+  static AllergenAlert read_alert(const Statement& r, bool with_evidence) {
+    AllergenAlert a;
+    a.id = r.integer(0);
+    a.at = at_ms(r.integer(1));
+    a.sensor = r.text(2);
+    a.allergen = r.text(3);
+    a.confidence = r.real(4);
+    if (auto v = r.optional(5)) a.robot = RobotId(*v);
+    a.zone = r.optional(6);
+    a.task = r.optional(7);
+    a.acknowledged = opt_tp(r.optional(8));
+    a.acknowledged_by = r.text(9);
+    a.acknowledged_note = r.text(10);
+    a.has_evidence = r.integer(11) != 0;
+    if (with_evidence) a.evidence = r.text(12);
+    return a;
+  }
+
   Result<std::vector<AllergenAlert>> alerts(bool open_only, size_t limit) override {
-    Statement s = db_.prepare(fmt::format(
-        "SELECT id, at_ms, sensor, allergen, confidence, robot, zone, task, acknowledged_ms, "
-        "acknowledged_by FROM alerts {} ORDER BY id DESC LIMIT ?",
-        open_only ? "WHERE acknowledged_ms IS NULL" : ""));
+    Statement s =
+        db_.prepare(fmt::format("SELECT {} FROM alerts {} ORDER BY id DESC LIMIT ?", kAlertColumns,
+                                open_only ? "WHERE acknowledged_ms IS NULL" : ""));
     s.bind(1, int64_t(limit));
     std::vector<AllergenAlert> out;
+    auto ok = s.each_row([&](Statement& r) { out.push_back(read_alert(r, false)); });
+    if (!ok) return std::unexpected(ok.error());
+    return out;
+  }
+
+  Result<std::optional<AllergenAlert>> alert(int64_t id) override {
+    Statement s =
+        db_.prepare(fmt::format("SELECT {}, evidence FROM alerts WHERE id = ?", kAlertColumns));
+    s.bind(1, id);
+    auto row = s.step();
+    if (!row) return std::unexpected(row.error());
+    if (!*row) return std::optional<AllergenAlert>();
+    return std::optional<AllergenAlert>(read_alert(s, true));
+  }
+
+  Result<void> save_task_request(TaskId task, const TaskRequestInfo& info) override {
+    Statement s = db_.prepare(
+        "INSERT OR REPLACE INTO task_requests(task, client, zone_name, x0, y0, x1, y1) "
+        "VALUES(?,?,?,?,?,?,?)");
+    s.bind(1, int64_t(task)).bind(2, std::string_view(info.client));
+    if (info.zone) {
+      s.bind(3, std::string_view(info.zone->name))
+          .bind(4, int64_t(info.zone->rect.x0))
+          .bind(5, int64_t(info.zone->rect.y0))
+          .bind(6, int64_t(info.zone->rect.x1))
+          .bind(7, int64_t(info.zone->rect.y1));
+    } else {
+      for (int i = 3; i <= 7; ++i)
+        s.bind_null(i);
+    }
+    return s.run();
+  }
+
+  Result<std::vector<RecordTask>> record_tasks(const RecordWindow& w) override {
+    Statement s = db_.prepare(fmt::format(
+        "SELECT {}, r.client, r.zone_name, r.x0, r.y0, r.x1, r.y1 FROM tasks t LEFT JOIN "
+        "task_requests r ON r.task = t.id WHERE t.submitted_ms >= ? AND t.submitted_ms < ? AND "
+        "t.id > ? ORDER BY t.id LIMIT ?",
+        "t.id, t.zone, t.deadline_ms, t.priority, t.origin, t.arrival, t.state, t.manager, "
+        "t.robot, t.submitted_ms, t.started_ms, t.finished_ms, t.auctions, t.note"));
+    s.bind(1, ms(w.from)).bind(2, ms(w.to)).bind(3, w.after).bind(4, int64_t(w.limit));
+    std::vector<RecordTask> out;
     auto ok = s.each_row([&](Statement& r) {
-      AllergenAlert a;
-      a.id = r.integer(0);
-      a.at = at_ms(r.integer(1));
-      a.sensor = r.text(2);
-      a.allergen = r.text(3);
-      a.confidence = r.real(4);
-      if (auto v = r.optional(5)) a.robot = RobotId(*v);
-      a.zone = r.optional(6);
-      a.task = r.optional(7);
-      a.acknowledged = opt_tp(r.optional(8));
-      a.acknowledged_by = r.text(9);
-      out.push_back(std::move(a));
+      RecordTask t{read_task(r), {}};
+      t.request.client = r.text(14);
+      if (!r.is_null(15)) {
+        t.request.zone = Zone{t.task.task.zone,
+                              r.text(15),
+                              {},
+                              Rect{int32_t(r.integer(16)), int32_t(r.integer(17)),
+                                   int32_t(r.integer(18)), int32_t(r.integer(19))}};
+      }
+      out.push_back(std::move(t));
     });
+    if (!ok) return std::unexpected(ok.error());
+    return out;
+  }
+
+  Result<std::vector<AllergenAlert>> record_alerts(const RecordWindow& w) override {
+    Statement s = db_.prepare(fmt::format(
+        "SELECT {}, evidence FROM alerts WHERE at_ms >= ? AND at_ms < ? AND id > ? ORDER BY id "
+        "LIMIT ?",
+        kAlertColumns));
+    s.bind(1, ms(w.from)).bind(2, ms(w.to)).bind(3, w.after).bind(4, int64_t(w.limit));
+    std::vector<AllergenAlert> out;
+    auto ok = s.each_row([&](Statement& r) { out.push_back(read_alert(r, true)); });
     if (!ok) return std::unexpected(ok.error());
     return out;
   }

@@ -26,6 +26,32 @@ struct AllergenAlert {
   std::optional<TaskId> task;  // the cleaning task it caused
   std::optional<TimePoint> acknowledged;
   std::string acknowledged_by;
+  std::string acknowledged_note;  // what the person who acknowledged it wrote
+  // The evidence as JSON: the spectrum that completed the hit and the class limits the
+  // classifier applied ("" when the alert has none, e.g. from before schema 3). Only alert()
+  // and record_alerts() fill it; alerts() leaves it empty and sets has_evidence.
+  std::string evidence;
+  bool has_evidence = false;
+};
+
+// Who asked for a task and the zone as it was then, for the hygiene record (schema 3).
+struct TaskRequestInfo {
+  std::string client;        // the API client ("" for schedule and sensor tasks)
+  std::optional<Zone> zone;  // the zone when the task was submitted
+};
+
+// One task of the hygiene record: the task and, when known, who asked and where.
+struct RecordTask {
+  TaskRecord task;
+  TaskRequestInfo request;
+};
+
+// A window of the hygiene record, read a page at a time (keyset: ids above `after`).
+struct RecordWindow {
+  TimePoint from{};
+  TimePoint to{};  // exclusive
+  int64_t after = 0;
+  size_t limit = 500;
 };
 
 struct StoredEvent {
@@ -87,10 +113,21 @@ class Store {
 
   /// @returns the new alert's id.
   virtual Result<int64_t> add_alert(const AllergenAlert& alert) = 0;
+  /// Marks the alert acknowledged by @p by with @p note; the first acknowledgement stays.
   /// @returns false when no alert has that id.
-  virtual Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by) = 0;
-  /// Newest first.
+  virtual Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by,
+                                         const std::string& note) = 0;
+  /// Newest first, without their evidence (has_evidence says whether there is some).
   virtual Result<std::vector<AllergenAlert>> alerts(bool unacknowledged_only, size_t limit) = 0;
+  /// One alert with its evidence.
+  virtual Result<std::optional<AllergenAlert>> alert(int64_t id) = 0;
+
+  /// Records who asked for a task and its zone at the time (the hygiene record).
+  virtual Result<void> save_task_request(TaskId task, const TaskRequestInfo& info) = 0;
+  /// Tasks submitted in [from, to) with an id above `after`, in id order, at most `limit`.
+  virtual Result<std::vector<RecordTask>> record_tasks(const RecordWindow& window) = 0;
+  /// Alerts raised in [from, to) with an id above `after`, in id order, with their evidence.
+  virtual Result<std::vector<AllergenAlert>> record_alerts(const RecordWindow& window) = 0;
 
   virtual Result<void> append_event(TimePoint at, std::string_view kind, std::string_view data) = 0;
   /// Events with an id above @p after_id, oldest first.
@@ -114,6 +151,6 @@ Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
 /// A Store that forgets everything at exit, for tests.
 std::unique_ptr<Store> make_memory_store();
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 }  // namespace roboclean::store

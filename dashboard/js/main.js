@@ -7,6 +7,8 @@ import { renderAuctions, renderRobots, renderSensors, renderSummary } from "./fl
 import { drawFloor } from "./floor.js";
 import { state, zoneName } from "./state.js";
 import { renderTasks, renderZoneChoice } from "./tasks.js";
+import { initRecord } from "./record.js";
+import { initZones, renderZones } from "./zones.js";
 
 let refreshing = false, again = false;
 async function refresh() {
@@ -20,6 +22,7 @@ async function refresh() {
     Object.assign(state, { zones, tasks, alerts, robots });
     renderSummary(status);
     renderZoneChoice();
+    renderZones(zones);
     renderRobots(robots);
     renderTasks(tasks);
     renderAlerts(alerts);
@@ -72,6 +75,8 @@ document.getElementById("token-form").addEventListener("submit", (e) => {
   say("token set for this browser tab");
 });
 
+initZones();
+initRecord();
 getJson("map").then((m) => { state.map = m; drawFloor(); }).catch(() => {});
 // Subscribe once the first picture is drawn; every event redraws from the API.
 refresh().then(listen);

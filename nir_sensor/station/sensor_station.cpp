@@ -133,7 +133,8 @@ StepReport SensorStation::run_step() {
   auto r = reflectance(sample.raw, *refs_);
   if (!r) return error("reflectance: " + r.error().message);
   if (auto q = check_quality(sample, *r, config_.quality); !q) return reject(q.error().message);
-  auto classified = model_->classify(absorbance_from_reflectance(*r), InputKind::Absorbance);
+  Spectrum absorbance = absorbance_from_reflectance(*r);
+  auto classified = model_->classify(absorbance, InputKind::Absorbance);
   if (!classified) return error("classify: " + classified.error().message);
 
   ScanClassification scan;
@@ -152,7 +153,12 @@ StepReport SensorStation::run_step() {
     if (config_.detector.allergens.contains(scan.material)) ++counters_.positives;
     if (hit) ++counters_.hits;
   }
-  if (hit && on_hit_) on_hit_(StationHit{*hit, scanned});
+  if (hit && on_hit_) {
+    StationHit h{*hit, scanned, std::move(absorbance), *classified, std::nullopt};
+    for (const ClassInfo& c : model_->classes())
+      if (c.label == classified->label) h.limits = c;
+    on_hit_(h);
+  }
   return {StepReport::Kind::Classified, referenced, *classified, hit, {}};
 }
 

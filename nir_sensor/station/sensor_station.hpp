@@ -69,6 +69,11 @@ struct StepReport {
 struct StationHit {
   AllergenHit hit;
   std::chrono::steady_clock::time_point scanned;
+  /// The evidence kept with the alert: the scan that completed the run as absorbance on the
+  /// sensor's wavelengths, its classification, and the limits of the class it matched.
+  Spectrum absorbance;
+  Classification classification;
+  std::optional<ClassInfo> limits;
 };
 
 class SensorStation {

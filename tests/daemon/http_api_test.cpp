@@ -28,11 +28,11 @@ using ::testing::HasSubstr;
 class FakeIntake final : public TaskIntakePort {
  public:
   explicit FakeIntake(FakeFleet& fleet) : fleet_(fleet) {}
-  Result<TaskRecord> submit(TaskRequest request) override {
+  Result<TaskRecord> submit(TaskRequest request, const std::string& = {}) override {
     if (throw_next.exchange(false)) throw std::runtime_error("injected \xff failure");
     return fleet_.submit(request);
   }
-  Result<TaskRecord> speech(std::string_view, Duration, int32_t) override {
+  Result<TaskRecord> speech(std::string_view, Duration, int32_t, const std::string& = {}) override {
     return fail(Errc::Unsupported, "no speech here");
   }
   std::atomic<bool> throw_next{false};

@@ -119,7 +119,8 @@ TEST(SqliteStore, MigratesAnOlderSchemaAndRefusesANewerOne) {
                  "NULL DEFAULT '');"
                  "CREATE TABLE task_history(id INTEGER PRIMARY KEY, task INTEGER, at_ms "
                  "INTEGER, state TEXT, robot INTEGER);"
-                 "CREATE TABLE alerts(id INTEGER PRIMARY KEY, acknowledged_ms INTEGER);"
+                 "CREATE TABLE alerts(id INTEGER PRIMARY KEY, at_ms INTEGER, "
+                 "acknowledged_ms INTEGER);"
                  "INSERT INTO tasks VALUES(7, 2, 0, 1, 'operator', 1, 'queued', NULL, "
                  "NULL, 0, NULL, NULL, 0, '');"
                  "PRAGMA user_version = 1;"));
@@ -163,8 +164,8 @@ TEST(SqliteStore, ZonesAlertsAndEvents) {
   ASSERT_TRUE(id);
   ASSERT_TRUE(s->add_alert(a));
   EXPECT_EQ(s->alerts(true, 10)->size(), 2u);
-  EXPECT_TRUE(*s->acknowledge_alert(*id, at(9), "operator"));
-  EXPECT_FALSE(*s->acknowledge_alert(999, at(9), "operator"));
+  EXPECT_TRUE(*s->acknowledge_alert(*id, at(9), "operator", "wiped down, retested"));
+  EXPECT_FALSE(*s->acknowledge_alert(999, at(9), "operator", ""));
   auto open = s->alerts(true, 10);
   ASSERT_EQ(open->size(), 1u);
   auto all = s->alerts(false, 10);

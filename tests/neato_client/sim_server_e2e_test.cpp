@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -151,6 +152,57 @@ TEST_F(SimServerTest, ZoneCleanThroughABoundaryTheClientCreates) {
   auto& b = make_backend();
   clean_to_the_end(*this, b, 2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}});
   EXPECT_EQ(b.estimate(2, Zone{5, "Dock 5", {}, {1, 3, 3, 4}}).error().code, Errc::Unsupported);
+}
+
+// A zone changed at run time: the boundary RoboClean made for it, and the one configured for
+// another, follow the new rectangle on the cloud; the robot then cleans the new one.
+TEST_F(SimServerTest, AChangedZoneMovesItsBoundaryOnTheRobot) {
+  config.auth = AuthMode::Token;
+  config.token = server->token();
+  auto& b = make_backend();
+  const Zone dock{5, "Dock 5", {}, {1, 3, 3, 4}};
+  clean_to_the_end(*this, b, 2, dock);  // makes "RoboClean 5 Dock 5" on robot 2
+  auto update = [&](const Zone& z) {
+    std::map<RobotId, Result<bool>> answers;
+    b.update_zone(z, [&](RobotId r, Result<bool> ok) { answers.emplace(r, std::move(ok)); });
+    EXPECT_TRUE(agents.pump_until([&] { return answers.size() == 2; }));
+    return answers;
+  };
+  const Zone wider{5, "Dock five", {}, {1, 3, 4, 5}};
+  auto answers = update(wider);
+  ASSERT_TRUE(answers.at(2)) << answers.at(2).error().message;
+  EXPECT_TRUE(*answers.at(2));  // robot 2 had it
+  ASSERT_TRUE(answers.at(1)) << answers.at(1).error().message;
+  EXPECT_FALSE(*answers.at(1));  // robot 1 never cleaned zone 5
+  auto stored = b.client().get_map_boundaries(2, "2024-01-01T00:00:00Z");
+  ASSERT_TRUE(stored) << stored.error().message;
+  const json want = zone_boundary(wider, factory->grid);
+  int ours = 0;
+  for (const auto& bd : *stored) {
+    if (!is_zone_boundary_name(bd.value("name", ""), 5)) continue;
+    ++ours;
+    EXPECT_EQ(bd["name"], "RoboClean 5 Dock five");
+    EXPECT_EQ(bd["vertices"], want["vertices"]);
+  }
+  EXPECT_EQ(ours, 1);                  // changed in place, not added
+  EXPECT_FALSE(*update(wider).at(2));  // nothing left to change
+
+  // The configured boundary of zone 1 keeps its id and name, and takes the new rectangle.
+  const Zone line{1, "Line 1", {}, {4, 3, 7, 5}};
+  EXPECT_TRUE(*update(line).at(1));
+  auto on_one = b.client().get_map_boundaries(1, "2024-01-01T00:00:00Z");
+  ASSERT_TRUE(on_one);
+  for (const auto& bd : *on_one) {
+    if (bd.value("id", "") != "00000000-0000-4000-8000-000000000001") continue;
+    EXPECT_EQ(bd["name"], "Line 1");
+    EXPECT_EQ(bd["vertices"], zone_boundary(line, factory->grid)["vertices"]);
+  }
+  // And the robot cleans the new rectangle: 6 cells more than the 2 of the first run.
+  clean_to_the_end(*this, b, 2, wider);
+  auto cells = std::make_shared<std::atomic<int64_t>>(-1);
+  sim_loop.post([this, cells] { *cells = sim->world().stats(2).cleaned_cells; });
+  ASSERT_TRUE(roboclean::testing::eventually([&] { return *cells >= 0; }, std::chrono::seconds(5)));
+  EXPECT_EQ(*cells, 2 + 6);
 }
 
 TEST_F(SimServerTest, CloudRepliesForBadSignatureUnknownSerialAndOfflineRobot) {
