@@ -3,7 +3,7 @@
 namespace roboclean::service {
 
 ZoneBoundarySync::ZoneBoundarySync(FleetControl& fleet, neato::NeatoBackend& backend)
-    : fleet_(fleet), backend_(backend), log_(logger("neato")) {
+    : fleet_(fleet), backend_(backend), log_(logger("backend")) {
   for (const Zone& z : fleet_.zones())
     known_[z.id] = z;
 }

@@ -93,7 +93,8 @@ class OperatorDashboard : public ::testing::Test {
     browser.call("Emulation.setDeviceMetricsOverride",
                  {{"width", 1280}, {"height", 800}, {"deviceScaleFactor", 1}, {"mobile", false}},
                  tab);
-    EXPECT_TRUE(browser.wait_for(tab, "document.body.dataset.loaded === 'true'", 15s));
+    EXPECT_TRUE(
+        browser.wait_for(tab, "document.body && document.body.dataset.loaded === 'true'", 15s));
     browser.evaluate(tab, "document.getElementById('token').value = " + json(token()).dump() +
                               "; document.getElementById('token-form').requestSubmit()");
     return tab;
@@ -207,6 +208,8 @@ TEST_F(OperatorDashboard, AZoneDrawnOnTheFloorIsAddedEditedAndDeleted) {
       << message(browser, tab);
   EXPECT_EQ(zone(61)["rect"], json({20, 31, 29, 35}));
   EXPECT_EQ(zone(61)["name"], "Drawn dock, wider");
+  EXPECT_EQ(browser.evaluate(tab, "getComputedStyle(document.getElementById('zone-form')).display"),
+            "none");  // closed after the save
   ASSERT_TRUE(browser.wait_for(
       tab,
       "document.querySelector('#zones tr[data-zone=\"61\"]').cells[2].textContent === "
@@ -289,6 +292,7 @@ TEST_F(OperatorDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAndIsInT
   ASSERT_TRUE(browser.wait_for(
       tab, "document.getElementById('alert-history').innerText.includes(" + json(note).dump() + ")",
       10s));
+  screenshot(browser, tab, "#alerts-panel", "alert-history.png");
 
   // Both tasks (the operator's and the allergen one) finish; then the export has them.
   ASSERT_TRUE(eventually(

@@ -1,6 +1,7 @@
 // A zone changed through the API reaches the robots: robocleand on the Neato backend against
 // `roboclean sim serve`; after PUT /api/v1/zones/60 the boundary RoboClean made for zone 60 on
-// robot 1 holds the new rectangle in the cloud's stored boundaries, in place and renamed.
+// the robot that cleaned it holds the new rectangle in the cloud's stored boundaries, in place and
+// renamed.
 #include <curl/curl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "daemon/config/config_load.hpp"
 #include "daemon/service/wiring.hpp"
+#include "neato_client/curl_transport.hpp"
 #include "neato_client/neato_client.hpp"
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/eventually.hpp"
@@ -46,14 +48,18 @@ TEST(NeatoZoneSync, AChangedRectangleIsSeenInTheCloudsStoredBoundaries) {
   token_file >> token;
   const httplib::Headers auth = {{"Authorization", "Bearer " + token}};
 
-  // A clean of zone 60 makes its boundary on robot 1 (the nearest base).
+  // A clean of zone 60 makes its boundary on the robot that wins it.
   auto t = api()->Post("/api/v1/tasks", auth, R"({"zone": 60, "priority": 0})", "application/json");
   ASSERT_TRUE(t && t->status == 201) << (t ? t->body : "no reply");
   const std::string task_path = "/api/v1/tasks/" + json::parse(t->body)["id"].dump();
+  RobotId robot = 0;
   ASSERT_TRUE(eventually(
       [&] {
         auto r = api()->Get(task_path);
-        return r && json::parse(r->body, nullptr, false).value("state", "") == "done";
+        json j = r ? json::parse(r->body, nullptr, false) : json();
+        if (!j.is_object() || j.value("state", "") != "done") return false;
+        robot = j["robot"].get<RobotId>();
+        return true;
       },
       30s))
       << daemon.output();
@@ -71,14 +77,14 @@ TEST(NeatoZoneSync, AChangedRectangleIsSeenInTheCloudsStoredBoundaries) {
   neato::CurlTransport curl(neato::curl_options(nc));
   neato::NeatoClient client(nc, curl, neato::Environment::system());
   ASSERT_TRUE(client.discover());
-  auto maps = client.persistent_maps(1);
+  auto maps = client.persistent_maps(robot);
   ASSERT_TRUE(maps && !maps->empty());
   const Zone changed{60, "Base apron", {}, {4, 6, 7, 9}};
   const json want = neato::zone_boundary(changed, loaded->factory_map->grid);
   json seen;
   EXPECT_TRUE(eventually(
       [&] {
-        auto list = client.get_map_boundaries(1, maps->front().id);
+        auto list = client.get_map_boundaries(robot, maps->front().id);
         if (!list) return false;
         seen = *list;
         int ours = 0;

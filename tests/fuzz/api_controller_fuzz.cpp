@@ -45,23 +45,26 @@ const std::vector<Route>& routes() {
                                                          {"GET", "/api/v1/robots/{id}"},
                                                          {"GET", "/api/v1/zones"},
                                                          {"POST", "/api/v1/zones"},
+                                                         {"PUT", "/api/v1/zones/{id}"},
                                                          {"DELETE", "/api/v1/zones/{id}"},
                                                          {"GET", "/api/v1/tasks"},
                                                          {"GET", "/api/v1/tasks/{id}"},
                                                          {"POST", "/api/v1/tasks"},
                                                          {"DELETE", "/api/v1/tasks/{id}"},
                                                          {"GET", "/api/v1/alerts"},
+                                                         {"GET", "/api/v1/alerts/{id}"},
                                                          {"POST", "/api/v1/alerts/{id}/ack"},
+                                                         {"GET", "/api/v1/record"},
                                                          {"GET", "/api/v1/auctions"},
                                                          {"POST", "/api/v1/speech"},
                                                          {"GET", "/api/v1/map"},
                                                          {"GET", "/api/v1/sensors"},
                                                          {"GET", "/metrics"}};
-    const Call calls[] = {&C::status,   &C::robots,      &C::robot,  &C::zones,
-                          &C::add_zone, &C::delete_zone, &C::tasks,  &C::task,
-                          &C::add_task, &C::cancel_task, &C::alerts, &C::acknowledge_alert,
-                          &C::auctions, &C::speech,      &C::map,    &C::sensors,
-                          &C::metrics};
+    const Call calls[] = {&C::status,      &C::robots,   &C::robot,       &C::zones,
+                          &C::add_zone,    &C::update_zone, &C::delete_zone, &C::tasks,
+                          &C::task,        &C::add_task, &C::cancel_task, &C::alerts,
+                          &C::alert,       &C::acknowledge_alert, &C::record, &C::auctions,
+                          &C::speech,      &C::map,      &C::sensors,     &C::metrics};
     std::vector<Route> out;
     for (size_t i = 0; i < std::size(table); ++i) {
       std::string p = table[i].second;
@@ -164,7 +167,7 @@ void handle(Fleet& fleet, std::string_view request) {
       ar.query.emplace(k, v);
     ar.body = std::move(body);
     ar.client = "127.0.0.1";
-    check_reply((fleet.controller.*route.call)(ar));
+    check_reply((fleet.controller.*route.call)(ar));  // CSV (the record) is checked as text
     return;
   }
 }

@@ -101,6 +101,11 @@ api = {
     "misc": "GET /api/v1/robots\x1eGET /api/v1/robots/1\x1eGET /api/v1/auctions?limit=2"
             "\x1eGET /api/v1/map\x1eGET /api/v1/sensors\x1eGET /metrics\x1eGET /api/v1/zones",
     "big-id": "GET /api/v1/tasks/-99999999999999999999",
+    "zone-put": 'POST /api/v1/zones\n{"name": "new", "rect": [0, 0, 2, 2]}'
+                '\x1ePUT /api/v1/zones/61\n{"name": "moved", "aliases": ["a"], "rect": [1, 1, 3, 3]}',
+    "ack-note": 'POST /api/v1/alerts/1/ack\n{"note": "wiped \u00e4"}\x1eGET /api/v1/alerts/1',
+    "record": "GET /api/v1/record?format=csv&from=2024-05-01&limit=2"
+              "\x1eGET /api/v1/record?after=alert:0&to=2099-01-01T00:00:00Z",
 }
 for name, text in api.items():
     put("api_controller", name, text)
