@@ -146,14 +146,14 @@ Result<Zone> zone_from_json(const json& body) {
   if (name != body.end() && !name->is_string())
     return fail(Errc::Invalid, "name: must be a string");
   z.name = name != body.end() ? name->get<std::string>() : fmt::format("Zone {}", z.id);
-  if (z.name.size() > 200) return fail(Errc::Invalid, "name: at most 200 bytes");
+  if (z.name.size() > 1000) return fail(Errc::Invalid, "name: at most 1000 bytes");
   if (auto aliases = body.find("aliases"); aliases != body.end()) {
     if (!aliases->is_array()) return fail(Errc::Invalid, "aliases: must be an array of strings");
     if (aliases->size() > 50) return fail(Errc::Invalid, "aliases: at most 50");
     for (const auto& a : *aliases) {
       if (!a.is_string()) return fail(Errc::Invalid, "aliases: must be an array of strings");
-      if (a.get_ref<const std::string&>().size() > 200)
-        return fail(Errc::Invalid, "aliases: each at most 200 bytes");
+      if (a.get_ref<const std::string&>().size() > 1000)
+        return fail(Errc::Invalid, "aliases: each at most 1000 bytes");
       z.aliases.push_back(a.get<std::string>());
     }
   }

@@ -130,10 +130,87 @@ int robots_command(Args& args) {
   });
 }
 
+// "a; b" -> ["a", "b"]
+json alias_list(const std::string& text) {
+  json out = json::array();
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(';', start);
+    if (end == std::string::npos) end = text.size();
+    std::string a = text.substr(start, end - start);
+    a.erase(0, a.find_first_not_of(' '));
+    a.erase(a.find_last_not_of(' ') + 1);
+    if (!a.empty()) out.push_back(a);
+    start = end + 1;
+  }
+  return out;
+}
+
 int zones_command(Args& args) {
-  static const std::string usage = std::string("usage: roboclean zones ") + kConnection;
+  static const std::string usage =
+      std::string("usage: roboclean zones [list] ") + kConnection +
+      "\n       roboclean zones add --rect X0 Y0 X1 Y1 [--name NAME] [--aliases \"A; B\"] [--id N]"
+      "\n       roboclean zones set ID [--rect X0 Y0 X1 Y1] [--name NAME] [--aliases \"A; B\"]"
+      "\n       roboclean zones delete ID";
   ApiClient api = ApiClient::from_args(args);
   bool as_json = args.flag("--json");
+  std::string verb = args.next_positional().value_or("list");
+  auto say_zone = [](const char* what) {
+    return [what](const json& z) {
+      std::cout << fmt::format("zone {} {}: {} [{}]\n", text(z["id"]), what, text(z["name"]),
+                               text(z["rect"]));
+    };
+  };
+  if (verb == "add" || verb == "set") {
+    auto rect = args.values("--rect", 4);
+    auto name = args.value("--name");
+    auto aliases = args.value("--aliases");
+    auto id = verb == "set" ? args.next_positional() : args.value("--id");
+    if (verb == "set" && !id) args.error("zones set: ID is required");
+    if (verb == "add" && !rect) args.error("zones add: --rect X0 Y0 X1 Y1 is required");
+    json r = json::array();
+    if (rect) {
+      for (const auto& v : *rect) {
+        if (auto n = to_integer(args, "--rect", v)) r.push_back(*n);
+      }
+    }
+    if (id) (void)to_integer(args, "ID", *id);
+    args.finish();
+    if (!args.ok()) return usage_error(args, usage.c_str());
+    json body = json::object();
+    if (verb == "set") {
+      // PUT replaces the whole zone: start from what it is now.
+      auto now = api.get("/api/v1/zones");
+      if (!now || now->status >= 400) return show(std::move(now), as_json, [](const json&) {});
+      for (const auto& z : now->body) {
+        if (text(z["id"]) == *id)
+          body = {{"name", z["name"]}, {"aliases", z["aliases"]}, {"rect", z["rect"]}};
+      }
+      if (body.empty()) {
+        std::cerr << "roboclean: no zone " << *id << "\n";
+        return kExitFailure;
+      }
+    } else if (id) {
+      body["id"] = std::stoll(*id);
+    }
+    if (rect) body["rect"] = r;
+    if (name) body["name"] = *name;
+    if (aliases) body["aliases"] = alias_list(*aliases);
+    return verb == "set" ? show(api.put("/api/v1/zones/" + *id, body), as_json, say_zone("changed"))
+                         : show(api.post("/api/v1/zones", body), as_json, say_zone("added"));
+  }
+  if (verb == "delete") {
+    auto id = args.next_positional();
+    if (!id) args.error("zones delete: ID is required");
+    args.finish();
+    if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
+    return show(api.del("/api/v1/zones/" + *id), as_json,
+                [&](const json&) { std::cout << "zone " << *id << " deleted\n"; });
+  }
+  if (verb != "list") {
+    args.error("zones: unknown action '" + verb + "' (list, add, set, delete)");
+    return usage_error(args, usage.c_str());
+  }
   args.finish();
   if (!args.ok()) return usage_error(args, usage.c_str());
   return show(api.get("/api/v1/zones"), as_json, [](const json& zones) {

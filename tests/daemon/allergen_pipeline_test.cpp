@@ -189,6 +189,14 @@ TEST_F(AllergenEndToEnd, PeanutFlourInAZoneBecomesOneAllergenTask) {
   EXPECT_EQ(first.hit.robot, RobotId{1});
   EXPECT_EQ(first.hit.zone, ZoneId{1});
   EXPECT_GE(first.hit.scans, 3);
+  // The evidence kept with the alert: the spectrum and the limits of the class it matched.
+  nlohmann::json evidence = nlohmann::json::parse(first.evidence, nullptr, false);
+  ASSERT_TRUE(evidence.is_object()) << first.evidence;
+  EXPECT_EQ(evidence["label"], "peanut_flour");
+  EXPECT_GT(evidence["absorbance"].size(), 20u);
+  EXPECT_EQ(evidence["absorbance"].size(), evidence["wavelengths_nm"].size());
+  EXPECT_LT(evidence["distance"].get<double>(), evidence["distance_limit"].get<double>());
+  EXPECT_LT(evidence["q_residual"].get<double>(), evidence["q_limit"].get<double>());
   ASSERT_EQ(first.decision.outcome, AllergenOutcome::Submitted) << first.decision.error;
   EXPECT_EQ(handled_[1].decision.outcome, AllergenOutcome::AlreadyPending);
   EXPECT_EQ(handled_[1].decision.task, first.decision.task);

@@ -63,6 +63,8 @@ TEST_F(OperatorApi, ZonesAreCreatedReplacedAndDeletedWithErrorsThatNameTheField)
       {R"({"id": 3, "rect": [52, 30, 58, 34]})", std::to_string(id), "id:", 400},
       {R"({"colour": "red", "rect": [52, 30, 58, 34]})", std::to_string(id), "colour:", 400},
       {R"([1])", std::to_string(id), "body:", 400},
+      {json{{"name", std::string(1001, 'n')}, {"rect", {52, 30, 58, 34}}}.dump(),
+       std::to_string(id), "name: at most 1000 bytes", 400},
       {R"({"rect": [1, 1, 2, 2]})", "999", "no zone 999", 404},
       {R"({"rect": [1, 1, 2, 2]})", "x", "id:", 400},
   };
@@ -89,7 +91,8 @@ constexpr const char* kEvidence =
     R"("score":0.98,"distance":1.4,"distance_limit":3.2,"q_residual":0.02,"q_limit":0.05,)"
     R"("unknown":false})";
 
-int64_t add_alert(roboclean::testing::ControllerFleet& f, std::string evidence, std::optional<TaskId> task) {
+int64_t add_alert(roboclean::testing::ControllerFleet& f, std::string evidence,
+                  std::optional<TaskId> task) {
   store::AllergenAlert a;
   a.at = f.executor.now();
   a.sensor = "nir-1";

@@ -240,6 +240,23 @@ TEST_F(OperatorDashboard, AZoneDrawnOnTheFloorIsAddedEditedAndDeleted) {
   ASSERT_TRUE(
       browser.wait_for(tab, "document.querySelector('#zones tr[data-zone=\"61\"]') === null", 5s));
   EXPECT_TRUE(zone(61).is_null());
+
+  // The same from the CLI: add, change by numbers (the rest kept), delete.
+  const std::string cli = roboclean_binary() + " zones --socket " + (dir_ / "api.sock") +
+                          " --token-file " + (dir_ / "state/api-token") + " ";
+  CommandResult add = run_command(cli + "add --rect 30 31 33 33 --name 'CLI dock' 2>&1");
+  ASSERT_EQ(add.exit_code, 0) << add.output;
+  EXPECT_THAT(add.output, HasSubstr("zone 62 added: CLI dock"));
+  CommandResult set = run_command(cli + "set 60 --rect 4 4 9 9 2>&1");
+  ASSERT_EQ(set.exit_code, 0) << set.output;
+  EXPECT_EQ(zone(60)["rect"], json({4, 4, 9, 9}));
+  EXPECT_EQ(zone(60)["name"], "Base corner");
+  CommandResult bad = run_command(cli + "set 60 --rect 4 4 900 9 2>&1");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.output, HasSubstr("HTTP 400"));
+  CommandResult del = run_command(cli + "delete 62 2>&1");
+  EXPECT_EQ(del.exit_code, 0) << del.output;
+  EXPECT_TRUE(zone(62).is_null());
 }
 
 TEST_F(OperatorDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAndIsInTheRecord) {
