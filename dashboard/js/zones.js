@@ -145,6 +145,11 @@ export function renderZones(zones) {
 export function initZones() {
   const canvas = $("map");
   $("zone-draw").addEventListener("click", () => setDrawing(!drawing));
+  // Without a pointer (keyboard, screen reader): the same form, rectangle typed in.
+  $("zone-numbers").addEventListener("click", () => {
+    setDrawing(false);
+    openForm({ rect: [0, 0, 1, 1], name: "", aliases: [] });
+  });
   canvas.addEventListener("pointerdown", (e) => {
     if (!drawing || !state.map || !e.isPrimary) return;
     e.preventDefault();

@@ -241,12 +241,26 @@ TEST_F(OperatorDashboard, AZoneDrawnOnTheFloorIsAddedEditedAndDeleted) {
       browser.wait_for(tab, "document.querySelector('#zones tr[data-zone=\"61\"]') === null", 5s));
   EXPECT_TRUE(zone(61).is_null());
 
+  // Without a pointer: the rectangle typed into the same form.
+  browser.evaluate(tab,
+                   "document.getElementById('zone-numbers').click();"
+                   "[['zone-x0', 40], ['zone-y0', 31], ['zone-x1', 42], ['zone-y1', 33]].forEach("
+                   "([i, v]) => { document.getElementById(i).value = v; });"
+                   "document.getElementById('zone-name').value = 'Typed dock';"
+                   "document.getElementById('zone-form').requestSubmit()");
+  ASSERT_TRUE(browser.wait_for(tab,
+                               "document.getElementById('message').textContent"
+                               ".startsWith('zone 62 added')",
+                               5s))
+      << message(browser, tab);
+  EXPECT_EQ(zone(62)["rect"], json({40, 31, 42, 33}));
+
   // The same from the CLI: add, change by numbers (the rest kept), delete.
   const std::string cli = roboclean_binary() + " zones --socket " + (dir_ / "api.sock") +
                           " --token-file " + (dir_ / "state/api-token") + " ";
   CommandResult add = run_command(cli + "add --rect 30 31 33 33 --name 'CLI dock' 2>&1");
   ASSERT_EQ(add.exit_code, 0) << add.output;
-  EXPECT_THAT(add.output, HasSubstr("zone 62 added: CLI dock"));
+  EXPECT_THAT(add.output, HasSubstr("zone 63 added: CLI dock"));
   CommandResult set = run_command(cli + "set 60 --rect 4 4 9 9 2>&1");
   ASSERT_EQ(set.exit_code, 0) << set.output;
   EXPECT_EQ(zone(60)["rect"], json({4, 4, 9, 9}));
@@ -254,9 +268,9 @@ TEST_F(OperatorDashboard, AZoneDrawnOnTheFloorIsAddedEditedAndDeleted) {
   CommandResult bad = run_command(cli + "set 60 --rect 4 4 900 9 2>&1");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_THAT(bad.output, HasSubstr("HTTP 400"));
-  CommandResult del = run_command(cli + "delete 62 2>&1");
+  CommandResult del = run_command(cli + "delete 63 2>&1");
   EXPECT_EQ(del.exit_code, 0) << del.output;
-  EXPECT_TRUE(zone(62).is_null());
+  EXPECT_TRUE(zone(63).is_null());
 }
 
 TEST_F(OperatorDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAndIsInTheRecord) {
