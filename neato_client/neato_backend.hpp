@@ -41,6 +41,9 @@ class NeatoBackend final : public RobotBackend {
   void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
 
+  // A zone changed at run time: each robot's boundary for it follows (NeatoClient::update_zone),
+  // on that robot's strand; @p done gets each robot's answer (true: its boundary was changed).
+  void update_zone(const Zone& zone, std::function<void(RobotId, Result<bool>)> done);
   NeatoClient& client() { return *client_; }
   // Transport counters when the backend owns a CurlTransport (zeros otherwise).
   TransportStats transport_stats() const;

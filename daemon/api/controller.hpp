@@ -41,6 +41,7 @@ struct ApiReply {
   // Set when the answer comes later (a command on its way to a robot): the loop calls it with
   // a function that takes the answer; that is called once, on the loop.
   std::function<void(Deliver)> later;
+  std::vector<std::pair<std::string, std::string>> headers{};  // more response headers
 };
 
 // Facts about the service that /status reports.
@@ -75,6 +76,7 @@ class Controller {
   ApiReply command_robot(const ApiRequest& r);
   ApiReply zones(const ApiRequest& r);
   ApiReply add_zone(const ApiRequest& r);
+  ApiReply update_zone(const ApiRequest& r);
   ApiReply delete_zone(const ApiRequest& r);
   ApiReply tasks(const ApiRequest& r);
   ApiReply task(const ApiRequest& r);
@@ -82,7 +84,9 @@ class Controller {
   ApiReply cancel_task(const ApiRequest& r);
   ApiReply update_task(const ApiRequest& r);
   ApiReply alerts(const ApiRequest& r);
+  ApiReply alert(const ApiRequest& r);
   ApiReply acknowledge_alert(const ApiRequest& r);
+  ApiReply record(const ApiRequest& r);
   ApiReply auctions(const ApiRequest& r);
   ApiReply speech(const ApiRequest& r);
   ApiReply map(const ApiRequest& r);
@@ -106,6 +110,8 @@ class Controller {
   // Logs an operator's robot command with who gave it, keeps it in the event log, announces it.
   void record_command(RobotId robot, RobotCommand command, const std::string& actor,
                       const Result<void>& result);
+  // Puts @p zone into the fleet and the store (controller_zones.cpp); 201 or 200 on success.
+  ApiReply store_zone(const Zone& zone, int status);
   std::map<TaskState, int64_t> task_counts();
 
   Clock& clock_;

@@ -189,7 +189,7 @@ ApiReply Controller::add_task(const ApiRequest& r) {
     req.note = n->get<std::string>();
   }
   if (req.note.empty()) req.note = "operator " + r.client;
-  auto task = intake_.submit(req);
+  auto task = intake_.submit(req, r.client);
   if (!task) return failed(task.error());
   return ok(to_json(*task), 201);
 }

@@ -15,6 +15,7 @@ roboclean_component(cli DIR daemon/cli
     nir_options.cpp
     nir_scan_command.cpp
     nir_sensor_command.cpp
+    record_command.cpp
     scenario_command.cpp
     sim_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

@@ -24,6 +24,8 @@ int tasks_command(Args& args);
 int alerts_command(Args& args);
 // roboclean say "…" (say_command.cpp).
 int say_command(Args& args);
+// The hygiene record (record_command.cpp).
+int record_command(Args& args);
 
 // Prints the errors collected in `args` with the command's usage line; returns kExitCliUsage.
 int usage_error(const Args& args, const char* usage);

@@ -44,12 +44,16 @@ constexpr const char* kTopUsage =
     "  robots                               each robot: agent, state, charge, its task list\n"
     "  robot ID COMMAND [--by NAME]         pause, resume, stop, send_to_base, find_me,\n"
     "                                       out_of_service, return_to_service, bin_emptied\n"
-    "  zones                                the cleaning zones\n"
+    "  zones [list]                         the cleaning zones\n"
+    "  zones add --rect X0 Y0 X1 Y1 [--name N] [--aliases \"A; B\"] | zones set ID [...] |\n"
+    "  zones delete ID                      change them (PUT/POST/DELETE /api/v1/zones)\n"
     "  tasks [list [--state S] [--zone Z] [--robot R] [--origin O]]\n"
     "  tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note TEXT]\n"
     "  tasks change ID [--priority N] [--within 2h | --deadline HH:MM]\n"
     "  tasks cancel ID\n"
-    "  alerts [list [--open]] | alerts ack ID\n"
+    "  alerts [list [--open]] | alerts ack ID [--note TEXT]\n"
+    "  record export [--from T] [--to T] [--format csv|json] [-o FILE]\n"
+    "                                       the hygiene record (default: the last 7 days)\n"
     "  say \"SENTENCE\" [--session NAME]       a command in words: \"clean line two urgently\"\n";
 
 struct Group {
@@ -62,6 +66,7 @@ constexpr Group kGroups[] = {
     {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
     {"robots", robots_command}, {"robot", robot_command},       {"zones", zones_command},
     {"tasks", tasks_command},   {"alerts", alerts_command},     {"say", say_command},
+    {"record", record_command},
 };
 
 }  // namespace

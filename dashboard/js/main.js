@@ -11,6 +11,8 @@ import {
 } from "./floor.js";
 import { state, zoneName } from "./state.js";
 import { refreshHistory, renderHistory, renderTasks, renderZoneChoice } from "./tasks.js";
+import { initRecord } from "./record.js";
+import { initZones, renderZones } from "./zones.js";
 
 let refreshing = false, again = false;
 async function refresh() {
@@ -24,6 +26,7 @@ async function refresh() {
     Object.assign(state, { zones, tasks, alerts, robots });
     renderSummary(status);
     renderZoneChoice();
+    renderZones(zones);
     renderRobots(robots);
     renderTasks(tasks);
     refreshHistory();
@@ -97,6 +100,8 @@ document.getElementById("map").addEventListener("click", (e) => {
 
 getJson("map").then((m) => { state.map = m; drawFloor(); refreshFloor().catch(() => {}); })
   .catch(() => {});
+initZones();
+initRecord();
 // Subscribe once the first picture is drawn; every event redraws from the API.
 refresh().then(listen).catch(() => {});
 setInterval(refresh, 5000);
