@@ -12,9 +12,6 @@ struct SimulatorConfig {
   double charge_per_step = 100.0 / (2.5 * 3600);        // percent; 2.5 h from empty to full
   double low_battery = 15.0;                            // percent: abandon the run and go home
   double start_reserve = 5.0;  // percent above low_battery kept in hand when starting a zone
-  // A zone too big for one charge starts only with enough for this share of its sweep (or a
-  // nearly full battery): the first leg should be worth the trip.
-  double first_leg_share = 0.25;
   double bin_capacity = 3000.0;                // dust units; a clean 10x10 zone yields 100
   double dust_per_cell = 1.0;                  // dust units picked up from every cleaned cell
   double dirt_per_hour_per_1000_cells = 20.0;  // random dirt spots appearing on empty cells

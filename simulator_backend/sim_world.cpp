@@ -9,6 +9,9 @@ namespace roboclean::sim {
 namespace {
 
 constexpr int64_t kBeepSteps = 10;
+// A zone too big for one charge starts only with enough for this share of its sweep (or a
+// nearly full battery): the first leg should be worth the trip.
+constexpr double kFirstLegShare = 0.25;
 
 // splitmix64: small, seedable and the same on every platform.
 uint64_t next_random(uint64_t& state) {
@@ -280,7 +283,7 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
   double reserve = config_.low_battery + config_.start_reserve;
   bool in_legs = travel + sweeping + reserve > 100.0;
   double need =
-      in_legs ? travel + reserve + config_.first_leg_share * sweeping : travel + sweeping + reserve;
+      in_legs ? travel + reserve + kFirstLegShare * sweeping : travel + sweeping + reserve;
   if (in_legs && travel + reserve >= 100.0) {
     return fail(Errc::Invalid,
                 fmt::format("robot {}: zone {} is too far for one charge", id, zone.id));

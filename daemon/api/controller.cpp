@@ -147,8 +147,6 @@ ApiReply Controller::status(const ApiRequest&) {
              {"restart_needed", info_.restart_needed}});
 }
 
-}
-
 ApiReply Controller::auctions(const ApiRequest& r) {
   ApiReply reply;
   bool bad = false;

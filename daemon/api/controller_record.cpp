@@ -256,7 +256,7 @@ ApiReply Controller::record(const ApiRequest& r) {
         ev("q_limit"),
     });
   }
-  ApiReply done{200, std::move(body), "text/csv; charset=utf-8", {}};
+  ApiReply done{200, std::move(body), "text/csv; charset=utf-8"};
   done.headers.emplace_back("Content-Disposition", "attachment; filename=\"hygiene-record.csv\"");
   if (next) done.headers.emplace_back("Link", "<" + next_query + ">; rel=\"next\"");
   return done;
