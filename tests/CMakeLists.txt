@@ -117,7 +117,7 @@ roboclean_test(allergen_pipeline_test
 
 roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp daemon/secret_files_test.cpp
-          daemon/api_config_test.cpp
+          daemon/api_config_test.cpp daemon/config_speech_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -132,6 +132,13 @@ roboclean_test(robocleand_test
   SOURCES daemon/robocleand_test.cpp
   DEPS roboclean_service)
 add_dependencies(robocleand_test robocleand roboclean)
+
+# The voice end to end: espeak-ng speech into robocleand's microphone FIFO, a task and a spoken
+# reply out.
+roboclean_test(robocleand_voice_test
+  SOURCES daemon/robocleand_voice_test.cpp
+  DEPS roboclean_service)
+add_dependencies(robocleand_voice_test robocleand)
 
 # The real robocleand with its database (corrupt file, retention) and its secrets (never leaked).
 roboclean_test(robocleand_store_test
@@ -187,6 +194,10 @@ roboclean_test(daemon_intake_test
 roboclean_test(speech_language_test
   SOURCES speech/language_test.cpp speech/grammar_test.cpp
   DEPS roboclean_speech_language)
+
+roboclean_test(speech_voice_test
+  SOURCES speech/endpointer_test.cpp
+  DEPS roboclean_speech_voice)
 
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})

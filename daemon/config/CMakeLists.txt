@@ -7,6 +7,7 @@ roboclean_component(config DIR daemon/config
     config_load.cpp
     config_parse.cpp
     config_reader.cpp
+    config_speech.cpp
     secrets.cpp
     toml_errors.cpp
     zones_file.cpp

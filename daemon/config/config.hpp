@@ -100,6 +100,30 @@ struct ScheduleEntry {
   friend bool operator==(const ScheduleEntry&, const ScheduleEntry&) = default;
 };
 
+// [speech] and its [[speech.microphone]] entries: the voice front end (speech/voice). Present
+// means enabled; the service turns these into speech::VoiceSettings.
+struct SpeechMicrophone {
+  std::string id;
+  std::string device;  // ALSA capture device (from "alsa:NAME"), or
+  std::string file;    // a file or FIFO of 16 kHz 16-bit mono PCM
+  std::optional<ZoneId> zone;
+  std::optional<RobotId> robot;
+  friend bool operator==(const SpeechMicrophone&, const SpeechMicrophone&) = default;
+};
+
+struct SpeechSettings {
+  bool enabled = false;
+  std::string wake_phrase = "robo clean";
+  double wake_threshold = 1e-40;  // the keyword search's; lower wakes more eagerly
+  double confidence = 0.0;        // below it the front end asks again
+  std::string voice = "en-us";    // espeak-ng voice of the replies
+  std::string reply_device = "default";  // ALSA playback ("alsa:NAME"); empty: "none"
+  std::string reply_file;                // or each reply as a WAV file
+  std::string reply_text_file;           // and/or its text appended as a line
+  std::vector<SpeechMicrophone> microphones;
+  friend bool operator==(const SpeechSettings&, const SpeechSettings&) = default;
+};
+
 using ApiSettings = api::ApiSettings;
 
 struct LogSettings {
@@ -126,6 +150,7 @@ struct DaemonConfig {
 
   std::vector<ScheduleEntry> schedule;
   std::vector<nir::AllergenSensorConfig> sensors;
+  SpeechSettings speech;
   ApiSettings api;
   std::string state_dir;
   // [store] retention: finished tasks older than this leave the database. Two years by default:

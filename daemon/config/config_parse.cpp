@@ -172,6 +172,7 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
     c.poll_interval = neato::kDefaultPollInterval;
   parse_schedule(top, c);
   parse_sensors(top, c);
+  parse_speech(Section(top.subtable("speech"), "speech", errors), c);
   parse_api(Section(top.subtable("api"), "api", errors), env, c);
   parse_paths(Section(top.subtable("paths"), "paths", errors), env, c);
   parse_store(Section(top.subtable("store"), "store", errors), c);

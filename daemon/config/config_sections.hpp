@@ -11,5 +11,7 @@ void parse_backend(Section s, const Environment& env, DaemonConfig& c);
 void parse_factory(Section s, DaemonConfig& c);
 void parse_schedule(Section& top, DaemonConfig& c);
 void parse_sensors(Section& top, DaemonConfig& c);
+// [speech] and [[speech.microphone]] (config_speech.cpp).
+void parse_speech(Section s, DaemonConfig& c);
 
 }  // namespace roboclean::config

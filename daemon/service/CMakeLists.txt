@@ -1,7 +1,7 @@
 # The running service: wiring from the config, the daemon's lifecycle (sd_notify, signals,
 # reload), task intake, the planner, the allergen pipeline, the recorder.
 roboclean_component(service DIR daemon/service
-  USES agents base api config neato nir_link nir_station simulator store
+  USES agents base api config neato nir_link nir_station simulator speech_voice store
   SOURCES
     allergen_pipeline.cpp
     daemon.cpp
@@ -12,5 +12,6 @@ roboclean_component(service DIR daemon/service
     reload_plan.cpp
     robocleand.cpp
     task_intake.cpp
+    voice.cpp
     wiring.cpp
   LINKS PkgConfig::LIBSYSTEMD spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)

@@ -121,6 +121,11 @@ int Daemon::run() {
     }
   });
   executor_.run();
+  if (voice_) {  // its threads wait for the executor; it watches the fleet
+    voice_->stop();
+    if (fleet_.control) fleet_.control->remove_observer(voice_.get());
+    voice_.reset();
+  }
   sensors_.reset();  // its threads post to the executor and it watches the fleet
   if (http_) http_->stop();
   if (planner_) planner_->stop();
@@ -206,6 +211,12 @@ Result<void> Daemon::start() {
   auto endpoints = http_->start(config_.api);
   if (!endpoints) return std::unexpected(endpoints.error());
   info_.endpoints = *endpoints;
+  if (config_.speech.enabled) {
+    auto voice = Voice::make(executor_, *fleet_.control, *controller_, config_.speech);
+    if (!voice) return std::unexpected(voice.error());
+    voice_ = std::move(*voice);
+    voice_->start();
+  }
 
   uint64_t usec = 0;
   if (sd_watchdog_enabled(0, &usec) > 0) {
@@ -215,9 +226,10 @@ Result<void> Daemon::start() {
   executor_.schedule_after(heartbeat_period_, [this] { heartbeat(); });
   log_->info(
       "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored, {} missed "
-      "scheduled tasks made; API {}; {} log",
+      "scheduled tasks made; API {}; {} microphones; {} log",
       info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored, caught_up,
-      fmt::join(info_.endpoints, ", "), logging_to_journal() ? "journal" : "stderr");
+      fmt::join(info_.endpoints, ", "), config_.speech.microphones.size(),
+      logging_to_journal() ? "journal" : "stderr");
   recorder_->record(
       "started",
       {{"restored", *restored}, {"schedule_caught_up", caught_up}, {"api", info_.endpoints}});

@@ -18,6 +18,7 @@
 #include "daemon/service/metered_backend.hpp"
 #include "daemon/service/planner.hpp"
 #include "daemon/service/task_intake.hpp"
+#include "daemon/service/voice.hpp"
 #include "daemon/service/wiring.hpp"
 
 namespace roboclean::service {
@@ -64,6 +65,7 @@ class Daemon {
   std::unique_ptr<DeadlineWatch> deadline_watch_;
   std::unique_ptr<api::HttpApi> http_;
   std::unique_ptr<service::AllergenPipeline> sensors_;
+  std::unique_ptr<Voice> voice_;  // [speech]: the microphones
   Duration heartbeat_period_{5000};
   bool watchdog_ = false;
   bool stopping_ = false;

@@ -83,6 +83,7 @@ std::vector<ReloadSetting> make_table() {
       rate("backend.simulator.charge_per_step", &R::charge_per_step),
       rate("backend.simulator.low_battery", &R::low_battery),
       rate("backend.simulator.start_reserve", &R::start_reserve),
+      rate("backend.simulator.first_leg_share", &R::first_leg_share),
       rate("backend.simulator.bin_capacity", &R::bin_capacity),
       rate("backend.simulator.dust_per_cell", &R::dust_per_cell),
       rate("backend.simulator.dirt_per_hour_per_1000_cells", &R::dirt_per_hour_per_1000_cells),
@@ -127,6 +128,8 @@ std::vector<ReloadSetting> make_table() {
       {"sensors", Apply::Restart,
        [](const DaemonConfig& a, const DaemonConfig& b) { return !same_sensors(a, b); },
        [](DaemonConfig& to, const DaemonConfig& from) { to.sensors = from.sensors; }},
+      field(
+          "speech", Apply::Restart, [](auto& c) -> auto& { return c.speech; }),
       field(
           "api.listen", Apply::Restart, [](auto& c) -> auto& { return c.api.listen; }),
       field(

@@ -15,7 +15,7 @@ target_link_libraries(roboclean_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRA
 pkg_check_modules(ESPEAKNG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 roboclean_component(speech_voice DIR speech/voice
-  USES base speech_language
-  SOURCES recognizer.cpp
+  USES agents base speech_language
+  SOURCES audio_input.cpp endpointer.cpp recognizer.cpp speech_output.cpp voice_front_end.cpp
   LINKS roboclean_pocketsphinx PkgConfig::ESPEAKNG PkgConfig::ALSA fmt::fmt spdlog::spdlog
     Threads::Threads)

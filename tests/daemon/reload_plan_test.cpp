@@ -91,10 +91,10 @@ auto fields(AdhocGenerator& a) {
 }
 
 auto fields(sim::SimulatorConfig& r) {
-  auto& [drain_travel, drain_clean, charge, low_battery, start_reserve, bin_capacity, dust_per_cell,
-         dirt_rate, dirt_units, seed] = r;
-  return std::tie(drain_travel, drain_clean, charge, low_battery, start_reserve, bin_capacity,
-                  dust_per_cell, dirt_rate, dirt_units, seed);
+  auto& [drain_travel, drain_clean, charge, low_battery, start_reserve, first_leg, bin_capacity,
+         dust_per_cell, dirt_rate, dirt_units, seed] = r;
+  return std::tie(drain_travel, drain_clean, charge, low_battery, start_reserve, first_leg,
+                  bin_capacity, dust_per_cell, dirt_rate, dirt_units, seed);
 }
 
 auto fields(SimulatorSettings& s) {
@@ -133,13 +133,25 @@ auto fields(nir::AllergenSensorConfig& s) {
                   emulator_library, emulator_noise, emulator_seed);
 }
 
+auto fields(SpeechMicrophone& m) {
+  auto& [id, device, file, zone, robot] = m;
+  return std::tie(id, device, file, zone, robot);
+}
+
+auto fields(SpeechSettings& s) {
+  auto& [enabled, wake_phrase, wake_threshold, confidence, voice, reply_device, reply_file,
+         reply_text_file, microphones] = s;
+  return std::tie(enabled, wake_phrase, wake_threshold, confidence, voice, reply_device,
+                  reply_file, reply_text_file, microphones);
+}
+
 auto fields(DaemonConfig& c) {
   auto& [files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
-         poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, api, state_dir,
-         store_retention, logs_dir, log, send_robots_home_on_stop] = c;
+         poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, speech, api,
+         state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
   return std::tie(files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
-                  poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, api,
-                  state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
+                  poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, speech,
+                  api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
 }
 
 template <class T>
@@ -243,7 +255,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 76);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 86);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";
