@@ -24,15 +24,22 @@ using namespace roboclean::speech;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: speech_bench MANIFEST [--verbose] [--wake-threshold X]\n";
+    std::cerr << "usage: speech_bench MANIFEST [--verbose] [--wake-threshold X] [--grammar-wake C] "
+                 "[--dump]\n";
     return 2;
   }
   bool verbose = false;
+  bool dump = false;  // one line per utterance, to try --grammar-wake values offline
   RecognizerSettings rs;
   for (int i = 2; i < argc; ++i) {
     if (std::strcmp(argv[i], "--verbose") == 0) verbose = true;
+    if (std::strcmp(argv[i], "--dump") == 0) dump = true;
+    if (std::strcmp(argv[i], "--wake-variant") == 0 && i + 1 < argc)
+      rs.wake_variants.push_back(argv[++i]);  // e.g. "R OW B AH"
     if (std::strcmp(argv[i], "--wake-threshold") == 0 && i + 1 < argc)
       rs.wake_threshold = std::atof(argv[++i]);
+    if (std::strcmp(argv[i], "--grammar-wake") == 0 && i + 1 < argc)
+      rs.grammar_wake_confidence = std::atof(argv[++i]);
   }
   config::LoadOptions o;
   o.path = std::string(ROBOCLEAN_SOURCE_DIR) + "/config/roboclean.sim.toml";
@@ -100,9 +107,17 @@ int main(int argc, char** argv) {
       ++t.n;
       t.right += right;
     }
+    if (dump) {
+      bool acted = r.woke && heard.kind != IntentKind::NotUnderstood;
+      bool same = kind == "command" && describe(heard) == describe(parse_command(said, ctx));
+      std::cout << fmt::format("DUMP\t{}\t{}\t{}\t{}\t{:.3f}\t{}\t{}\n", kind, is_noisy ? 1 : 0,
+                               r.woke_by_keyword ? 1 : 0, r.woke ? 1 : 0, r.confidence,
+                               same ? 1 : 0, acted ? 1 : 0);
+    }
     if (verbose && !right) {
-      std::cout << fmt::format("MISS {} [{}] said \"{}\" heard \"{}\" (woke {}) -> {}\n", file,
-                               kind, said, r.text, r.woke, describe(heard));
+      std::cout << fmt::format(
+          "MISS {} [{}] said \"{}\" heard \"{}\" (woke {}, keyword {}, confidence {:.2f}) -> {}\n",
+          file, kind, said, r.text, r.woke, r.woke_by_keyword, r.confidence, describe(heard));
     }
   }
   std::sort(latency_ms.begin(), latency_ms.end());

@@ -12,6 +12,7 @@ struct Recognizer::Impl {
   ps_decoder_t* ps = nullptr;
   RecognizerSettings settings;
   bool has_grammar = false;
+  std::vector<std::string> wake_searches;  // "wake", then one per variant
   ~Impl() {
     if (ps) ps_free(ps);
     if (config) cmd_ln_free_r(config);
@@ -50,6 +51,18 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
   if (ps_set_keyphrase(impl->ps, "wake", s.wake.c_str()) < 0)
     return fail(Errc::Invalid,
                 fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));
+  impl->wake_searches.push_back("wake");
+  std::string rest = s.wake.substr(std::min(s.wake.size(), s.wake.find(' ')));
+  for (size_t i = 0; i < s.wake_variants.size(); ++i) {
+    std::string word = fmt::format("wakevariant{}", i);
+    std::string search = fmt::format("wake{}", i + 1);
+    if (ps_add_word(impl->ps, word.c_str(), s.wake_variants[i].c_str(), TRUE) < 0 ||
+        ps_set_keyphrase(impl->ps, search.c_str(), (word + rest).c_str()) < 0) {
+      return fail(Errc::Invalid,
+                  fmt::format("pocketsphinx: wake variant \"{}\" refused", s.wake_variants[i]));
+    }
+    impl->wake_searches.push_back(search);
+  }
   return std::unique_ptr<Recognizer>(new Recognizer(std::move(impl)));
 }
 
@@ -69,13 +82,25 @@ bool Recognizer::knows(const std::string& word) const {
 
 Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
   Recognition r;
-  r.woke = !impl_->decode("wake", pcm, nullptr).empty();
-  if (!r.woke || !impl_->has_grammar) return r;
+  for (const auto& search : impl_->wake_searches) {
+    r.woke_by_keyword = !impl_->decode(search.c_str(), pcm, nullptr).empty();
+    if (r.woke_by_keyword) break;
+  }
+  const RecognizerSettings& s = impl_->settings;
+  bool grammar_may_wake = s.grammar_wake_confidence <= 1.0;
+  if ((!r.woke_by_keyword && !grammar_may_wake) || !impl_->has_grammar) {
+    r.woke = r.woke_by_keyword;
+    return r;
+  }
   int32 score = 0;
   r.text = impl_->decode("command", pcm, &r.confidence, &score);
   r.score_per_frame = double(score) / std::max(1.0, double(pcm.size()) / 160.0);
-  const std::string& wake = impl_->settings.wake;
-  if (r.text.starts_with(wake)) r.text = r.text.substr(std::min(r.text.size(), wake.size() + 1));
+  const std::string& wake = s.wake;
+  bool said_wake = r.text.starts_with(wake);
+  r.woke = r.woke_by_keyword ||
+           (said_wake && r.text.size() > wake.size() && r.confidence >= s.grammar_wake_confidence);
+  if (said_wake) r.text = r.text.substr(std::min(r.text.size(), wake.size() + 1));
+  if (!r.woke) r.text.clear();
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "base/result.hpp"
 
@@ -16,10 +17,19 @@ struct RecognizerSettings {
   std::string dict = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
   std::string wake = "robo clean";
   double wake_threshold = 1e-40;  ///< the keyword search's -kws_threshold (lower: more eager)
+  /// Also woken when the command grammar's best path starts with the wake phrase with at least
+  /// this confidence (the keyword search misses some voices); above 1: the keyword search only.
+  /// On by default: on the benchmark corpus it takes intent accuracy from 45 % to 60 % and
+  /// wakes for no factory talk (speech/README.md).
+  double grammar_wake_confidence = 0.0;
+  /// More pronunciations of the wake phrase's first word ("R OW B AH"), each one more keyword
+  /// search; empty by default.
+  std::vector<std::string> wake_variants;
 };
 
 struct Recognition {
   bool woke = false;             ///< the wake phrase was heard
+  bool woke_by_keyword = false;  ///< by the keyword search (else by the grammar, or not)
   std::string text;              ///< the grammar's best path, without the wake phrase; may be empty
   double confidence = 0.0;       ///< 0..1, the grammar path's posterior in the lattice
   double score_per_frame = 0.0;  ///< the path's acoustic score per 10 ms frame (log 1.0001)
