@@ -130,6 +130,8 @@ std::vector<ReloadSetting> make_table() {
        [](const DaemonConfig& a, const DaemonConfig& b) { return !same_sensors(a, b); },
        [](DaemonConfig& to, const DaemonConfig& from) { to.sensors = from.sensors; }},
       field(
+          "speech", Apply::Restart, [](auto& c) -> auto& { return c.speech; }),
+      field(
           "api.listen", Apply::Restart, [](auto& c) -> auto& { return c.api.listen; }),
       field(
           "api.socket", Apply::Restart, [](auto& c) -> auto& { return c.api.socket; }),
