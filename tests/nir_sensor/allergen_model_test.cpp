@@ -219,7 +219,9 @@ TEST(ModelFile, Version1FilesStillWork) {
     ASSERT_TRUE(c);
     const bool cocoa = lib.labels[static_cast<size_t>(i)] == "cocoa_powder";
     EXPECT_EQ(c->unknown, cocoa) << lib.labels[static_cast<size_t>(i)];
-    if (!cocoa) EXPECT_EQ(c->label, lib.labels[static_cast<size_t>(i)]);
+    if (!cocoa) {
+      EXPECT_EQ(c->label, lib.labels[static_cast<size_t>(i)]);
+    }
     // Version 1 semantics: unknown exactly when distance or Q exceeds its limit.
     const ClassInfo* info = nullptr;
     for (const auto& ci : m->classes())
