@@ -19,7 +19,6 @@ const char* to_string(DeadlineRisk risk);
 // less than sweeping the zone takes (ten steps per cell; what a running task has swept so far
 // counted off) - a lower bound, so a task flagged at risk is late unless something changes.
 // Finished tasks and tasks of unknown zones are never flagged.
-DeadlineRisk deadline_risk(const TaskRecord& task, const Zone* zone, TimePoint now,
-                           Duration step);
+DeadlineRisk deadline_risk(const TaskRecord& task, const Zone* zone, TimePoint now, Duration step);
 
 }  // namespace roboclean

@@ -24,7 +24,8 @@ struct TaskRequest {
   TaskOrigin origin = TaskOrigin::Operator;
   std::optional<TaskId> id;  // given when restoring persisted tasks; otherwise assigned
   std::string note;          // free text: who asked, the phrase heard, the allergen seen
-  std::optional<RobotId> robot = std::nullopt;  // only this robot may take it ("robot 2, clean line 2")
+  // Only this robot may take it ("robot 2, clean line 2").
+  std::optional<RobotId> robot = std::nullopt;
 };
 
 struct TaskRecord {

@@ -66,7 +66,8 @@ std::optional<std::optional<int32_t>> priority_field(const json& body, ApiReply&
 // A task as the API shows it, with its deadline risk while it is open.
 json task_json(const TaskRecord& t, const std::vector<Zone>& zones, TimePoint now, Duration step) {
   json out = to_json(t);
-  out["risk"] = to_string(deadline_risk(t, find_zone(zones, std::to_string(t.task.zone)), now, step));
+  out["risk"] =
+      to_string(deadline_risk(t, find_zone(zones, std::to_string(t.task.zone)), now, step));
   return out;
 }
 

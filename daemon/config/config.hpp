@@ -114,9 +114,9 @@ struct SpeechMicrophone {
 struct SpeechSettings {
   bool enabled = false;
   std::string wake_phrase = "robo clean";
-  double wake_threshold = 1e-40;  // the keyword search's; lower wakes more eagerly
-  double confidence = 0.0;        // below it the front end asks again
-  std::string voice = "en-us";    // espeak-ng voice of the replies
+  double wake_threshold = 1e-40;         // the keyword search's; lower wakes more eagerly
+  double confidence = 0.0;               // below it the front end asks again
+  std::string voice = "en-us";           // espeak-ng voice of the replies
   std::string reply_device = "default";  // ALSA playback ("alsa:NAME"); empty: "none"
   std::string reply_file;                // or each reply as a WAV file
   std::string reply_text_file;           // and/or its text appended as a line

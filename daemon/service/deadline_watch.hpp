@@ -5,9 +5,8 @@
 
 #include <functional>
 #include <map>
-#include <string_view>
-
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "agents/deadline_risk.hpp"
 #include "agents/fleet.hpp"

@@ -69,8 +69,8 @@ struct TaskFilter {
   bool unfinished_only = false;
   std::optional<TimePoint> submitted_from;  // inclusive
   std::optional<TimePoint> submitted_to;    // exclusive
-  size_t limit = 1000;  // the newest ones ...
-  size_t offset = 0;    // ... after skipping this many newer ones (paging)
+  size_t limit = 1000;                      // the newest ones ...
+  size_t offset = 0;                        // ... after skipping this many newer ones (paging)
 };
 
 struct TaskHistoryEntry {

@@ -180,9 +180,9 @@ TEST_F(Robocleand, TasksByIdNameAliasAndSpeechAreStoredListedAndCancelled) {
   EXPECT_EQ(song->status, 200);
   EXPECT_EQ(json::parse(song->body)["action"], "none");
   EXPECT_EQ(json::parse(song->body)["understood"], false);
-  auto negated = api()->Post("/api/v1/speech", auth(),
-                             R"({"phrase": "don't clean next to the coffee roaster"})",
-                             "application/json");
+  auto negated =
+      api()->Post("/api/v1/speech", auth(),
+                  R"({"phrase": "don't clean next to the coffee roaster"})", "application/json");
   EXPECT_EQ(json::parse(negated->body)["action"], "none");
 
   EXPECT_EQ(get("/api/v1/tasks").size(), 4u);

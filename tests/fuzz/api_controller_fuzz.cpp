@@ -40,25 +40,35 @@ struct Route {
 const std::vector<Route>& routes() {
   static const std::vector<Route> r = [] {
     using C = api::Controller;
-    const std::pair<const char*, const char*> table[] = {
-        {"GET", "/api/v1/status"},        {"GET", "/api/v1/robots"},
-        {"GET", "/api/v1/robots/{id}"},   {"POST", "/api/v1/robots/{id}/commands"},
-        {"GET", "/api/v1/zones"},         {"POST", "/api/v1/zones"},
-        {"PUT", "/api/v1/zones/{id}"},    {"DELETE", "/api/v1/zones/{id}"},
-        {"GET", "/api/v1/tasks"},         {"GET", "/api/v1/tasks/{id}"},
-        {"POST", "/api/v1/tasks"},        {"DELETE", "/api/v1/tasks/{id}"},
-        {"PATCH", "/api/v1/tasks/{id}"},  {"GET", "/api/v1/alerts"},
-        {"GET", "/api/v1/alerts/{id}"},   {"POST", "/api/v1/alerts/{id}/ack"},
-        {"GET", "/api/v1/record"},        {"GET", "/api/v1/auctions"},
-        {"POST", "/api/v1/speech"},       {"GET", "/api/v1/map"},
-        {"GET", "/api/v1/floor"},         {"GET", "/api/v1/sensors"},
-        {"GET", "/metrics"}};
-    const Call calls[] = {&C::status,      &C::robots,      &C::robot,       &C::command_robot,
-                          &C::zones,       &C::add_zone,    &C::update_zone, &C::delete_zone,
-                          &C::tasks,       &C::task,        &C::add_task,    &C::cancel_task,
-                          &C::update_task, &C::alerts,      &C::alert,       &C::acknowledge_alert,
-                          &C::record,      &C::auctions,    &C::speech,      &C::map,
-                          &C::floor,       &C::sensors,     &C::metrics};
+    const std::pair<const char*, const char*> table[] = {{"GET", "/api/v1/status"},
+                                                         {"GET", "/api/v1/robots"},
+                                                         {"GET", "/api/v1/robots/{id}"},
+                                                         {"POST", "/api/v1/robots/{id}/commands"},
+                                                         {"GET", "/api/v1/zones"},
+                                                         {"POST", "/api/v1/zones"},
+                                                         {"PUT", "/api/v1/zones/{id}"},
+                                                         {"DELETE", "/api/v1/zones/{id}"},
+                                                         {"GET", "/api/v1/tasks"},
+                                                         {"GET", "/api/v1/tasks/{id}"},
+                                                         {"POST", "/api/v1/tasks"},
+                                                         {"DELETE", "/api/v1/tasks/{id}"},
+                                                         {"PATCH", "/api/v1/tasks/{id}"},
+                                                         {"GET", "/api/v1/alerts"},
+                                                         {"GET", "/api/v1/alerts/{id}"},
+                                                         {"POST", "/api/v1/alerts/{id}/ack"},
+                                                         {"GET", "/api/v1/record"},
+                                                         {"GET", "/api/v1/auctions"},
+                                                         {"POST", "/api/v1/speech"},
+                                                         {"GET", "/api/v1/map"},
+                                                         {"GET", "/api/v1/floor"},
+                                                         {"GET", "/api/v1/sensors"},
+                                                         {"GET", "/metrics"}};
+    const Call calls[] = {&C::status,      &C::robots,   &C::robot,       &C::command_robot,
+                          &C::zones,       &C::add_zone, &C::update_zone, &C::delete_zone,
+                          &C::tasks,       &C::task,     &C::add_task,    &C::cancel_task,
+                          &C::update_task, &C::alerts,   &C::alert,       &C::acknowledge_alert,
+                          &C::record,      &C::auctions, &C::speech,      &C::map,
+                          &C::floor,       &C::sensors,  &C::metrics};
     std::vector<Route> out;
     for (size_t i = 0; i < std::size(table); ++i) {
       std::string p = table[i].second;
