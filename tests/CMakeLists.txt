@@ -20,10 +20,14 @@ set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intak
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
     nir_ble_test nir_station_test base_test)
 
-# roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f]): one gtest binary, every case visible
-# to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case requires.
+# roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s]): one gtest binary, every
+# case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case
+# requires; TIMEOUT (default 120 s) is per case.
 function(roboclean_test name)
-  cmake_parse_arguments(ARG "" "FIXTURE" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "FIXTURE;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
   set(labels "")
   if(name IN_LIST ROBOCLEAN_THREADED_TESTS)
     set(labels LABELS threaded)
@@ -37,9 +41,9 @@ function(roboclean_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock)
   if(ARG_FIXTURE)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED ${ARG_FIXTURE} ${labels})
+                         PROPERTIES TIMEOUT ${ARG_TIMEOUT} FIXTURES_REQUIRED ${ARG_FIXTURE} ${labels})
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 ${labels})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} ${labels})
   endif()
 endfunction()
 
@@ -61,7 +65,8 @@ roboclean_test(agents_core_test
 roboclean_test(contract_net_test
   SOURCES agents/contract_net_test.cpp agents/adoption_test.cpp agents/fault_soak_test.cpp
     agents/operator_command_test.cpp
-  DEPS roboclean_simulator)
+  DEPS roboclean_simulator
+  TIMEOUT 360)  # the fault soak's 200 seeded runs take minutes under the sanitizers
 
 roboclean_test(simulator_test
   SOURCES simulator_backend/sim_world_test.cpp simulator_backend/simulator_backend_test.cpp

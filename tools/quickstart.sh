@@ -45,11 +45,10 @@ case "${1:-}" in
     # A unity build (CI time); roboclean_cli opts out (file-local names repeat there).
     build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_WERROR=ON \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
-    # One test more than cores: many suites wait on daemons, browsers and timers. The waits
-    # stretch to match code that runs slower under the sanitizers.
+    # The waits stretch to match code that runs slower under the sanitizers.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ROBOCLEAN_TEST_TIMEOUT_SCALE="${ROBOCLEAN_TEST_TIMEOUT_SCALE:-2}" \
-      ctest --test-dir build-asan -j "$((JOBS + 1))" --output-on-failure
+      ctest --test-dir build-asan -j "$JOBS" --output-on-failure
     # The suites that run threads of their own, under ThreadSanitizer.
     tools/tsan.sh build-tsan
     # Every parser of outside input under libFuzzer (ASan + UBSan), a bounded slice per target

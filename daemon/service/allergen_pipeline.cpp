@@ -27,6 +27,8 @@ std::string evidence_json(const nir::StationHit& h) {
                       {"score", c.score},
                       {"distance", c.distance},
                       {"q_residual", c.q_residual},
+                      {"statistic", c.statistic},
+                      {"limit", c.limit},
                       {"unknown", c.unknown}};
   if (h.limits) {
     e["distance_limit"] = h.limits->distance_limit;

@@ -45,11 +45,13 @@ function spectrumPlot(s) {
 function limitBars(s) {
   const W = 260, rowH = 34;
   const tests = [
+    ...(s.limit > 0 ? [["class statistic (distance and Q)", s.statistic, s.limit]] : []),
     ["Mahalanobis distance", s.distance, s.distance_limit],
     ["Q residual", s.q_residual, s.q_limit],
   ];
-  const root = svg("svg", { viewBox: `0 0 ${W} ${rowH * 2 + 18}`, width: W,
-    height: rowH * 2 + 18, role: "img", "aria-label": "class limits", class: "limits" });
+  const H = rowH * tests.length + 18;
+  const root = svg("svg", { viewBox: `0 0 ${W} ${H}`, width: W,
+    height: H, role: "img", "aria-label": "class limits", class: "limits" });
   root.append(svg("text", { x: 0, y: 12 },
     `${s.label}, p = ${Number(s.score).toFixed(2)}${s.unknown ? " (beyond limits)" : ""}`));
   tests.forEach(([name, value, limit], i) => {

@@ -195,8 +195,13 @@ TEST_F(AllergenEndToEnd, PeanutFlourInAZoneBecomesOneAllergenTask) {
   EXPECT_EQ(evidence["label"], "peanut_flour");
   EXPECT_GT(evidence["absorbance"].size(), 20u);
   EXPECT_EQ(evidence["absorbance"].size(), evidence["wavelengths_nm"].size());
-  EXPECT_LT(evidence["distance"].get<double>(), evidence["distance_limit"].get<double>());
-  EXPECT_LT(evidence["q_residual"].get<double>(), evidence["q_limit"].get<double>());
+  if (evidence["limit"].get<double>() > 0) {
+    // A version 2 model: one statistic of distance and Q against one limit.
+    EXPECT_LT(evidence["statistic"].get<double>(), evidence["limit"].get<double>());
+  } else {
+    EXPECT_LT(evidence["distance"].get<double>(), evidence["distance_limit"].get<double>());
+    EXPECT_LT(evidence["q_residual"].get<double>(), evidence["q_limit"].get<double>());
+  }
   ASSERT_EQ(first.decision.outcome, AllergenOutcome::Submitted) << first.decision.error;
   EXPECT_EQ(handled_[1].decision.outcome, AllergenOutcome::AlreadyPending);
   EXPECT_EQ(handled_[1].decision.task, first.decision.task);
