@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <iostream>
 
 #include "daemon/api/token.hpp"
+#include "daemon/config/exit_codes.hpp"
 
 namespace roboclean::cli {
 namespace {
@@ -107,6 +109,25 @@ Result<ApiResponse> ApiClient::put(const std::string& path, const nlohmann::json
 }
 Result<ApiResponse> ApiClient::del(const std::string& path) {
   return send("DELETE", path, "", true);
+}
+
+// Runs one request; prints the JSON (--json) or hands it to `table`. Returns the exit code.
+int show(Result<ApiResponse> r, bool as_json,
+         const std::function<void(const nlohmann::json&)>& table) {
+  if (!r) {
+    std::cerr << "roboclean: " << r.error().message << "\n";
+    return kExitFailure;
+  }
+  if (r->status >= 400) {
+    std::cerr << describe_failure(*r) << "\n";
+    return kExitFailure;
+  }
+  if (as_json) {
+    std::cout << r->body.dump(2) << "\n";
+  } else {
+    table(r->body);
+  }
+  return kExitOk;
 }
 
 std::string describe_failure(const ApiResponse& r) {

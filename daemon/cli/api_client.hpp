@@ -3,6 +3,7 @@
 // with the bearer token read from --token-file for changes.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -42,6 +43,10 @@ class ApiClient {
 };
 
 // "roboclean: <what the API said>" for a 4xx/5xx, with the status.
+// Prints a reply: the JSON with --json, else what @p table makes of it; an error on stderr.
+// @returns the exit code.
+int show(Result<ApiResponse> r, bool as_json,
+         const std::function<void(const nlohmann::json&)>& table);
 std::string describe_failure(const ApiResponse& r);
 
 }  // namespace roboclean::cli

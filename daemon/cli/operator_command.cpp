@@ -44,24 +44,6 @@ void print_table(const std::vector<std::string>& head,
     line(r);
 }
 
-// Runs one request; prints the JSON (--json) or hands it to `table`. Returns the exit code.
-int show(Result<ApiResponse> r, bool as_json, const std::function<void(const json&)>& table) {
-  if (!r) {
-    std::cerr << "roboclean: " << r.error().message << "\n";
-    return kExitFailure;
-  }
-  if (r->status >= 400) {
-    std::cerr << describe_failure(*r) << "\n";
-    return kExitFailure;
-  }
-  if (as_json) {
-    std::cout << r->body.dump(2) << "\n";
-  } else {
-    table(r->body);
-  }
-  return kExitOk;
-}
-
 void task_table(const json& tasks) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& t : tasks) {

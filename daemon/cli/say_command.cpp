@@ -27,20 +27,12 @@ int say_command(Args& args) {
   nlohmann::json body = {{"phrase", sentence}};
   if (session) body["session"] = *session;
   auto r = api.post("/api/v1/speech", body);
-  if (!r) {
-    std::cerr << "roboclean: " << r.error().message << "\n";
-    return kExitFailure;
-  }
-  if (r->status >= 400) {
-    std::cerr << describe_failure(*r) << "\n";
-    return kExitFailure;
-  }
-  if (as_json) {
-    std::cout << r->body.dump(2) << "\n";
-  } else {
-    std::cout << r->body.value("reply", std::string()) << "\n";
-  }
-  return r->body.value("understood", false) ? kExitOk : kExitFailure;
+  // Not understood is a failure too (for scripts); the reply is printed either way.
+  const bool understood = r && r->status < 400 && r->body.value("understood", false);
+  int code = show(std::move(r), as_json, [](const nlohmann::json& reply) {
+    std::cout << reply.value("reply", std::string()) << "\n";
+  });
+  return code != kExitOk ? code : (understood ? kExitOk : kExitFailure);
 }
 
 }  // namespace roboclean::cli
