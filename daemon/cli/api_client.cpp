@@ -9,7 +9,7 @@
 #include <iostream>
 
 #include "daemon/api/token.hpp"
-#include "daemon/config/exit_codes.hpp"
+#include "daemon/cli/commands.hpp"
 
 namespace roboclean::cli {
 namespace {
