@@ -40,7 +40,7 @@ if(ROBOCLEAN_TSAN)
   if(ROBOCLEAN_SANITIZE)
     message(FATAL_ERROR "ROBOCLEAN_TSAN and ROBOCLEAN_SANITIZE are mutually exclusive")
   endif()
-  add_compile_options(-fsanitize=thread -O1 -g -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=thread -O1 -g1 -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
 

@@ -25,7 +25,7 @@ using namespace roboclean::speech;
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::cerr << "usage: speech_bench MANIFEST [--verbose] [--wake-threshold X] [--grammar-wake C] "
-                 "[--dump]\n";
+                 "[--word-insertion W] [--dump]\n";
     return 2;
   }
   bool verbose = false;
@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
       rs.wake_variants.push_back(argv[++i]);  // e.g. "R OW B AH"
     if (std::strcmp(argv[i], "--wake-threshold") == 0 && i + 1 < argc)
       rs.wake_threshold = std::atof(argv[++i]);
+    if (std::strcmp(argv[i], "--word-insertion") == 0 && i + 1 < argc)
+      rs.word_insertion = std::atof(argv[++i]);
     if (std::strcmp(argv[i], "--grammar-wake") == 0 && i + 1 < argc)
       rs.grammar_wake_confidence = std::atof(argv[++i]);
   }
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
   gi.zones = cfg->zones;
   gi.robots = {1, 2, 3};
   gi.known_word = [&](std::string_view w) { return (*rec)->knows(std::string(w)); };
+  gi.wake = (*rec)->wake_forms();
   if (auto g = (*rec)->set_grammar(make_grammar(gi).jsgf); !g) {
     std::cerr << g.error().message << "\n";
     return 1;
@@ -117,7 +120,7 @@ int main(int argc, char** argv) {
     if (verbose && !right) {
       std::cout << fmt::format(
           "MISS {} [{}] said \"{}\" heard \"{}\" (woke {}, keyword {}, confidence {:.2f}) -> {}\n",
-          file, kind, said, r.text, r.woke, r.woke_by_keyword, r.confidence, describe(heard));
+          file, kind, said, r.raw, r.woke, r.woke_by_keyword, r.confidence, describe(heard));
     }
   }
   std::sort(latency_ms.begin(), latency_ms.end());

@@ -42,9 +42,12 @@ case "${1:-}" in
     install_packages
     # One build, with AddressSanitizer and UndefinedBehaviorSanitizer, optimised (-O2: the
     # numeric tests would crawl at -O0); the benchmarks are compiled too, so they cannot rot.
-    # A unity build (CI time); roboclean_cli opts out (file-local names repeat there).
+    # A unity build with line tables only (-g1: file:line in the sanitizers' reports, a
+    # fraction of full debug info's compile and link time); roboclean_cli opts out of unity
+    # (file-local names repeat there).
     build build-asan -DROBOCLEAN_SANITIZE=ON -DROBOCLEAN_WERROR=ON \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+      -DCMAKE_UNITY_BUILD=ON
     # The waits stretch to match code that runs slower under the sanitizers.
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ROBOCLEAN_TEST_TIMEOUT_SCALE="${ROBOCLEAN_TEST_TIMEOUT_SCALE:-2}" \

@@ -6,6 +6,8 @@ namespace roboclean::service {
 
 speech::VoiceSettings voice_settings(const config::SpeechSettings& s) {
   speech::VoiceSettings v;
+  // The forms "robo clean" is heard as belong to that phrase only.
+  if (s.wake_phrase != v.recognizer.wake) v.recognizer.wake_heard_as.clear();
   v.recognizer.wake = s.wake_phrase;
   v.recognizer.wake_threshold = s.wake_threshold;
   v.confidence_threshold = s.confidence;

@@ -65,7 +65,8 @@ GrammarOutput make_grammar(const GrammarInput& in) {
 
   std::ostringstream g;
   g << "#JSGF V1.0;\ngrammar roboclean;\n";
-  g << "public <utterance> = [robo clean] [please] <command> [please];\n";
+  g << "public <utterance> = [<wake>] [please] <command> [please];\n";
+  g << "<wake> = " << alternatives(in.wake) << ";\n";
   g << "<command> = <clean> | <cancel> | <query> | <control> | <answer>;\n";
   g << "<zone> = [the] "
     << alternatives(zones.empty() ? std::vector<std::string>{"zone one"} : zones) << ";\n";

@@ -15,6 +15,8 @@ namespace roboclean::speech {
 struct GrammarInput {
   std::vector<Zone> zones;
   std::vector<RobotId> robots;
+  /// The wake phrase, and the forms the recogniser may hear it as.
+  std::vector<std::string> wake{"robo clean"};
   /// True for a word the recogniser can say (is in its dictionary); phrases with other words
   /// are left out and listed in GrammarOutput::skipped. Empty: every word is known.
   std::function<bool(std::string_view)> known_word;

@@ -39,9 +39,13 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
   auto impl = std::make_unique<Impl>();
   impl->settings = s;
   std::string threshold = fmt::format("{:g}", s.wake_threshold);
-  impl->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", s.hmm.c_str(), "-dict",
-                             s.dict.c_str(), "-logfn", "/dev/null", "-bestpath", "yes",
-                             "-kws_threshold", threshold.c_str(), nullptr);
+  std::string beam = fmt::format("{:g}", s.beam);
+  std::string word_beam = fmt::format("{:g}", s.word_beam);
+  std::string word_insertion = fmt::format("{:g}", s.word_insertion);
+  impl->config = cmd_ln_init(
+      nullptr, ps_args(), TRUE, "-hmm", s.hmm.c_str(), "-dict", s.dict.c_str(), "-logfn",
+      "/dev/null", "-bestpath", "yes", "-kws_threshold", threshold.c_str(), "-beam", beam.c_str(),
+      "-pbeam", beam.c_str(), "-wbeam", word_beam.c_str(), "-wip", word_insertion.c_str(), nullptr);
   if (!impl->config) return fail(Errc::Invalid, "pocketsphinx: bad settings");
   impl->ps = ps_init(impl->config);
   if (!impl->ps) {
@@ -73,6 +77,13 @@ Result<void> Recognizer::set_grammar(const std::string& jsgf) {
   return {};
 }
 
+std::vector<std::string> Recognizer::wake_forms() const {
+  std::vector<std::string> forms{impl_->settings.wake};
+  forms.insert(forms.end(), impl_->settings.wake_heard_as.begin(),
+               impl_->settings.wake_heard_as.end());
+  return forms;
+}
+
 bool Recognizer::knows(const std::string& word) const {
   char* phones = ps_lookup_word(impl_->ps, word.c_str());
   bool known = phones != nullptr;
@@ -94,12 +105,15 @@ Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
   }
   int32 score = 0;
   r.text = impl_->decode("command", pcm, &r.confidence, &score);
+  r.raw = r.text;
   r.score_per_frame = double(score) / std::max(1.0, double(pcm.size()) / 160.0);
-  const std::string& wake = s.wake;
-  bool said_wake = r.text.starts_with(wake);
-  r.woke = r.woke_by_keyword ||
-           (said_wake && r.text.size() > wake.size() && r.confidence >= s.grammar_wake_confidence);
-  if (said_wake) r.text = r.text.substr(std::min(r.text.size(), wake.size() + 1));
+  size_t wake_size = 0;
+  for (const auto& form : wake_forms()) {
+    if (r.text.starts_with(form + " ")) wake_size = form.size();
+  }
+  bool said_wake = wake_size > 0;
+  r.woke = r.woke_by_keyword || (said_wake && r.confidence >= s.grammar_wake_confidence);
+  if (said_wake) r.text = r.text.substr(wake_size + 1);
   if (!r.woke) r.text.clear();
   return r;
 }

@@ -25,12 +25,24 @@ struct RecognizerSettings {
   /// More pronunciations of the wake phrase's first word ("R OW B AH"), each one more keyword
   /// search; empty by default.
   std::vector<std::string> wake_variants;
+  /// How the decoder may write the wake phrase: espeak's and many speakers' "robo" comes out as
+  /// "robot". The grammar accepts each form, and a path starting with any of them wakes.
+  std::vector<std::string> wake_heard_as{"robot clean"};
+  /// The decoder's beams (-beam and -pbeam; -wbeam). PocketSphinx's defaults (1e-48, 7e-29)
+  /// prune the right path of about a fifth of the corpus' commands: no hypothesis at all.
+  double beam = 1e-80;
+  double word_beam = 1e-60;
+  /// The word insertion factor (-wip; PocketSphinx's default 0.65 is a penalty). Above 1 it
+  /// favours paths of more words: with the penalty, a short path ("no", "pause") plus fillers
+  /// beat the whole command for one utterance in ten.
+  double word_insertion = 15.0;
 };
 
 struct Recognition {
   bool woke = false;             ///< the wake phrase was heard
   bool woke_by_keyword = false;  ///< by the keyword search (else by the grammar, or not)
   std::string text;              ///< the grammar's best path, without the wake phrase; may be empty
+  std::string raw;               ///< the grammar's best path as decoded (for logs)
   double confidence = 0.0;       ///< 0..1, the grammar path's posterior in the lattice
   double score_per_frame = 0.0;  ///< the path's acoustic score per 10 ms frame (log 1.0001)
 };
@@ -44,6 +56,8 @@ class Recognizer {
 
   /// Replaces the command grammar (a JSGF document).
   Result<void> set_grammar(const std::string& jsgf);
+  /// The wake phrase and the forms it may be heard as, for the grammar.
+  std::vector<std::string> wake_forms() const;
   /// True when the dictionary has @p word.
   bool knows(const std::string& word) const;
   /// Decodes one utterance.

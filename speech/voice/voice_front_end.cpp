@@ -130,6 +130,7 @@ void VoiceFrontEnd::handle(Microphone& mic, std::span<const int16_t> utterance) 
   if (!grammar.zones.empty() || !grammar.robots.empty()) {
     Recognizer& r = *mic.recognizer;
     grammar.known_word = [&r](std::string_view w) { return r.knows(std::string(w)); };
+    grammar.wake = r.wake_forms();
     GrammarOutput g = make_grammar(grammar);
     if (auto ok = r.set_grammar(g.jsgf); !ok) {
       log->error("microphone {}: {}", mic.settings.id, ok.error().message);

@@ -24,6 +24,17 @@ TEST(SpeechGrammar, NamesEveryZonePhraseSpelledOut) {
   EXPECT_TRUE(g.skipped.empty());
 }
 
+TEST(SpeechGrammar, TheWakeRuleHasEveryFormOfTheConfiguredPhraseAndNoOther) {
+  GrammarInput in;
+  in.zones = {{1, "Oven hall", {}, {0, 0, 1, 1}}};
+  in.wake = {"hey mop", "hey mob"};
+  GrammarOutput g = make_grammar(in);
+  EXPECT_NE(g.jsgf.find("<wake> = (hey mop | hey mob);"), std::string::npos) << g.jsgf;
+  EXPECT_NE(g.jsgf.find("public <utterance> = [<wake>]"), std::string::npos) << g.jsgf;
+  EXPECT_EQ(g.jsgf.find("robo clean"), std::string::npos) << g.jsgf;
+  EXPECT_TRUE(std::binary_search(g.words.begin(), g.words.end(), "mob"));
+}
+
 TEST(SpeechGrammar, LeavesOutPhrasesWithUnknownWords) {
   GrammarInput in;
   in.zones = {{1, "Oven hall", {"by the zyxxo"}, {0, 0, 1, 1}}};
