@@ -131,6 +131,15 @@ ApiReply Controller::status(const ApiRequest&) {
   for (const auto& [state, n] : task_counts())
     tasks[to_string(state)] = n;
   auto open_alerts = store_.alerts(true, 10'000);
+  json voice = {{"enabled", false}};
+  if (info_.voice) {
+    VoiceCounts v = info_.voice();
+    voice = {{"enabled", true},
+             {"utterances", v.utterances},
+             {"woken", v.woken},
+             {"asked_again", v.asked_again},
+             {"carried_out", v.carried_out}};
+  }
   return ok({{"service", "robocleand"},
              {"version", info_.version},
              {"backend", info_.backend},
@@ -144,7 +153,8 @@ ApiReply Controller::status(const ApiRequest&) {
              {"api", info_.endpoints},
              {"reloads", info_.reloads},
              {"last_reload_error", info_.last_reload_error},
-             {"restart_needed", info_.restart_needed}});
+             {"restart_needed", info_.restart_needed},
+             {"voice", voice}});
 }
 
 ApiReply Controller::auctions(const ApiRequest& r) {
@@ -159,7 +169,9 @@ ApiReply Controller::auctions(const ApiRequest& r) {
 }
 
 ApiReply Controller::metrics(const ApiRequest&) {
-  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size()),
+  std::optional<VoiceCounts> voice;
+  if (info_.voice) voice = info_.voice();
+  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size(), voice),
           "text/plain; version=0.0.4"};
 }
 

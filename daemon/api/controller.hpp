@@ -56,6 +56,7 @@ struct ServiceInfo {
   std::vector<std::string> restart_needed;  // changed settings that wait for a restart
   std::shared_ptr<const FactoryMap> map;    // the factory map, for /map (null: none configured)
   std::function<std::vector<SensorStatus>()> sensors;  // thread-safe; empty: none
+  std::function<VoiceCounts()> voice;                  // thread-safe; empty: no [speech]
   Duration step{1000};         // one estimate step in factory time (deadline risk)
   FloorView* floor = nullptr;  // the simulated floor (on the loop only); null for real robots
 };

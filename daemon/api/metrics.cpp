@@ -86,7 +86,8 @@ void counter(std::string& out, const char* name, const char* help, uint64_t valu
 }  // namespace
 
 std::string Metrics::render(const std::vector<RobotView>& robots,
-                            const std::map<TaskState, int64_t>& tasks, size_t zones) const {
+                            const std::map<TaskState, int64_t>& tasks, size_t zones,
+                            const std::optional<VoiceCounts>& voice) const {
   std::string out;
   header(out, "roboclean_robots", "gauge",
          "Robots by state (offline: the agent does not hear from it; out_of_service: taken out "
@@ -150,6 +151,16 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
   header(out, "roboclean_config_reloads_total", "counter", "Configuration reloads.");
   out += fmt::format("roboclean_config_reloads_total{{result=\"ok\"}} {}\n", reloads_ok_);
   out += fmt::format("roboclean_config_reloads_total{{result=\"failed\"}} {}\n", reloads_failed_);
+  if (voice) {
+    counter(out, "roboclean_voice_utterances_total", "Utterances cut from the microphones.",
+            voice->utterances);
+    counter(out, "roboclean_voice_woken_total", "Utterances that began with the wake phrase.",
+            voice->woken);
+    counter(out, "roboclean_voice_asked_again_total",
+            "Woken utterances too unsure to act on (asked again).", voice->asked_again);
+    counter(out, "roboclean_voice_commands_total", "Heard sentences carried out.",
+            voice->carried_out);
+  }
   header(out, "roboclean_api_requests_total", "counter", "Control API requests.");
   for (const auto& [key, n] : requests_) {
     out += fmt::format("roboclean_api_requests_total{{route=\"{}\",code=\"{}\"}} {}\n", key.first,

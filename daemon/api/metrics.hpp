@@ -6,10 +6,12 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "agents/fleet.hpp"
+#include "daemon/api/service_port.hpp"
 
 namespace roboclean::api {
 
@@ -39,9 +41,11 @@ class Metrics {
   // Open tasks past their deadline, and at risk of missing it (DeadlineWatch).
   void deadlines(int64_t overdue, int64_t at_risk);
 
-  // The whole exposition; the gauges come from the fleet snapshot.
+  // The whole exposition; the gauges come from the fleet snapshot, the voice counters (none
+  // without a voice front end) from the front end.
   std::string render(const std::vector<RobotView>& robots,
-                     const std::map<TaskState, int64_t>& tasks, size_t zones) const;
+                     const std::map<TaskState, int64_t>& tasks, size_t zones,
+                     const std::optional<VoiceCounts>& voice = std::nullopt) const;
 
  private:
   mutable std::mutex mutex_;

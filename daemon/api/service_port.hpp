@@ -45,4 +45,12 @@ struct SensorStatus {
   uint64_t drift_rereferences = 0;  ///< drift checks that asked for new references
 };
 
+/// What the voice front end heard, as /api/v1/status and /metrics show it.
+struct VoiceCounts {
+  uint64_t utterances = 0;   ///< cut from the microphones' audio
+  uint64_t woken = 0;        ///< began with the wake phrase
+  uint64_t asked_again = 0;  ///< too unsure to act: "Sorry, say that again."
+  uint64_t carried_out = 0;  ///< sentences handed to the command language
+};
+
 }  // namespace roboclean::api

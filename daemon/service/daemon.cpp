@@ -221,6 +221,7 @@ Result<void> Daemon::start() {
     if (!voice) return std::unexpected(voice.error());
     voice_ = std::move(*voice);
     voice_->start();
+    info_.voice = [this] { return voice_ ? voice_->counts() : api::VoiceCounts{}; };
   }
 
   uint64_t usec = 0;

@@ -58,6 +58,11 @@ void Voice::on_zones_changed() {
   front_->set_vocabulary(fleet_.zones(), std::move(robots));
 }
 
+api::VoiceCounts Voice::counts() const {
+  speech::VoiceFrontEnd::Counts c = front_->counts();
+  return {c.utterances, c.woken, c.asked_again, c.carried_out};
+}
+
 std::optional<std::string> Voice::say(const std::string& text,
                                       const speech::MicrophoneSettings& mic) {
   api::SpeechSource source;

@@ -27,6 +27,8 @@ class Voice final : public FleetObserver {
   void stop();
 
   void on_zones_changed() override;
+  /// What the microphones heard so far; thread-safe.
+  api::VoiceCounts counts() const;
 
  private:
   Voice(Executor& executor, FleetControl& fleet, api::Controller& controller);

@@ -13,6 +13,7 @@ using namespace roboclean;
 using api::Controller;
 using nlohmann::json;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 class OperatorApi : public ::testing::Test {
@@ -251,6 +252,28 @@ TEST_F(OperatorApi, TheRecordHoldsAFinishedTaskAndAnAcknowledgedAlertAsJsonAndCs
     EXPECT_EQ(r.status, 400) << message;
     EXPECT_THAT(r.body, HasSubstr(message));
   }
+}
+
+TEST_F(OperatorApi, StatusAndMetricsShowTheVoiceCountsOnlyWithAVoice) {
+  json off = f.json_of(f.call(&Controller::status));
+  EXPECT_EQ(off["voice"], json({{"enabled", false}}));
+  EXPECT_THAT(f.call(&Controller::metrics).body, Not(HasSubstr("roboclean_voice_")));
+
+  api::VoiceCounts counts{7, 5, 2, 3};
+  f.info.voice = [&counts] { return counts; };
+  json on = f.json_of(f.call(&Controller::status));
+  EXPECT_EQ(on["voice"], json({{"enabled", true},
+                               {"utterances", 7},
+                               {"woken", 5},
+                               {"asked_again", 2},
+                               {"carried_out", 3}}));
+  counts.carried_out = 4;  // read at each request
+  std::string metrics = f.call(&Controller::metrics).body;
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_utterances_total 7\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_woken_total 5\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_asked_again_total 2\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_commands_total 4\n"));
+  EXPECT_THAT(metrics, HasSubstr("# TYPE roboclean_voice_commands_total counter\n"));
 }
 
 }  // namespace

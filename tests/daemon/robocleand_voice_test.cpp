@@ -95,6 +95,25 @@ TEST(RobocleandVoice, SpokenUrgentTaskIsAllocatedAndTheReplySpoken) {
   ASSERT_GT(wav.size(), 44u + 8000u);  // a header and more than a moment of speech
   EXPECT_EQ(wav.substr(0, 4), "RIFF");
   EXPECT_EQ(wav.substr(8, 4), "WAVE");
+
+  // The counts follow: one utterance heard, woken and carried out, in /status and /metrics.
+  auto status =
+      unix_client(dir / "api.sock")->Get("/api/v1/status", {{"Authorization", "Bearer " + token}});
+  ASSERT_TRUE(status && status->status == 200);
+  json voice = json::parse(status->body)["voice"];
+  EXPECT_EQ(voice["enabled"], true) << voice.dump();
+  EXPECT_GE(voice["utterances"].get<int>(), 1) << voice.dump();
+  EXPECT_GE(voice["woken"].get<int>(), 1) << voice.dump();
+  EXPECT_GE(voice["carried_out"].get<int>(), 1) << voice.dump();
+  auto metrics =
+      unix_client(dir / "api.sock")->Get("/metrics", {{"Authorization", "Bearer " + token}});
+  ASSERT_TRUE(metrics && metrics->status == 200);
+  auto counter = [&](const std::string& name) {
+    size_t at = metrics->body.find("\n" + name + " ");
+    return at == std::string::npos ? -1 : std::stoll(metrics->body.substr(at + name.size() + 2));
+  };
+  EXPECT_GE(counter("roboclean_voice_utterances_total"), 1) << metrics->body;
+  EXPECT_GE(counter("roboclean_voice_commands_total"), 1) << metrics->body;
 }
 
 }  // namespace
