@@ -1,6 +1,9 @@
 // [speech]: the voice front end, and its microphones as [[speech.microphone]] entries.
 #include <fmt/format.h>
+#include <sys/stat.h>
 
+#include <cerrno>
+#include <cstring>
 #include <set>
 
 #include "daemon/config/config_sections.hpp"
@@ -15,13 +18,28 @@ std::optional<std::string> alsa_device(Section& s, std::string_view key, const s
   return std::nullopt;
 }
 
+// Why @p path cannot be a microphone's audio, or nullopt. By stat only: opening a FIFO for
+// reading waits for a writer, and --check-config must not hang.
+std::optional<std::string> audio_file_problem(const std::string& path) {
+  if (path.empty()) return "empty (a file or FIFO of 16 kHz PCM)";
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return fmt::format("{}: {}", path, std::strerror(errno));
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+    return fmt::format("{}: not a regular file or a FIFO", path);
+  }
+  return std::nullopt;
+}
+
 void parse_microphone(Section s, std::set<std::string>& ids, DaemonConfig& c) {
   SpeechMicrophone m;
   m.id = s.string("id").value_or("");
   if (m.id.empty()) s.error("id", "missing (a name for the microphone)");
   if (!m.id.empty() && !ids.insert(m.id).second) s.error("id", "duplicate microphone id");
   if (auto d = s.string("device")) m.device = alsa_device(s, "device", *d).value_or("");
-  if (auto f = s.file_path("file")) m.file = *f;
+  if (auto f = s.file_path("file")) {
+    m.file = *f;
+    if (auto problem = audio_file_problem(*f)) s.error("file", *problem);
+  }
   if (s.has("device") && s.has("file")) {
     s.error("file", "give device or file, not both");
   } else if (!s.has("device") && !s.has("file")) {

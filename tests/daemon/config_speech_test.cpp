@@ -1,6 +1,7 @@
 // [speech] and [[speech.microphone]]: absent means no voice; the values; each mistake located.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "daemon/config/config_load.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -8,6 +9,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using namespace roboclean;
 using namespace roboclean::config;
 
@@ -35,6 +37,7 @@ TEST(SpeechConfig, AbsentMeansNoVoice) {
 
 TEST(SpeechConfig, MicrophonesAndFileReplies) {
   roboclean::testing::TempDir dir;
+  ASSERT_EQ(::mkfifo((dir / "mic.fifo").c_str(), 0600), 0);
   auto c = load_speech(dir, R"(
 [speech]
 confidence = 0.25
@@ -91,6 +94,43 @@ id = "b"
   EXPECT_THAT(m, HasSubstr("speech.microphone[1].zone: no zone 99"));
   EXPECT_THAT(m, HasSubstr("speech.microphone[1].robot: robot 9 is not on the map"));
   EXPECT_THAT(m, HasSubstr("speech.microphone[2].device: missing"));
+}
+
+TEST(SpeechConfig, AMicrophoneFileMustBeThereAndBeAFileOrAFifo) {
+  roboclean::testing::TempDir dir;
+  dir.write("said.raw", std::string(320, '\0'));
+  ::mkdir((dir / "folder").c_str(), 0700);
+  auto c = load_speech(dir, R"([speech]
+[[speech.microphone]]
+id = "gone"
+file = "gone.fifo"
+[[speech.microphone]]
+id = "folder"
+file = "folder"
+[[speech.microphone]]
+id = "raw"
+file = "said.raw"
+)");
+  ASSERT_FALSE(c);
+  const std::string& m = c.error().message;
+  EXPECT_THAT(m, HasSubstr(":9:8: speech.microphone[0].file: " + (dir / "gone.fifo") +
+                           ": No such file or directory"));
+  EXPECT_THAT(m, HasSubstr(":12:8: speech.microphone[1].file: " + (dir / "folder") +
+                           ": not a regular file or a FIFO"));
+  EXPECT_THAT(m, Not(HasSubstr("microphone[2]")));  // a regular file will do
+
+  ASSERT_EQ(::mkfifo((dir / "gone.fifo").c_str(), 0600), 0);  // not opened: it would block
+  ::rmdir((dir / "folder").c_str());
+  dir.write("folder", "");
+  auto fixed = load_speech(dir, R"([speech]
+[[speech.microphone]]
+id = "fifo"
+file = "gone.fifo"
+[[speech.microphone]]
+id = "file"
+file = "folder"
+)");
+  EXPECT_TRUE(fixed) << fixed.error().message;
 }
 
 TEST(SpeechConfig, AVoiceNeedsAMicrophone) {

@@ -2,6 +2,7 @@
 // a running robocleand's microphone FIFO; the daemon hears it, queues and allocates the task and
 // writes the spoken reply (WAV) and its text to the reply files.
 #include <fcntl.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -114,6 +115,18 @@ TEST(RobocleandVoice, SpokenUrgentTaskIsAllocatedAndTheReplySpoken) {
   };
   EXPECT_GE(counter("roboclean_voice_utterances_total"), 1) << metrics->body;
   EXPECT_GE(counter("roboclean_voice_commands_total"), 1) << metrics->body;
+}
+
+TEST(RobocleandVoice, AMissingMicrophoneFifoIsRefusedWithItsPlaceBeforeStarting) {
+  TempDir dir;
+  std::string config = dir.write("roboclean.toml", voice_config(dir));  // no mic.fifo made
+  auto r = run_command(robocleand_binary() + " --config " + config + " --check-config");
+  EXPECT_EQ(r.exit_code, 78) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr(config + ":19:8: speech.microphone[0].file: " +
+                                             (dir / "mic.fifo") + ": No such file or directory"));
+  DaemonProcess daemon(config, dir.path());
+  daemon.start();
+  EXPECT_EQ(daemon.wait(), 78) << daemon.output();
 }
 
 }  // namespace
