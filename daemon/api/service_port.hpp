@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <map>
 #include <string>
-#include <string_view>
 
 #include "agents/fleet.hpp"
 #include "base/result.hpp"
@@ -21,9 +20,6 @@ class TaskIntakePort {
   /// into the hygiene record with the zone as it is now.
   /// @returns Errc::NotFound for an unknown zone, Errc::Io when the store fails.
   virtual Result<TaskRecord> submit(TaskRequest request, const std::string& client = {}) = 0;
-  /// A task for the zone that @p phrase names ("clean next to the coffee roaster").
-  virtual Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority,
-                                    const std::string& client = {}) = 0;
 };
 
 /// One NIR sensor as /api/v1/sensors shows it.

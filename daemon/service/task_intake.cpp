@@ -3,68 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <nlohmann/json.hpp>
 
 #include "daemon/api/json.hpp"
 
 namespace roboclean::service {
-namespace {
-
-std::string normalise(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    unsigned char u = static_cast<unsigned char>(c);
-    if (std::isalnum(u)) {
-      out += char(std::tolower(u));
-    } else if (!out.empty() && out.back() != ' ') {
-      out += ' ';
-    }
-  }
-  while (!out.empty() && out.back() == ' ')
-    out.pop_back();
-  return out;
-}
-
-bool contains_words(const std::string& haystack, const std::string& needle) {
-  if (needle.empty()) return false;
-  std::string h = " " + haystack + " ";
-  return h.find(" " + needle + " ") != std::string::npos;
-}
-
-}  // namespace
-
-const Zone* zone_for_phrase(const std::vector<Zone>& zones, std::string_view phrase) {
-  std::string p = normalise(phrase);
-  if (const Zone* z = find_zone(zones, p)) return z;
-  static constexpr std::string_view kFillers[] = {"please", "clean", "hoover", "vacuum", "sweep",
-                                                  "up",     "the",   "area",   "zone",   "near"};
-  std::string rest = p;
-  for (bool stripped = true; stripped;) {
-    stripped = false;
-    for (auto f : kFillers) {
-      if (rest.starts_with(std::string(f) + " ")) {
-        rest = rest.substr(f.size() + 1);
-        stripped = true;
-      }
-    }
-  }
-  if (const Zone* z = find_zone(zones, rest)) return z;
-  const Zone* best = nullptr;
-  size_t best_len = 0;
-  for (const auto& z : zones) {
-    std::vector<std::string> words{normalise(z.name)};
-    for (const auto& a : z.aliases)
-      words.push_back(normalise(a));
-    for (const auto& w : words) {
-      if (w.size() > best_len && contains_words(p, w)) {
-        best = &z;
-        best_len = w.size();
-      }
-    }
-  }
-  return best;
-}
 
 TaskIntake::TaskIntake(Executor& executor, FleetControl& fleet, store::Store& store,
                        api::Metrics& metrics)
@@ -147,18 +90,6 @@ Result<size_t> TaskIntake::restore() {
     ++restored;
   }
   return restored;
-}
-
-Result<TaskRecord> TaskIntake::speech(std::string_view phrase, Duration deadline, int32_t priority,
-                                      const std::string& client) {
-  auto zones = fleet_.zones();
-  const Zone* zone = zone_for_phrase(zones, phrase);
-  if (zone == nullptr) {
-    return fail(Errc::NotFound, fmt::format("no zone is called anything in \"{}\"", phrase));
-  }
-  return submit(TaskRequest{zone->id, executor_.now() + deadline, priority, TaskOrigin::Speech,
-                            std::nullopt, std::string(phrase)},
-                client);
 }
 
 Result<store::AllergenAlert> TaskIntake::record_alert(const nir::AllergenHit& hit,

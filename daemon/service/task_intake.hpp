@@ -6,7 +6,6 @@
 
 #include <memory>
 #include <string>
-#include <string_view>
 
 #include "agents/fleet.hpp"
 #include "base/executor.hpp"
@@ -29,9 +28,6 @@ class TaskIntake final : public api::TaskIntakePort {
   Result<TaskRecord> submit(TaskRequest request, const std::string& client = {}) override;
   // Announces the stored unfinished tasks again, with their ids; returns how many.
   Result<size_t> restore();
-  // "clean next to the coffee roaster" -> a task for the zone with that alias.
-  Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority,
-                            const std::string& client = {}) override;
   // Stores the alert for a sensor's hit and the task it caused (submitted through submit(), or
   // none); counts it.
   // @p evidence: the spectrum and class limits as JSON ("" for none).
@@ -46,9 +42,5 @@ class TaskIntake final : public api::TaskIntakePort {
   std::shared_ptr<spdlog::logger> log_;
   TaskId last_id_ = 0;
 };
-
-// The zone a phrase names: whole phrase, then without the leading verbs, then the longest
-// name or alias inside it.
-const Zone* zone_for_phrase(const std::vector<Zone>& zones, std::string_view phrase);
 
 }  // namespace roboclean::service

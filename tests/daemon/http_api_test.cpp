@@ -32,9 +32,6 @@ class FakeIntake final : public TaskIntakePort {
     if (throw_next.exchange(false)) throw std::runtime_error("injected \xff failure");
     return fleet_.submit(request);
   }
-  Result<TaskRecord> speech(std::string_view, Duration, int32_t, const std::string& = {}) override {
-    return fail(Errc::Unsupported, "no speech here");
-  }
   std::atomic<bool> throw_next{false};
 
  private:

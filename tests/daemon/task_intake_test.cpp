@@ -1,4 +1,4 @@
-// TaskIntake and the Planner on the real allocator in virtual time: speech phrases, allergen hits
+// TaskIntake and the Planner on the real allocator in virtual time: allergen hits
 // (durable urgent task, stored alert), restoring stored tasks with their ids, and scheduled tasks
 // missed while robocleand was down.
 #include "daemon/service/task_intake.hpp"
@@ -64,23 +64,6 @@ class TaskIntakeTest : public ::testing::Test {
   std::unique_ptr<AllocatorAgent> allocator_;
   std::unique_ptr<TaskIntake> intake_;
 };
-
-TEST_F(TaskIntakeTest, PhrasesFindZonesByAliasOrName) {
-  const auto& z = config_.zones;
-  EXPECT_EQ(zone_for_phrase(z, "clean next to the coffee roaster")->id, 2);
-  EXPECT_EQ(zone_for_phrase(z, "Please hoover the Packing aisle!")->id, 3);
-  EXPECT_EQ(zone_for_phrase(z, "there is flour by the flour silo again")->id, 6);
-  EXPECT_EQ(zone_for_phrase(z, "under the roaster")->id, 5);  // not zone 2's "coffee roaster"
-  EXPECT_EQ(zone_for_phrase(z, "sing me a song"), nullptr);
-  auto t = intake_->speech("clean next to the coffee roaster", 30min, 1);
-  ASSERT_TRUE(t) << t.error().message;
-  EXPECT_EQ(t->task.origin, TaskOrigin::Speech);
-  EXPECT_EQ(t->task.deadline, executor_.now() + 30min);
-  auto stored = store_->task(t->task.id);
-  ASSERT_TRUE(stored && stored->has_value());
-  EXPECT_EQ((*stored)->note, "clean next to the coffee roaster");
-  EXPECT_EQ(intake_->speech("sing me a song", 30min, 1).error().code, Errc::NotFound);
-}
 
 TEST_F(TaskIntakeTest, AnAllergenHitMakesAStoredUrgentTaskAndAStoredAlert) {
   // The daemon's allergen path: AllergenTasks submits through the intake, then the alert is kept.
