@@ -134,7 +134,8 @@ Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
 
 Result<TaskRecord> AllocatorAgent::restore(const TaskRecord& saved) {
   const Task& t = saved.task;
-  auto added = add_record({t.zone, t.deadline, t.priority, t.origin, t.id, saved.note});
+  auto added =
+      add_record({t.zone, t.deadline, t.priority, t.origin, t.id, saved.note, saved.requested});
   if (!added) return std::unexpected(added.error());
   TaskRecord& r = **added;
   r.submitted = saved.submitted;

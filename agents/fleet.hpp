@@ -37,7 +37,7 @@ struct TaskRecord {
   std::optional<TimePoint> finished;
   int32_t auctions = 0;  // how many times it was announced
   std::string note;
-  std::optional<RobotId> requested;  // TaskRequest::robot (not stored: lost on a restart)
+  std::optional<RobotId> requested;  // TaskRequest::robot (stored: it survives a restart)
 };
 
 enum class AgentState : uint8_t { Allocated, Unallocated };

@@ -35,6 +35,7 @@ Result<TaskRecord> TaskIntake::submit(TaskRequest request, const std::string& cl
   pending.task.state = TaskState::Queued;
   pending.submitted = executor_.now();
   pending.note = request.note;
+  pending.requested = request.robot;
   if (auto saved = store_.save_task(pending, executor_.now(), store::Sync::Durable); !saved) {
     log_->error("task {} not stored, so refused: {}", pending.task.id, saved.error().message);
     return fail(saved.error().code, "the task could not be stored: " + saved.error().message);

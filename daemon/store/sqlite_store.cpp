@@ -47,6 +47,8 @@ constexpr std::array<const char*, kSchemaVersion> kMigrations = {
          x0 INTEGER, y0 INTEGER, x1 INTEGER, y1 INTEGER);
        CREATE INDEX tasks_submitted ON tasks(submitted_ms);
        CREATE INDEX alerts_at ON alerts(at_ms);)",
+    // 4: the one robot a task was asked of ("robot 2, clean line 2"); NULL: any robot.
+    R"(ALTER TABLE tasks ADD COLUMN requested INTEGER;)",
 };
 
 constexpr int64_t kEventsKept = 100'000;
@@ -66,7 +68,8 @@ std::optional<TimePoint> opt_tp(const std::optional<int64_t>& v) {
 
 constexpr const char* kTaskColumns =
     "id, zone, deadline_ms, priority, origin, arrival, state, manager, robot, submitted_ms, "
-    "started_ms, finished_ms, auctions, note";
+    "started_ms, finished_ms, auctions, note, requested";
+constexpr int kTaskColumnCount = 15;  // read_task's; what a join adds comes after
 
 TaskRecord read_task(const Statement& s) {
   TaskRecord r;
@@ -84,6 +87,7 @@ TaskRecord read_task(const Statement& s) {
   r.finished = opt_tp(s.optional(11));
   r.auctions = int32_t(s.integer(12));
   r.note = s.text(13);
+  if (auto v = s.optional(14)) r.requested = RobotId(*v);
   return r;
 }
 
@@ -146,7 +150,7 @@ class SqliteStore final : public Store {
     bool changed = !*found || prev.text(0) != to_string(r.task.state) ||
                    prev.optional(1) != (r.robot ? std::optional<int64_t>(*r.robot) : std::nullopt);
     Statement up = db_.prepare(fmt::format(
-        "INSERT OR REPLACE INTO tasks({}) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)", kTaskColumns));
+        "INSERT OR REPLACE INTO tasks({}) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", kTaskColumns));
     up.bind(1, int64_t(r.task.id))
         .bind(2, int64_t(r.task.zone))
         .bind(3, ms(r.task.deadline))
@@ -160,7 +164,8 @@ class SqliteStore final : public Store {
         .bind(11, opt_ms(r.started))
         .bind(12, opt_ms(r.finished))
         .bind(13, int64_t(r.auctions))
-        .bind(14, std::string_view(r.note));
+        .bind(14, std::string_view(r.note))
+        .bind(15, r.requested);
     if (auto ok = up.run(); !ok) return ok;
     if (changed) {
       Statement h =
@@ -424,18 +429,19 @@ class SqliteStore final : public Store {
         "task_requests r ON r.task = t.id WHERE t.submitted_ms >= ? AND t.submitted_ms < ? AND "
         "t.id > ? ORDER BY t.id LIMIT ?",
         "t.id, t.zone, t.deadline_ms, t.priority, t.origin, t.arrival, t.state, t.manager, "
-        "t.robot, t.submitted_ms, t.started_ms, t.finished_ms, t.auctions, t.note"));
+        "t.robot, t.submitted_ms, t.started_ms, t.finished_ms, t.auctions, t.note, t.requested"));
     s.bind(1, ms(w.from)).bind(2, ms(w.to)).bind(3, w.after).bind(4, int64_t(w.limit));
     std::vector<RecordTask> out;
     auto ok = s.each_row([&](Statement& r) {
       RecordTask t{read_task(r), {}};
-      t.request.client = r.text(14);
-      if (!r.is_null(15)) {
+      constexpr int c = kTaskColumnCount;
+      t.request.client = r.text(c);
+      if (!r.is_null(c + 1)) {
         t.request.zone = Zone{t.task.task.zone,
-                              r.text(15),
+                              r.text(c + 1),
                               {},
-                              Rect{int32_t(r.integer(16)), int32_t(r.integer(17)),
-                                   int32_t(r.integer(18)), int32_t(r.integer(19))}};
+                              Rect{int32_t(r.integer(c + 2)), int32_t(r.integer(c + 3)),
+                                   int32_t(r.integer(c + 4)), int32_t(r.integer(c + 5))}};
       }
       out.push_back(std::move(t));
     });

@@ -1,5 +1,6 @@
 // Schema 3: a version-2 database keeps its data; acknowledgement notes, alert evidence and task
-// requesters are stored; the hygiene record reads time windows a page at a time.
+// requesters are stored; the hygiene record reads time windows a page at a time. Schema 4: the
+// robot a task was asked of is stored, and a version-3 database gains it.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -96,7 +97,7 @@ TEST(StoreSchema3, AVersion2DatabaseKeepsItsDataAndGainsNotesEvidenceAndRequeste
   auto db = Database::open(path);
   Statement version = db->prepare("PRAGMA user_version");
   ASSERT_TRUE(*version.step());
-  EXPECT_EQ(version.integer(0), 3);
+  EXPECT_EQ(version.integer(0), kSchemaVersion);
 }
 
 TaskRecord submitted_at(TaskId id, int64_t ms) {
@@ -152,6 +153,78 @@ TEST(StoreSchema3, TheRecordReadsAWindowAPageAtATimeWithRequestersAndEvidence) {
   ASSERT_EQ(listed->size(), 3u);
   EXPECT_TRUE(listed->front().evidence.empty());
   EXPECT_TRUE(listed->front().has_evidence);
+}
+
+TEST(StoreSchema4, TheRequestedRobotIsStoredAndReadBackOrNone) {
+  auto s = make_memory_store();
+  ASSERT_TRUE(s);
+  TaskRecord asked = submitted_at(1, 1000);
+  asked.requested = 2;  // "robot 2, clean line 2"
+  ASSERT_TRUE(s->save_task(asked, ms_at(1000), Sync::Normal));
+  ASSERT_TRUE(s->save_task(submitted_at(2, 2000), ms_at(2000), Sync::Normal));
+  EXPECT_EQ((*s->task(1))->requested, RobotId{2});
+  EXPECT_EQ((*s->task(2))->requested, std::nullopt);
+  TaskFilter open;
+  open.unfinished_only = true;
+  auto tasks = s->tasks(open);
+  ASSERT_TRUE(tasks && tasks->size() == 2u);
+  for (const TaskRecord& t : *tasks)
+    EXPECT_EQ(t.requested, t.task.id == 1 ? std::optional<RobotId>(2) : std::nullopt);
+  // The record's join reads its own columns after the task's.
+  ASSERT_TRUE(s->save_task_request(1, {"127.0.0.1", Zone{2, "Line 2", {}, Rect{1, 2, 3, 4}}}));
+  auto record = s->record_tasks({ms_at(0), ms_at(10'000), 0, 10});
+  ASSERT_TRUE(record && record->size() == 2u);
+  EXPECT_EQ((*record)[0].task.requested, RobotId{2});
+  EXPECT_EQ((*record)[0].request.client, "127.0.0.1");
+  ASSERT_TRUE((*record)[0].request.zone);
+  EXPECT_EQ((*record)[0].request.zone->rect, (Rect{1, 2, 3, 4}));
+}
+
+TEST(StoreSchema4, AVersion3DatabaseKeepsItsTasksAndGainsTheRequestedRobot) {
+  roboclean::testing::TempDir dir;
+  std::string path = dir / "v3.db";
+  {
+    auto db = Database::open(path);
+    ASSERT_TRUE(db);
+    ASSERT_TRUE(db->exec(kVersion2));
+    // Migration 3 verbatim, and an open task as robocleand 3 stored it.
+    ASSERT_TRUE(db->exec(R"(
+      BEGIN;
+      ALTER TABLE alerts ADD COLUMN acknowledged_note TEXT NOT NULL DEFAULT '';
+      ALTER TABLE alerts ADD COLUMN evidence TEXT NOT NULL DEFAULT '';
+      CREATE TABLE task_requests(
+        task INTEGER PRIMARY KEY, client TEXT NOT NULL DEFAULT '', zone_name TEXT,
+        x0 INTEGER, y0 INTEGER, x1 INTEGER, y1 INTEGER);
+      CREATE INDEX tasks_submitted ON tasks(submitted_ms);
+      CREATE INDEX alerts_at ON alerts(at_ms);
+      INSERT INTO tasks VALUES(5, 3, 95000, 0, 'speech', 2, 'queued', NULL, NULL, 4000, NULL,
+                               NULL, 0, 'robot 2 clean line 3');
+      INSERT INTO task_requests VALUES(5, 'mic:roaster', 'Line 3', 1, 2, 3, 4);
+      PRAGMA user_version = 3;
+      COMMIT;)"));
+  }
+  {
+    auto s = open_sqlite_store(path);
+    ASSERT_TRUE(s) << s.error().message;
+    auto old = (*s)->task(5);
+    ASSERT_TRUE(old && old->has_value());
+    EXPECT_EQ((*old)->note, "robot 2 clean line 3");
+    EXPECT_EQ((*old)->requested, std::nullopt);  // not kept before schema 4
+    auto record = (*s)->record_tasks({ms_at(0), ms_at(10'000), 0, 10});
+    ASSERT_TRUE(record && record->size() == 2u);
+    EXPECT_EQ((*record)[1].request.client, "mic:roaster");
+    TaskRecord again = **old;
+    again.requested = 2;
+    ASSERT_TRUE((*s)->save_task(again, ms_at(5000), Sync::Durable));
+  }
+  auto s = open_sqlite_store(path);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ((*(*s)->task(5))->requested, RobotId{2});
+  s->reset();
+  auto db = Database::open(path);
+  Statement version = db->prepare("PRAGMA user_version");
+  ASSERT_TRUE(*version.step());
+  EXPECT_EQ(version.integer(0), 4);
 }
 
 }  // namespace

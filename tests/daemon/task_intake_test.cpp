@@ -100,7 +100,8 @@ TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
   auto b = intake_->submit({3, deadline, 2, TaskOrigin::Schedule, std::nullopt, "b"});
   ASSERT_TRUE(b);
   ASSERT_TRUE(allocator_->cancel(b->task.id));
-  auto c = intake_->submit({4, deadline, 1, TaskOrigin::Operator, std::nullopt, "c"});
+  // Only robot 2 may take c ("robot 2, clean line 4"): that holds after the restart too.
+  auto c = intake_->submit({4, deadline, 1, TaskOrigin::Speech, std::nullopt, "c", RobotId{2}});
   ASSERT_TRUE(c);
   executor_.run_until(executor_.now() + 10s);
   // A "restart": a new allocator on the same store.
@@ -111,6 +112,8 @@ TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
   ASSERT_TRUE(allocator_->task(1));
   EXPECT_FALSE(allocator_->task(b->task.id));
   EXPECT_EQ(allocator_->task(c->task.id)->note, "c");
+  EXPECT_EQ(allocator_->task(c->task.id)->requested, RobotId{2});
+  EXPECT_EQ(allocator_->task(1)->requested, std::nullopt);
   auto next = intake_->submit({2, deadline, 1, TaskOrigin::Operator, std::nullopt, "d"});
   ASSERT_TRUE(next);
   EXPECT_EQ(next->task.id, 4);
