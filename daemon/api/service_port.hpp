@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <map>
 #include <string>
-#include <string_view>
 
 #include "agents/fleet.hpp"
 #include "base/result.hpp"
@@ -21,9 +20,6 @@ class TaskIntakePort {
   /// into the hygiene record with the zone as it is now.
   /// @returns Errc::NotFound for an unknown zone, Errc::Io when the store fails.
   virtual Result<TaskRecord> submit(TaskRequest request, const std::string& client = {}) = 0;
-  /// A task for the zone that @p phrase names ("clean next to the coffee roaster").
-  virtual Result<TaskRecord> speech(std::string_view phrase, Duration deadline, int32_t priority,
-                                    const std::string& client = {}) = 0;
 };
 
 /// One NIR sensor as /api/v1/sensors shows it.
@@ -43,6 +39,14 @@ struct SensorStatus {
   int64_t warm_up_remaining_ms = 0;
   uint64_t white_refused = 0;       ///< white references refused by the white check
   uint64_t drift_rereferences = 0;  ///< drift checks that asked for new references
+};
+
+/// What the voice front end heard, as /api/v1/status and /metrics show it.
+struct VoiceCounts {
+  uint64_t utterances = 0;   ///< cut from the microphones' audio
+  uint64_t woken = 0;        ///< began with the wake phrase
+  uint64_t asked_again = 0;  ///< too unsure to act: "Sorry, say that again."
+  uint64_t carried_out = 0;  ///< sentences handed to the command language
 };
 
 }  // namespace roboclean::api

@@ -1,4 +1,4 @@
-// TaskIntake and the Planner on the real allocator in virtual time: speech phrases, allergen hits
+// TaskIntake and the Planner on the real allocator in virtual time: allergen hits
 // (durable urgent task, stored alert), restoring stored tasks with their ids, and scheduled tasks
 // missed while robocleand was down.
 #include "daemon/service/task_intake.hpp"
@@ -65,23 +65,6 @@ class TaskIntakeTest : public ::testing::Test {
   std::unique_ptr<TaskIntake> intake_;
 };
 
-TEST_F(TaskIntakeTest, PhrasesFindZonesByAliasOrName) {
-  const auto& z = config_.zones;
-  EXPECT_EQ(zone_for_phrase(z, "clean next to the coffee roaster")->id, 2);
-  EXPECT_EQ(zone_for_phrase(z, "Please hoover the Packing aisle!")->id, 3);
-  EXPECT_EQ(zone_for_phrase(z, "there is flour by the flour silo again")->id, 6);
-  EXPECT_EQ(zone_for_phrase(z, "under the roaster")->id, 5);  // not zone 2's "coffee roaster"
-  EXPECT_EQ(zone_for_phrase(z, "sing me a song"), nullptr);
-  auto t = intake_->speech("clean next to the coffee roaster", 30min, 1);
-  ASSERT_TRUE(t) << t.error().message;
-  EXPECT_EQ(t->task.origin, TaskOrigin::Speech);
-  EXPECT_EQ(t->task.deadline, executor_.now() + 30min);
-  auto stored = store_->task(t->task.id);
-  ASSERT_TRUE(stored && stored->has_value());
-  EXPECT_EQ((*stored)->note, "clean next to the coffee roaster");
-  EXPECT_EQ(intake_->speech("sing me a song", 30min, 1).error().code, Errc::NotFound);
-}
-
 TEST_F(TaskIntakeTest, AnAllergenHitMakesAStoredUrgentTaskAndAStoredAlert) {
   // The daemon's allergen path: AllergenTasks submits through the intake, then the alert is kept.
   AllergenTasks tasks(*allocator_, {.priority = 0, .deadline = 15min},
@@ -117,7 +100,8 @@ TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
   auto b = intake_->submit({3, deadline, 2, TaskOrigin::Schedule, std::nullopt, "b"});
   ASSERT_TRUE(b);
   ASSERT_TRUE(allocator_->cancel(b->task.id));
-  auto c = intake_->submit({4, deadline, 1, TaskOrigin::Operator, std::nullopt, "c"});
+  // Only robot 2 may take c ("robot 2, clean line 4"): that holds after the restart too.
+  auto c = intake_->submit({4, deadline, 1, TaskOrigin::Speech, std::nullopt, "c", RobotId{2}});
   ASSERT_TRUE(c);
   executor_.run_until(executor_.now() + 10s);
   // A "restart": a new allocator on the same store.
@@ -128,6 +112,8 @@ TEST_F(TaskIntakeTest, RestoreAnnouncesUnfinishedTasksAgainWithTheirIds) {
   ASSERT_TRUE(allocator_->task(1));
   EXPECT_FALSE(allocator_->task(b->task.id));
   EXPECT_EQ(allocator_->task(c->task.id)->note, "c");
+  EXPECT_EQ(allocator_->task(c->task.id)->requested, RobotId{2});
+  EXPECT_EQ(allocator_->task(1)->requested, std::nullopt);
   auto next = intake_->submit({2, deadline, 1, TaskOrigin::Operator, std::nullopt, "d"});
   ASSERT_TRUE(next);
   EXPECT_EQ(next->task.id, 4);
