@@ -34,8 +34,9 @@ struct RecognizerSettings {
   double word_beam = 1e-60;
   /// The word insertion factor (-wip; PocketSphinx's default 0.65 is a penalty). Above 1 it
   /// favours paths of more words: with the penalty, a short path ("no", "pause") plus fillers
-  /// beat the whole command for one utterance in ten.
-  double word_insertion = 15.0;
+  /// beat the whole command for one utterance in ten. From 5 up, "urgently" starts to come out
+  /// as "and zone three" (speech/README.md has the figures).
+  double word_insertion = 3.0;
 };
 
 struct Recognition {

@@ -21,7 +21,9 @@ using nlohmann::json;
 using namespace roboclean::testing;
 using namespace std::chrono_literals;
 
-std::string voice_config(const TempDir& dir) {
+// A robocleand on the simulator with the given [speech] section (by default: a microphone FIFO
+// and reply files).
+std::string voice_config(const TempDir& dir, const std::string& speech = "") {
   return "config_version = 1\n"
          "[backend.simulator]\nmap = \"" +
          source_path("config/factory.map") +
@@ -33,11 +35,55 @@ std::string voice_config(const TempDir& dir) {
          "[api]\nlisten = [\"127.0.0.1:0\"]\nsocket = \"" +
          (dir / "api.sock") + "\"\n[paths]\nstate_dir = \"" + (dir / "state") +
          "\"\n"
-         "[speech]\nreply_file = \"" +
-         (dir / "reply.wav") + "\"\nreply_text_file = \"" + (dir / "reply.txt") +
-         "\"\n"
-         "[[speech.microphone]]\nid = \"roaster\"\nfile = \"" +
-         (dir / "mic.fifo") + "\"\n";
+         "[speech]\n" +
+         (speech.empty() ? "reply_file = \"" + (dir / "reply.wav") + "\"\nreply_text_file = \"" +
+                               (dir / "reply.txt") +
+                               "\"\n"
+                               "[[speech.microphone]]\nid = \"roaster\"\nfile = \"" +
+                               (dir / "mic.fifo") + "\"\n"
+                         : speech);
+}
+
+// "robo clean, clean next to the coffee roaster urgently" as 16 kHz 16-bit mono PCM, with a
+// little quiet around it as a microphone would hear.
+std::string synthesize_command(const TempDir& dir) {
+  auto synth = run_command("espeak-ng -w " + (dir / "said.wav") +
+                           " 'robo clean, clean next to the coffee roaster urgently' && sox " +
+                           (dir / "said.wav") + " -r 16000 -b 16 -c 1 -e signed -t raw " +
+                           (dir / "said.raw") + " pad 0.3 0.5");
+  EXPECT_EQ(synth.exit_code, 0) << synth.output;
+  std::ifstream in(dir / "said.raw", std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void write_all(int fd, const std::string& bytes) {
+  for (size_t at = 0; at < bytes.size();) {
+    ssize_t n = ::write(fd, bytes.data() + at, bytes.size() - at);
+    ASSERT_GT(n, 0);
+    at += size_t(n);
+  }
+}
+
+std::string api_token(const TempDir& dir) {
+  std::ifstream in(dir / "state/api-token");
+  std::string token;
+  in >> token;
+  return token;
+}
+
+// The spoken tasks, once the first has left the queue.
+json spoken_tasks(const TempDir& dir, const std::string& token) {
+  json tasks = json::array();
+  eventually(
+      [&] {
+        auto r = unix_client(dir / "api.sock")
+                     ->Get("/api/v1/tasks?origin=speech", {{"Authorization", "Bearer " + token}});
+        if (!r || r->status != 200) return false;
+        tasks = json::parse(r->body);
+        return !tasks.empty() && tasks[0]["state"] != "queued";
+      },
+      scaled(10s));
+  return tasks;
 }
 
 std::string read_all(const std::string& path) {
@@ -47,43 +93,22 @@ std::string read_all(const std::string& path) {
 
 TEST(RobocleandVoice, SpokenUrgentTaskIsAllocatedAndTheReplySpoken) {
   TempDir dir;
-  // 16 kHz 16-bit mono, with a little quiet around it as a microphone would hear.
-  auto synth = run_command("espeak-ng -w " + (dir / "said.wav") +
-                           " 'robo clean, clean next to the coffee roaster urgently' && sox " +
-                           (dir / "said.wav") + " -r 16000 -b 16 -c 1 -e signed -t raw " +
-                           (dir / "said.raw") + " pad 0.3 0.5");
-  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  std::string audio = synthesize_command(dir);
+  ASSERT_GT(audio.size(), 16000u);
   ASSERT_EQ(::mkfifo((dir / "mic.fifo").c_str(), 0600), 0);
   DaemonProcess daemon(dir.write("roboclean.toml", voice_config(dir)), dir.path());
   ASSERT_NE(daemon.start_ready(scaled(10s)), "") << daemon.output();
 
-  std::string audio = read_all(dir / "said.raw");
-  ASSERT_GT(audio.size(), 16000u);
   int fd = ::open((dir / "mic.fifo").c_str(), O_WRONLY);
   ASSERT_GE(fd, 0);
-  for (size_t at = 0; at < audio.size();) {
-    ssize_t n = ::write(fd, audio.data() + at, audio.size() - at);
-    ASSERT_GT(n, 0);
-    at += size_t(n);
-  }
+  write_all(fd, audio);
   ::close(fd);
 
-  std::ifstream token_in(dir / "state/api-token");
-  std::string token;
-  token_in >> token;
-  json task;
-  bool allocated = eventually(
-      [&] {
-        auto r = unix_client(dir / "api.sock")
-                     ->Get("/api/v1/tasks?origin=speech", {{"Authorization", "Bearer " + token}});
-        if (!r || r->status != 200) return false;
-        json tasks = json::parse(r->body);
-        if (tasks.size() != 1) return false;
-        task = tasks[0];
-        return task["state"] != "queued";
-      },
-      scaled(10s));
-  ASSERT_TRUE(allocated) << task.dump() << "\n" << daemon.output();
+  std::string token = api_token(dir);
+  json tasks = spoken_tasks(dir, token);
+  ASSERT_EQ(tasks.size(), 1u) << tasks.dump() << "\n" << daemon.output();
+  json task = tasks[0];
+  ASSERT_NE(task["state"], "queued") << task.dump();
   EXPECT_EQ(task["zone"], 2);
   EXPECT_EQ(task["priority"], 0);
   EXPECT_NE(task["state"], "failed");
@@ -115,6 +140,46 @@ TEST(RobocleandVoice, SpokenUrgentTaskIsAllocatedAndTheReplySpoken) {
   };
   EXPECT_GE(counter("roboclean_voice_utterances_total"), 1) << metrics->body;
   EXPECT_GE(counter("roboclean_voice_commands_total"), 1) << metrics->body;
+}
+
+// The same through ALSA, so that the capture and playback code the plant's PC runs is the code
+// under test. libasound's own file plugin stands in for the sound card: capture reads a FIFO
+// (paced by the writer), playback writes a file, both over the null device.
+TEST(RobocleandVoice, AnAlsaMicrophoneAndLoudspeakerCarryTheSameCommand) {
+  TempDir dir;
+  std::string audio = synthesize_command(dir);
+  ASSERT_GT(audio.size(), 16000u);
+  ASSERT_EQ(::mkfifo((dir / "mic.fifo").c_str(), 0600), 0);
+  // Held open for writing from here on: the plugin's open of the FIFO does not wait for a
+  // writer, and its reads wait for data instead of seeing the end of the file.
+  int fd = ::open((dir / "mic.fifo").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  std::string alsa_config =
+      dir.write("asound.conf",
+                "pcm.robomic {\n  type file\n  slave.pcm { type null }\n  file \"/dev/null\"\n"
+                "  infile \"" +
+                    (dir / "mic.fifo") +
+                    "\"\n  format \"raw\"\n}\n"
+                    "pcm.robospeaker {\n  type file\n  slave.pcm { type null }\n  file \"" +
+                    (dir / "played.raw") + "\"\n  format \"raw\"\n}\n");
+  std::string config = dir.write(
+      "roboclean.toml",
+      voice_config(dir,
+                   "reply = \"alsa:robospeaker\"\n[[speech.microphone]]\nid = \"roaster\"\n"
+                   "device = \"alsa:robomic\"\n"));
+  DaemonProcess daemon(config, dir.path(), {{"ALSA_CONFIG_PATH", alsa_config}});
+  ASSERT_NE(daemon.start_ready(scaled(10s)), "") << daemon.output();
+
+  write_all(fd, audio + std::string(32000, '\0'));  // and a second of quiet: the utterance ends
+  json tasks = spoken_tasks(dir, api_token(dir));
+  ASSERT_EQ(tasks.size(), 1u) << tasks.dump() << "\n" << daemon.output();
+  EXPECT_EQ(tasks[0]["zone"], 2);
+  EXPECT_EQ(tasks[0]["priority"], 0);
+  // The reply went to the loudspeaker: more than half a second of 16 kHz 16-bit sound.
+  EXPECT_TRUE(eventually([&] { return read_all(dir / "played.raw").size() > 16000u; }, scaled(5s)))
+      << read_all(dir / "played.raw").size() << " bytes played\n"
+      << daemon.output();
+  ::close(fd);
 }
 
 TEST(RobocleandVoice, AMissingMicrophoneFifoIsRefusedWithItsPlaceBeforeStarting) {
