@@ -109,11 +109,13 @@ Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
   r.score_per_frame = double(score) / std::max(1.0, double(pcm.size()) / 160.0);
   size_t wake_size = 0;
   for (const auto& form : wake_forms()) {
-    if (r.text.starts_with(form + " ")) wake_size = form.size();
+    if (r.text == form || r.text.starts_with(form + " ")) wake_size = form.size();
   }
   bool said_wake = wake_size > 0;
-  r.woke = r.woke_by_keyword || (said_wake && r.confidence >= s.grammar_wake_confidence);
-  if (said_wake) r.text = r.text.substr(wake_size + 1);
+  // The grammar alone wakes only for a command after the wake phrase.
+  r.woke = r.woke_by_keyword ||
+           (said_wake && r.text.size() > wake_size && r.confidence >= s.grammar_wake_confidence);
+  if (said_wake) r.text = r.text.substr(std::min(r.text.size(), wake_size + 1));
   if (!r.woke) r.text.clear();
   return r;
 }
