@@ -13,6 +13,7 @@
 #include "daemon/config/config_load.hpp"
 #include "daemon/service/fleet_recorder.hpp"
 #include "daemon/service/task_intake.hpp"
+#include "daemon/service/voice.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -204,6 +205,19 @@ TEST_F(SpeechExecutorTest, QueriesAreAnsweredFromTheFleet) {
   ASSERT_TRUE(store_->add_alert(a));
   EXPECT_THAT(say("any allergen alerts").reply,
               HasSubstr("1 open allergen alert: peanut flour in Sieve corner"));
+}
+
+// "robot clean" is how the recogniser hears the default wake phrase; another configured phrase
+// must not wake on it.
+TEST(VoiceSettingsTest, TheHeardAsFormsGoWithTheDefaultWakePhraseOnly) {
+  config::SpeechSettings s;
+  speech::VoiceSettings standard = service::voice_settings(s);
+  EXPECT_EQ(standard.recognizer.wake, "robo clean");
+  EXPECT_EQ(standard.recognizer.wake_heard_as, std::vector<std::string>{"robot clean"});
+  s.wake_phrase = "hey mop";
+  speech::VoiceSettings custom = service::voice_settings(s);
+  EXPECT_EQ(custom.recognizer.wake, "hey mop");
+  EXPECT_TRUE(custom.recognizer.wake_heard_as.empty());
 }
 
 }  // namespace
