@@ -115,7 +115,7 @@ struct SpeechSettings {
   bool enabled = false;
   std::string wake_phrase = "robo clean";
   double wake_threshold = 1e-40;         // the keyword search's; lower wakes more eagerly
-  double confidence = 0.0;               // below it the front end asks again
+  double confidence = 0.07;              // below it the front end asks again (speech/README.md)
   std::string voice = "en-us";           // espeak-ng voice of the replies
   std::string reply_device = "default";  // ALSA playback ("alsa:NAME"); empty: "none"
   std::string reply_file;                // or each reply as a WAV file

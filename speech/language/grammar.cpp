@@ -65,7 +65,11 @@ GrammarOutput make_grammar(const GrammarInput& in) {
 
   std::ostringstream g;
   g << "#JSGF V1.0;\ngrammar roboclean;\n";
-  g << "public <utterance> = [<wake>] [please] <command> [please];\n";
+  // <listening> decides whether the wake phrase was said; <woken> reads the command once the
+  // keyword search has heard it (in one search the wake path can lose to "please …" early on).
+  g << "public <listening> = [<wake>] <utterance>;\n";
+  g << "public <woken> = <wake> <utterance>;\n";
+  g << "<utterance> = [please] <command> [please];\n";
   g << "<wake> = " << alternatives(in.wake) << ";\n";
   g << "<command> = <clean> | <cancel> | <query> | <control> | <answer>;\n";
   g << "<zone> = [the] "

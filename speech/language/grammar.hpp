@@ -23,12 +23,12 @@ struct GrammarInput {
 };
 
 struct GrammarOutput {
-  std::string jsgf;                  ///< "#JSGF V1.0; grammar roboclean; public <utterance> = …"
+  std::string jsgf;  ///< "#JSGF V1.0; grammar roboclean;" with public <listening> and <woken>
   std::vector<std::string> skipped;  ///< zone phrases with words the recogniser cannot say
   std::vector<std::string> words;    ///< every word the grammar uses, sorted, unique
 };
 
-/// The grammar: the wake phrase, then one command.
+/// The grammar: the wake phrase (optional in <listening>, required in <woken>), then one command.
 GrammarOutput make_grammar(const GrammarInput& input);
 
 /// A zone phrase as the recogniser says it: lower case, digits as words ("line two").

@@ -2,33 +2,90 @@
 
 #include <fmt/format.h>
 #include <pocketsphinx.h>
+#include <sphinxbase/jsgf.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace roboclean::speech {
+
+namespace {
+
+// The CMU phone set of PocketSphinx's en-us model: one word per phone makes the free phone loop
+// that the confidence measures a path against.
+constexpr const char* kPhones[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH",
+                                   "EH", "ER", "EY", "F",  "G",  "HH", "IH", "IY", "JH", "K",
+                                   "L",  "M",  "N",  "NG", "OW", "OY", "P",  "R",  "S",  "SH",
+                                   "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
+// Acoustic scores are log base 1.0001, shifted right by 10 bits (PocketSphinx's SENSCR_SHIFT):
+// one unit is 1024 * ln(1.0001) nats.
+constexpr double kNatsPerScoreUnit = 1024 * 9.9995e-5;
+
+struct Decode {
+  std::string text;
+  long acoustic = 0;  // the best path's acoustic score
+  int frames = 0;
+};
+
+// jsgf_get_rule() of this version finds no name; the iterator does.
+jsgf_rule_t* find_rule(jsgf_t* doc, const std::string& full_name) {
+  jsgf_rule_t* found = nullptr;
+  for (jsgf_rule_iter_t* it = jsgf_rule_iter(doc); it; it = jsgf_rule_iter_next(it)) {
+    if (!found && full_name == jsgf_rule_name(jsgf_rule_iter_rule(it)))
+      found = jsgf_rule_iter_rule(it);
+  }
+  return found;
+}
+
+}  // namespace
 
 struct Recognizer::Impl {
   cmd_ln_t* config = nullptr;
   ps_decoder_t* ps = nullptr;
   RecognizerSettings settings;
   bool has_grammar = false;
+  bool has_phone_loop = false;
   std::vector<std::string> wake_searches;  // "wake", then one per variant
   ~Impl() {
     if (ps) ps_free(ps);
     if (config) cmd_ln_free_r(config);
   }
-  // One pass of the search @p name over @p pcm; the hypothesis or "".
-  std::string decode(const char* name, std::span<const int16_t> pcm, double* confidence,
-                     int32* path_score = nullptr) {
-    if (ps_set_search(ps, name) < 0) return {};
-    if (ps_start_utt(ps) < 0) return {};
+  // One pass of the search @p name over @p pcm.
+  Decode decode(const char* name, std::span<const int16_t> pcm) {
+    Decode d;
+    if (ps_set_search(ps, name) < 0 || ps_start_utt(ps) < 0) return d;
     ps_process_raw(ps, pcm.data(), pcm.size(), FALSE, TRUE);
     ps_end_utt(ps);
     int32 score = 0;
     const char* hyp = ps_get_hyp(ps, &score);
-    if (path_score) *path_score = score;
-    if (confidence) *confidence = logmath_exp(ps_get_logmath(ps), ps_get_prob(ps));
-    return hyp ? hyp : "";
+    d.text = hyp ? hyp : "";
+    d.frames = ps_get_n_frames(ps);
+    for (ps_seg_t* seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+      int32 acoustic = 0, language = 0, back = 0;
+      ps_seg_prob(seg, &acoustic, &language, &back);
+      d.acoustic += acoustic;
+    }
+    return d;
+  }
+  // The free phone loop: any sequence of phones.
+  bool add_phone_loop() {
+    std::string jsgf = "#JSGF V1.0;\ngrammar phones;\npublic <phones> = (";
+    for (const char* phone : kPhones) {
+      std::string word = std::string("phone_") + phone;
+      if (ps_add_word(ps, word.c_str(), phone, FALSE) < 0) return false;
+      jsgf += (phone == kPhones[0] ? "" : " | ") + word;
+    }
+    jsgf += ")*;\n";
+    return ps_set_jsgf_string(ps, "phones", jsgf.c_str()) >= 0;
+  }
+  // How well @p heard fits the audio against the best phone sequence: the per-frame likelihood
+  // ratio, 0..1 (1: the grammar explains the audio as well as any phones do).
+  double confidence(const Decode& heard, std::span<const int16_t> pcm) {
+    if (!has_phone_loop) return 1.0;
+    Decode free = decode("phones", pcm);
+    if (heard.frames <= 0) return 0.0;
+    double gap = double(heard.acoustic - free.acoustic) / heard.frames;
+    return std::clamp(std::exp(gap * kNatsPerScoreUnit), 0.0, 1.0);
   }
 };
 
@@ -56,6 +113,7 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
     return fail(Errc::Invalid,
                 fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));
   impl->wake_searches.push_back("wake");
+  impl->has_phone_loop = impl->add_phone_loop();
   std::string rest = s.wake.substr(std::min(s.wake.size(), s.wake.find(' ')));
   for (size_t i = 0; i < s.wake_variants.size(); ++i) {
     std::string word = fmt::format("wakevariant{}", i);
@@ -71,8 +129,22 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
 }
 
 Result<void> Recognizer::set_grammar(const std::string& jsgf) {
-  if (ps_set_jsgf_string(impl_->ps, "command", jsgf.c_str()) < 0)
-    return fail(Errc::Invalid, "pocketsphinx: the command grammar was refused");
+  jsgf_t* doc = jsgf_parse_string(jsgf.c_str(), nullptr);
+  if (!doc) return fail(Errc::Invalid, "pocketsphinx: the command grammar does not parse");
+  float32 language_weight = float32(cmd_ln_float_r(impl_->config, "-lw"));
+  bool ok = true;
+  for (const char* rule_name : {"listening", "woken"}) {
+    jsgf_rule_t* rule = find_rule(doc, fmt::format("<{}.{}>", jsgf_grammar_name(doc), rule_name));
+    fsg_model_t* fsg =
+        rule ? jsgf_build_fsg(doc, rule, ps_get_logmath(impl_->ps), language_weight) : nullptr;
+    ok = ok && fsg && ps_set_fsg(impl_->ps, rule_name, fsg) >= 0;
+    if (fsg) fsg_model_free(fsg);
+  }
+  jsgf_grammar_free(doc);
+  if (!ok)
+    return fail(Errc::Invalid,
+                "pocketsphinx: the command grammar (rules <listening> and <woken>) "
+                "was refused");
   impl_->has_grammar = true;
   return {};
 }
@@ -91,10 +163,18 @@ bool Recognizer::knows(const std::string& word) const {
   return known;
 }
 
+size_t Recognizer::wake_prefix(const std::string& text) const {
+  size_t size = 0;
+  for (const auto& form : wake_forms()) {
+    if (text == form || text.starts_with(form + " ")) size = std::max(size, form.size());
+  }
+  return size;
+}
+
 Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
   Recognition r;
   for (const auto& search : impl_->wake_searches) {
-    r.woke_by_keyword = !impl_->decode(search.c_str(), pcm, nullptr).empty();
+    r.woke_by_keyword = !impl_->decode(search.c_str(), pcm).text.empty();
     if (r.woke_by_keyword) break;
   }
   const RecognizerSettings& s = impl_->settings;
@@ -103,20 +183,19 @@ Recognition Recognizer::recognize(std::span<const int16_t> pcm) {
     r.woke = r.woke_by_keyword;
     return r;
   }
-  int32 score = 0;
-  r.text = impl_->decode("command", pcm, &r.confidence, &score);
-  r.raw = r.text;
-  r.score_per_frame = double(score) / std::max(1.0, double(pcm.size()) / 160.0);
-  size_t wake_size = 0;
-  for (const auto& form : wake_forms()) {
-    if (r.text == form || r.text.starts_with(form + " ")) wake_size = form.size();
+  Decode heard = impl_->decode("listening", pcm);
+  size_t wake_size = wake_prefix(heard.text);
+  if (r.woke_by_keyword && wake_size == 0) {
+    heard = impl_->decode("woken", pcm);
+    wake_size = wake_prefix(heard.text);
   }
-  bool said_wake = wake_size > 0;
+  r.raw = heard.text;
   // The grammar alone wakes only for a command after the wake phrase.
-  r.woke = r.woke_by_keyword ||
-           (said_wake && r.text.size() > wake_size && r.confidence >= s.grammar_wake_confidence);
-  if (said_wake) r.text = r.text.substr(std::min(r.text.size(), wake_size + 1));
-  if (!r.woke) r.text.clear();
+  bool grammar_woke = wake_size > 0 && heard.text.size() > wake_size;
+  if (r.woke_by_keyword || grammar_woke) r.confidence = impl_->confidence(heard, pcm);
+  r.woke = r.woke_by_keyword || (grammar_woke && r.confidence >= s.grammar_wake_confidence);
+  if (r.woke)
+    r.text = heard.text.substr(wake_size ? std::min(heard.text.size(), wake_size + 1) : 0);
   return r;
 }
 

@@ -1,5 +1,6 @@
 // PocketSphinx (Debian 12: 0.8+5prealpha) on one utterance of 16 kHz 16-bit mono PCM: a keyword
-// search for the wake phrase, then the command grammar (JSGF) with a confidence.
+// search for the wake phrase, then the command grammar (JSGF), then a confidence from a free
+// phone loop over the same audio.
 #pragma once
 
 #include <cstdint>
@@ -19,8 +20,8 @@ struct RecognizerSettings {
   double wake_threshold = 1e-40;  ///< the keyword search's -kws_threshold (lower: more eager)
   /// Also woken when the command grammar's best path starts with the wake phrase with at least
   /// this confidence (the keyword search misses some voices); above 1: the keyword search only.
-  /// On by default: on the benchmark corpus it takes intent accuracy from 45 % to 60 % and
-  /// wakes for no factory talk (speech/README.md).
+  /// On by default: on the benchmark corpus it takes intent accuracy from 45 % to 60 %
+  /// (speech/README.md).
   double grammar_wake_confidence = 0.0;
   /// More pronunciations of the wake phrase's first word ("R OW B AH"), each one more keyword
   /// search; empty by default.
@@ -44,8 +45,9 @@ struct Recognition {
   bool woke_by_keyword = false;  ///< by the keyword search (else by the grammar, or not)
   std::string text;              ///< the grammar's best path, without the wake phrase; may be empty
   std::string raw;               ///< the grammar's best path as decoded (for logs)
-  double confidence = 0.0;       ///< 0..1, the grammar path's posterior in the lattice
-  double score_per_frame = 0.0;  ///< the path's acoustic score per 10 ms frame (log 1.0001)
+  /// 0..1: how well the path explains the audio next to the best free phone sequence (their
+  /// acoustic likelihood ratio per 10 ms frame); 0 when nothing woke.
+  double confidence = 0.0;
 };
 
 class Recognizer {
@@ -59,6 +61,8 @@ class Recognizer {
   Result<void> set_grammar(const std::string& jsgf);
   /// The wake phrase and the forms it may be heard as, for the grammar.
   std::vector<std::string> wake_forms() const;
+  /// The length of the wake phrase form @p text starts with; 0 for none.
+  size_t wake_prefix(const std::string& text) const;
   /// True when the dictionary has @p word.
   bool knows(const std::string& word) const;
   /// Decodes one utterance.

@@ -2,7 +2,7 @@
 # The speech benchmark's corpus: commands of the language (bundled zones) and factory talk,
 # synthesized with espeak-ng in several voices and speeds as 16 kHz 16-bit mono PCM, each also
 # mixed with factory noise (sox) at 10 dB SNR. Writes DIR/manifest.tsv:
-#   file <TAB> kind (command|other) <TAB> noisy (0|1) <TAB> the sentence said
+#   file <TAB> kind (command|other) <TAB> noisy (0|1) <TAB> the sentence said <TAB> voice/speed
 # Usage: tools/speech/make_corpus.sh DIR     (then: build/bench/speech_bench DIR/manifest.tsv)
 set -euo pipefail
 out=${1:?usage: make_corpus.sh DIR}
@@ -53,7 +53,8 @@ say() {  # kind text voice speed
   # 0.3 s of silence either side, as a microphone hears it.
   sox "$out/tmp.wav" -r 16000 -b 16 -c 1 -e signed "$wav" pad 0.3 0.3
   sox "$wav" -t raw "$out/clean/$name.raw"
-  printf '%s\t%s\t0\t%s\n' "clean/$name.raw" "$kind" "$said" >>"$out/manifest.tsv"
+  printf '%s\t%s\t0\t%s\t%s/%s\n' "clean/$name.raw" "$kind" "$said" "$voice" "$speed" \
+    >>"$out/manifest.tsv"
   # 10 dB SNR: noise RMS = speech RMS / 10^(10/20).
   local s_rms n_rms dur gain
   s_rms=$(sox "$wav" -n stat 2>&1 | awk '/RMS +amplitude/ {print $3}')
@@ -62,7 +63,8 @@ say() {  # kind text voice speed
   gain=$(awk -v s="$s_rms" -v n="$n_rms" 'BEGIN {printf "%.6f", s / (n * 3.16228)}')
   sox -m "$wav" -v "$gain" "$noise" -t raw -r 16000 -b 16 -c 1 -e signed \
     "$out/noisy/$name.raw" trim 0 "$dur"
-  printf '%s\t%s\t1\t%s\n' "noisy/$name.raw" "$kind" "$said" >>"$out/manifest.tsv"
+  printf '%s\t%s\t1\t%s\t%s/%s\n' "noisy/$name.raw" "$kind" "$said" "$voice" "$speed" \
+    >>"$out/manifest.tsv"
   rm -f "$wav"
 }
 i=0
