@@ -66,10 +66,11 @@ GrammarOutput make_grammar(const GrammarInput& in) {
   std::ostringstream g;
   g << "#JSGF V1.0;\ngrammar roboclean;\n";
   // <listening> decides whether the wake phrase was said; <woken> reads the command once the
-  // keyword search has heard it (in one search the wake path can lose to "please …" early on).
-  g << "public <listening> = [<wake>] <utterance>;\n";
-  g << "public <woken> = <wake> <utterance>;\n";
-  g << "<utterance> = [please] <command> [please];\n";
+  // keyword search has heard it (in one search the wake path can lose to another early on). A
+  // "please" before the command only after the wake phrase: on its own it sounds like "clean"
+  // and took the place of "robo clean, clean …" for British voices (speech/README.md).
+  g << "public <listening> = [<wake> [please]] <command> [please];\n";
+  g << "public <woken> = <wake> [please] <command> [please];\n";
   g << "<wake> = " << alternatives(in.wake) << ";\n";
   g << "<command> = <clean> | <cancel> | <query> | <control> | <answer>;\n";
   g << "<zone> = [the] "

@@ -30,8 +30,11 @@ TEST(SpeechGrammar, TheWakeRuleHasEveryFormOfTheConfiguredPhraseAndNoOther) {
   in.wake = {"hey mop", "hey mob"};
   GrammarOutput g = make_grammar(in);
   EXPECT_NE(g.jsgf.find("<wake> = (hey mop | hey mob);"), std::string::npos) << g.jsgf;
-  EXPECT_NE(g.jsgf.find("public <listening> = [<wake>] <utterance>;"), std::string::npos) << g.jsgf;
-  EXPECT_NE(g.jsgf.find("public <woken> = <wake> <utterance>;"), std::string::npos) << g.jsgf;
+  EXPECT_NE(g.jsgf.find("public <listening> = [<wake> [please]] <command> [please];"),
+            std::string::npos)
+      << g.jsgf;
+  EXPECT_NE(g.jsgf.find("public <woken> = <wake> [please] <command> [please];"), std::string::npos)
+      << g.jsgf;
   EXPECT_EQ(g.jsgf.find("robo clean"), std::string::npos) << g.jsgf;
   EXPECT_TRUE(std::binary_search(g.words.begin(), g.words.end(), "mob"));
 }
