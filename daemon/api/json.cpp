@@ -63,6 +63,7 @@ json to_json(const TaskRecord& r) {
           {"state", to_string(r.task.state)},
           {"manager", opt(r.manager)},
           {"robot", opt(r.robot)},
+          {"requested_robot", opt(r.requested)},
           {"submitted", format_time(r.submitted)},
           {"started", opt_time(r.started)},
           {"finished", opt_time(r.finished)},

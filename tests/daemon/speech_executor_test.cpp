@@ -10,6 +10,7 @@
 #include "agents/in_process_bus.hpp"
 #include "base/virtual_executor.hpp"
 #include "daemon/api/controller.hpp"
+#include "daemon/api/json.hpp"
 #include "daemon/config/config_load.hpp"
 #include "daemon/service/fleet_recorder.hpp"
 #include "daemon/service/task_intake.hpp"
@@ -141,7 +142,11 @@ TEST_F(SpeechExecutorTest, ANamedRobotGetsTheTask) {
     auto t = allocator_->task(id);
     ASSERT_TRUE(t);
     EXPECT_EQ(t->robot, r) << "task " << id;
+    EXPECT_EQ(api::to_json(*t)["requested_robot"], r);
   }
+  auto anyone = say("clean line 2");
+  ASSERT_EQ(anyone.tasks.size(), 1u) << anyone.reply;
+  EXPECT_TRUE(api::to_json(anyone.tasks[0])["requested_robot"].is_null());
 }
 
 TEST_F(SpeechExecutorTest, RobotCommandsGoThroughThePort) {
