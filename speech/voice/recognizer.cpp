@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 namespace roboclean::speech {
 
@@ -76,7 +77,24 @@ struct Recognizer::Impl {
       jsgf += (phone == kPhones[0] ? "" : " | ") + word;
     }
     jsgf += ")*;\n";
-    return ps_set_jsgf_string(ps, "phones", jsgf.c_str()) >= 0;
+    return set_searches(jsgf, {"phones"});
+  }
+  // One search per public rule of @p jsgf, named as the rule. (ps_set_jsgf_string() of this
+  // version leaks the grammar it builds: LeakSanitizer finds it.)
+  bool set_searches(const std::string& jsgf, std::initializer_list<const char*> rule_names) {
+    jsgf_t* doc = jsgf_parse_string(jsgf.c_str(), nullptr);
+    if (!doc) return false;
+    float32 language_weight = float32(cmd_ln_float_r(config, "-lw"));
+    bool ok = true;
+    for (const char* rule_name : rule_names) {
+      jsgf_rule_t* rule = find_rule(doc, fmt::format("<{}.{}>", jsgf_grammar_name(doc), rule_name));
+      fsg_model_t* fsg =
+          rule ? jsgf_build_fsg(doc, rule, ps_get_logmath(ps), language_weight) : nullptr;
+      ok = ok && fsg && ps_set_fsg(ps, rule_name, fsg) >= 0;
+      if (fsg) fsg_model_free(fsg);
+    }
+    jsgf_grammar_free(doc);
+    return ok;
   }
   // How well @p heard fits the audio against the best phone sequence: the per-frame likelihood
   // ratio, 0..1 (1: the grammar explains the audio as well as any phones do).
@@ -129,19 +147,7 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
 }
 
 Result<void> Recognizer::set_grammar(const std::string& jsgf) {
-  jsgf_t* doc = jsgf_parse_string(jsgf.c_str(), nullptr);
-  if (!doc) return fail(Errc::Invalid, "pocketsphinx: the command grammar does not parse");
-  float32 language_weight = float32(cmd_ln_float_r(impl_->config, "-lw"));
-  bool ok = true;
-  for (const char* rule_name : {"listening", "woken"}) {
-    jsgf_rule_t* rule = find_rule(doc, fmt::format("<{}.{}>", jsgf_grammar_name(doc), rule_name));
-    fsg_model_t* fsg =
-        rule ? jsgf_build_fsg(doc, rule, ps_get_logmath(impl_->ps), language_weight) : nullptr;
-    ok = ok && fsg && ps_set_fsg(impl_->ps, rule_name, fsg) >= 0;
-    if (fsg) fsg_model_free(fsg);
-  }
-  jsgf_grammar_free(doc);
-  if (!ok)
+  if (!impl_->set_searches(jsgf, {"listening", "woken"}))
     return fail(Errc::Invalid,
                 "pocketsphinx: the command grammar (rules <listening> and <woken>) "
                 "was refused");
