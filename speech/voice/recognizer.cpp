@@ -100,9 +100,9 @@ struct Recognizer::Impl {
   // ratio, 0..1 (1: the grammar explains the audio as well as any phones do).
   double confidence(const Decode& heard, std::span<const int16_t> pcm) {
     if (!has_phone_loop) return 1.0;
-    Decode free = decode("phones", pcm);
+    Decode any_phones = decode("phones", pcm);
     if (heard.frames <= 0) return 0.0;
-    double gap = double(heard.acoustic - free.acoustic) / heard.frames;
+    double gap = double(heard.acoustic - any_phones.acoustic) / heard.frames;
     return std::clamp(std::exp(gap * kNatsPerScoreUnit), 0.0, 1.0);
   }
 };

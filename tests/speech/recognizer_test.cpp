@@ -20,8 +20,8 @@ using namespace roboclean::speech;
 using roboclean::testing::run_command;
 using roboclean::testing::TempDir;
 
-// 16 kHz 16-bit mono PCM of @p sox_input ("-n synth …" or a WAV espeak-ng writes), padded with
-// quiet as a microphone hears it.
+// 16 kHz 16-bit mono PCM of the WAV that the command @p make_wav writes to in.wav (espeak-ng or
+// sox), padded with quiet as a microphone hears it.
 std::vector<int16_t> pcm_of(const TempDir& dir, const std::string& make_wav) {
   auto made =
       run_command(make_wav + " && sox " + (dir / "in.wav") +
