@@ -45,7 +45,6 @@ struct Recognizer::Impl {
   ps_decoder_t* ps = nullptr;
   RecognizerSettings settings;
   bool has_grammar = false;
-  bool has_phone_loop = false;
   std::vector<std::string> wake_searches;  // "wake", then one per variant
   ~Impl() {
     if (ps) ps_free(ps);
@@ -99,9 +98,8 @@ struct Recognizer::Impl {
   // How well @p heard fits the audio against the best phone sequence: the per-frame likelihood
   // ratio, 0..1 (1: the grammar explains the audio as well as any phones do).
   double confidence(const Decode& heard, std::span<const int16_t> pcm) {
-    if (!has_phone_loop) return 1.0;
-    Decode any_phones = decode("phones", pcm);
     if (heard.frames <= 0) return 0.0;
+    Decode any_phones = decode("phones", pcm);
     double gap = double(heard.acoustic - any_phones.acoustic) / heard.frames;
     return std::clamp(std::exp(gap * kNatsPerScoreUnit), 0.0, 1.0);
   }
@@ -131,7 +129,10 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
     return fail(Errc::Invalid,
                 fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));
   impl->wake_searches.push_back("wake");
-  impl->has_phone_loop = impl->add_phone_loop();
+  if (!impl->add_phone_loop())
+    return fail(Errc::Invalid, fmt::format("pocketsphinx: the model {} lacks the CMU phones the "
+                                           "confidence is measured with",
+                                           s.hmm));
   std::string rest = s.wake.substr(std::min(s.wake.size(), s.wake.find(' ')));
   for (size_t i = 0; i < s.wake_variants.size(); ++i) {
     std::string word = fmt::format("wakevariant{}", i);
