@@ -20,7 +20,8 @@ struct Rect {
   int32_t y1 = 0;
   friend bool operator==(const Rect&, const Rect&) = default;
 
-  int64_t area() const { return x1 > x0 && y1 > y0 ? int64_t{x1 - x0} * int64_t{y1 - y0} : 0; }
+  // Widened before subtracting: x1 - x0 of two int32 coordinates can overflow.
+  int64_t area() const { return x1 > x0 && y1 > y0 ? (int64_t{x1} - x0) * (int64_t{y1} - y0) : 0; }
   bool contains(Cell c) const { return c.x >= x0 && c.x < x1 && c.y >= y0 && c.y < y1; }
 };
 

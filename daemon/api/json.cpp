@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "agents/factory_map.hpp"
+
 namespace roboclean::api {
 
 using nlohmann::json;
@@ -171,8 +173,9 @@ Result<Zone> zone_from_json(const json& body) {
   for (const auto& v : *rect) {
     // Checked as int64 first: get<int32_t>() would silently wrap 2^40 into some other cell.
     if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > INT32_MAX) ||
-        v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX) {
-      return fail(Errc::Invalid, "rect: must be four integers");
+        v.get<int64_t>() < 0 || v.get<int64_t>() > kMaxMapSide) {
+      return fail(Errc::Invalid,
+                  fmt::format("rect: must be four integers, each 0..{}", kMaxMapSide));
     }
   }
   z.rect = Rect{(*rect)[0].get<int32_t>(), (*rect)[1].get<int32_t>(), (*rect)[2].get<int32_t>(),

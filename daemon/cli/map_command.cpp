@@ -2,6 +2,7 @@
 // roboclean map estimate FILE --robot I --zone X Y X1 Y1 [--json]
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -82,6 +83,11 @@ int estimate(Args& args) {
   if (rect_words) {
     for (size_t k = 0; k < 4; ++k)
       rect[k] = to_integer(args, "--zone", (*rect_words)[k]).value_or(0);
+    // Checked before narrowing: 2^32 + 1 would otherwise become cell 1.
+    if (std::any_of(std::begin(rect), std::end(rect),
+                    [](long long v) { return v < 0 || v > kMaxMapSide; })) {
+      args.error(fmt::format("--zone: coordinates are 0..{}", kMaxMapSide));
+    }
   }
   args.finish();
   if (!args.ok()) return usage_error(args, kUsage);

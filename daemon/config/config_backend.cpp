@@ -57,20 +57,14 @@ void parse_spills(Section& sim, DaemonConfig& c) {
     if (spill.material.empty()) s.error("material", "missing (e.g. \"peanut_flour\")");
     if (auto v = s.number("units", 0.001, 1e6)) spill.units = *v;
     const toml::node* rect = s.node("rect");
-    const toml::array* r = rect != nullptr ? rect->as_array() : nullptr;
     if (rect == nullptr) {
       s.error("rect", "missing (rect = [X, Y, X1, Y1])");
-    } else if (r == nullptr || r->size() != 4 ||
-               !std::all_of(r->begin(), r->end(), [](const auto& n) { return n.is_integer(); })) {
-      s.error_at(*rect, "rect", "must be four integers [X, Y, X1, Y1]");
+    } else if (auto r = rect_value(*rect); !r) {
+      s.error_at(*rect, "rect", r.error());
     } else {
-      auto at = [&](size_t k) { return int32_t(*(*r)[k].value<int64_t>()); };
-      spill.rect = Rect{at(0), at(1), at(2), at(3)};
+      spill.rect = *r;
       const Grid* grid = c.factory_map ? &c.factory_map->grid : nullptr;
-      if (spill.rect.area() == 0) {
-        s.error_at(*rect, "rect", "empty: X1 must exceed X and Y1 must exceed Y");
-      } else if (grid && (spill.rect.x0 < 0 || spill.rect.y0 < 0 || spill.rect.x1 > grid->width() ||
-                          spill.rect.y1 > grid->height())) {
+      if (grid && (spill.rect.x1 > grid->width() || spill.rect.y1 > grid->height())) {
         s.error_at(*rect, "rect",
                    fmt::format("outside the {}x{} map", grid->width(), grid->height()));
       }

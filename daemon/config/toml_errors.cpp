@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "agents/factory_map.hpp"
+
 namespace roboclean::config {
 
 void ErrorList::add(const toml::source_region& where, std::string_view key,
@@ -58,6 +60,26 @@ std::optional<int64_t> read_int(const toml::table& t, std::string_view key, std:
   if (node->is_integer()) return *node->value<int64_t>();
   errors.add(*node, key_path(path, key), "must be an integer");
   return std::nullopt;
+}
+
+std::expected<Rect, std::string> rect_value(const toml::node& node) {
+  const toml::array* r = node.as_array();
+  if (r == nullptr || r->size() != 4 ||
+      !std::all_of(r->begin(), r->end(), [](const toml::node& n) { return n.is_integer(); })) {
+    return std::unexpected("must be four integers [X, Y, X1, Y1]");
+  }
+  int32_t v[4];
+  for (size_t k = 0; k < 4; ++k) {
+    int64_t x = *(*r)[k].value<int64_t>();
+    if (x < 0 || x > kMaxMapSide) {
+      return std::unexpected(
+          fmt::format("{} is out of range: coordinates are 0..{}", x, kMaxMapSide));
+    }
+    v[k] = int32_t(x);
+  }
+  Rect rect{v[0], v[1], v[2], v[3]};
+  if (rect.area() == 0) return std::unexpected("empty: X1 must exceed X and Y1 must exceed Y");
+  return rect;
 }
 
 std::optional<std::string> read_string(const toml::table& t, std::string_view key,

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "agents/geometry.hpp"
 #include "base/result.hpp"
 
 namespace roboclean::config {
@@ -42,6 +43,10 @@ std::optional<int64_t> read_int(const toml::table& t, std::string_view key, std:
 std::optional<std::string> read_string(const toml::table& t, std::string_view key,
                                        std::string_view path, ErrorList& errors,
                                        bool required = true);
+
+// Reads rect = [X, Y, X1, Y1]: four integers, each 0..kMaxMapSide (no map is larger, and a wider
+// value would wrap into some other cell), with X1 > X and Y1 > Y. On failure, the reason.
+std::expected<Rect, std::string> rect_value(const toml::node& node);
 
 // Parses a TOML document; a syntax error reads "file:line:column: reason".
 Result<toml::table> parse_toml(std::string_view text, const std::string& source);

@@ -57,26 +57,19 @@ std::vector<Zone> parse_zones(const toml::table& root, const Grid* grid, ErrorLi
         }
       }
     }
-    const toml::node* rect = t->get("rect");
-    const toml::array* r = rect != nullptr ? rect->as_array() : nullptr;
-    if (rect == nullptr) {
+    if (const toml::node* rect = t->get("rect"); rect == nullptr) {
       errors.add(*t, path + ".rect", "missing (rect = [X, Y, X1, Y1] is required)");
       ok = false;
-    } else if (r == nullptr || r->size() != 4 ||
-               !std::all_of(r->begin(), r->end(), [](const auto& n) { return n.is_integer(); })) {
-      errors.add(*rect, path + ".rect", "must be four integers [X, Y, X1, Y1]");
+    } else if (auto r = rect_value(*rect); !r) {
+      errors.add(*rect, path + ".rect", r.error());
       ok = false;
     } else {
-      auto at = [&](size_t k) { return int32_t(*(*r)[k].value<int64_t>()); };
-      zone.rect = Rect{at(0), at(1), at(2), at(3)};
+      zone.rect = *r;
       if (grid != nullptr) {
         if (auto valid = validate_zone(zone, *grid); !valid) {
           errors.add(*rect, path + ".rect", valid.error().message);
           ok = false;
         }
-      } else if (zone.rect.area() == 0) {
-        errors.add(*rect, path + ".rect", "zone is empty: X1 must exceed X and Y1 must exceed Y");
-        ok = false;
       }
     }
     if (ok) zones.push_back(std::move(zone));

@@ -136,13 +136,14 @@ void parse_faults(const toml::table& root, const Scenario& s, ErrorList& errors,
       if (auto v = c->value<double>()) f.charge = *v;
     }
     if (ok && f.kind == FaultKind::Dirt) {
-      const toml::array* r = t->get("rect") ? t->get("rect")->as_array() : nullptr;
-      if (r == nullptr || r->size() != 4) {
+      if (const toml::node* rect = t->get("rect"); rect == nullptr) {
         errors.add(*t, path + ".rect", "dirt needs rect = [X, Y, X1, Y1]");
         ok = false;
+      } else if (auto r = config::rect_value(*rect); !r) {
+        errors.add(*rect, path + ".rect", r.error());
+        ok = false;
       } else {
-        f.area = Rect{int32_t((*r)[0].value_or(0)), int32_t((*r)[1].value_or(0)),
-                      int32_t((*r)[2].value_or(0)), int32_t((*r)[3].value_or(0))};
+        f.area = *r;
       }
       f.material = config::read_string(*t, "material", path, errors, false).value_or("dust");
     }

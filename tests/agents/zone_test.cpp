@@ -10,6 +10,8 @@ namespace {
 TEST(Zone, HalfOpenArea) {
   EXPECT_EQ((Rect{13, 11, 45, 19}).area(), 256);
   EXPECT_EQ((Rect{3, 3, 3, 9}).area(), 0);
+  // The width of two far int32 coordinates does not fit int32 (a fuzzer found it).
+  EXPECT_EQ((Rect{-2'000'000'000, 0, 2'000'000'000, 1}).area(), 4'000'000'000);
   EXPECT_TRUE((Rect{0, 0, 2, 2}).contains({1, 1}));
   EXPECT_FALSE((Rect{0, 0, 2, 2}).contains({2, 1}));
 }

@@ -59,6 +59,10 @@ TEST(CliMap, UsageErrorsExitTwo) {
       run("map estimate " + config("factory.map") + " --robot 9 --zone 0 0 2 2");
   EXPECT_EQ(bad_robot.exit_code, 1);
   EXPECT_THAT(bad_robot.output, HasSubstr("robots 1..3"));
+  CommandResult wrapping =
+      run("map estimate " + config("factory.map") + " --robot 1 --zone 4294967296 0 4294967298 2");
+  EXPECT_EQ(wrapping.exit_code, 2);
+  EXPECT_THAT(wrapping.output, HasSubstr("--zone: coordinates are 0..10000"));
 }
 
 }  // namespace

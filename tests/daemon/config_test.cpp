@@ -163,6 +163,20 @@ level = "loud"
   EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 6) << m;
 }
 
+TEST(Config, SpillRectBeyondAnyMapIsRejectedNotWrapped) {
+  roboclean::testing::TempDir dir;
+  std::string main = dir.write("roboclean.toml", minimal() + R"(
+[[backend.simulator.spills]]
+material = "peanut_flour"
+rect = [4294967304, 15, 4294967309, 17]
+)");
+  auto c = load_config(options(dir, main));
+  ASSERT_FALSE(c);
+  EXPECT_THAT(c.error().message,
+              HasSubstr(main + ":9:8: backend.simulator.spills[0].rect: 4294967304 is out of "
+                               "range: coordinates are 0..10000"));
+}
+
 TEST(Config, SyntaxErrorsInDropInsAreReported) {
   roboclean::testing::TempDir dir;
   std::string main = dir.write("roboclean.toml", minimal());

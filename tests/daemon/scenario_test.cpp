@@ -60,13 +60,15 @@ TEST(Scenario, ErrorsNameFileLineColumnAndKey) {
                       << "strategy = \"fastest\"\n"
                       << "[[zones]]\nid = 1\nrect = [0, 0, 4, 4]\n"
                       << "[[tasks]]\nid = 1\nzone = 7\ndeadline = \"25:99\"\n"
-                      << "[[faults]]\nat = 5\nkind = \"meteor\"\n";
+                      << "[[faults]]\nat = 5\nkind = \"meteor\"\n"
+                      << "[[faults]]\nat = 6\nkind = \"dirt\"\nrect = [\"a\", 0, 2, 2]\n";
   auto s = load_scenario(path);
   ASSERT_FALSE(s);
   EXPECT_THAT(s.error().message, HasSubstr(path + ":2:12: strategy: unknown bid strategy"));
   EXPECT_THAT(s.error().message, HasSubstr(path + ":8:8: tasks[0].zone: no zone with id 7"));
   EXPECT_THAT(s.error().message, HasSubstr(":9:12: tasks[0].deadline: must be a time of day"));
   EXPECT_THAT(s.error().message, HasSubstr(":12:8: faults[0].kind: must be one of"));
+  EXPECT_THAT(s.error().message, HasSubstr(":16:8: faults[1].rect: must be four integers"));
 }
 
 TEST(Scenario, CliPrintsJsonWithTheDocumentedKeys) {

@@ -44,6 +44,23 @@ TEST(ZonesFile, ReportsEveryErrorWithLineColumnAndKey) {
   EXPECT_THAT(m, HasSubstr(path + ":6:6: zones[1].id: must be an integer"));
 }
 
+TEST(ZonesFile, CoordinatesBeyondAnyMapAreRejectedNotWrapped) {
+  // 2^32 would become 0 if narrowed to int32: the zone would silently move to another place.
+  std::string path = write("z4.toml",
+                           "[[zones]]\n"
+                           "id = 1\n"
+                           "rect = [4294967296, 0, 4294967298, 2]\n"
+                           "[[zones]]\n"
+                           "id = 2\n"
+                           "rect = [-2000000000, 0, 2000000000, 1]\n");
+  auto zones = load_zones_file(path, nullptr);
+  ASSERT_FALSE(zones);
+  const std::string& m = zones.error().message;
+  EXPECT_THAT(m, HasSubstr(path + ":3:8: zones[0].rect: 4294967296 is out of range: coordinates "
+                                  "are 0..10000"));
+  EXPECT_THAT(m, HasSubstr(path + ":6:8: zones[1].rect: -2000000000 is out of range"));
+}
+
 TEST(ZonesFile, ChecksZonesAgainstTheMap) {
   auto map = parse_factory_map("3 2 1 0\nBEE\nEEE\n", "t");
   std::string path = write("z2.toml", "[[zones]]\nid = 1\nrect = [0, 0, 9, 9]\n");

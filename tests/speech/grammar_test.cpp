@@ -49,6 +49,18 @@ TEST(SpeechGrammar, LeavesOutPhrasesWithUnknownWords) {
   EXPECT_NE(g.jsgf.find("oven hall"), std::string::npos);
 }
 
+TEST(SpeechGrammar, AZoneAliasCannotWriteGrammarSyntax) {
+  // Aliases come from the config and the API; JSGF's own characters must not reach the grammar.
+  GrammarInput in;
+  in.zones = {{1, "Oven hall", {"x); public <evil> = (<wake>* | \"\\ {tag} /9/ [y"}, {0, 0, 1, 1}}};
+  GrammarOutput g = make_grammar(in);
+  size_t at = g.jsgf.find("<zone> = [the] (");
+  ASSERT_NE(at, std::string::npos) << g.jsgf;
+  std::string rule = g.jsgf.substr(at, g.jsgf.find('\n', at) - at);
+  EXPECT_EQ(rule, "<zone> = [the] (oven hall | x public evil wake tag nine y | zone one);");
+  EXPECT_EQ(g.jsgf.find("<evil>"), std::string::npos);
+}
+
 TEST(SpeechGrammar, SpokenFormsParseBackToTheSameZone) {
   ParseContext c;
   c.zones = {{2, "Line 2", {}, {0, 0, 1, 1}}, {21, "Bay 21", {}, {0, 0, 1, 1}}};
