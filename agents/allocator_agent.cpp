@@ -65,6 +65,9 @@ void AllocatorAgent::discover() {
             }
           }
         }
+        if (auto out = kept_out_of_service_.extract(id)) {
+          agents_.at(id)->command(RobotCommand::OutOfService, out.mapped(), [](Result<void>) {});
+        }
         agents_.at(id)->activate();
       }
       if (!robots->empty()) schedule_pump();  // tasks queued while there was nobody to ask
@@ -506,6 +509,12 @@ void AllocatorAgent::command_robot(RobotId robot, RobotCommand command, const st
     return;
   }
   a->command(command, actor, std::move(done));
+}
+
+void AllocatorAgent::keep_out_of_service(RobotId robot, const std::string& actor) {
+  if (RobotAgent* a = agent(robot))
+    return a->command(RobotCommand::OutOfService, actor, [](auto) {});
+  kept_out_of_service_[robot] = actor;
 }
 
 std::vector<Zone> AllocatorAgent::zones() const {

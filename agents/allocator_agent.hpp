@@ -66,6 +66,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Result<void> remove_zone(ZoneId id) override;
   void command_robot(RobotId robot, RobotCommand command, const std::string& actor,
                      std::function<void(Result<void>)> done) override;
+  void keep_out_of_service(RobotId robot, const std::string& actor) override;
   std::vector<AuctionRecord> recent_auctions(size_t limit) const override;
   void add_observer(FleetObserver* observer) override;
   void remove_observer(FleetObserver* observer) override;
@@ -131,6 +132,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Executor::TimerId discover_timer_ = 0;
   // Restored tasks that wait for their robot's agent (robots are discovered after a restart).
   std::map<RobotId, std::vector<TaskId>> awaiting_robot_;
+  std::map<RobotId, std::string> kept_out_of_service_;  // by whom, for robots not yet discovered
   Executor::TimerId adoption_timer_ = 0;
   Executor::TimerId parked_timer_ = 0;
   std::unordered_map<TaskId, int32_t> handbacks_;

@@ -133,6 +133,9 @@ class FleetControl {
   /// unknown fails with Errc::NotFound at once). @p actor is who asked, for the record.
   virtual void command_robot(RobotId robot, RobotCommand command, const std::string& actor,
                              std::function<void(Result<void>)> done) = 0;
+  /// Takes @p robot out of service as soon as its agent exists (at once when it does): the marks
+  /// an operator left before a restart, for robots that are discovered only after it.
+  virtual void keep_out_of_service(RobotId robot, const std::string& actor) = 0;
   /// The most recent auctions, newest last.
   virtual std::vector<AuctionRecord> recent_auctions(size_t limit) const = 0;
   virtual void add_observer(FleetObserver* observer) = 0;

@@ -9,6 +9,18 @@
 
 namespace roboclean {
 
+std::string format_utc(TimePoint t, bool with_milliseconds) {
+  using namespace std::chrono;
+  const sys_days day = floor<days>(t);
+  const year_month_day date{day};
+  const hh_mm_ss time{t - day};
+  std::string out = fmt::format("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}", int(date.year()),
+                                unsigned(date.month()), unsigned(date.day()), time.hours().count(),
+                                time.minutes().count(), time.seconds().count());
+  if (with_milliseconds) out += fmt::format(".{:03}", time.subseconds().count());
+  return out + "Z";
+}
+
 std::string format_clock(TimePoint t) {
   auto since_midnight = t - std::chrono::floor<std::chrono::days>(t);
   auto minutes = std::chrono::duration_cast<std::chrono::minutes>(since_midnight).count();

@@ -16,6 +16,11 @@ using Duration = std::chrono::milliseconds;
 using TimePoint = std::chrono::sys_time<Duration>;
 using SteadyTime = std::chrono::time_point<std::chrono::steady_clock, Duration>;
 
+// UTC as "2026-12-17T06:30:00.000Z" (ISO 8601), or without the milliseconds. Any TimePoint of
+// the years 0000..9999 prints right; the calendar is computed in days, as fmt's chrono formatting
+// would first convert to nanoseconds, which overflows after 2262.
+std::string format_utc(TimePoint t, bool with_milliseconds = true);
+
 // Time of day as "HH:MM", or "HH:MM:SS" when the seconds are not zero.
 std::string format_clock(TimePoint t);
 

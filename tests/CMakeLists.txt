@@ -48,7 +48,7 @@ function(roboclean_test name)
 endfunction()
 
 roboclean_test(base_test
-  SOURCES base/virtual_executor_test.cpp base/real_executor_test.cpp
+  SOURCES base/virtual_executor_test.cpp base/real_executor_test.cpp base/time_test.cpp
   DEPS roboclean_base)
 
 roboclean_test(agents_core_test

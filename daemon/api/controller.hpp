@@ -111,6 +111,7 @@ class Controller {
   // Logs an operator's robot command with who gave it, keeps it in the event log, announces it.
   void record_command(RobotId robot, RobotCommand command, const std::string& actor,
                       const Result<void>& result);
+  void keep_service_state(RobotId robot, RobotCommand command, const std::string& actor);
   // Puts @p zone into the fleet and the store (controller_zones.cpp); 201 or 200 on success.
   ApiReply store_zone(const Zone& zone, int status);
   std::map<TaskState, int64_t> task_counts();

@@ -84,7 +84,22 @@ void Controller::record_command(RobotId robot, RobotCommand command, const std::
                       result ? "done" : quote_bytes(result.error().message));
   if (auto stored = store_.append_event(clock_.now(), "robot_command", text); !stored)
     logger("api")->error("event log: {}", stored.error().message);
+  if (result) keep_service_state(robot, command, actor);
   if (hub_ != nullptr) hub_->publish("robot_command", text);
+}
+
+// Out of service is kept in the store, so that robocleand puts the robot out again at start.
+void Controller::keep_service_state(RobotId robot, RobotCommand command, const std::string& actor) {
+  Result<void> kept;
+  if (command == RobotCommand::OutOfService) {
+    kept = store_.mark_out_of_service({robot, actor, clock_.now()});
+  } else if (command == RobotCommand::ReturnToService) {
+    kept = store_.clear_out_of_service(robot);
+  }
+  if (!kept) {
+    logger("api")->error("robot {}: {} is not kept for the next start: {}", robot,
+                         to_string(command), kept.error().message);
+  }
 }
 
 Result<void> FleetRobotControl::command(int64_t robot, std::string_view name,

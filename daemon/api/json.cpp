@@ -1,6 +1,5 @@
 #include "daemon/api/json.hpp"
 
-#include <fmt/chrono.h>
 #include <fmt/format.h>
 
 #include <chrono>
@@ -14,9 +13,7 @@ namespace roboclean::api {
 using nlohmann::json;
 
 std::string format_time(TimePoint t) {
-  auto secs = std::chrono::floor<std::chrono::seconds>(t);
-  auto ms = (t - secs).count();
-  return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:03}Z", secs, ms);
+  return format_utc(t);
 }
 
 std::optional<TimePoint> parse_time(std::string_view text) {

@@ -7,6 +7,7 @@
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -177,6 +178,9 @@ Result<void> Daemon::start() {
   intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
   if (auto ok = intake_->init(); !ok) return ok;
   metered_->start();
+  // Before the robots and the tasks come back: a robot taken out of service must not win one.
+  auto kept_out = keep_robots_out_of_service();
+  if (!kept_out) return std::unexpected(kept_out.error());
   fleet_.start();
   auto restored = intake_->restore();
   if (!restored) return std::unexpected(restored.error());
@@ -232,16 +236,34 @@ Result<void> Daemon::start() {
   executor_.schedule_after(heartbeat_period_, [this] { heartbeat(); });
   log_->info(
       "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored, {} missed "
-      "scheduled tasks made; API {}; {} microphones; {} log",
-      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored, caught_up,
+      "scheduled tasks made, {} robots kept out of service; API {}; {} microphones; {} log",
+      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored, caught_up, *kept_out,
       fmt::join(info_.endpoints, ", "), config_.speech.microphones.size(),
       logging_to_journal() ? "journal" : "stderr");
-  recorder_->record(
-      "started",
-      {{"restored", *restored}, {"schedule_caught_up", caught_up}, {"api", info_.endpoints}});
+  recorder_->record("started", {{"restored", *restored},
+                                {"schedule_caught_up", caught_up},
+                                {"kept_out_of_service", *kept_out},
+                                {"api", info_.endpoints}});
   notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
                      fmt::join(info_.endpoints, " ")));
   return {};
+}
+
+// An operator took these robots out of service (a stop for repair, a wet-clean): a restart must
+// not put them back to work. Only return_to_service does. Robots are discovered after the start,
+// so the fleet applies each mark as the robot's agent is made.
+Result<size_t> Daemon::keep_robots_out_of_service() {
+  auto marks = store_->out_of_service();
+  if (!marks) return std::unexpected(marks.error());
+  for (const auto& m : *marks) {
+    std::string since = api::format_time(m.since);
+    fleet_.control->keep_out_of_service(m.robot, fmt::format("{} (kept since {})", m.by, since));
+    log_->info(
+        "robot {} stays out of service, as {} set it at {}; return_to_service puts it back "
+        "to work",
+        m.robot, m.by, since);
+  }
+  return marks->size();
 }
 
 void Daemon::prune_store() {

@@ -42,6 +42,7 @@ class Daemon {
   void shutdown();
   void heartbeat();
   void prune_store();  // finished tasks past the retention; then again a day later
+  Result<size_t> keep_robots_out_of_service();
   void record_alert(const service::HandledHit& hit);
   std::string status_line() const;
   void notify(const std::string& message) const;

@@ -49,6 +49,9 @@ constexpr std::array<const char*, kSchemaVersion> kMigrations = {
        CREATE INDEX alerts_at ON alerts(at_ms);)",
     // 4: the one robot a task was asked of ("robot 2, clean line 2"); NULL: any robot.
     R"(ALTER TABLE tasks ADD COLUMN requested INTEGER;)",
+    // 5: the robots taken out of service, so that a restart does not put them back to work.
+    R"(CREATE TABLE out_of_service(
+         robot INTEGER PRIMARY KEY, by TEXT NOT NULL, since_ms INTEGER NOT NULL);)",
 };
 
 constexpr int64_t kEventsKept = 100'000;
@@ -282,6 +285,32 @@ class SqliteStore final : public Store {
   Result<bool> acknowledge_alert(int64_t id, TimePoint at, const std::string& by,
                                  const std::string& note) override {
     return durably([&] { return acknowledge_now(id, at, by, note); });
+  }
+
+  Result<void> mark_out_of_service(const OutOfServiceMark& m) override {
+    return durably([&] {
+      Statement s =
+          db_.prepare("INSERT OR REPLACE INTO out_of_service(robot, by, since_ms) VALUES(?,?,?)");
+      s.bind(1, int64_t(m.robot)).bind(2, std::string_view(m.by)).bind(3, ms(m.since));
+      return s.run();
+    });
+  }
+  Result<void> clear_out_of_service(RobotId robot) override {
+    return durably([&] {
+      Statement s = db_.prepare("DELETE FROM out_of_service WHERE robot = ?");
+      s.bind(1, int64_t(robot));
+      return s.run();
+    });
+  }
+  Result<std::vector<OutOfServiceMark>> out_of_service() override {
+    Statement s = db_.prepare("SELECT robot, by, since_ms FROM out_of_service ORDER BY robot");
+    std::vector<OutOfServiceMark> out;
+    for (;;) {
+      auto row = s.step();
+      if (!row) return std::unexpected(row.error());
+      if (!*row) return out;
+      out.push_back({RobotId(s.integer(0)), s.text(1), at_ms(s.integer(2))});
+    }
   }
 
   Result<void> put_zone_now(const Zone& z) {

@@ -61,6 +61,14 @@ struct StoredEvent {
   std::string data;  // JSON
 };
 
+// A robot an operator took out of service, kept until one returns it (across restarts too).
+struct OutOfServiceMark {
+  RobotId robot = 0;
+  std::string by;  // who took it out, as the command's record names them
+  TimePoint since{};
+  friend bool operator==(const OutOfServiceMark&, const OutOfServiceMark&) = default;
+};
+
 struct TaskFilter {
   std::optional<TaskState> state;
   std::optional<ZoneId> zone;
@@ -132,6 +140,12 @@ class Store {
   /// Alerts raised in [from, to) with an id above `after`, in id order, with their evidence.
   virtual Result<std::vector<AllergenAlert>> record_alerts(const RecordWindow& window) = 0;
 
+  /// Marks a robot out of service (Durable; replaces an earlier mark), or clears its mark.
+  virtual Result<void> mark_out_of_service(const OutOfServiceMark& mark) = 0;
+  virtual Result<void> clear_out_of_service(RobotId robot) = 0;
+  /// The robots marked out of service, in robot order.
+  virtual Result<std::vector<OutOfServiceMark>> out_of_service() = 0;
+
   virtual Result<void> append_event(TimePoint at, std::string_view kind, std::string_view data) = 0;
   /// Events with an id above @p after_id, oldest first.
   virtual Result<std::vector<StoredEvent>> events(int64_t after_id, size_t limit) = 0;
@@ -154,6 +168,6 @@ Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
 /// A Store that forgets everything at exit, for tests.
 std::unique_ptr<Store> make_memory_store();
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 }  // namespace roboclean::store

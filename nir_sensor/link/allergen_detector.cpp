@@ -1,7 +1,6 @@
 #include "nir_sensor/link/allergen_detector.hpp"
 
 #include <fcntl.h>
-#include <fmt/chrono.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -30,7 +29,7 @@ std::optional<AllergenHit> AllergenDetector::add(const ScanClassification& scan)
 
 std::string to_json_line(const AllergenHit& hit) {
   nlohmann::json j;
-  j["time"] = fmt::format("{:%Y-%m-%dT%H:%M:%S}Z", hit.time);
+  j["time"] = format_utc(hit.time, false);
   j["sensor"] = hit.sensor;
   j["robot"] = hit.robot ? nlohmann::json(*hit.robot) : nlohmann::json(nullptr);
   j["zone"] = hit.zone ? nlohmann::json(*hit.zone) : nlohmann::json(nullptr);

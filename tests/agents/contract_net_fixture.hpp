@@ -150,8 +150,8 @@ class ContractNet : public ::testing::Test {
 
   // robocleand killed and started again: the agents vanish without a word to the robots (which
   // go on with what they do); the new allocator gets the unfinished tasks as the store kept them
-  // and, after `down` seconds, starts.
-  void crash_and_restart(int down = 0) {
+  // and, after `down` seconds and `before_start`, starts.
+  void crash_and_restart(int down = 0, const std::function<void()>& before_start = {}) {
     std::vector<TaskRecord> saved;
     for (const TaskRecord& r : allocator_->tasks()) {
       if (!is_final(r.task.state)) saved.push_back(r);
@@ -161,6 +161,7 @@ class ContractNet : public ::testing::Test {
     make_allocator();
     for (const TaskRecord& r : saved)
       ASSERT_TRUE(allocator_->restore(r));
+    if (before_start) before_start();
     allocator_->start();
     ex_.run_for(seconds(0));
   }

@@ -71,6 +71,7 @@ class FakeFleet final : public FleetControl {
                      std::function<void(Result<void>)> done) override {
     done(fail(Errc::Unsupported, "fake"));
   }
+  void keep_out_of_service(RobotId, const std::string&) override {}
   std::vector<AuctionRecord> recent_auctions(size_t) const override { return {}; }
   void add_observer(FleetObserver* o) override { observers.push_back(o); }
   void remove_observer(FleetObserver* o) override { std::erase(observers, o); }

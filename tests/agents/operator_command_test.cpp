@@ -77,6 +77,27 @@ TEST_F(OperatorCommands, OutOfServiceHandsItsTasksToAnotherRobotUntilReturned) {
   EXPECT_EQ(record(next).robot, r);
 }
 
+TEST_F(OperatorCommands, OutOfServiceKeptFromBeforeARestartHoldsFromTheRobotsDiscovery) {
+  build();
+  allocator_->keep_out_of_service(1, "maintenance (kept)");  // a known robot: at once
+  EXPECT_FALSE(view(1).in_service);
+  ASSERT_TRUE(command(1, RobotCommand::ReturnToService));
+  RobotId r = until_running(submit(3));
+  ASSERT_TRUE(command(r, RobotCommand::OutOfService));
+  // The store's mark is given before the robots are discovered again.
+  crash_and_restart(0, [&] { allocator_->keep_out_of_service(r, "maintenance (kept)"); });
+  EXPECT_FALSE(view(r).in_service);
+  TaskId t = submit(3);
+  TaskId u = submit(1);
+  run_checked(3000);
+  expect_all_done_once();
+  EXPECT_NE(record(t).robot, r);
+  EXPECT_NE(record(u).robot, r);
+  EXPECT_FALSE(view(r).in_service);
+  ASSERT_TRUE(command(r, RobotCommand::ReturnToService));
+  EXPECT_TRUE(view(r).in_service);
+}
+
 TEST_F(OperatorCommands, StopEndsTheRunAndHoldsTheRobotUntilItIsSentHome) {
   build();
   TaskId t = submit(3);

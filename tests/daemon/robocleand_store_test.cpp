@@ -1,6 +1,6 @@
 // The real robocleand and its database: a corrupt file stops it with its own exit code (65, which
 // the unit does not restart on) and a message naming the file and what to do; finished tasks past
-// the retention are pruned at start.
+// the retention are pruned at start; a robot taken out of service stays out across a restart.
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include "daemon/store/store.hpp"
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/sim_serve.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
@@ -125,6 +126,53 @@ TEST(RobocleandStore, FinishedTasksPastTheRetentionArePrunedAtStart) {
                                         " finished tasks pruned from the store (retention 1d)"));
   again.kill(SIGTERM);
   EXPECT_EQ(again.wait(), 0) << again.output();
+}
+
+json robot_view(const std::string& socket, int robot) {
+  auto r = unix_client(socket)->Get("/api/v1/robots/" + std::to_string(robot));
+  return r && r->status == 200 ? json::parse(r->body) : json();
+}
+
+TEST(RobocleandStore, ARobotTakenOutOfServiceStaysOutAcrossARestart) {
+  TempDir dir;
+  std::string config = dir.write("roboclean.toml", config_text(dir));
+  std::string socket = dir / "api.sock";
+  auto command = [&](const char* name) {
+    std::string token = whole_file(dir / "state/api-token");
+    while (!token.empty() && token.back() == '\n')
+      token.pop_back();
+    auto r = unix_client(socket)->Post(
+        "/api/v1/robots/2/commands", {{"Authorization", "Bearer " + token}},
+        json{{"command", name}, {"by", "maintenance"}}.dump(), "application/json");
+    if (r && r->status != 200) ADD_FAILURE() << name << ": " << r->body;
+    return r ? r->status : -1;
+  };
+  {
+    DaemonProcess daemon(config, dir.path());
+    ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+    ASSERT_EQ(command("out_of_service"), 200) << daemon.output();
+    EXPECT_EQ(robot_view(socket, 2)["in_service"], false);
+    daemon.kill(SIGTERM);
+    EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+  }
+  {
+    DaemonProcess daemon(config, dir.path());
+    ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+    EXPECT_THAT(daemon.output(), HasSubstr("robot 2 stays out of service, as maintenance ("));
+    EXPECT_THAT(daemon.output(), HasSubstr("1 robots kept out of service"));
+    EXPECT_EQ(robot_view(socket, 2)["in_service"], false);
+    EXPECT_EQ(robot_view(socket, 1)["in_service"], true);
+    ASSERT_EQ(command("return_to_service"), 200) << daemon.output();
+    EXPECT_EQ(robot_view(socket, 2)["in_service"], true);
+    daemon.kill(SIGTERM);
+    EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+  }
+  DaemonProcess daemon(config, dir.path());
+  ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+  EXPECT_THAT(daemon.output(), HasSubstr("0 robots kept out of service"));
+  EXPECT_EQ(robot_view(socket, 2)["in_service"], true);
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
 }
 
 }  // namespace

@@ -224,7 +224,7 @@ TEST(StoreSchema4, AVersion3DatabaseKeepsItsTasksAndGainsTheRequestedRobot) {
   auto db = Database::open(path);
   Statement version = db->prepare("PRAGMA user_version");
   ASSERT_TRUE(*version.step());
-  EXPECT_EQ(version.integer(0), 4);
+  EXPECT_EQ(version.integer(0), kSchemaVersion);
 }
 
 }  // namespace

@@ -182,6 +182,28 @@ TEST(SqliteStore, ZonesAlertsAndEvents) {
   EXPECT_EQ(s->events(events->front().id, 10)->size(), 1u);
 }
 
+TEST(SqliteStore, OutOfServiceMarksSurviveReopeningUntilCleared) {
+  roboclean::testing::TempDir dir;
+  std::string path = dir / "state.db";
+  {
+    auto s = open_sqlite_store(path);
+    ASSERT_TRUE(s) << s.error().message;
+    ASSERT_TRUE((*s)->mark_out_of_service({3, "shift lead (127.0.0.1)", at(10)}));
+    ASSERT_TRUE((*s)->mark_out_of_service({1, "maintenance (cli)", at(20)}));
+    ASSERT_TRUE((*s)->mark_out_of_service({3, "night shift (cli)", at(30)}));  // replaces
+  }
+  auto s = open_sqlite_store(path);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(*(*s)->out_of_service(), (std::vector<OutOfServiceMark>{
+                                         {1, "maintenance (cli)", at(20)},
+                                         {3, "night shift (cli)", at(30)},
+                                     }));
+  ASSERT_TRUE((*s)->clear_out_of_service(1));
+  ASSERT_TRUE((*s)->clear_out_of_service(2));  // not marked: nothing to clear
+  EXPECT_EQ(*(*s)->out_of_service(),
+            (std::vector<OutOfServiceMark>{{3, "night shift (cli)", at(30)}}));
+}
+
 TEST(SqliteStore, ReportsAnUnwritablePath) {
   auto s = open_sqlite_store("/nonexistent-dir/state.db");
   ASSERT_FALSE(s);
