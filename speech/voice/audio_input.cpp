@@ -22,7 +22,14 @@ class AlsaInput final : public AudioInput {
     // At most 100 ms at a time, so the loop can notice a stop.
     size_t frames = std::min<size_t>(out.size(), kSampleRate / 10);
     snd_pcm_sframes_t n = snd_pcm_readi(pcm_, out.data(), frames);
-    if (n < 0) n = snd_pcm_recover(pcm_, int(n), 1);  // an overrun: drop and go on
+    if (n < 0) {
+      // An overrun (the daemon was slow to read): what was lost is lost; read on. Not 0 samples:
+      // that means silence to the caller, which would cut the utterance in two.
+      if (int r = snd_pcm_recover(pcm_, int(n), 1); r < 0)
+        n = r;
+      else
+        n = snd_pcm_readi(pcm_, out.data(), frames);
+    }
     if (n < 0) return fail(Errc::Io, fmt::format("alsa:{}: {}", device_, snd_strerror(int(n))));
     return size_t(n);
   }
@@ -74,8 +81,10 @@ Result<std::unique_ptr<AudioInput>> open_alsa_input(const std::string& device) {
   snd_pcm_t* pcm = nullptr;
   int rc = snd_pcm_open(&pcm, device.c_str(), SND_PCM_STREAM_CAPTURE, 0);
   if (rc < 0) return fail(Errc::Io, fmt::format("alsa:{}: {}", device, snd_strerror(rc)));
+  // A 2 s buffer: the same thread decodes each utterance (up to about 0.6 s) before it reads
+  // again, and what is said meanwhile must wait in the buffer, not be overrun.
   rc = snd_pcm_set_params(pcm, SND_PCM_FORMAT_S16_LE, SND_PCM_ACCESS_RW_INTERLEAVED, 1, kSampleRate,
-                          1, 100'000);
+                          1, 2'000'000);
   if (rc < 0) {
     snd_pcm_close(pcm);
     return fail(Errc::Io,
