@@ -46,10 +46,11 @@ std::string voice_config(const TempDir& dir, const std::string& speech = "") {
 
 // "robo clean, clean next to the coffee roaster urgently" as 16 kHz 16-bit mono PCM, with a
 // little quiet around it as a microphone would hear.
+// Without dither (-D): sox dithers at random, and a test must hear the same sound every run.
 std::string synthesize_command(const TempDir& dir) {
   auto synth = run_command("espeak-ng -w " + (dir / "said.wav") +
                            " 'robo clean, clean next to the coffee roaster urgently' && sox " +
-                           (dir / "said.wav") + " -r 16000 -b 16 -c 1 -e signed -t raw " +
+                           (dir / "said.wav") + " -D -r 16000 -b 16 -c 1 -e signed -t raw " +
                            (dir / "said.raw") + " pad 0.3 0.5");
   EXPECT_EQ(synth.exit_code, 0) << synth.output;
   std::ifstream in(dir / "said.raw", std::ios::binary);
