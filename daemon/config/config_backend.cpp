@@ -1,7 +1,6 @@
 // [backend], [factory], [[schedule]] and [[sensors]].
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <set>
 

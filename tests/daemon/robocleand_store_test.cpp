@@ -13,7 +13,6 @@
 #include "daemon/store/store.hpp"
 #include "tests/support/daemon_process.hpp"
 #include "tests/support/process.hpp"
-#include "tests/support/sim_serve.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
@@ -138,22 +137,22 @@ TEST(RobocleandStore, ARobotTakenOutOfServiceStaysOutAcrossARestart) {
   std::string config = dir.write("roboclean.toml", config_text(dir));
   std::string socket = dir / "api.sock";
   auto command = [&](const char* name) {
-    std::string token = whole_file(dir / "state/api-token");
-    while (!token.empty() && token.back() == '\n')
-      token.pop_back();
     auto r = unix_client(socket)->Post(
-        "/api/v1/robots/2/commands", {{"Authorization", "Bearer " + token}},
+        "/api/v1/robots/2/commands", {{"Authorization", "Bearer " + api_token(dir / "state")}},
         json{{"command", name}, {"by", "maintenance"}}.dump(), "application/json");
     if (r && r->status != 200) ADD_FAILURE() << name << ": " << r->body;
     return r ? r->status : -1;
+  };
+  auto stop = [](DaemonProcess& daemon) {
+    daemon.kill(SIGTERM);
+    EXPECT_EQ(daemon.wait(), 0) << daemon.output();
   };
   {
     DaemonProcess daemon(config, dir.path());
     ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
     ASSERT_EQ(command("out_of_service"), 200) << daemon.output();
     EXPECT_EQ(robot_view(socket, 2)["in_service"], false);
-    daemon.kill(SIGTERM);
-    EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+    stop(daemon);
   }
   {
     DaemonProcess daemon(config, dir.path());
@@ -164,15 +163,13 @@ TEST(RobocleandStore, ARobotTakenOutOfServiceStaysOutAcrossARestart) {
     EXPECT_EQ(robot_view(socket, 1)["in_service"], true);
     ASSERT_EQ(command("return_to_service"), 200) << daemon.output();
     EXPECT_EQ(robot_view(socket, 2)["in_service"], true);
-    daemon.kill(SIGTERM);
-    EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+    stop(daemon);
   }
   DaemonProcess daemon(config, dir.path());
   ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
   EXPECT_THAT(daemon.output(), HasSubstr("0 robots kept out of service"));
   EXPECT_EQ(robot_view(socket, 2)["in_service"], true);
-  daemon.kill(SIGTERM);
-  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+  stop(daemon);
 }
 
 }  // namespace

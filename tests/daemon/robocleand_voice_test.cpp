@@ -65,13 +65,6 @@ void write_all(int fd, const std::string& bytes) {
   }
 }
 
-std::string api_token(const TempDir& dir) {
-  std::ifstream in(dir / "state/api-token");
-  std::string token;
-  in >> token;
-  return token;
-}
-
 // The spoken tasks, once the first has left the queue.
 json spoken_tasks(const TempDir& dir, const std::string& token) {
   json tasks = json::array();
@@ -105,7 +98,7 @@ TEST(RobocleandVoice, SpokenUrgentTaskIsAllocatedAndTheReplySpoken) {
   write_all(fd, audio);
   ::close(fd);
 
-  std::string token = api_token(dir);
+  std::string token = api_token(dir / "state");
   json tasks = spoken_tasks(dir, token);
   ASSERT_EQ(tasks.size(), 1u) << tasks.dump() << "\n" << daemon.output();
   json task = tasks[0];
@@ -172,7 +165,7 @@ TEST(RobocleandVoice, AnAlsaMicrophoneAndLoudspeakerCarryTheSameCommand) {
   ASSERT_NE(daemon.start_ready(scaled(10s)), "") << daemon.output();
 
   write_all(fd, audio + std::string(32000, '\0'));  // and a second of quiet: the utterance ends
-  json tasks = spoken_tasks(dir, api_token(dir));
+  json tasks = spoken_tasks(dir, api_token(dir / "state"));
   ASSERT_EQ(tasks.size(), 1u) << tasks.dump() << "\n" << daemon.output();
   EXPECT_EQ(tasks[0]["zone"], 2);
   EXPECT_EQ(tasks[0]["priority"], 0);

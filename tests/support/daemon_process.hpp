@@ -130,6 +130,14 @@ class DaemonProcess {
   int exit_code_ = -1;
 };
 
+// The token robocleand made in its state directory, for the API's writes.
+inline std::string api_token(const std::string& state_dir) {
+  std::ifstream in(state_dir + "/api-token");
+  std::string token;
+  in >> token;
+  return token;
+}
+
 inline std::unique_ptr<httplib::Client> unix_client(const std::string& socket) {
   auto c = std::make_unique<httplib::Client>(socket, 80);
   c->set_address_family(AF_UNIX);
