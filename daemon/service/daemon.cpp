@@ -15,6 +15,7 @@
 #include "base/files.hpp"
 #include "base/version.hpp"
 #include "daemon/api/json.hpp"
+#include "daemon/api/safe_text.hpp"
 #include "daemon/api/token.hpp"
 #include "daemon/config/step_period.hpp"
 #include "daemon/service/metered_backend.hpp"
@@ -261,7 +262,7 @@ Result<size_t> Daemon::keep_robots_out_of_service() {
     log_->info(
         "robot {} stays out of service, as {} set it at {}; return_to_service puts it back "
         "to work",
-        m.robot, m.by, since);
+        m.robot, api::quote_bytes(m.by), since);
   }
   return marks->size();
 }

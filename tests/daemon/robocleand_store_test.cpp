@@ -19,6 +19,7 @@ namespace {
 
 using nlohmann::json;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using namespace roboclean;
 using namespace roboclean::testing;
 using namespace std::chrono_literals;
@@ -136,10 +137,11 @@ TEST(RobocleandStore, ARobotTakenOutOfServiceStaysOutAcrossARestart) {
   TempDir dir;
   std::string config = dir.write("roboclean.toml", config_text(dir));
   std::string socket = dir / "api.sock";
-  auto command = [&](const char* name) {
-    auto r = unix_client(socket)->Post(
-        "/api/v1/robots/2/commands", {{"Authorization", "Bearer " + api_token(dir / "state")}},
-        json{{"command", name}, {"by", "maintenance"}}.dump(), "application/json");
+  auto command = [&](const char* name, int robot = 2, const char* by = "maintenance") {
+    auto r =
+        unix_client(socket)->Post("/api/v1/robots/" + std::to_string(robot) + "/commands",
+                                  {{"Authorization", "Bearer " + api_token(dir / "state")}},
+                                  json{{"command", name}, {"by", by}}.dump(), "application/json");
     if (r && r->status != 200) ADD_FAILURE() << name << ": " << r->body;
     return r ? r->status : -1;
   };
@@ -152,16 +154,21 @@ TEST(RobocleandStore, ARobotTakenOutOfServiceStaysOutAcrossARestart) {
     ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
     ASSERT_EQ(command("out_of_service"), 200) << daemon.output();
     EXPECT_EQ(robot_view(socket, 2)["in_service"], false);
+    // A name with a line break must not forge a line in the journal at the next start.
+    ASSERT_EQ(command("out_of_service", 3, "night\nshift"), 200) << daemon.output();
     stop(daemon);
   }
   {
     DaemonProcess daemon(config, dir.path());
     ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
     EXPECT_THAT(daemon.output(), HasSubstr("robot 2 stays out of service, as maintenance ("));
-    EXPECT_THAT(daemon.output(), HasSubstr("1 robots kept out of service"));
+    EXPECT_THAT(daemon.output(), HasSubstr("2 robots kept out of service"));
+    EXPECT_THAT(daemon.output(), HasSubstr("robot 3 stays out of service, as night\\x0Ashift ("));
+    EXPECT_THAT(daemon.output(), Not(HasSubstr("night\nshift")));
     EXPECT_EQ(robot_view(socket, 2)["in_service"], false);
     EXPECT_EQ(robot_view(socket, 1)["in_service"], true);
     ASSERT_EQ(command("return_to_service"), 200) << daemon.output();
+    ASSERT_EQ(command("return_to_service", 3), 200) << daemon.output();
     EXPECT_EQ(robot_view(socket, 2)["in_service"], true);
     stop(daemon);
   }
