@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "base/logging.hpp"
 #include "speech/language/grammar.hpp"
 
@@ -89,6 +91,11 @@ void VoiceFrontEnd::run(Microphone& mic) {
   auto log = logger("speech");
   log->info("microphone {} listening on {}", mic.settings.id, mic.input->describe());
   std::vector<int16_t> buffer(kSampleRate / 10);
+  // A FIFO that has been quiet as long as the end-pointer's stretch of quiet (each quiet read is
+  // about 100 ms): the writer has finished. Not after one quiet read: a writer that stalls for a
+  // moment mid-sentence (a busy machine) would cut the utterance in two.
+  const int quiet_reads_to_end = std::max(1, settings_.endpoint.end_frames / 10);
+  int quiet_reads = 0;
   while (!stopping_) {
     auto n = mic.input->read(buffer);
     if (!n) {
@@ -102,10 +109,12 @@ void VoiceFrontEnd::run(Microphone& mic) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       continue;
     }
-    if (*n == 0) {  // a quiet FIFO: the writer has finished the utterance
-      if (auto u = mic.endpointer.flush(); !u.empty()) handle(mic, u);
+    if (*n == 0) {
+      if (++quiet_reads == quiet_reads_to_end)
+        if (auto u = mic.endpointer.flush(); !u.empty()) handle(mic, u);
       continue;
     }
+    quiet_reads = 0;
     for (auto& u : mic.endpointer.push(std::span<const int16_t>(buffer.data(), *n))) {
       if (stopping_) return;
       handle(mic, u);

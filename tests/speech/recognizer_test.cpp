@@ -6,38 +6,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
-#include <fstream>
 
 #include "daemon/config/config.hpp"
 #include "speech/language/grammar.hpp"
-#include "tests/support/process.hpp"
+#include "tests/support/synthesized_speech.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
 
 using namespace roboclean;
 using namespace roboclean::speech;
-using roboclean::testing::run_command;
+using roboclean::testing::pcm_of;
+using roboclean::testing::said;
 using roboclean::testing::TempDir;
-
-// 16 kHz 16-bit mono PCM of the WAV that the command @p make_wav writes to in.wav (espeak-ng or
-// sox), padded with quiet as a microphone hears it; not dithered (-D), so the same every run.
-std::vector<int16_t> pcm_of(const TempDir& dir, const std::string& make_wav) {
-  auto made =
-      run_command(make_wav + " && sox " + (dir / "in.wav") +
-                  " -D -r 16000 -b 16 -c 1 -e signed -t raw " + (dir / "in.raw") + " pad 0.3 0.3");
-  EXPECT_EQ(made.exit_code, 0) << made.output;
-  std::ifstream in(dir / "in.raw", std::ios::binary);
-  std::string bytes{std::istreambuf_iterator<char>(in), {}};
-  std::vector<int16_t> pcm(bytes.size() / 2);
-  std::memcpy(pcm.data(), bytes.data(), pcm.size() * 2);
-  return pcm;
-}
-
-std::vector<int16_t> said(const TempDir& dir, const std::string& sentence) {
-  return pcm_of(dir, "espeak-ng -v en-us -w " + (dir / "in.wav") + " '" + sentence + "'");
-}
 
 class RecognizerTest : public ::testing::Test {
  protected:

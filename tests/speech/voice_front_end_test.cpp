@@ -1,0 +1,112 @@
+// The voice loop over a scripted microphone: when a FIFO's writer pauses mid-sentence the
+// utterance is not cut, and when it has been quiet as long as the end-pointer's stretch of quiet
+// the utterance is heard without the input ending.
+#include "speech/voice/voice_front_end.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <deque>
+#include <mutex>
+
+#include "tests/support/synthesized_speech.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace {
+
+using namespace roboclean;
+using namespace roboclean::speech;
+using roboclean::testing::said;
+using roboclean::testing::TempDir;
+
+// Plays a script of reads: a chunk of samples, or a quiet read (0 samples, as a FIFO with no
+// writer gives after its 100 ms wait); then the input ends.
+class ScriptedInput : public AudioInput {
+ public:
+  struct Read {
+    std::vector<int16_t> samples;  // empty: a quiet read
+  };
+  ScriptedInput(std::deque<Read> script, std::function<void()> at_end)
+      : script_(std::move(script)), at_end_(std::move(at_end)) {}
+  Result<size_t> read(std::span<int16_t> out) override {
+    if (script_.empty()) {
+      at_end_();
+      return fail(Errc::NotFound, "script: end");
+    }
+    Read& r = script_.front();
+    size_t n = std::min(out.size(), r.samples.size());
+    std::copy_n(r.samples.begin(), n, out.begin());
+    r.samples.erase(r.samples.begin(), r.samples.begin() + ptrdiff_t(n));
+    if (r.samples.empty()) script_.pop_front();
+    return n;
+  }
+  std::string describe() const override { return "script"; }
+
+ private:
+  std::deque<Read> script_;
+  std::function<void()> at_end_;
+};
+
+struct Heard {
+  std::mutex mutex;
+  std::vector<std::string> sentences;
+  size_t before_the_end = 0;  // sentences heard before the input ended
+};
+
+// Runs the front end over @p script until the input ends; what it carried out.
+void listen(std::deque<ScriptedInput::Read> script, Heard& heard) {
+  VoiceSettings settings;
+  settings.confidence_threshold = 0.07;
+  settings.microphones.resize(1);
+  settings.microphones[0].id = "test";
+  std::atomic<bool> ended = false;
+  std::vector<std::unique_ptr<AudioInput>> inputs;
+  inputs.push_back(std::make_unique<ScriptedInput>(std::move(script), [&] {
+    std::lock_guard lock(heard.mutex);
+    heard.before_the_end = heard.sentences.size();
+    ended = true;
+  }));
+  auto made = VoiceFrontEnd::make(
+      settings, std::move(inputs), nullptr,
+      [&](const std::string& text, const MicrophoneSettings&) -> std::optional<std::string> {
+        std::lock_guard lock(heard.mutex);
+        heard.sentences.push_back(text);
+        return "ok";
+      });
+  ASSERT_TRUE(made) << made.error().message;
+  (*made)->set_vocabulary({{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}}}, {1, 2});
+  (*made)->start();
+  while (!ended)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  (*made)->stop();  // joins: the flush at the end has run
+}
+
+TEST(VoiceFrontEnd, AWriterThatPausesMidSentenceDoesNotCutTheUtterance) {
+  TempDir dir;
+  std::vector<int16_t> pcm = said(dir, "robo clean, clean the oven hall");
+  ASSERT_GT(pcm.size(), size_t(kSampleRate));
+  // The first half, a 200 ms stall of the writer, the rest.
+  auto half = ptrdiff_t(pcm.size() / 2);
+  std::deque<ScriptedInput::Read> script;
+  script.push_back({{pcm.begin(), pcm.begin() + half}});
+  script.insert(script.end(), 2, ScriptedInput::Read{});
+  script.push_back({{pcm.begin() + half, pcm.end()}});
+  Heard heard;
+  listen(std::move(script), heard);
+  EXPECT_EQ(heard.sentences, std::vector<std::string>{"clean the oven hall"});
+}
+
+TEST(VoiceFrontEnd, AFifoQuietAsLongAsTheEndOfSpeechEndsTheUtterance) {
+  TempDir dir;
+  std::vector<int16_t> pcm = said(dir, "robo clean, clean the oven hall");
+  // 0.3 s of quiet after the speech: too little for the end-pointer on its own (0.6 s).
+  std::deque<ScriptedInput::Read> script;
+  script.push_back({pcm});
+  script.insert(script.end(), size_t(EndpointSettings{}.end_frames / 10), ScriptedInput::Read{});
+  Heard heard;
+  listen(std::move(script), heard);
+  EXPECT_EQ(heard.sentences, std::vector<std::string>{"clean the oven hall"});
+  EXPECT_EQ(heard.before_the_end, 1u) << "heard only when the input ended";
+}
+
+}  // namespace
