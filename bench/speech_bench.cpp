@@ -28,7 +28,7 @@ using namespace roboclean::speech;
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::cerr << "usage: speech_bench MANIFEST [--verbose] [--wake-threshold X] [--grammar-wake C] "
-                 "[--word-insertion W] [--confidence C] [--dump]\n";
+                 "[--word-insertion W] [--confidence C] [--mllr FILE] [--dump]\n";
     return 2;
   }
   bool verbose = false;
@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--dump") == 0) dump = true;
     if (std::strcmp(argv[i], "--wake-variant") == 0 && i + 1 < argc)
       rs.wake_variants.push_back(argv[++i]);  // e.g. "R OW B AH"
+    if (std::strcmp(argv[i], "--mllr") == 0 && i + 1 < argc) rs.mllr = argv[++i];
     if (std::strcmp(argv[i], "--wake-threshold") == 0 && i + 1 < argc)
       rs.wake_threshold = std::atof(argv[++i]);
     if (std::strcmp(argv[i], "--word-insertion") == 0 && i + 1 < argc)

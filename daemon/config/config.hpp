@@ -116,6 +116,7 @@ struct SpeechSettings {
   std::string wake_phrase = "robo clean";
   double wake_threshold = 1e-40;         // the keyword search's; lower wakes more eagerly
   double confidence = 0.07;              // below it the front end asks again (speech/README.md)
+  std::string adaptation;                // an MLLR transform to the site's speakers; empty: none
   std::string voice = "en-us";           // espeak-ng voice of the replies
   std::string reply_device = "default";  // ALSA playback ("alsa:NAME"); empty: "none"
   std::string reply_file;                // or each reply as a WAV file

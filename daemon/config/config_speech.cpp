@@ -30,6 +30,16 @@ std::optional<std::string> audio_file_problem(const std::string& path) {
   return std::nullopt;
 }
 
+// Why @p path cannot be the speaker adaptation transform, or nullopt; its contents are checked
+// against the acoustic model when the recogniser loads it.
+std::optional<std::string> transform_file_problem(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return fmt::format("{}: {}", path, std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    return fmt::format("{}: not a regular file (tools/speech/adapt.sh writes one)", path);
+  return std::nullopt;
+}
+
 void parse_microphone(Section s, std::set<std::string>& ids, DaemonConfig& c) {
   SpeechMicrophone m;
   m.id = s.string("id").value_or("");
@@ -75,6 +85,10 @@ void parse_speech(Section s, DaemonConfig& c) {
   }
   if (auto t = s.number("wake_threshold", 1e-100, 1.0)) sp.wake_threshold = *t;
   if (auto t = s.number("confidence", 0.0, 1.0)) sp.confidence = *t;
+  if (auto f = s.file_path("adaptation")) {
+    sp.adaptation = *f;
+    if (auto problem = transform_file_problem(*f)) s.error("adaptation", *problem);
+  }
   if (auto v = s.string("voice")) {
     if (v->empty()) s.error("voice", "empty (an espeak-ng voice such as \"en-us\")");
     sp.voice = *v;

@@ -10,6 +10,7 @@ speech::VoiceSettings voice_settings(const config::SpeechSettings& s) {
   if (s.wake_phrase != v.recognizer.wake) v.recognizer.wake_heard_as.clear();
   v.recognizer.wake = s.wake_phrase;
   v.recognizer.wake_threshold = s.wake_threshold;
+  v.recognizer.mllr = s.adaptation;
   v.confidence_threshold = s.confidence;
   v.voice = s.voice;
   v.reply_device = s.reply_device;

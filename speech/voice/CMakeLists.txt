@@ -16,6 +16,6 @@ pkg_check_modules(ESPEAKNG REQUIRED IMPORTED_TARGET espeak-ng)
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
 roboclean_component(speech_voice DIR speech/voice
   USES agents base speech_language
-  SOURCES audio_input.cpp endpointer.cpp recognizer.cpp speech_output.cpp voice_front_end.cpp
+  SOURCES audio_input.cpp endpointer.cpp mllr_file.cpp recognizer.cpp speech_output.cpp voice_front_end.cpp
   LINKS roboclean_pocketsphinx PkgConfig::ESPEAKNG PkgConfig::ALSA fmt::fmt spdlog::spdlog
     Threads::Threads)

@@ -5,8 +5,13 @@
 #include <sphinxbase/jsgf.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <initializer_list>
+
+#include "speech/voice/mllr_file.hpp"
 
 namespace roboclean::speech {
 
@@ -21,6 +26,8 @@ constexpr const char* kPhones[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH
 // Acoustic scores are log base 1.0001, shifted right by 10 bits (PocketSphinx's SENSCR_SHIFT):
 // one unit is 1024 * ln(1.0001) nats.
 constexpr double kNatsPerScoreUnit = 1024 * 9.9995e-5;
+// mllr_solve's transform of the en-us model is about 6 KB.
+constexpr size_t kMaxMllrBytes = 1 << 20;
 
 struct Decode {
   std::string text;
@@ -66,6 +73,33 @@ struct Recognizer::Impl {
       d.acoustic += acoustic;
     }
     return d;
+  }
+  // Applies the MLLR transform at @p path, checked first against the model's feature streams.
+  Result<void> adapt(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return fail(Errc::Io, fmt::format("{}: {}", path, std::strerror(errno)));
+    std::string text(kMaxMllrBytes + 1, '\0');
+    in.read(text.data(), std::streamsize(text.size()));
+    text.resize(size_t(in.gcount()));
+    if (text.size() > kMaxMllrBytes)
+      return fail(Errc::Invalid,
+                  fmt::format("{}: larger than an MLLR transform ({} bytes)", path, kMaxMllrBytes));
+    const char* svspec = cmd_ln_str_r(config, "-svspec");
+    const char* feat = cmd_ln_str_r(config, "-feat");
+    // 1s_c_d_dd: cepstra, deltas and double deltas in one vector; what the en-us model uses.
+    if (!svspec && (!feat || std::strcmp(feat, "1s_c_d_dd") != 0))
+      return fail(Errc::Invalid, fmt::format("{}: the model's features ({}) are not ones this "
+                                             "adaptation supports",
+                                             path, feat ? feat : "unknown"));
+    auto sizes = stream_sizes_of(svspec ? svspec : "", 3 * int(cmd_ln_int32_r(config, "-ceplen")));
+    if (!sizes) return fail(Errc::Invalid, path + ": " + sizes.error().message);
+    if (auto ok = check_mllr(text, path, *sizes); !ok) return ok;
+    ps_mllr_t* mllr = ps_mllr_read(path.c_str());
+    if (!mllr || !ps_update_mllr(ps, mllr)) {
+      if (mllr) ps_mllr_free(mllr);
+      return fail(Errc::Invalid, fmt::format("{}: PocketSphinx refused the transform", path));
+    }
+    return {};
   }
   // The free phone loop: any sequence of phones.
   bool add_phone_loop() {
@@ -125,6 +159,8 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
     return fail(Errc::Io, fmt::format("pocketsphinx: cannot load the model {} or dictionary {}",
                                       s.hmm, s.dict));
   }
+  if (!s.mllr.empty())
+    if (auto ok = impl->adapt(s.mllr); !ok) return std::unexpected(ok.error());
   if (ps_set_keyphrase(impl->ps, "wake", s.wake.c_str()) < 0)
     return fail(Errc::Invalid,
                 fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));

@@ -38,9 +38,11 @@ TEST(SpeechConfig, AbsentMeansNoVoice) {
 TEST(SpeechConfig, MicrophonesAndFileReplies) {
   roboclean::testing::TempDir dir;
   ASSERT_EQ(::mkfifo((dir / "mic.fifo").c_str(), 0600), 0);
+  dir.write("site.mllr", "1\n");  // the contents are the recogniser's to check
   auto c = load_speech(dir, R"(
 [speech]
 confidence = 0.25
+adaptation = "site.mllr"
 wake_threshold = 1e-50
 reply_file = "reply.wav"
 reply_text_file = "/tmp/reply.txt"
@@ -60,6 +62,7 @@ robot = 3
   EXPECT_DOUBLE_EQ(s.wake_threshold, 1e-50);
   EXPECT_EQ(s.wake_phrase, "robo clean");
   EXPECT_EQ(s.reply_file, dir / "reply.wav");  // beside the file that names it
+  EXPECT_EQ(s.adaptation, dir / "site.mllr");
   EXPECT_EQ(s.reply_text_file, "/tmp/reply.txt");
   ASSERT_EQ(s.microphones.size(), 2u);
   EXPECT_EQ(s.microphones[0].device, "plughw:1,0");
@@ -74,6 +77,7 @@ TEST(SpeechConfig, MistakesAreLocated) {
 [speech]
 confidence = 2
 reply = "hw:0"
+adaptation = "absent.mllr"
 [[speech.microphone]]
 id = "a"
 device = "plughw:1"
@@ -89,8 +93,10 @@ id = "b"
   const std::string& m = c.error().message;
   EXPECT_THAT(m, HasSubstr(":8:14: speech.confidence: 2 is out of range"));
   EXPECT_THAT(m, HasSubstr(":9:9: speech.reply: \"hw:0\" is not \"alsa:NAME\""));
-  EXPECT_THAT(m, HasSubstr(":12:10: speech.microphone[0].device: \"plughw:1\" is not"));
-  EXPECT_THAT(m, HasSubstr(":14:6: speech.microphone[1].id: duplicate microphone id"));
+  EXPECT_THAT(m, HasSubstr(":10:14: speech.adaptation: " + (dir / "absent.mllr") +
+                           ": No such file or directory"));
+  EXPECT_THAT(m, HasSubstr(":13:10: speech.microphone[0].device: \"plughw:1\" is not"));
+  EXPECT_THAT(m, HasSubstr(":15:6: speech.microphone[1].id: duplicate microphone id"));
   EXPECT_THAT(m, HasSubstr("speech.microphone[1].zone: no zone 99"));
   EXPECT_THAT(m, HasSubstr("speech.microphone[1].robot: robot 9 is not on the map"));
   EXPECT_THAT(m, HasSubstr("speech.microphone[2].device: missing"));

@@ -141,10 +141,10 @@ auto fields(SpeechMicrophone& m) {
 }
 
 auto fields(SpeechSettings& s) {
-  auto& [enabled, wake_phrase, wake_threshold, confidence, voice, reply_device, reply_file,
-         reply_text_file, microphones] = s;
-  return std::tie(enabled, wake_phrase, wake_threshold, confidence, voice, reply_device, reply_file,
-                  reply_text_file, microphones);
+  auto& [enabled, wake_phrase, wake_threshold, confidence, adaptation, voice, reply_device,
+         reply_file, reply_text_file, microphones] = s;
+  return std::tie(enabled, wake_phrase, wake_threshold, confidence, adaptation, voice, reply_device,
+                  reply_file, reply_text_file, microphones);
 }
 
 auto fields(DaemonConfig& c) {

@@ -3,6 +3,7 @@
 // explain gets a low one, so the front end asks again instead of acting.
 #include "speech/voice/recognizer.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -76,6 +77,58 @@ TEST_F(RecognizerTest, NoiseWakesNothing) {
       pcm_of(dir, "sox -n -r 16000 " + (dir / "in.wav") + " synth 2 brownnoise vol 0.3"));
   EXPECT_TRUE(!r.woke || r.confidence < threshold) << r.raw << " " << r.confidence;
   EXPECT_TRUE(r.woke || r.text.empty());
+}
+
+// An adaptation transform is applied, not just read: the identity changes nothing, one that moves
+// every mean far off makes the same command unrecognisable; a damaged file is refused by name.
+std::string transform(const TempDir& dir, const std::string& name, double offset) {
+  std::string t = "1\n3\n";
+  for (int stream = 0; stream < 3; ++stream) {
+    t += "13\n";
+    for (int row = 0; row < 13; ++row) {
+      for (int col = 0; col < 13; ++col)
+        t += row == col ? "1 " : "0 ";
+      t += "\n";
+    }
+    for (int i = 0; i < 13; ++i)
+      t += fmt::format("{} ", offset);
+    t += "\n";
+    for (int i = 0; i < 13; ++i)
+      t += "1 ";
+    t += "\n";
+  }
+  return dir.write(name, t);
+}
+
+TEST(RecognizerAdaptation, ATransformIsAppliedAndADamagedOneRefusedByName) {
+  TempDir dir;
+  auto recognise = [&](const std::string& mllr) {
+    RecognizerSettings s;
+    s.mllr = mllr;
+    auto made = Recognizer::make(s);
+    EXPECT_TRUE(made) << made.error().message;
+    if (!made) return std::string("(not made)");
+    GrammarInput in;
+    in.zones = {{1, "Oven hall", {}, {0, 0, 1, 1}}};
+    in.wake = (*made)->wake_forms();
+    in.known_word = [&](std::string_view w) { return (*made)->knows(std::string(w)); };
+    EXPECT_TRUE((*made)->set_grammar(make_grammar(in).jsgf));
+    Recognition r = (*made)->recognize(said(dir, "robo clean, clean the oven hall"));
+    return r.woke ? r.text : std::string("(not woken)");
+  };
+  EXPECT_EQ(recognise(transform(dir, "identity.mllr", 0)), "clean the oven hall");
+  EXPECT_NE(recognise(transform(dir, "far.mllr", 40)), "clean the oven hall");
+
+  std::string damaged = dir.write("damaged.mllr", "1\n3\n13\n1 0 0\n");
+  RecognizerSettings s;
+  s.mllr = damaged;
+  auto made = Recognizer::make(s);
+  ASSERT_FALSE(made);
+  EXPECT_EQ(made.error().message, damaged + ":4: the file ends before row 1 of stream 1's matrix");
+  s.mllr = dir / "absent.mllr";
+  made = Recognizer::make(s);
+  ASSERT_FALSE(made);
+  EXPECT_EQ(made.error().message, dir / "absent.mllr" + ": No such file or directory");
 }
 
 }  // namespace
