@@ -213,7 +213,8 @@ roboclean_test(speech_language_test
   DEPS roboclean_speech_language)
 
 roboclean_test(speech_voice_test
-  SOURCES speech/endpointer_test.cpp speech/mllr_file_test.cpp speech/recognizer_test.cpp
+  SOURCES speech/adapt_tool_test.cpp speech/endpointer_test.cpp speech/mllr_file_test.cpp
+    speech/recognizer_test.cpp
     speech/voice_front_end_test.cpp
   DEPS roboclean_speech_voice roboclean_speech_language roboclean_config)
 

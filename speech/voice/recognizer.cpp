@@ -160,7 +160,8 @@ Result<std::unique_ptr<Recognizer>> Recognizer::make(const RecognizerSettings& s
                                       s.hmm, s.dict));
   }
   if (!s.mllr.empty())
-    if (auto ok = impl->adapt(s.mllr); !ok) return std::unexpected(ok.error());
+    if (auto ok = impl->adapt(s.mllr); !ok)  // Unsupported: restarting will not mend the file
+      return fail(Errc::Unsupported, "speech adaptation: " + ok.error().message);
   if (ps_set_keyphrase(impl->ps, "wake", s.wake.c_str()) < 0)
     return fail(Errc::Invalid,
                 fmt::format("pocketsphinx: wake phrase \"{}\" has unknown words", s.wake));

@@ -188,4 +188,21 @@ TEST(RobocleandVoice, AMissingMicrophoneFifoIsRefusedWithItsPlaceBeforeStarting)
   EXPECT_EQ(daemon.wait(), 78) << daemon.output();
 }
 
+TEST(RobocleandVoice, ADamagedAdaptationTransformStopsTheStartWithItsLine) {
+  TempDir dir;
+  ASSERT_EQ(::mkfifo((dir / "mic.fifo").c_str(), 0600), 0);
+  std::string transform = dir.write("site.mllr", "1\n3\n13\n1 0 0\n");  // cut short
+  std::string config = dir.write("roboclean.toml",
+                                 voice_config(dir,
+                                              "adaptation = \"site.mllr\"\nreply = \"none\"\n"
+                                              "[[speech.microphone]]\nid = \"roaster\"\nfile = \"" +
+                                                  (dir / "mic.fifo") + "\"\n"));
+  DaemonProcess daemon(config, dir.path());
+  daemon.start();
+  EXPECT_EQ(daemon.wait(), 78) << daemon.output();  // EX_CONFIG: systemd does not restart it
+  EXPECT_THAT(daemon.output(), ::testing::HasSubstr("speech adaptation: " + transform +
+                                                    ":4: the file ends before row 1 of stream "
+                                                    "1's matrix"));
+}
+
 }  // namespace

@@ -124,11 +124,13 @@ TEST(RecognizerAdaptation, ATransformIsAppliedAndADamagedOneRefusedByName) {
   s.mllr = damaged;
   auto made = Recognizer::make(s);
   ASSERT_FALSE(made);
-  EXPECT_EQ(made.error().message, damaged + ":4: the file ends before row 1 of stream 1's matrix");
+  EXPECT_EQ(made.error().message, "speech adaptation: " + damaged +
+                                      ":4: the file ends before row 1 of stream 1's matrix");
   s.mllr = dir / "absent.mllr";
   made = Recognizer::make(s);
   ASSERT_FALSE(made);
-  EXPECT_EQ(made.error().message, dir / "absent.mllr" + ": No such file or directory");
+  EXPECT_EQ(made.error().message,
+            "speech adaptation: " + (dir / "absent.mllr") + ": No such file or directory");
 }
 
 }  // namespace
