@@ -110,3 +110,20 @@ api = {
 }
 for name, text in api.items():
     put("api_controller", name, text)
+
+# Speaker adaptation transforms: what mllr_solve writes for the en-us model (3 streams of 13),
+# one stream of 39, and one cut short.
+def mllr(streams, offset=0.0):
+    t = f"1\n{len(streams)}\n"
+    for size in streams:
+        t += f"{size}\n"
+        for row in range(size):
+            t += " ".join("1.000000" if row == col else "0.000000" for col in range(size)) + " \n"
+        t += " ".join(f"{offset:f}" for _ in range(size)) + " \n"
+        t += " ".join("1.000000" for _ in range(size)) + " \n"
+    return t
+
+
+put("mllr_file", "en-us.mllr", mllr([13, 13, 13], 0.25))
+put("mllr_file", "one-stream.mllr", mllr([39]))
+put("mllr_file", "cut-short.mllr", mllr([13, 13, 13])[:700])
