@@ -4,6 +4,7 @@
 # mixed with factory noise (sox) at 10 dB SNR. Writes DIR/manifest.tsv:
 #   file <TAB> kind (command|other) <TAB> noisy (0|1) <TAB> the sentence said <TAB> voice/speed
 # Usage: tools/speech/make_corpus.sh DIR     (then: build/bench/speech_bench DIR/manifest.tsv)
+# sox -R: fixed seeds for the noise and the dither, so the corpus is the same bytes every run.
 set -euo pipefail
 out=${1:?usage: make_corpus.sh DIR}
 mkdir -p "$out/clean" "$out/noisy"
@@ -37,9 +38,9 @@ voices=(en-us en-gb en-gb-x-rp en-gb-scotland en+f3 en-us+m3)
 speeds=(150 175 200)
 # Factory noise: a machine hum with harmonics over brown noise, with a little clatter.
 noise="$out/factory-noise.wav"
-sox -n -r 16000 -b 16 -c 1 "$noise" synth 30 brownnoise synth 30 sine 100 \
+sox -R -n -r 16000 -b 16 -c 1 "$noise" synth 30 brownnoise synth 30 sine 100 \
   synth 30 sine 200 vol 0.5 2>/dev/null ||
-  sox -n -r 16000 -b 16 -c 1 "$noise" synth 30 brownnoise
+  sox -R -n -r 16000 -b 16 -c 1 "$noise" synth 30 brownnoise
 : >"$out/manifest.tsv"
 n=0
 say() {  # kind text voice speed
@@ -51,8 +52,8 @@ say() {  # kind text voice speed
   wav="$out/clean/$name.wav"
   espeak-ng -v "$voice" -s "$speed" -w "$out/tmp.wav" "$said"
   # 0.3 s of silence either side, as a microphone hears it.
-  sox "$out/tmp.wav" -r 16000 -b 16 -c 1 -e signed "$wav" pad 0.3 0.3
-  sox "$wav" -t raw "$out/clean/$name.raw"
+  sox -R "$out/tmp.wav" -r 16000 -b 16 -c 1 -e signed "$wav" pad 0.3 0.3
+  sox -R "$wav" -t raw "$out/clean/$name.raw"
   printf '%s\t%s\t0\t%s\t%s/%s\n' "clean/$name.raw" "$kind" "$said" "$voice" "$speed" \
     >>"$out/manifest.tsv"
   # 10 dB SNR: noise RMS = speech RMS / 10^(10/20).
@@ -61,7 +62,7 @@ say() {  # kind text voice speed
   dur=$(soxi -D "$wav")
   n_rms=$(sox "$noise" -n trim 0 "$dur" stat 2>&1 | awk '/RMS +amplitude/ {print $3}')
   gain=$(awk -v s="$s_rms" -v n="$n_rms" 'BEGIN {printf "%.6f", s / (n * 3.16228)}')
-  sox -m "$wav" -v "$gain" "$noise" -t raw -r 16000 -b 16 -c 1 -e signed \
+  sox -R -m "$wav" -v "$gain" "$noise" -t raw -r 16000 -b 16 -c 1 -e signed \
     "$out/noisy/$name.raw" trim 0 "$dur"
   printf '%s\t%s\t1\t%s\t%s/%s\n' "noisy/$name.raw" "$kind" "$said" "$voice" "$speed" \
     >>"$out/manifest.tsv"
