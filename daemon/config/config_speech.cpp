@@ -36,7 +36,7 @@ std::optional<std::string> transform_file_problem(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return fmt::format("{}: {}", path, std::strerror(errno));
   if (!S_ISREG(st.st_mode))
-    return fmt::format("{}: not a regular file (tools/speech/adapt.sh writes one)", path);
+    return fmt::format("{}: not a regular file (tools/speech/adapt.py writes one)", path);
   return std::nullopt;
 }
 

@@ -17,7 +17,7 @@ struct RecognizerSettings {
   std::string hmm = "/usr/share/pocketsphinx/model/en-us/en-us";
   std::string dict = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
   /// An MLLR transform of the model's means to the speakers and microphones on site
-  /// (tools/speech/adapt.sh makes one); empty: the model as it is.
+  /// (tools/speech/adapt.py makes one); empty: the model as it is.
   std::string mllr;
   std::string wake = "robo clean";
   double wake_threshold = 1e-40;  ///< the keyword search's -kws_threshold (lower: more eager)
