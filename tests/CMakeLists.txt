@@ -18,7 +18,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
     daemon_http_api_test neato_soak_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
-    nir_ble_test nir_station_test base_test)
+    nir_ble_test nir_station_test base_test speech_front_end_test)
 
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s]): one gtest binary, every
 # case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case
@@ -215,8 +215,11 @@ roboclean_test(speech_language_test
 roboclean_test(speech_voice_test
   SOURCES speech/adapt_tool_test.cpp speech/endpointer_test.cpp speech/mllr_file_test.cpp
     speech/recognizer_test.cpp
-    speech/voice_front_end_test.cpp
   DEPS roboclean_speech_voice roboclean_speech_language roboclean_config)
+
+roboclean_test(speech_front_end_test
+  SOURCES speech/voice_front_end_test.cpp
+  DEPS roboclean_speech_voice roboclean_speech_language)
 
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})
