@@ -1,7 +1,8 @@
 // tools/speech/adapt.py end to end: recordings of one British voice (espeak-ng's Received
 // Pronunciation, the corpus' hardest) and their transcripts make a transform that the recogniser
 // loads, and with it more of that voice's commands, other sentences than the recordings', are
-// read right (here 1 of 8 without, 8 with). Mistakes in the list are refused with their line.
+// read right (here 1 of 8 without, 8 with). Mistakes in the list, and a recording that is not
+// sound, are refused with their line.
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -113,6 +114,19 @@ TEST(AdaptTool, MistakesInTheListAreRefusedWithTheirLine) {
   EXPECT_THAT(r.output, HasSubstr(list + ":5: not in the dictionary: zzqxv"));
   EXPECT_THAT(r.output, HasSubstr(list + ":6: nothing said"));
   EXPECT_THAT(r.output, ::testing::Not(HasSubstr(":1:")));
+  EXPECT_FALSE(std::ifstream(dir / "out.mllr").good()) << "nothing written";
+
+  // A list without mistakes whose second recording is not sound: named by its line, nothing
+  // written.
+  record(dir, "good", "robo clean, clean the oven hall", 175);
+  dir.write("damaged.wav", "RIFF\x10\0\0\0WAVEjunk");
+  std::string damaged = dir.write("damaged.tsv",
+                                  "good.wav\trobo clean, clean the oven hall\n"
+                                  "damaged.wav\trobo clean, clean the oven hall\n");
+  r = run_command(kAdapt + " " + damaged + " " + (dir / "out.mllr"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(damaged + ":2: " + (dir / "damaged.wav") +
+                                  ": not a recording sox can read"));
   EXPECT_FALSE(std::ifstream(dir / "out.mllr").good()) << "nothing written";
 
   auto usage = run_command(kAdapt);

@@ -52,7 +52,7 @@ def read_dictionary(path):
 
 
 def read_list(path, dictionary):
-    """[(wav path, words)], or ListError naming every bad line."""
+    """[(wav path, words, "LIST:line")], or ListError naming every bad line."""
     base = os.path.dirname(os.path.abspath(path))
     recordings, errors = [], []
     with open(path, encoding="utf-8", errors="replace") as f:
@@ -75,7 +75,7 @@ def read_list(path, dictionary):
             if unknown:
                 errors.append(f"{where}: not in the dictionary: {', '.join(unknown)} "
                               "(say it with words the recogniser knows)")
-            recordings.append((wav, words))
+            recordings.append((wav, words, where))
     if errors:
         raise ListError("\n".join(errors))
     if not recordings:
@@ -169,11 +169,14 @@ def features(recordings, work, params, log):
     os.makedirs(raw)
     os.makedirs(mfc)
     ids = []
-    for i, (wav, _) in enumerate(recordings):
+    for i, (wav, _, where) in enumerate(recordings):
         uid = f"u{i:04d}"
         ids.append(uid)
-        run(["sox", wav, "-D", "-r", "16000", "-b", "16", "-c", "1", "-e", "signed", "-t", "raw",
-             os.path.join(raw, uid + ".raw")], log)
+        try:
+            run(["sox", wav, "-D", "-r", "16000", "-b", "16", "-c", "1", "-e", "signed", "-t",
+                 "raw", os.path.join(raw, uid + ".raw")], log)
+        except RuntimeError as e:
+            raise RuntimeError(f"{where}: {wav}: not a recording sox can read ({e})") from None
     control = os.path.join(work, "all.ctl")
     with open(control, "w") as f:
         f.write("\n".join(ids) + "\n")
@@ -191,7 +194,7 @@ def align(recordings, ids, work, log):
     sentence by a grammar of it alone, finds them; Baum-Welch otherwise has no path through a
     pause the transcript does not show. Recordings it cannot align are left out."""
     by_sentence = {}
-    for uid, (_, words) in zip(ids, recordings):
+    for uid, (_, words, _) in zip(ids, recordings):
         by_sentence.setdefault(" ".join(words), []).append(uid)
     aligned = {}
     for n, (sentence, uids) in enumerate(by_sentence.items()):
@@ -267,7 +270,7 @@ def adapt(list_path, out):
                  "-varfn", os.path.join(model, "variances"), "-outmllrfn", transform,
                  "-accumdir", accum], log)
         shutil.copyfile(transform, out)
-        left_out = [wav for uid, (wav, _) in zip(ids, recordings) if uid not in aligned]
+        left_out = [wav for uid, (wav, _, _) in zip(ids, recordings) if uid not in aligned]
         print(f"adapt: {out} from {len(aligned)} of {len(ids)} recordings")
         if left_out:
             print(f"adapt: {len(left_out)} did not match their transcript and were left out: "
