@@ -18,7 +18,6 @@
 
 #include "daemon/config/config.hpp"
 #include "daemon/config/config_load.hpp"
-#include "speech/language/grammar.hpp"
 #include "speech/language/parser.hpp"
 #include "speech/voice/recognizer.hpp"
 
@@ -63,12 +62,7 @@ int main(int argc, char** argv) {
     std::cerr << rec.error().message << "\n";
     return 1;
   }
-  GrammarInput gi;
-  gi.zones = cfg->zones;
-  gi.robots = {1, 2, 3};
-  gi.known_word = [&](std::string_view w) { return (*rec)->knows(std::string(w)); };
-  gi.wake = (*rec)->wake_forms();
-  if (auto g = (*rec)->set_grammar(make_grammar(gi).jsgf); !g) {
+  if (auto g = (*rec)->load_command_grammar(cfg->zones, {1, 2, 3}); !g) {
     std::cerr << g.error().message << "\n";
     return 1;
   }

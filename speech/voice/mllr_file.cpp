@@ -15,18 +15,13 @@ class Numbers {
   Numbers(std::string_view text, const std::string& path) : text_(text), path_(path) {}
 
   Result<double> next(std::string_view what) {
-    while (at_ < text_.size() &&
-           (text_[at_] == ' ' || text_[at_] == '\t' || text_[at_] == '\r' || text_[at_] == '\n')) {
-      if (text_[at_] == '\n') ++line_;
-      ++at_;
-    }
+    skip_space();
     if (at_ == text_.size())  // at the line of the last number, not the empty one after it
       return fail(Errc::Invalid,
                   fmt::format("{}:{}: the file ends before {}", path_, last_line_, what));
     last_line_ = line_;
     size_t end = at_;
-    while (end < text_.size() && text_[end] != ' ' && text_[end] != '\t' && text_[end] != '\r' &&
-           text_[end] != '\n')
+    while (end < text_.size() && !is_space(text_[end]))
       ++end;
     std::string_view token = text_.substr(at_, end - at_);
     at_ = end;
@@ -48,14 +43,19 @@ class Numbers {
     return {};
   }
 
-  bool at_end() {
-    while (at_ < text_.size() && std::string_view(" \t\r\n").find(text_[at_]) != std::string::npos)
-      ++at_;
+  bool at_end() {  // and the line of what follows, if anything
+    skip_space();
     return at_ == text_.size();
   }
   int line() const { return line_; }
 
  private:
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+  void skip_space() {
+    for (; at_ < text_.size() && is_space(text_[at_]); ++at_)
+      if (text_[at_] == '\n') ++line_;
+  }
+
   std::string_view text_;
   const std::string& path_;
   size_t at_ = 0;

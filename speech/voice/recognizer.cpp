@@ -193,6 +193,18 @@ Result<void> Recognizer::set_grammar(const std::string& jsgf) {
   return {};
 }
 
+Result<GrammarOutput> Recognizer::load_command_grammar(std::vector<Zone> zones,
+                                                       std::vector<RobotId> robots) {
+  GrammarInput in;
+  in.zones = std::move(zones);
+  in.robots = std::move(robots);
+  in.wake = wake_forms();
+  in.known_word = [this](std::string_view w) { return knows(std::string(w)); };
+  GrammarOutput g = make_grammar(in);
+  if (auto ok = set_grammar(g.jsgf); !ok) return std::unexpected(ok.error());
+  return g;
+}
+
 std::vector<std::string> Recognizer::wake_forms() const {
   std::vector<std::string> forms{impl_->settings.wake};
   forms.insert(forms.end(), impl_->settings.wake_heard_as.begin(),

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "base/result.hpp"
+#include "speech/language/grammar.hpp"
 
 namespace roboclean::speech {
 
@@ -62,6 +63,9 @@ class Recognizer {
 
   /// Replaces the command grammar (a JSGF document).
   Result<void> set_grammar(const std::string& jsgf);
+  /// Makes the command grammar for @p zones and @p robots with this recogniser's wake forms and
+  /// dictionary, and loads it; the grammar made (GrammarOutput::skipped: phrases left out).
+  Result<GrammarOutput> load_command_grammar(std::vector<Zone> zones, std::vector<RobotId> robots);
   /// The wake phrase and the forms it may be heard as, for the grammar.
   std::vector<std::string> wake_forms() const;
   /// The length of the wake phrase form @p text starts with; 0 for none.

@@ -5,7 +5,6 @@
 #include <algorithm>
 
 #include "base/logging.hpp"
-#include "speech/language/grammar.hpp"
 
 namespace roboclean::speech {
 
@@ -124,30 +123,26 @@ void VoiceFrontEnd::run(Microphone& mic) {
 
 void VoiceFrontEnd::handle(Microphone& mic, std::span<const int16_t> utterance) {
   auto log = logger("speech");
-  GrammarInput grammar;
+  std::vector<Zone> zones;  // filled when the vocabulary changed since this microphone's last
+  std::vector<RobotId> robots;
   {
     std::lock_guard lock(mutex_);
     ++counts_.utterances;
     if (mic.generation != generation_) {
-      grammar.zones = zones_;
-      grammar.robots = robots_;
+      zones = zones_;
+      robots = robots_;
       mic.generation = generation_;
-    } else {
-      grammar.zones.clear();
     }
   }
-  if (!grammar.zones.empty() || !grammar.robots.empty()) {
-    Recognizer& r = *mic.recognizer;
-    grammar.known_word = [&r](std::string_view w) { return r.knows(std::string(w)); };
-    grammar.wake = r.wake_forms();
-    GrammarOutput g = make_grammar(grammar);
-    if (auto ok = r.set_grammar(g.jsgf); !ok) {
-      log->error("microphone {}: {}", mic.settings.id, ok.error().message);
-    } else if (!g.skipped.empty()) {
+  if (!zones.empty() || !robots.empty()) {
+    auto g = mic.recognizer->load_command_grammar(std::move(zones), std::move(robots));
+    if (!g) {
+      log->error("microphone {}: {}", mic.settings.id, g.error().message);
+    } else if (!g->skipped.empty()) {
       log->info(
           "microphone {}: zone phrases left out of the grammar (words not in the "
           "dictionary): {}",
-          mic.settings.id, fmt::join(g.skipped, "; "));
+          mic.settings.id, fmt::join(g->skipped, "; "));
     }
   }
   Recognition heard = mic.recognizer->recognize(utterance);

@@ -7,7 +7,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "speech/language/grammar.hpp"
 #include "speech/voice/recognizer.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/synthesized_speech.hpp"
@@ -42,15 +41,12 @@ int read_right(const TempDir& dir, const std::string& mllr,
   auto made = Recognizer::make(s);
   EXPECT_TRUE(made) << made.error().message;
   if (!made) return -1;
-  GrammarInput in;
-  in.zones = {{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}},
-              {2, "Line 2", {"next to the coffee roaster"}, {0, 0, 1, 1}},
-              {3, "Packing aisle", {}, {0, 0, 1, 1}},
-              {4, "Flour silo", {}, {0, 0, 1, 1}}};
-  in.robots = {1, 2, 3};
-  in.wake = (*made)->wake_forms();
-  in.known_word = [&](std::string_view w) { return (*made)->knows(std::string(w)); };
-  EXPECT_TRUE((*made)->set_grammar(make_grammar(in).jsgf));
+  EXPECT_TRUE(
+      (*made)->load_command_grammar({{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}},
+                                     {2, "Line 2", {"next to the coffee roaster"}, {0, 0, 1, 1}},
+                                     {3, "Packing aisle", {}, {0, 0, 1, 1}},
+                                     {4, "Flour silo", {}, {0, 0, 1, 1}}},
+                                    {1, 2, 3}));
   int right = 0;
   for (const auto& command : commands) {
     Recognition r =

@@ -73,6 +73,8 @@ TEST(MllrFile, AShortOrDamagedFileIsRefusedWithItsLine) {
   EXPECT_THAT(error_of(huge),
               HasSubstr("stream 3's variance scale: \"1e999\" is not a finite number"));
   EXPECT_THAT(error_of(t + "0.5\n"), HasSubstr("more after the last stream's transform"));
+  EXPECT_THAT(error_of(t + "\n0.5\n"), HasSubstr("site.mllr:52: more after"))
+      << "the line of what follows, past blank lines";
   EXPECT_THAT(error_of(std::string("1\n3\n13\n\x01\x02")),
               HasSubstr("site.mllr:4: row 1 of stream 1's matrix"));
 }

@@ -9,7 +9,6 @@
 #include <algorithm>
 
 #include "daemon/config/config.hpp"
-#include "speech/language/grammar.hpp"
 #include "tests/support/synthesized_speech.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -27,13 +26,10 @@ class RecognizerTest : public ::testing::Test {
     auto made = Recognizer::make({});
     ASSERT_TRUE(made) << made.error().message;
     recognizer = std::move(*made);
-    GrammarInput in;
-    in.zones = {{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}},
-                {2, "Line 2", {"next to the coffee roaster"}, {0, 0, 1, 1}}};
-    in.robots = {1, 2};
-    in.wake = recognizer->wake_forms();
-    in.known_word = [this](std::string_view w) { return recognizer->knows(std::string(w)); };
-    ASSERT_TRUE(recognizer->set_grammar(make_grammar(in).jsgf));
+    ASSERT_TRUE(recognizer->load_command_grammar(
+        {{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}},
+         {2, "Line 2", {"next to the coffee roaster"}, {0, 0, 1, 1}}},
+        {1, 2}));
   }
   TempDir dir;
   std::unique_ptr<Recognizer> recognizer;
@@ -108,11 +104,7 @@ TEST(RecognizerAdaptation, ATransformIsAppliedAndADamagedOneRefusedByName) {
     auto made = Recognizer::make(s);
     EXPECT_TRUE(made) << made.error().message;
     if (!made) return std::string("(not made)");
-    GrammarInput in;
-    in.zones = {{1, "Oven hall", {}, {0, 0, 1, 1}}};
-    in.wake = (*made)->wake_forms();
-    in.known_word = [&](std::string_view w) { return (*made)->knows(std::string(w)); };
-    EXPECT_TRUE((*made)->set_grammar(make_grammar(in).jsgf));
+    EXPECT_TRUE((*made)->load_command_grammar({{1, "Oven hall", {}, {0, 0, 1, 1}}}, {}));
     Recognition r = (*made)->recognize(said(dir, "robo clean, clean the oven hall"));
     return r.woke ? r.text : std::string("(not woken)");
   };
