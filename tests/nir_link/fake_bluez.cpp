@@ -17,6 +17,9 @@ constexpr const char* kChar = "org.bluez.GattCharacteristic1";
 
 using Props = std::map<std::string, sdbus::Variant>;
 using Ifaces = std::map<std::string, Props>;
+// Shared, so that a worker emitting on an object keeps it alive while remove_device() takes it
+// away; a worker copies the pointer under the mutex and never reads the member outside it.
+using ObjectPtr = std::shared_ptr<sdbus::IObject>;
 
 }  // namespace
 
@@ -24,14 +27,15 @@ struct FakeBluez::Impl {
   FakeBluezOptions opt;
   nir::NironeEmulator& emulator;
   std::unique_ptr<sdbus::IConnection> bus;
-  std::unique_ptr<sdbus::IObject> root, adapter, device, service, rx, tx;
+  std::unique_ptr<sdbus::IObject> root, adapter;
+  ObjectPtr device, service, rx, tx;  // guarded by m
   std::string dev_path, svc_path, rx_path, tx_path;
   mutable std::recursive_mutex m;
   bool connected = false, resolved = false, notifying = false, session_dead = false;
   int connects = 0, start_notifies = 0, write_count = 0;
   size_t largest = 0;
   std::vector<std::pair<std::string, std::string>> connect_failures;
-  std::vector<std::thread> workers;
+  std::vector<std::thread> workers;  // guarded by m; joined by join_workers()
   std::atomic<bool> stopping{false};
 
   Impl(const std::string& address, nir::NironeEmulator& emu, FakeBluezOptions o)
@@ -60,9 +64,8 @@ struct FakeBluez::Impl {
 
   ~Impl() {
     stopping = true;
-    for (auto& w : workers)
-      w.join();
-    bus->leaveEventLoop();
+    bus->leaveEventLoop();  // joins the D-Bus thread: no handler runs, so no worker starts
+    join_workers();
     tx.reset();
     rx.reset();
     service.reset();
@@ -70,6 +73,17 @@ struct FakeBluez::Impl {
     adapter.reset();
     root.reset();
     bus.reset();
+  }
+
+  // Never called with `m` held from a thread other than the D-Bus thread (see connect()).
+  void join_workers() {
+    std::vector<std::thread> done;
+    {
+      std::lock_guard l(m);
+      done.swap(workers);
+    }
+    for (auto& w : done)
+      w.join();
   }
 
   void changed(sdbus::IObject& obj, const std::string& iface, Props props) {
@@ -127,12 +141,14 @@ struct FakeBluez::Impl {
     workers.emplace_back([this] {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       if (stopping) return;
+      ObjectPtr dev;
       {
         std::lock_guard g(m);
-        if (!connected) return;
+        if (!connected || !device) return;
         resolved = true;
+        dev = device;
       }
-      changed(*device, kDevice, {{"ServicesResolved", sdbus::Variant(true)}});
+      changed(*dev, kDevice, {{"ServicesResolved", sdbus::Variant(true)}});
       if (opt.gatt_delay.count() == 0) publish_gatt();
     });
     if (opt.gatt_delay.count() > 0) {
@@ -148,20 +164,20 @@ struct FakeBluez::Impl {
       std::lock_guard l(m);
       if (service || !device) return;  // cached across reconnects, as Cache=always does
     }
-    auto svc = sdbus::createObject(*bus, svc_path);
+    ObjectPtr svc = sdbus::createObject(*bus, svc_path);
     svc->registerProperty("UUID").onInterface(kService).withGetter(
         [this] { return opt.service_uuid; });
     svc->registerProperty("Primary").onInterface(kService).withGetter([] { return true; });
     svc->registerProperty("Device").onInterface(kService).withGetter(
         [this] { return sdbus::ObjectPath(dev_path); });
     svc->finishRegistration();
-    auto rxo = sdbus::createObject(*bus, rx_path);
+    ObjectPtr rxo = sdbus::createObject(*bus, rx_path);
     characteristic(*rxo, opt.rx_uuid, {"write", "write-without-response"});
     rxo->registerMethod("WriteValue")
         .onInterface(kChar)
         .implementedAs([this](const std::vector<uint8_t>& value, const Props&) { write(value); });
     rxo->finishRegistration();
-    auto txo = sdbus::createObject(*bus, tx_path);
+    ObjectPtr txo = sdbus::createObject(*bus, tx_path);
     characteristic(*txo, opt.tx_uuid, {"notify"});
     txo->registerProperty("Value").onInterface(kChar).withGetter(
         [] { return std::vector<uint8_t>{}; });
@@ -183,13 +199,14 @@ struct FakeBluez::Impl {
     txo->finishRegistration();
     {
       std::lock_guard l(m);
-      service = std::move(svc);
-      rx = std::move(rxo);
-      tx = std::move(txo);
+      if (!device) return;  // removed meanwhile: the new objects go with the locals
+      service = svc;
+      rx = rxo;
+      tx = txo;
     }
-    service->emitInterfacesAddedSignal();
-    rx->emitInterfacesAddedSignal();
-    tx->emitInterfacesAddedSignal();
+    svc->emitInterfacesAddedSignal();
+    rxo->emitInterfacesAddedSignal();
+    txo->emitInterfacesAddedSignal();
   }
 
   void write(const std::vector<uint8_t>& value) {
@@ -201,7 +218,7 @@ struct FakeBluez::Impl {
       throw sdbus::Error("org.bluez.Error.InvalidValueLength", "Invalid Length");
     }
     std::string reply = emulator.feed({reinterpret_cast<const char*>(value.data()), value.size()});
-    if (!notifying || session_dead) return;
+    if (!notifying || session_dead || !tx) return;
     size_t chunk = static_cast<size_t>(opt.mtu - 3);
     for (size_t off = 0; off < reply.size(); off += chunk) {
       std::string part = reply.substr(off, chunk);
@@ -211,12 +228,14 @@ struct FakeBluez::Impl {
   }
 
   void set_link(bool up) {  // Disconnect (D-Bus thread) or link_lost (test thread)
+    ObjectPtr dev;
     {
       std::lock_guard l(m);
       if (up || !connected || !device) return;
       connected = resolved = notifying = false;
+      dev = device;
     }
-    changed(*device, kDevice,
+    changed(*dev, kDevice,
             {{"Connected", sdbus::Variant(false)}, {"ServicesResolved", sdbus::Variant(false)}});
   }
 };
@@ -234,10 +253,17 @@ void FakeBluez::fail_next_connects(int n, std::string name, std::string message)
 }
 
 void FakeBluez::remove_device() {
-  std::unique_ptr<sdbus::IObject> gone[4];
   {
     std::lock_guard l(impl_->m);
     impl_->connected = impl_->resolved = impl_->notifying = false;
+  }
+  // A discovery worker still under way finishes (it sees connected == false, or emits before
+  // the removal below), so nothing is said about the device after it is gone.
+  impl_->join_workers();
+  ObjectPtr gone[4];
+  {
+    std::lock_guard l(impl_->m);
+    impl_->connected = impl_->resolved = impl_->notifying = false;  // a Connect in between
     gone[0] = std::move(impl_->tx);
     gone[1] = std::move(impl_->rx);
     gone[2] = std::move(impl_->service);
