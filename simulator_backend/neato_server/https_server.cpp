@@ -3,6 +3,8 @@
 #include <openssl/pem.h>
 #include <openssl/ssl.h>
 
+#include <chrono>
+
 namespace roboclean::sim {
 namespace {
 
@@ -53,6 +55,10 @@ Result<int> HttpsServer::start() {
   if (port_ <= 0)
     return fail(Errc::Io, "cannot bind " + options_.host + ":" + std::to_string(options_.port));
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // httplib's stop() does nothing until the listen thread runs, so wait (up to 5 s) for it.
+  for (int i = 0; i < 5000 && !server_->is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return port_;
 }
 

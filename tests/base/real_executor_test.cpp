@@ -15,9 +15,9 @@ namespace {
 using std::chrono::milliseconds;
 
 TEST(RealExecutor, RunsPostedWorkAndTimersInOrderOnItsThread) {
+  std::promise<std::vector<int>> done;  // before the executor, whose timer may still set it
   RealExecutor ex;
   ex.start_thread();
-  std::promise<std::vector<int>> done;
   auto order = std::make_shared<std::vector<int>>();
   ex.schedule_after(milliseconds(30), [&, order] {
     order->push_back(3);
@@ -35,9 +35,9 @@ TEST(RealExecutor, RunsPostedWorkAndTimersInOrderOnItsThread) {
 }
 
 TEST(RealExecutor, AJobThatThrowsIsCountedAndTheLoopGoesOn) {
+  std::promise<void> after;  // before the executor, whose timer may still set it
   RealExecutor ex;
   ex.start_thread();
-  std::promise<void> after;
   ex.post([] { throw std::runtime_error("a bug in a handler"); });
   ex.schedule_after(milliseconds(5), [] { throw 42; });
   ex.schedule_after(milliseconds(20), [&] { after.set_value(); });
@@ -95,11 +95,11 @@ TEST(RealExecutor, AWallClockStepMovesWallTimersOnly) {
 }
 
 TEST(RealExecutor, WallTimersRunWhenTheWallClockReachesThem) {
+  std::promise<TimePoint> ran;  // before the executor, whose timer may still set it
   RealExecutor ex;
   ex.start_thread();
-  std::promise<TimePoint> ran;
   TimePoint due = ex.now() + milliseconds(80);
-  ex.post([&] { ex.schedule_at(due, [&] { ran.set_value(ex.now()); }); });
+  ex.post([&, due] { ex.schedule_at(due, [&] { ran.set_value(ex.now()); }); });
   auto f = ran.get_future();
   ASSERT_EQ(f.wait_for(std::chrono::seconds(5)), std::future_status::ready);
   EXPECT_GE(f.get(), due);

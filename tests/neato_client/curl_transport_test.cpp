@@ -19,6 +19,11 @@ namespace {
 
 using roboclean::testing::scaled;
 
+// How long /hang takes; the client's limit is half of it, so both scale and the ratio holds.
+Duration hang_time() {
+  return scaled(Duration{3000});
+}
+
 class CurlEdgesTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -54,7 +59,7 @@ class CurlEdgesTest : public ::testing::Test {
       res.set_content("{}", "application/json");
     });
     http.Post("/hang", [](const httplib::Request&, httplib::Response& res) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+      std::this_thread::sleep_for(hang_time());
       res.set_content("{}", "application/json");
     });
     http.Post("/drop", [](const httplib::Request&, httplib::Response& res) {
@@ -122,8 +127,8 @@ TEST_F(CurlEdgesTest, RefusedConnectionIsNotSentButTimeoutsAndDropsMayBe) {
   EXPECT_FALSE(refused.sent) << refused.result.error().message;
 
   // The server takes 3 s; 1.5 s leaves the TLS handshake time to finish even under TSan, so the
-  // request is surely sent before the timeout.
-  options.timeouts.total = Duration{1500};
+  // request is surely sent before the timeout (both scaled).
+  options.timeouts.total = hang_time() / 2;
   transport.reset();
   auto hang = curl().exchange({"POST", server->base_url() + "/hang", {}, "{}", "t"});
   ASSERT_FALSE(hang.result);

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <future>
 #include <thread>
 
 #include "base/real_executor.hpp"
 #include "tests/neato_client/test_support.hpp"
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::neato {
 namespace {
@@ -38,7 +40,11 @@ class NeatoBackendTest : public ::testing::Test {
       if (r.url.ends_with("/users/me/robots"))
         return json_response(
             200, json::array({robot_entry("FAST"), robot_entry("SLOW"), robot_entry("OTHER")}));
-      if (r.url.find("/SLOW/") != std::string::npos) release.get_future().wait();
+      // Bounded, so that a test that never releases SLOW cannot hang the worker for good.
+      if (r.url.find("/SLOW/") != std::string::npos) {
+        std::shared_future<void> f = released;  // a copy per thread, as shared_future wants
+        f.wait_for(roboclean::testing::scaled(std::chrono::seconds(30)));
+      }
       return json_response(200, {{"result", "ok"}, {"state", 1}, {"action", 0}});
     });
   }
@@ -47,10 +53,25 @@ class NeatoBackendTest : public ::testing::Test {
   FakeEnv env;
   PumpExecutor executor;
   std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();  // get_future() works once
+};
+
+// Declared after the backend, releases SLOW before ~NeatoBackend joins a worker it holds, also
+// when an ASSERT returns early.
+struct ReleaseOnExit {
+  std::promise<void>& release;
+  ~ReleaseOnExit() {
+    try {
+      release.set_value();
+    } catch (const std::future_error&) {
+      // the test released it already
+    }
+  }
 };
 
 TEST_F(NeatoBackendTest, ConfiguredOrderGivesTheIds) {
   NeatoBackend backend(executor, config, transport, env.env());
+  ReleaseOnExit release_on_exit{release};
   std::optional<Result<std::vector<RobotInfo>>> got;
   backend.discover([&](Result<std::vector<RobotInfo>> r) { got = std::move(r); });
   ASSERT_TRUE(executor.pump_until([&] { return got.has_value(); }));
@@ -63,6 +84,7 @@ TEST_F(NeatoBackendTest, ConfiguredOrderGivesTheIds) {
 
 TEST_F(NeatoBackendTest, OneSlowRobotDoesNotStallTheOthers) {
   NeatoBackend backend(executor, config, transport, env.env());
+  ReleaseOnExit release_on_exit{release};
   std::atomic<bool> slow_done = false;
   std::optional<Result<RobotStatus>> fast;
   std::thread::id fast_thread;
@@ -94,11 +116,14 @@ TEST_F(NeatoBackendTest, UnknownRobotIsNotFound) {
 
 // stop() calls back once the request in flight is answered, not before; then it takes no work.
 TEST_F(NeatoBackendTest, StopWaitsForTheRequestInFlightThenRefusesNewWork) {
+  // Before the loop, which may still call them when an ASSERT returns early.
+  std::promise<void> stopped;
+  std::atomic<bool> answered{false};
+  std::promise<Result<void>> late;
   RealExecutor loop;
   loop.start_thread();
   NeatoBackend backend(loop, config, transport, env.env());
-  std::promise<void> stopped;
-  std::atomic<bool> answered{false};
+  ReleaseOnExit release_on_exit{release};
   loop.post([&] {
     backend.query_status(1, [&](Result<RobotStatus>) { answered = true; });  // SLOW: held
     backend.stop(std::chrono::seconds(60), [&] { stopped.set_value(); });
@@ -109,7 +134,6 @@ TEST_F(NeatoBackendTest, StopWaitsForTheRequestInFlightThenRefusesNewWork) {
   release.set_value();
   ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready);
   EXPECT_TRUE(answered);
-  std::promise<Result<void>> late;
   loop.post([&] { backend.send_to_base(2, [&](Result<void> r) { late.set_value(r); }); });
   auto l = late.get_future();
   ASSERT_EQ(l.wait_for(std::chrono::seconds(10)), std::future_status::ready);

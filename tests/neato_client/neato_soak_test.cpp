@@ -75,6 +75,11 @@ void soak_run(uint64_t seed, double rate, Figures& f) {
   sc.seed = seed;
   auto simulator = std::make_unique<sim::SimulatorBackend>(
       sim_loop, std::make_unique<sim::SimWorld>(*map, sc), Duration{20});
+  // An ASSERT returning early must stop sim_loop before ~SimulatorBackend, which it still ticks.
+  struct StopLoop {
+    RealExecutor& e;
+    ~StopLoop() { e.stop(); }
+  } stop_loop{sim_loop};
   sim_loop.post([&] { simulator->start(); });
   const std::string dir = ::testing::TempDir() + "/soak-" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <utility>
 
+#include "tests/support/eventually.hpp"
+
 namespace roboclean::neato::testing {
 
 using nlohmann::json;
@@ -157,8 +159,9 @@ void ReplayServer::handle(const httplib::Request& req, httplib::Response& res) {
       return;
     }
     response = list[index]["response"];
-    const auto wait =
-        std::chrono::milliseconds(response.value("delay_ms", 0) + response.value("hang_ms", 0));
+    // Scaled as the tests scale the client's timeouts, so that slow stays slow and hung stays hung.
+    const auto wait = roboclean::testing::scaled(
+        std::chrono::milliseconds(response.value("delay_ms", 0) + response.value("hang_ms", 0)));
     if (wait.count() > 0) stop_cv_.wait_for(lock, wait, [this] { return stopping_; });
   }
   res.status = response.value("status", 200);

@@ -333,10 +333,11 @@ TEST(WhiteCheck, RefusesLampOffLevelJumpsAndShapeChanges) {
 }
 
 TEST_F(Station, WorkerThreadDeliversHitsAndStops) {
-  auto st = make();
-  ASSERT_TRUE(emulator_.set_material("wheat_flour"));
+  // Before the station, whose worker may still call on_hit when an ASSERT returns early.
   std::promise<AllergenHit> got;
   std::atomic<bool> once{false};
+  auto st = make();
+  ASSERT_TRUE(emulator_.set_material("wheat_flour"));
   st->on_hit([&](const StationHit& h) {
     if (!once.exchange(true)) got.set_value(h.hit);
   });

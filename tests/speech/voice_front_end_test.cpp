@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <deque>
 #include <mutex>
 
+#include "tests/support/eventually.hpp"
 #include "tests/support/synthesized_speech.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -16,6 +18,7 @@ namespace {
 
 using namespace roboclean;
 using namespace roboclean::speech;
+using roboclean::testing::eventually;
 using roboclean::testing::said;
 using roboclean::testing::TempDir;
 
@@ -76,8 +79,9 @@ void listen(std::deque<ScriptedInput::Read> script, Heard& heard) {
   ASSERT_TRUE(made) << made.error().message;
   (*made)->set_vocabulary({{1, "Oven hall", {"by the oven"}, {0, 0, 1, 1}}}, {1, 2});
   (*made)->start();
-  while (!ended)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // Bounded, so that a front end that stops reading fails the test instead of hanging it.
+  ASSERT_TRUE(eventually([&] { return ended.load(); }, std::chrono::seconds(30)))
+      << "the input never ended";
   (*made)->stop();  // joins: the flush at the end has run
 }
 

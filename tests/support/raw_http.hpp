@@ -1,5 +1,6 @@
 // A raw TCP client for hostile HTTP tests: sends bytes exactly as given (no library fixing them
-// up) and reads what comes back until the server closes or a deadline passes.
+// up) and reads what comes back until the server closes or a deadline passes. Timeouts are
+// scaled() like the other helpers' (ROBOCLEAN_TEST_TIMEOUT_SCALE).
 #pragma once
 
 #include <arpa/inet.h>
@@ -14,6 +15,8 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+
+#include "tests/support/eventually.hpp"
 
 namespace roboclean::testing {
 
@@ -47,10 +50,16 @@ class RawConnection {
     return true;
   }
   void shutdown_write() { ::shutdown(fd_, SHUT_WR); }
-  // What arrives within `timeout` in one recv ("" on timeout or close).
+  // What arrives within scaled(`timeout`) in one recv ("" on timeout or close).
   std::string read_some(std::chrono::milliseconds timeout) {
+    return read_some_by(std::chrono::steady_clock::now() + scaled(timeout));
+  }
+  // The same by a deadline, which a caller keeping its own (scaled) one passes as it is.
+  std::string read_some_by(std::chrono::steady_clock::time_point deadline) {
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
     pollfd p{fd_, POLLIN, 0};
-    if (closed_ || ::poll(&p, 1, int(timeout.count())) <= 0) return "";
+    if (closed_ || ::poll(&p, 1, int(std::max<int64_t>(left.count(), 0))) <= 0) return "";
     char buf[8192];
     ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
     if (n <= 0) {
@@ -59,10 +68,10 @@ class RawConnection {
     }
     return std::string(buf, size_t(n));
   }
-  // Reads until the peer closes, `until` appears in what was read, or `timeout` passes.
+  // Reads until the peer closes, `until` appears in what was read, or scaled(`timeout`) passes.
   std::string read(std::chrono::milliseconds timeout, std::string_view until = {}) {
     std::string got;
-    auto end = std::chrono::steady_clock::now() + timeout;
+    auto end = std::chrono::steady_clock::now() + scaled(timeout);
     for (;;) {
       auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
           end - std::chrono::steady_clock::now());
@@ -102,20 +111,20 @@ inline bool whole_response(std::string_view got, bool head_only = false) {
 }
 
 // Sends `request` and returns the first response ("" if it could not connect or the server said
-// nothing in `timeout`). No half-close: cpp-httplib takes a half-closed socket for a dead one and
-// does not answer at all.
+// nothing in scaled(`timeout`)). No half-close: cpp-httplib takes a half-closed socket for a dead
+// one and does not answer at all.
 inline std::string raw_exchange(uint16_t port, std::string_view request,
                                 std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
   RawConnection c(port);
   if (!c.connected()) return "";
   c.send(request);  // the server may refuse before reading it all; what it answered counts
   std::string got;
-  auto end = std::chrono::steady_clock::now() + timeout;
+  auto end = std::chrono::steady_clock::now() + scaled(timeout);
   while (!whole_response(got, request.starts_with("HEAD "))) {
     auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         end - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
-    std::string more = c.read_some(left);
+    std::string more = c.read_some_by(end);  // not read_some(), which would scale again
     if (more.empty() && c.closed()) break;
     got += more;
   }
