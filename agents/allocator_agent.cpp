@@ -123,6 +123,7 @@ Result<TaskRecord*> AllocatorAgent::add_record(const TaskRequest& request) {
   r.submitted = executor_.now();
   r.note = request.note;
   r.requested = request.robot;
+  r.task.interruptible = request.interruptible;
   return &tasks_.emplace(id, std::move(r)).first->second;
 }
 
@@ -137,13 +138,16 @@ Result<TaskRecord> AllocatorAgent::submit(const TaskRequest& request) {
 
 Result<TaskRecord> AllocatorAgent::restore(const TaskRecord& saved) {
   const Task& t = saved.task;
-  auto added =
-      add_record({t.zone, t.deadline, t.priority, t.origin, t.id, saved.note, saved.requested});
+  auto added = add_record({t.zone, t.deadline, t.priority, t.origin, t.id, saved.note,
+                           saved.requested, t.interruptible});
   if (!added) return std::unexpected(added.error());
   TaskRecord& r = **added;
   r.submitted = saved.submitted;
   r.auctions = saved.auctions;
-  bool held = saved.robot && (t.state == TaskState::Allocated || t.state == TaskState::Running);
+  r.suspensions = saved.suspensions;
+  r.swept = saved.swept;
+  bool held = saved.robot && (t.state == TaskState::Allocated || t.state == TaskState::Running ||
+                              t.state == TaskState::Suspended);
   if (!held) {
     rearm_reauctions();
     enqueue(t.id);
@@ -219,7 +223,7 @@ void AllocatorAgent::unpark_all() {
 void AllocatorAgent::pump() {
   if (auctioning_ || agents_.empty()) return;
   if (queue_.empty()) {
-    start_reauction();
+    if (!start_reoffer()) start_reauction();
     return;
   }
   TaskId id = *queue_.begin();
@@ -232,6 +236,39 @@ void AllocatorAgent::pump() {
   ++r.auctions;
   set_state(r, TaskState::Announced);
   agent(*r.manager)->announce(id, next_auction_++);
+}
+
+// ---- offering again what would be late ---------------------------------------------------
+
+// An allocated or suspended task its robot would finish after its deadline is offered again;
+// it moves only to a robot that bids strictly less (close_reauction), so nothing moves for
+// nothing. Every strategy does this: a free robot must not stand idle beside a late task.
+void AllocatorAgent::offer_at_risk(std::optional<TaskId> only) {
+  for (const auto& [id, r] : tasks_) {
+    if (only && id != *only) continue;
+    if (r.task.state != TaskState::Allocated && r.task.state != TaskState::Suspended) continue;
+    RobotAgent* holder = r.robot ? agent(*r.robot) : nullptr;
+    if (holder != nullptr && holder->late_here(id)) reoffer_.insert(id);
+  }
+  if (!reoffer_.empty()) schedule_pump();
+}
+
+bool AllocatorAgent::start_reoffer() {
+  while (!reoffer_.empty()) {
+    TaskRecord& r = tasks_.at(*reoffer_.begin());
+    reoffer_.erase(reoffer_.begin());
+    bool held = r.task.state == TaskState::Allocated || r.task.state == TaskState::Suspended;
+    if (!held || !r.robot || !r.manager || agent(*r.robot) == nullptr ||
+        agent(*r.manager) == nullptr) {
+      continue;
+    }
+    reauction_holder_ = r.robot;
+    auctioning_ = r.task.id;
+    ++r.auctions;
+    agent(*r.manager)->announce(r.task.id, next_auction_++);
+    return true;
+  }
+  return false;
 }
 
 // ---- recontracting ----------------------------------------------------------------------
@@ -294,7 +331,9 @@ void AllocatorAgent::close_reauction(AuctionRecord& record, TaskRecord& r) {
   std::optional<double> held = bid_of(holder);
   std::optional<double> won = record.winner ? bid_of(*record.winner) : std::nullopt;
   bool better = won && record.winner != holder && (!held || *won < *held);
-  bool same_holder = r.task.state == TaskState::Allocated && r.robot == holder;
+  bool same_holder =
+      (r.task.state == TaskState::Allocated || r.task.state == TaskState::Suspended) &&
+      r.robot == holder;
   RobotAgent* from = agent(holder);
   if (!better || !same_holder || from == nullptr || !from->release(r.task.id)) {
     // The log shows who holds the task after the auction.
@@ -337,8 +376,22 @@ void AllocatorAgent::auction_closed(AuctionRecord record) {
 void AllocatorAgent::task_started(TaskId task, RobotId robot) {
   auto it = tasks_.find(task);
   if (it == tasks_.end() || is_final(it->second.task.state) || it->second.robot != robot) return;
-  it->second.started = executor_.now();
+  // A resumed task keeps the time its cleaning first began (the hygiene record's start).
+  if (it->second.task.state != TaskState::Suspended || !it->second.started) {
+    it->second.started = executor_.now();
+  }
   set_state(it->second, TaskState::Running);
+}
+
+void AllocatorAgent::task_suspended(TaskId task, RobotId robot, int32_t swept) {
+  auto it = tasks_.find(task);
+  if (it == tasks_.end() || is_final(it->second.task.state) || it->second.robot != robot) return;
+  TaskRecord& r = it->second;
+  ++r.suspensions;
+  r.swept = std::max(r.swept, swept);
+  set_state(r, TaskState::Suspended);
+  rearm_reauctions();
+  offer_at_risk(task);  // better for its deadline elsewhere: it goes back to auction
 }
 
 void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
@@ -354,10 +407,12 @@ void AllocatorAgent::task_finished(TaskId task, RobotId robot, bool done,
     r.finished = executor_.now();
     set_state(r, TaskState::Done);
     unpark_all();  // a robot is free again
+    if (RobotAgent* a = agent(robot); a != nullptr && a->task_count() == 0) offer_at_risk();
     return;
   }
   r.robot.reset();
   r.started.reset();
+  r.swept = 0;  // handed back: cleaned again from the start, the safe side
   r.note = reason;
   int32_t n = ++handbacks_[task];
   if (n > config_.max_handbacks) {
@@ -397,6 +452,18 @@ Result<void> AllocatorAgent::cancel(TaskId id) {
   r.finished = executor_.now();
   set_state(r, TaskState::Cancelled);
   return {};
+}
+
+Result<TaskRecord> AllocatorAgent::set_interruptible(TaskId id, bool interruptible) {
+  auto it = tasks_.find(id);
+  if (it == tasks_.end()) return fail(Errc::NotFound, fmt::format("task {}: no such task", id));
+  TaskRecord& r = it->second;
+  if (is_final(r.task.state)) {
+    return fail(Errc::Rejected, fmt::format("task {}: already {}", id, to_string(r.task.state)));
+  }
+  r.task.interruptible = interruptible;
+  notify_task(r);
+  return r;
 }
 
 Result<TaskRecord> AllocatorAgent::update_task(TaskId id, std::optional<int32_t> priority,
@@ -440,6 +507,7 @@ void AllocatorAgent::forget(TaskId id) {
   if (it == tasks_.end() || !is_final(it->second.task.state)) return;
   queue_.erase(id);
   parked_.erase(id);
+  reoffer_.erase(id);
   handbacks_.erase(id);
   tasks_.erase(it);
 }
@@ -460,6 +528,7 @@ void AllocatorAgent::on_message(const Message& m) {
   if (m.performative == Performative::RobotOnline) {
     rearm_reauctions();
     unpark_all();
+    offer_at_risk();  // a robot back in service (or online, or its bin emptied) is free
   } else if (m.performative == Performative::RobotOffline) {
     rearm_reauctions();
     robot_changed(m.sender);  // its agent is now `unallocated`; its tasks were handed back

@@ -55,6 +55,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Result<TaskRecord> submit(const TaskRequest& request) override;
   Result<TaskRecord> restore(const TaskRecord& saved) override;
   Result<void> cancel(TaskId id) override;
+  Result<TaskRecord> set_interruptible(TaskId id, bool interruptible) override;
   Result<TaskRecord> update_task(TaskId id, std::optional<int32_t> priority,
                                  std::optional<TimePoint> deadline) override;
   void forget(TaskId id) override;
@@ -79,6 +80,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   uint64_t random() override;
   void auction_closed(AuctionRecord record) override;
   void task_started(TaskId task, RobotId robot) override;
+  void task_suspended(TaskId task, RobotId robot, int32_t swept) override;
   void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) override;
   void robot_changed(RobotId robot) override;
 
@@ -96,6 +98,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void pump();
   void unpark_all();
   void park(TaskId id);
+  void offer_at_risk(std::optional<TaskId> only = std::nullopt);
+  bool start_reoffer();
   void start_reauction();
   void rearm_reauctions();
   void close_reauction(AuctionRecord& record, TaskRecord& r);
@@ -118,7 +122,10 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   // Recontracting (strategies that ask for it): while the queue is empty, each allocated task
   // that has not started is re-auctioned once per round; another round follows while tasks move.
   std::optional<RobotId> reauction_holder_;  // set while the current auction is a re-auction
-  std::set<TaskId> reauctioned_;             // this round's
+  // Held tasks, not begun, that would be late behind their robot's work: offered again once
+  // (for every strategy) when a robot becomes free or a task is suspended.
+  std::set<TaskId> reoffer_;
+  std::set<TaskId> reauctioned_;  // this round's
   int32_t reauction_rounds_ = 0;
   bool reauction_moved_ = false;
   bool reauctions_armed_ = false;

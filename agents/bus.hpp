@@ -35,6 +35,7 @@ struct Message {
   double value = 0.0;
   TimePoint reply_by{};
   std::string reason;
+  int32_t priority = 0;  // a call for proposals: the task's (urgent work may preempt)
 };
 
 const char* to_string(Performative p);

@@ -26,6 +26,7 @@ struct TaskRequest {
   std::string note;          // free text: who asked, the phrase heard, the allergen seen
   // Only this robot may take it ("robot 2, clean line 2").
   std::optional<RobotId> robot = std::nullopt;
+  bool interruptible = true;
 };
 
 struct TaskRecord {
@@ -35,7 +36,9 @@ struct TaskRecord {
   TimePoint submitted{};
   std::optional<TimePoint> started;
   std::optional<TimePoint> finished;
-  int32_t auctions = 0;  // how many times it was announced
+  int32_t auctions = 0;     // how many times it was announced
+  int32_t suspensions = 0;  // how often urgent work stopped it
+  int32_t swept = 0;        // cells of its zone's sweep done when it was last suspended
   std::string note;
   std::optional<RobotId> requested;  // TaskRequest::robot (stored: it survives a restart)
 };
@@ -117,6 +120,8 @@ class FleetControl {
   /// again. Fails with Errc::Rejected once it runs (or while its auction is open, for a moment).
   virtual Result<TaskRecord> update_task(TaskId id, std::optional<int32_t> priority,
                                          std::optional<TimePoint> deadline) = 0;
+  /// Whether urgent work may suspend the task (any open task; the default is true).
+  virtual Result<TaskRecord> set_interruptible(TaskId id, bool interruptible) = 0;
   /// Cancels a task; a robot running it is stopped and sent home.
   virtual Result<void> cancel(TaskId id) = 0;
   /// Drops a finished task from memory (it has been stored); unfinished tasks stay.

@@ -73,7 +73,8 @@ void RobotAgent::on_message(const Message& m) {
       on_accept(m);
       break;
     case Performative::RejectProposal:
-      break;  // nothing was reserved for a bid
+      if (m.value != double(info_.id)) preempt_offers_.erase(m.task);  // lost: suspend nothing
+      break;
     case Performative::Propose:
     case Performative::Refuse:
       on_reply(m);
@@ -163,7 +164,9 @@ void RobotAgent::on_cfp(const Message& m) {
                    [&](const QueuedWork& q) { return q.task.id != m.task; });
       c.queue = &others;
     }
-    value = strategy_.bid(c);
+    // Urgent work is priced by when the robot would really have it done (from where it is, and
+    // stopping a routine run for it when that is sooner); the rest by the fleet's strategy.
+    value = config_.preempt.urgent(record->task) ? urgent_bid(c, *zone) : strategy_.bid(c);
     if (!value) reply.reason = "strategy refused";
   }
   reply.performative = value ? Performative::Propose : Performative::Refuse;
@@ -195,6 +198,8 @@ void RobotAgent::on_accept(const Message& m) {
     return;
   }
   insert_task(m.task);
+  auto offer = preempt_offers_.extract(m.task);
+  if (offer && suspendable_run(record->task) == offer.mapped()) suspend_running(m.task);
   host_.robot_changed(info_.id);
   try_start();
 }
@@ -576,7 +581,7 @@ void RobotAgent::try_start() {
   }
   command_in_flight_ = true;
   uint64_t epoch = epoch_;
-  backend_.clean_zone(info_.id, *zone, [this, task, epoch, alive = alive_](Result<void> r) {
+  auto started = [this, task, epoch, alive = alive_](Result<void> r) {
     if (!*alive) return;
     if (epoch != epoch_) return;  // the task list was reset meanwhile
     command_in_flight_ = false;
@@ -600,7 +605,12 @@ void RobotAgent::try_start() {
         break;
       case Errc::Rejected:
       case Errc::NotOnBase:
-        break;  // keep the task; try again after the next poll (battery charging, robot busy)
+        // Keep the task; try again after the next poll (battery charging, robot busy). A robot
+        // stopped out on the floor (a run suspended for urgent work) charges only at home.
+        if (status_ && !status_->docked && status_->state == RobotState::Idle) {
+          backend_.send_to_base(info_.id, [](Result<void>) {});
+        }
+        break;
       case Errc::Offline:
         go_offline(last_error_);
         break;
@@ -611,7 +621,13 @@ void RobotAgent::try_start() {
         break;
     }
     host_.robot_changed(info_.id);
-  });
+  };
+  // A suspended task goes on where it stopped (a robot that cannot resume starts it again).
+  if (record->task.state == TaskState::Suspended) {
+    backend_.resume_zone(info_.id, *zone, record->swept, std::move(started));
+  } else {
+    backend_.clean_zone(info_.id, *zone, std::move(started));
+  }
 }
 
 void RobotAgent::hand_back_all(const std::string& reason) {

@@ -30,6 +30,7 @@ struct AgentConfig {
   Duration lost_run_hold = std::chrono::hours(2);
   TieBreak tie_break = TieBreak::LowestRobotId;
   BatteryModel battery;
+  PreemptPolicy preempt;
 };
 
 /// What a robot agent needs from the allocator that hosts it (same process, same executor).
@@ -44,6 +45,9 @@ class AgentHost {
   virtual void auction_closed(AuctionRecord record) = 0;
   /// A contractor started (or restarted) a task on its robot.
   virtual void task_started(TaskId task, RobotId robot) = 0;
+  /// A contractor stopped a running task for urgent work; it keeps the task, @p swept cells of
+  /// the zone's sweep done.
+  virtual void task_suspended(TaskId task, RobotId robot, int32_t swept) = 0;
   /// The manager learnt that a task was done, or must be advertised again.
   virtual void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) = 0;
   /// Something the operator sees about this robot changed.
@@ -81,6 +85,9 @@ class RobotAgent {
 
   RobotView view() const;
   bool available() const;
+  // Whether a task this robot holds and has not begun would miss its deadline behind the work
+  // ahead of it here (the finish-time plan).
+  bool late_here(TaskId task);
   size_t task_count() const { return tasks_.size(); }
 
  private:
@@ -99,6 +106,9 @@ class RobotAgent {
   void on_cfp(const Message& m);
   void on_accept(const Message& m);
   void on_reply(const Message& m);
+  std::optional<double> urgent_bid(const BidContext& context, const Zone& zone);
+  std::optional<TaskId> suspendable_run(const Task& urgent) const;
+  void suspend_running(TaskId urgent);
   void close_auction(uint64_t auction_id);
   void poll();
   void on_status(Result<RobotStatus> status, uint64_t seq);
@@ -159,7 +169,8 @@ class RobotAgent {
   std::vector<QueuedWork> work_;  // tasks_ as the strategy sees them; rebuilt when tasks_ change
   bool work_dirty_ = true;
 
-  std::map<uint64_t, Auction> auctions_;  // the auctions this agent manages, by id
+  std::map<uint64_t, Auction> auctions_;     // the auctions this agent manages, by id
+  std::map<TaskId, TaskId> preempt_offers_;  // urgent task bid for -> the run its award suspends
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 

@@ -38,6 +38,13 @@ class RobotBackend {
   virtual void query_status(RobotId robot, StatusCallback done) = 0;
   /// Starts cleaning @p zone: travel from the base, reverse-S sweep, return to base.
   virtual void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) = 0;
+  /// Goes on with a zone whose run was stopped for urgent work, @p swept cells of its sweep
+  /// done (RobotStatus::swept). A robot that cannot resume another run cleans the zone again:
+  /// the default.
+  virtual void resume_zone(RobotId robot, const Zone& zone, int32_t /*swept*/,
+                           CommandCallback done) {
+    clean_zone(robot, zone, std::move(done));
+  }
   virtual void stop_cleaning(RobotId robot, CommandCallback done) = 0;
   virtual void pause(RobotId robot, CommandCallback done) = 0;
   virtual void resume(RobotId robot, CommandCallback done) = 0;
@@ -51,6 +58,11 @@ class RobotBackend {
   /// computed from the factory map, not asked of the robot.
   /// @returns an Errc::Invalid error when the zone cannot be reached.
   virtual Result<Estimate> estimate(RobotId robot, const Zone& zone) = 0;
+  /// Steps from where the robot is now straight to the zone's first free cell; nullopt when
+  /// its position is unknown (a real robot's estimates start at its base).
+  virtual std::optional<int64_t> travel_from_here(RobotId /*robot*/, const Zone& /*zone*/) {
+    return std::nullopt;
+  }
 
   /// The simulated floor, for emulated sensors; null for real robots.
   virtual FloorView* floor_view() { return nullptr; }

@@ -55,6 +55,8 @@ struct RobotStatus {
   std::string alert;  // Neato alert code, empty when none
   AvailableCommands commands;
   std::optional<ZoneId> zone;  // the zone being cleaned, when the backend knows it
+  // Cells of the current run's sweep done (counted from the zone's first), when the backend knows.
+  std::optional<int32_t> swept;
 };
 
 struct RobotInfo {

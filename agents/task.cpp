@@ -6,8 +6,8 @@
 
 namespace roboclean {
 namespace {
-constexpr std::array<const char*, 7> kStateNames = {"queued", "announced", "allocated", "running",
-                                                    "done",   "failed",    "cancelled"};
+constexpr std::array<const char*, 8> kStateNames = {
+    "queued", "announced", "allocated", "running", "suspended", "done", "failed", "cancelled"};
 constexpr std::array<const char*, 4> kOriginNames = {"schedule", "operator", "speech", "allergen"};
 }  // namespace
 

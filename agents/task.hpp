@@ -14,7 +14,18 @@ using TaskId = int64_t;
 using RobotId = int32_t;
 
 enum class TaskOrigin : uint8_t { Schedule, Operator, Speech, Allergen };
-enum class TaskState : uint8_t { Queued, Announced, Allocated, Running, Done, Failed, Cancelled };
+// Suspended: begun, then stopped for urgent work; it stays on its robot (or is auctioned again)
+// and goes on from where it got to.
+enum class TaskState : uint8_t {
+  Queued,
+  Announced,
+  Allocated,
+  Running,
+  Suspended,
+  Done,
+  Failed,
+  Cancelled
+};
 
 struct Task {
   TaskId id = 0;
@@ -24,6 +35,16 @@ struct Task {
   TaskOrigin origin = TaskOrigin::Operator;
   uint64_t arrival = 0;  // order in which the system received it
   TaskState state = TaskState::Queued;
+  bool interruptible = true;  // false: an operator said urgent work must not suspend it
+};
+
+// Which tasks may take a busy robot, and how often a task may be suspended for them.
+struct PreemptPolicy {
+  bool enabled = true;          // [fleet] preempt = "urgent" (true) | "never"
+  int32_t priority = 0;         // [fleet] preempt_priority: this or more important is urgent
+  int32_t max_suspensions = 3;  // a task suspended this often runs to its end
+  bool urgent(const Task& t) const { return enabled && t.priority <= priority; }
+  bool operator==(const PreemptPolicy&) const = default;
 };
 
 // Allocation order: priority, then deadline, then arrival.

@@ -255,7 +255,7 @@ void SimWorld::spawn_dirt() {
   }
 }
 
-Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
+Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone, int32_t skip) {
   auto r = reachable(id);
   if (!r) return std::unexpected(r.error());
   Robot& robot = **r;
@@ -266,8 +266,10 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
     return fail(Errc::Rejected, fmt::format("robot {}: busy ({})", id, to_string(robot.phase)));
   }
   if (auto ok = validate_zone(zone, map_.grid); !ok) return ok;
-  auto entry = first_free_cell(map_.grid, zone.rect);
-  auto path = route(robot.pos, *entry);
+  auto sweep = sweep_order(map_.grid, zone.rect);
+  size_t first = skip > 0 && size_t(skip) < sweep.size() ? size_t(skip) : 0;
+  Cell target = first > 0 ? sweep[first] : *first_free_cell(map_.grid, zone.rect);
+  auto path = route(robot.pos, target);
   if (!path) {
     return fail(Errc::Invalid, fmt::format("robot {}: zone {} cannot be reached from {}", id,
                                            zone.id, to_string(robot.pos)));
@@ -275,11 +277,10 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
   // Out, sweep and back home must leave the charge above the low-battery level (where the robot
   // heads home) by the start reserve. A zone that no full charge covers is cleaned in legs; it
   // needs enough for the way there and back and a first stretch of cleaning.
-  auto sweep = sweep_order(map_.grid, zone.rect);
   auto back = estimator_.base_to_zone(size_t(id - 1), zone.rect);
   double travel = config_.drain_per_travel_step * double(path->size() + size_t(back.value_or(0)));
   double sweeping =
-      config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size());
+      config_.drain_per_clean_step * double(kCleanStepsPerCell) * double(sweep.size() - first);
   double reserve = config_.low_battery + config_.start_reserve;
   bool in_legs = travel + sweeping + reserve > 100.0;
   double need =
@@ -298,7 +299,7 @@ Result<void> SimWorld::clean_zone(RobotId id, const Zone& zone) {
   robot.legs = 1;
   robot.zone = zone;
   robot.sweep = std::move(sweep);
-  robot.sweep_next = 0;
+  robot.sweep_next = first;
   robot.route = std::move(*path);
   robot.route_next = 0;
   robot.alert.clear();
@@ -377,7 +378,10 @@ Result<RobotStatus> SimWorld::status(RobotId id) const {
   s.docked = r->phase == Phase::Docked || r->phase == Phase::Recharging;
   s.charging = s.docked && r->charge < 100.0;
   s.alert = r->alert;
-  if (r->zone) s.zone = r->zone->id;
+  if (r->zone) {
+    s.zone = r->zone->id;
+    s.swept = int32_t(r->sweep_next);
+  }
   switch (r->phase) {
     case Phase::Docked:
     case Phase::Stopped:
@@ -416,6 +420,13 @@ Result<Estimate> SimWorld::estimate(RobotId id, const Zone& zone) {
   const Robot* r = find(id);
   if (r == nullptr) return fail(Errc::NotFound, fmt::format("robot {}: no such robot", id));
   return estimator_.estimate(r->pos, size_t(id - 1), zone.rect);
+}
+
+std::optional<int64_t> SimWorld::travel_from_here(RobotId id, const Zone& zone) {
+  const Robot* r = find(id);
+  auto entry = r ? first_free_cell(map_.grid, zone.rect) : std::nullopt;
+  auto path = entry ? route(r->pos, *entry) : std::nullopt;
+  return path ? std::optional<int64_t>(int64_t(path->size())) : std::nullopt;
 }
 
 Result<void> SimWorld::set_online(RobotId id, bool online) {

@@ -60,7 +60,8 @@ class SimWorld {
   void step();
 
   // Commands, as the Neato API offers them. Robots are numbered from 1.
-  Result<void> clean_zone(RobotId robot, const Zone& zone);
+  // `skip`: cells of the zone's sweep already done by an earlier, suspended run.
+  Result<void> clean_zone(RobotId robot, const Zone& zone, int32_t skip = 0);
   Result<void> stop(RobotId robot);
   Result<void> pause(RobotId robot);
   Result<void> resume(RobotId robot);
@@ -68,6 +69,8 @@ class SimWorld {
   Result<void> find_me(RobotId robot);  // beeps for a few steps (the floor view shows it)
   Result<RobotStatus> status(RobotId robot) const;
   Result<Estimate> estimate(RobotId robot, const Zone& zone);
+  // Steps from where the robot stands to the zone's first free cell.
+  std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone);
   // Computes a zone's route tables now rather than on its first use (part of loading the zones).
   void prepare_zone(const Zone& zone) { (void)estimator_.base_to_zone(0, zone.rect); }
 

@@ -72,6 +72,10 @@ void SimulatorBackend::query_status(RobotId robot, StatusCallback done) {
 void SimulatorBackend::clean_zone(RobotId robot, const Zone& zone, CommandCallback done) {
   reply(std::move(done), [&] { return world_->clean_zone(robot, zone); });
 }
+void SimulatorBackend::resume_zone(RobotId robot, const Zone& zone, int32_t swept,
+                                   CommandCallback done) {
+  reply(std::move(done), [&] { return world_->clean_zone(robot, zone, swept); });
+}
 void SimulatorBackend::stop_cleaning(RobotId robot, CommandCallback done) {
   reply(std::move(done), [&] { return world_->stop(robot); });
 }
@@ -92,6 +96,9 @@ void SimulatorBackend::bin_emptied(RobotId robot, CommandCallback done) {
 }
 Result<Estimate> SimulatorBackend::estimate(RobotId robot, const Zone& zone) {
   return world_->estimate(robot, zone);
+}
+std::optional<int64_t> SimulatorBackend::travel_from_here(RobotId robot, const Zone& zone) {
+  return world_->travel_from_here(robot, zone);
 }
 
 void SimulatorBackend::on_cell_cleaned(CellListener listener) {

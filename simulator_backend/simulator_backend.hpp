@@ -29,6 +29,7 @@ class SimulatorBackend final : public RobotBackend, public FloorView {
   void discover(DiscoverCallback done) override;
   void query_status(RobotId robot, StatusCallback done) override;
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override;
+  void resume_zone(RobotId robot, const Zone& zone, int32_t swept, CommandCallback done) override;
   void stop_cleaning(RobotId robot, CommandCallback done) override;
   void pause(RobotId robot, CommandCallback done) override;
   void resume(RobotId robot, CommandCallback done) override;
@@ -36,6 +37,7 @@ class SimulatorBackend final : public RobotBackend, public FloorView {
   void find_me(RobotId robot, CommandCallback done) override;
   void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
+  std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override;
   FloorView* floor_view() override { return this; }
   void on_cell_cleaned(CellListener listener) override;
   std::vector<RobotSpot> robot_spots() const override;

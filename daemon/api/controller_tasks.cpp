@@ -63,6 +63,16 @@ std::optional<std::optional<int32_t>> priority_field(const json& body, ApiReply&
   return std::optional<int32_t>(p->get<int32_t>());
 }
 
+std::optional<std::optional<bool>> interruptible_field(const json& body, ApiReply& reply) {
+  auto i = body.find("interruptible");
+  if (i == body.end()) return std::optional<bool>();
+  if (!i->is_boolean()) {
+    reply = error_reply(400, "interruptible: must be true or false");
+    return std::nullopt;
+  }
+  return std::optional<bool>(i->get<bool>());
+}
+
 // A task as the API shows it, with its deadline risk while it is open.
 json task_json(const TaskRecord& t, const std::vector<Zone>& zones, TimePoint now, Duration step) {
   json out = to_json(t);
@@ -154,7 +164,8 @@ ApiReply Controller::task(const ApiRequest& r) {
 
 ApiReply Controller::add_task(const ApiRequest& r) {
   ApiReply reply;
-  auto body = object_body(r, {"zone", "deadline", "within", "priority", "note"}, reply);
+  auto body =
+      object_body(r, {"zone", "deadline", "within", "priority", "note", "interruptible"}, reply);
   if (!body) return reply;
   TaskRequest req;
   req.origin = TaskOrigin::Operator;
@@ -184,6 +195,11 @@ ApiReply Controller::add_task(const ApiRequest& r) {
     return reply;
   } else if (*p) {
     req.priority = **p;
+  }
+  if (auto i = interruptible_field(*body, reply); !i) {
+    return reply;
+  } else if (*i) {
+    req.interruptible = **i;
   }
   if (auto n = body->find("note"); n != body->end()) {
     if (!n->is_string()) return error_reply(400, "note: must be a string");
@@ -230,19 +246,23 @@ ApiReply Controller::cancel_task(const ApiRequest& r) {
   return ok({{"id", *id}, {"state", "cancelled"}});
 }
 
-// PATCH /api/v1/tasks/{id} {"priority": 0, "deadline": "15:00" | "within": "30m"}.
+// PATCH /api/v1/tasks/{id} {"priority": 0, "deadline": "15:00" | "within": "30m",
+// "interruptible": false}. Priority and deadline only before the task starts (it is auctioned
+// again); whether urgent work may suspend it, until it ends.
 ApiReply Controller::update_task(const ApiRequest& r) {
   ApiReply reply;
   auto id = id_param(r, reply);
   if (!id) return reply;
-  auto body = object_body(r, {"priority", "deadline", "within"}, reply);
+  auto body = object_body(r, {"priority", "deadline", "within", "interruptible"}, reply);
   if (!body) return reply;
   auto deadline = deadline_field(*body, clock_.now(), reply);
   if (!deadline) return reply;
   auto priority = priority_field(*body, reply);
   if (!priority) return reply;
-  if (!*deadline && !*priority) {
-    return error_reply(400, "body: give priority, deadline or within");
+  auto interruptible = interruptible_field(*body, reply);
+  if (!interruptible) return reply;
+  if (!*deadline && !*priority && !*interruptible) {
+    return error_reply(400, "body: give priority, deadline, within or interruptible");
   }
   auto before = fleet_.task(*id);
   if (!before) {
@@ -253,15 +273,30 @@ ApiReply Controller::update_task(const ApiRequest& r) {
     }
     return error_reply(404, fmt::format("no task {}", *id));
   }
-  auto changed = fleet_.update_task(*id, *priority, *deadline);
-  if (!changed) return failed(changed.error());
+  bool reauction = *deadline || *priority;
+  bool moved = false;  // what to undo when the store refuses
+  Result<TaskRecord> changed = *before;
+  if (reauction) {
+    changed = fleet_.update_task(*id, *priority, *deadline);
+    moved = changed.has_value();
+  }
+  if (changed && *interruptible) changed = fleet_.set_interruptible(*id, **interruptible);
+  auto undo = [&] {
+    if (moved) (void)fleet_.update_task(*id, before->task.priority, before->task.deadline);
+    if (*interruptible) (void)fleet_.set_interruptible(*id, before->task.interruptible);
+  };
+  if (!changed) {
+    undo();
+    return failed(changed.error());
+  }
   if (auto saved = store_.save_task(*changed, clock_.now(), store::Sync::Durable); !saved) {
-    (void)fleet_.update_task(*id, before->task.priority, before->task.deadline);
+    undo();
     return failed(saved.error());
   }
-  logger("api")->info("task {}: priority {}, deadline {}, changed by {}; auctioned again", *id,
+  logger("api")->info("task {}: priority {}, deadline {}, interruptible {}, changed by {}{}", *id,
                       changed->task.priority, format_time(changed->task.deadline),
-                      quote_bytes(r.client));
+                      changed->task.interruptible, quote_bytes(r.client),
+                      reauction ? "; auctioned again" : "");
   return ok(to_json(*changed));
 }
 

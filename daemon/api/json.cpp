@@ -67,6 +67,9 @@ json to_json(const TaskRecord& r) {
           {"started", opt_time(r.started)},
           {"finished", opt_time(r.finished)},
           {"auctions", r.auctions},
+          {"interruptible", r.task.interruptible},
+          {"suspensions", r.suspensions},
+          {"swept", r.swept},
           {"note", r.note}};
 }
 

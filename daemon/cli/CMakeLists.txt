@@ -8,6 +8,7 @@ roboclean_component(cli DIR daemon/cli
     operator_command.cpp
     say_command.cpp
     bench_command.cpp
+    bench_urgent.cpp
     map_command.cpp
     nir_command.cpp
     nir_evaluate_command.cpp

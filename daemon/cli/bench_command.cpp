@@ -13,7 +13,8 @@ namespace roboclean::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: roboclean bench allocation [--json] [--only NAME] [--write-scenarios DIR]";
+    "usage: roboclean bench allocation [--json] [--only NAME] [--write-scenarios DIR]\n"
+    "       roboclean bench urgent [--count N] [--first SEED] [--json]";
 
 struct Sum {
   int64_t missed = 0, lateness = 0, makespan = 0, travel = 0, done = 0, tasks = 0;
@@ -118,6 +119,7 @@ int allocation(Args& args) {
 int bench_command(Args& args) {
   auto sub = args.next_positional();
   if (sub == "allocation") return allocation(args);
+  if (sub == "urgent") return bench_urgent(args);
   args.error(sub ? "unknown bench '" + *sub + "'" : "missing bench name");
   return usage_error(args, kUsage);
 }

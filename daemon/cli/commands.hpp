@@ -13,6 +13,7 @@ using config::kExitOk;
 int map_command(Args& args);
 int scenario_command(Args& args);
 int bench_command(Args& args);
+int bench_urgent(Args& args);  // roboclean bench urgent
 int nir_command(Args& args);
 int sim_command(Args& args);
 // Operator commands over robocleand's control API (operator_command.cpp).

@@ -236,6 +236,19 @@ int zones_command(Args& args) {
   });
 }
 
+// --interruptible yes|no: whether urgent work may suspend the task.
+void interruptible_option(Args& args, json& body) {
+  auto v = args.value("--interruptible");
+  if (!v) return;
+  if (*v == "yes" || *v == "true") {
+    body["interruptible"] = true;
+  } else if (*v == "no" || *v == "false") {
+    body["interruptible"] = false;
+  } else {
+    args.error("--interruptible: must be yes or no, not '" + *v + "'");
+  }
+}
+
 int tasks_command(Args& args) {
   static const std::string usage =
       std::string(
@@ -243,7 +256,8 @@ int tasks_command(Args& args) {
           "[--from T] [--to T] [--limit N] [--offset N] ") +
       kConnection +
       "\n       roboclean tasks add ZONE [--within 2h | --deadline HH:MM] [--priority N] [--note "
-      "TEXT]\n       roboclean tasks change ID [--priority N] [--within 2h | --deadline HH:MM]"
+      "TEXT] [--interruptible yes|no]\n       roboclean tasks change ID [--priority N] [--within "
+      "2h | --deadline HH:MM] [--interruptible yes|no]"
       "\n       roboclean tasks cancel ID";
   ApiClient api = ApiClient::from_args(args);
   bool as_json = args.flag("--json");
@@ -268,6 +282,7 @@ int tasks_command(Args& args) {
       if (auto n = to_integer(args, "--priority", *v)) body["priority"] = *n;
     }
     if (auto v = args.value("--note")) body["note"] = *v;
+    interruptible_option(args, body);
     if (!zone) args.error("tasks add: ZONE (id, name or alias) is required");
     args.finish();
     if (!args.ok()) return usage_error(args, usage.c_str());
@@ -286,13 +301,21 @@ int tasks_command(Args& args) {
     if (auto v = args.value("--priority")) {
       if (auto n = to_integer(args, "--priority", *v)) body["priority"] = *n;
     }
+    interruptible_option(args, body);
     if (!id) args.error("tasks change: ID is required");
-    if (body.empty()) args.error("tasks change: give --priority, --within or --deadline");
+    if (body.empty()) {
+      args.error("tasks change: give --priority, --within, --deadline or --interruptible");
+    }
     args.finish();
     if (!args.ok() || !to_integer(args, "ID", *id)) return usage_error(args, usage.c_str());
-    return show(api.patch("/api/v1/tasks/" + *id, body), as_json, [](const json& t) {
-      std::cout << fmt::format("task {}: priority {}, deadline {}; auctioned again\n",
-                               text(t["id"]), text(t["priority"]), text(t["deadline"]));
+    bool reauction =
+        body.contains("priority") || body.contains("deadline") || body.contains("within");
+    return show(api.patch("/api/v1/tasks/" + *id, body), as_json, [reauction](const json& t) {
+      std::cout << fmt::format(
+          "task {}: priority {}, deadline {}, {}{}\n", text(t["id"]), text(t["priority"]),
+          text(t["deadline"]),
+          t.value("interruptible", true) ? "interruptible" : "not interruptible",
+          reauction ? "; auctioned again" : "");
     });
   }
   if (verb == "cancel") {

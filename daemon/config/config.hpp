@@ -146,6 +146,7 @@ struct DaemonConfig {
   std::string strategy = "paper";
   Duration poll_interval{1'000};
   Duration bid_timeout{2'000};
+  PreemptPolicy preempt;  // preempt, preempt_priority, max_suspensions
   uint64_t seed = 1;
   Duration default_deadline{3'600'000};  // for API tasks that give none
 

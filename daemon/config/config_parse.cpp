@@ -131,6 +131,9 @@ void parse_fleet(Section s, DaemonConfig& c) {
   }
   if (auto v = s.duration("poll_interval", Duration{100})) c.poll_interval = *v;
   if (auto v = s.duration("bid_timeout", Duration{1})) c.bid_timeout = *v;
+  if (auto v = s.choice("preempt", {"urgent", "never"})) c.preempt.enabled = *v == "urgent";
+  if (auto v = s.integer("preempt_priority", 0, 1000)) c.preempt.priority = int32_t(*v);
+  if (auto v = s.integer("max_suspensions", 0, 100)) c.preempt.max_suspensions = int32_t(*v);
   if (auto v = s.integer("seed", 0, INT64_MAX)) c.seed = uint64_t(*v);
   if (auto v = s.duration("default_deadline", Duration{1000})) c.default_deadline = *v;
   s.reject_unknown();

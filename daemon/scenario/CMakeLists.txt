@@ -2,4 +2,5 @@
 roboclean_component(scenario DIR daemon/scenario
   USES agents base config simulator
   SOURCES scenario_family.cpp scenario_file.cpp scenario_report.cpp scenario_runner.cpp
+    urgent_family.cpp
   LINKS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

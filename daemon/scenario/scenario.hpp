@@ -46,6 +46,7 @@ struct Scenario {
   int64_t start_seconds = 0;  // the factory clock at step 0, seconds after midnight
   int64_t seconds_per_step = 1;
   TieBreak tie_break = TieBreak::LowestRobotId;
+  PreemptPolicy preempt;           // as [fleet] preempt, preempt_priority, max_suspensions
   sim::SimulatorConfig simulator;  // dirt off unless the scenario asks for it
 };
 

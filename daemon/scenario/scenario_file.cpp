@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <filesystem>
+#include <tuple>
 
 #include "base/files.hpp"
 #include "daemon/config/step_period.hpp"
@@ -170,7 +171,8 @@ Result<Scenario> load_scenario(const std::string& path) {
   config::reject_unknown_keys(
       root,
       {"name", "map", "zones_file", "strategy", "seed", "start", "seconds_per_step", "tie_break",
-       "dirt_per_hour_per_1000_cells", "zones", "tasks", "faults"},
+       "preempt", "preempt_priority", "max_suspensions", "dirt_per_hour_per_1000_cells", "zones",
+       "tasks", "faults"},
       "", errors);
   Scenario s;
   s.name = config::read_string(root, "name", "", errors, false)
@@ -206,6 +208,21 @@ Result<Scenario> load_scenario(const std::string& path) {
       s.tie_break = TieBreak::Random;
     } else if (*tie != "lowest_id") {
       errors.add(*root.get("tie_break"), "tie_break", "must be \"lowest_id\" or \"random\"");
+    }
+  }
+  if (auto p = config::read_string(root, "preempt", "", errors, false)) {
+    if (*p != "urgent" && *p != "never") {
+      errors.add(*root.get("preempt"), "preempt", "must be \"urgent\" or \"never\"");
+    }
+    s.preempt.enabled = *p != "never";
+  }
+  for (auto [key, max, field] : {std::tuple{"preempt_priority", 1000, &s.preempt.priority},
+                                 std::tuple{"max_suspensions", 100, &s.preempt.max_suspensions}}) {
+    auto v = config::read_int(root, key, "", errors, false);
+    if (v && (*v < 0 || *v > max)) {
+      errors.add(*root.get(key), key, fmt::format("must be from 0 to {}", max));
+    } else if (v) {
+      *field = int32_t(*v);
     }
   }
   s.simulator.seed = s.seed;

@@ -63,6 +63,7 @@ AllocatorConfig allocator_config(const Scenario& s, const Grid& grid, Duration s
   config.agent.bid_timeout = step;
   config.agent.step = step;
   config.agent.tie_break = s.tie_break;
+  config.agent.preempt = s.preempt;
   config.auction_log_size = SIZE_MAX;
   return config;
 }
@@ -207,8 +208,9 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   sim_config.seed = s.seed;
   sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config),
                                 clock.step);
-  AllocatorAgent allocator(executor, backend, bus, std::move(*strategy),
-                           allocator_config(s, backend.world().grid(), clock.step), s.zones);
+  AllocatorConfig config = allocator_config(s, backend.world().grid(), clock.step);
+  if (options.preempt) config.agent.preempt.enabled = *options.preempt;
+  AllocatorAgent allocator(executor, backend, bus, std::move(*strategy), config, s.zones);
 
   ScenarioResult result;
   result.strategy = std::string(allocator.strategy().name());

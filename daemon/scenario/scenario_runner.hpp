@@ -2,11 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "agents/fleet.hpp"
 #include "daemon/scenario/scenario.hpp"
@@ -17,9 +16,10 @@ enum class Until : uint8_t { AllDone, Allocated, Step };
 
 struct RunOptions {
   Until until = Until::AllDone;
-  int64_t step = 0;                       // for Until::Step
-  int64_t max_steps = 7 * 24 * 3600;      // give up after this many steps
-  std::optional<std::string> strategy;    // overrides the scenario's
+  int64_t step = 0;                     // for Until::Step
+  int64_t max_steps = 7 * 24 * 3600;    // give up after this many steps
+  std::optional<std::string> strategy;  // overrides the scenario's
+  std::optional<bool> preempt;          // overrides the scenario's preempt (on or off)
 };
 
 struct TaskOutcome {

@@ -30,6 +30,9 @@ class MeteredBackend final : public RobotBackend {
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override {
     inner_.clean_zone(robot, zone, counted(std::move(done)));
   }
+  void resume_zone(RobotId robot, const Zone& zone, int32_t swept, CommandCallback done) override {
+    inner_.resume_zone(robot, zone, swept, counted(std::move(done)));
+  }
   void stop_cleaning(RobotId robot, CommandCallback done) override {
     inner_.stop_cleaning(robot, counted(std::move(done)));
   }
@@ -50,6 +53,9 @@ class MeteredBackend final : public RobotBackend {
   }
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
+  }
+  std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override {
+    return inner_.travel_from_here(robot, zone);
   }
   FloorView* floor_view() override { return inner_.floor_view(); }
   // Commands answered so far (either way); read on the executor.

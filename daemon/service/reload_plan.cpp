@@ -120,6 +120,14 @@ std::vector<ReloadSetting> make_table() {
       field(
           "fleet.bid_timeout", Apply::Restart, [](auto& c) -> auto& { return c.bid_timeout; }),
       field(
+          "fleet.preempt", Apply::Restart, [](auto& c) -> auto& { return c.preempt.enabled; }),
+      field(
+          "fleet.preempt_priority", Apply::Restart,
+          [](auto& c) -> auto& { return c.preempt.priority; }),
+      field(
+          "fleet.max_suspensions", Apply::Restart,
+          [](auto& c) -> auto& { return c.preempt.max_suspensions; }),
+      field(
           "fleet.seed", Apply::Restart, [](auto& c) -> auto& { return c.seed; }),
       field(
           "fleet.default_deadline", Apply::DefaultDeadline,

@@ -61,6 +61,7 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
   ac.grid = config.factory_map ? &config.factory_map->grid : nullptr;
   ac.agent.poll_interval = config.poll_interval;
   ac.agent.bid_timeout = config.bid_timeout;
+  ac.agent.preempt = config.preempt;
   // One estimate step in factory time: the simulator's step; for real robots one second.
   ac.agent.step = config.backend == config::BackendKind::Simulator
                       ? config::step_period(*config.factory_map, config.simulator.step_period)

@@ -52,6 +52,11 @@ constexpr std::array<const char*, kSchemaVersion> kMigrations = {
     // 5: the robots taken out of service, so that a restart does not put them back to work.
     R"(CREATE TABLE out_of_service(
          robot INTEGER PRIMARY KEY, by TEXT NOT NULL, since_ms INTEGER NOT NULL);)",
+    // 6: urgent work first: how often a task was suspended, how much of its sweep was done
+    // then, and whether an operator forbade suspending it.
+    R"(ALTER TABLE tasks ADD COLUMN suspensions INTEGER NOT NULL DEFAULT 0;
+       ALTER TABLE tasks ADD COLUMN swept INTEGER NOT NULL DEFAULT 0;
+       ALTER TABLE tasks ADD COLUMN interruptible INTEGER NOT NULL DEFAULT 1;)",
 };
 
 constexpr int64_t kEventsKept = 100'000;
@@ -71,8 +76,20 @@ std::optional<TimePoint> opt_tp(const std::optional<int64_t>& v) {
 
 constexpr const char* kTaskColumns =
     "id, zone, deadline_ms, priority, origin, arrival, state, manager, robot, submitted_ms, "
-    "started_ms, finished_ms, auctions, note, requested";
-constexpr int kTaskColumnCount = 15;  // read_task's; what a join adds comes after
+    "started_ms, finished_ms, auctions, note, requested, suspensions, swept, interruptible";
+constexpr int kTaskColumnCount = 18;  // read_task's; what a join adds comes after
+
+// kTaskColumns, each named as a column of @p table (for joins).
+std::string task_columns_of(std::string_view table) {
+  std::string out;
+  std::string_view rest = kTaskColumns;
+  while (!rest.empty()) {
+    size_t comma = rest.find(", ");
+    out += fmt::format("{}{}.{}", out.empty() ? "" : ", ", table, rest.substr(0, comma));
+    rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 2);
+  }
+  return out;
+}
 
 TaskRecord read_task(const Statement& s) {
   TaskRecord r;
@@ -91,6 +108,9 @@ TaskRecord read_task(const Statement& s) {
   r.auctions = int32_t(s.integer(12));
   r.note = s.text(13);
   if (auto v = s.optional(14)) r.requested = RobotId(*v);
+  r.suspensions = int32_t(s.integer(15));
+  r.swept = int32_t(s.integer(16));
+  r.task.interruptible = s.integer(17) != 0;
   return r;
 }
 
@@ -152,8 +172,9 @@ class SqliteStore final : public Store {
     if (!found) return std::unexpected(found.error());
     bool changed = !*found || prev.text(0) != to_string(r.task.state) ||
                    prev.optional(1) != (r.robot ? std::optional<int64_t>(*r.robot) : std::nullopt);
-    Statement up = db_.prepare(fmt::format(
-        "INSERT OR REPLACE INTO tasks({}) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", kTaskColumns));
+    Statement up = db_.prepare(
+        fmt::format("INSERT OR REPLACE INTO tasks({}) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                    kTaskColumns));
     up.bind(1, int64_t(r.task.id))
         .bind(2, int64_t(r.task.zone))
         .bind(3, ms(r.task.deadline))
@@ -168,7 +189,10 @@ class SqliteStore final : public Store {
         .bind(12, opt_ms(r.finished))
         .bind(13, int64_t(r.auctions))
         .bind(14, std::string_view(r.note))
-        .bind(15, r.requested);
+        .bind(15, r.requested)
+        .bind(16, int64_t(r.suspensions))
+        .bind(17, int64_t(r.swept))
+        .bind(18, int64_t(r.task.interruptible ? 1 : 0));
     if (auto ok = up.run(); !ok) return ok;
     if (changed) {
       Statement h =
@@ -457,8 +481,7 @@ class SqliteStore final : public Store {
         "SELECT {}, r.client, r.zone_name, r.x0, r.y0, r.x1, r.y1 FROM tasks t LEFT JOIN "
         "task_requests r ON r.task = t.id WHERE t.submitted_ms >= ? AND t.submitted_ms < ? AND "
         "t.id > ? ORDER BY t.id LIMIT ?",
-        "t.id, t.zone, t.deadline_ms, t.priority, t.origin, t.arrival, t.state, t.manager, "
-        "t.robot, t.submitted_ms, t.started_ms, t.finished_ms, t.auctions, t.note, t.requested"));
+        task_columns_of("t")));
     s.bind(1, ms(w.from)).bind(2, ms(w.to)).bind(3, w.after).bind(4, int64_t(w.limit));
     std::vector<RecordTask> out;
     auto ok = s.each_row([&](Statement& r) {

@@ -168,6 +168,6 @@ Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
 /// A Store that forgets everything at exit, for tests.
 std::unique_ptr<Store> make_memory_store();
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 
 }  // namespace roboclean::store

@@ -29,6 +29,12 @@ export function renderTasks(tasks) {
     if (NOT_STARTED.includes(t.state)) {
       actions.appendChild(button("change", async () => openEditor(t), `change task ${t.id}`));
     }
+    // Whether urgent work (an allergen spill) may suspend this task on its robot.
+    actions.appendChild(t.interruptible === false
+      ? button("may interrupt", () => change("PATCH", `tasks/${t.id}`, { interruptible: true }),
+        `let urgent work suspend task ${t.id}`)
+      : button("don't interrupt", () => change("PATCH", `tasks/${t.id}`, { interruptible: false }),
+        `never suspend task ${t.id} for urgent work`));
     actions.appendChild(button("cancel", () => change("DELETE", `tasks/${t.id}`),
       `cancel task ${t.id}`));
     const deadline = document.createElement("span");
@@ -39,7 +45,10 @@ export function renderTasks(tasks) {
       flag.textContent = t.risk === "overdue" ? "overdue" : "at risk";
       deadline.append(" ", flag);
     }
-    const tr = row([t.id, zoneName(t.zone), t.state, t.robot, t.priority, deadline, t.origin,
+    let stateText = t.state;
+    if (t.state === "suspended") stateText += ` (${t.swept} cells done)`;
+    if (t.interruptible === false) stateText += " · not interruptible";
+    const tr = row([t.id, zoneName(t.zone), stateText, t.robot, t.priority, deadline, t.origin,
       t.note, actions]);
     tr.className = "task-" + t.state + (t.risk && t.risk !== "none" ? " risk-" + t.risk : "");
     return tr;

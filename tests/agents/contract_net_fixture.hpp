@@ -78,21 +78,10 @@ class FaultyBackend final : public RobotBackend {
     inner_.query_status(robot, std::move(done));
   }
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override {
-    ++clean_commands;
-    if (refuse_cleans) {
-      inner_.query_status(robot, [done = std::move(done), zone](Result<RobotStatus>) {
-        done(fail(Errc::Invalid, "no boundary for zone " + std::to_string(zone.id)));
-      });
-      return;
-    }
-    if (lose_next_clean_reply) {
-      lose_next_clean_reply = false;
-      inner_.clean_zone(robot, zone, [done = std::move(done)](Result<void>) {
-        done(fail(Errc::Timeout, "no reply within 10 s"));
-      });
-      return;
-    }
-    inner_.clean_zone(robot, zone, std::move(done));
+    start_run(robot, zone, 0, std::move(done));
+  }
+  void resume_zone(RobotId robot, const Zone& zone, int32_t swept, CommandCallback done) override {
+    start_run(robot, zone, swept, std::move(done));
   }
   void stop_cleaning(RobotId robot, CommandCallback done) override {
     inner_.stop_cleaning(robot, std::move(done));
@@ -113,8 +102,29 @@ class FaultyBackend final : public RobotBackend {
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override {
     return inner_.estimate(robot, zone);
   }
+  std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override {
+    return inner_.travel_from_here(robot, zone);
+  }
 
  private:
+  void start_run(RobotId robot, const Zone& zone, int32_t swept, CommandCallback done) {
+    ++clean_commands;
+    if (refuse_cleans) {
+      inner_.query_status(robot, [done = std::move(done), zone](Result<RobotStatus>) {
+        done(fail(Errc::Invalid, "no boundary for zone " + std::to_string(zone.id)));
+      });
+      return;
+    }
+    if (lose_next_clean_reply) {
+      lose_next_clean_reply = false;
+      done = [done = std::move(done)](Result<void>) {
+        done(fail(Errc::Timeout, "no reply within 10 s"));
+      };
+    }
+    if (swept > 0) return inner_.resume_zone(robot, zone, swept, std::move(done));
+    inner_.clean_zone(robot, zone, std::move(done));
+  }
+
   RobotBackend& inner_;
 };
 

@@ -67,6 +67,9 @@ class FakeFleet final : public FleetControl {
                                  std::optional<TimePoint>) override {
     return fail(Errc::Unsupported, "fake");
   }
+  Result<TaskRecord> set_interruptible(TaskId, bool) override {
+    return fail(Errc::Unsupported, "fake");
+  }
   void command_robot(RobotId, RobotCommand, const std::string&,
                      std::function<void(Result<void>)> done) override {
     done(fail(Errc::Unsupported, "fake"));

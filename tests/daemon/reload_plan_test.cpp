@@ -147,13 +147,18 @@ auto fields(SpeechSettings& s) {
                   reply_file, reply_text_file, microphones);
 }
 
+auto fields(PreemptPolicy& p) {
+  auto& [enabled, priority, max_suspensions] = p;
+  return std::tie(enabled, priority, max_suspensions);
+}
+
 auto fields(DaemonConfig& c) {
   auto& [files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
-         poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, speech, api,
-         state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
+         poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors, speech,
+         api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
   return std::tie(files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
-                  poll_interval, bid_timeout, seed, default_deadline, schedule, sensors, speech,
-                  api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
+                  poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors,
+                  speech, api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
 }
 
 template <class T>
@@ -257,7 +262,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 88);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 91);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";

@@ -1,0 +1,84 @@
+// roboclean bench urgent [--count N] [--first SEED] [--json]: every bid strategy, with
+// preemption on and off, on the urgent-work family (allergen spills under routine load).
+#include <fmt/format.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "agents/bid_strategy.hpp"
+#include "daemon/cli/commands.hpp"
+#include "daemon/scenario/urgent_family.hpp"
+
+namespace roboclean::cli {
+namespace {
+
+constexpr const char* kUsage = "usage: roboclean bench urgent [--count N] [--first SEED] [--json]";
+
+double percent(int64_t part, int64_t whole) {
+  return whole > 0 ? 100.0 * double(part) / double(whole) : 0.0;
+}
+
+nlohmann::json figures_json(const scenario::UrgentFigures& f) {
+  return {{"runs", f.runs},
+          {"spills", f.spills},
+          {"feasible", f.feasible},
+          {"feasible_on_time", f.feasible_on_time},
+          {"on_time", f.on_time},
+          {"dispatch_median_steps", scenario::contain_quantile(f, 0.5)},
+          {"dispatch_p95_steps", scenario::contain_quantile(f, 0.95)},
+          {"routine", f.routine},
+          {"routine_missed", f.routine_missed},
+          {"mean_utilisation", f.runs ? f.utilisation / f.runs : 0.0}};
+}
+
+}  // namespace
+
+int bench_urgent(Args& args) {
+  bool json = args.flag("--json");
+  int64_t count = 100, first = 1;
+  if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
+  if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  args.finish();
+  if (!args.ok() || count < 1 || first < 1) return usage_error(args, kUsage);
+  nlohmann::json rows = nlohmann::json::array();
+  if (!json) {
+    std::cout << fmt::format("{} factories (seeds {}-{}); times in steps of one second\n", count,
+                             first, first + count - 1);
+    std::cout << fmt::format("{:<12} {:<8} {:>7} {:>15} {:>9} {:>9} {:>15} {:>6}\n", "strategy",
+                             "preempt", "spills", "on time (bound)", "dispatch", "p95",
+                             "routine missed", "util");
+  }
+  for (const std::string& name : strategy_names()) {
+    for (bool preempt : {true, false}) {
+      scenario::UrgentFigures f;
+      for (int64_t seed = first; seed < first + count; ++seed) {
+        scenario::Scenario s = scenario::urgent_scenario(uint64_t(seed));
+        scenario::RunOptions options;
+        options.strategy = name;
+        options.preempt = preempt;
+        auto r = scenario::run_scenario(s, options);
+        if (!r) {
+          std::cerr << s.name << ": " << r.error().message << "\n";
+          return kExitFailure;
+        }
+        scenario::add_run(s, *r, f);
+      }
+      nlohmann::json row = figures_json(f);
+      row["strategy"] = name;
+      row["preempt"] = preempt ? "urgent" : "never";
+      rows.push_back(row);
+      if (json) continue;
+      std::cout << fmt::format(
+          "{:<12} {:<8} {:>7} {:>6.1f}% ({:>5.1f}%) {:>9} {:>9} {:>8} ({:>4.1f}%) {:>5.0f}%\n",
+          name, preempt ? "urgent" : "never", f.spills, percent(f.on_time, f.spills),
+          percent(f.feasible_on_time, f.feasible), scenario::contain_quantile(f, 0.5),
+          scenario::contain_quantile(f, 0.95), f.routine_missed,
+          percent(f.routine_missed, f.routine),
+          percent(int64_t(f.utilisation * 1000), f.runs * 1000));
+    }
+  }
+  if (json) std::cout << nlohmann::json{{"rows", rows}}.dump(2) << "\n";
+  return kExitOk;
+}
+
+}  // namespace roboclean::cli

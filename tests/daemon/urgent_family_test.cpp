@@ -1,0 +1,51 @@
+// The urgent-work family (roboclean bench urgent) on a few seeds: with preemption on, every
+// spill a robot could have made in time is done in time and is dispatched sooner than with
+// preemption off. The full family is a benchmark (docs/reliability.md); this slice guards it.
+#include "daemon/scenario/urgent_family.hpp"
+
+#include <gtest/gtest.h>
+
+namespace roboclean::scenario {
+namespace {
+
+UrgentFigures run_family(const std::string& strategy, bool preempt) {
+  UrgentFigures f;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    Scenario s = urgent_scenario(seed);
+    RunOptions options;
+    options.strategy = strategy;
+    options.preempt = preempt;
+    auto r = run_scenario(s, options);
+    EXPECT_TRUE(r) << r.error().message;
+    if (r) add_run(s, *r, f);
+  }
+  return f;
+}
+
+TEST(UrgentFamily, InstancesAreBusyAndCarrySpillsWithTheirOwnBound) {
+  Scenario s = urgent_scenario(3);
+  int spills = 0;
+  for (const ScenarioTask& t : s.tasks) {
+    if (t.priority != kSpillPriority) continue;
+    ++spills;
+    EXPECT_GE(t.deadline_step - t.at, 900);
+    EXPECT_LE(t.deadline_step - t.at, 1500);
+  }
+  EXPECT_GE(spills, 2);
+  EXPECT_EQ(urgent_scenario(3).tasks.size(), s.tasks.size()) << "seeded: the same instance";
+}
+
+TEST(UrgentFamily, PreemptionMakesEveryFeasibleSpillInTimeAndDispatchesSooner) {
+  for (const char* strategy : {"paper", "recontract"}) {
+    UrgentFigures on = run_family(strategy, true);
+    UrgentFigures off = run_family(strategy, false);
+    ASSERT_GT(on.feasible, 0) << strategy;
+    EXPECT_EQ(on.feasible_on_time, on.feasible) << strategy;
+    EXPECT_LT(contain_quantile(on, 0.5), contain_quantile(off, 0.5)) << strategy;
+    EXPECT_LE(contain_quantile(on, 0.95), contain_quantile(off, 0.95)) << strategy;
+    EXPECT_GT(on.utilisation / on.runs, 0.7) << strategy << ": the routine load keeps robots busy";
+  }
+}
+
+}  // namespace
+}  // namespace roboclean::scenario
