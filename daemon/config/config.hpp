@@ -143,6 +143,8 @@ struct DaemonConfig {
   std::shared_ptr<const FactoryMap> factory_map;
   std::vector<Zone> zones;  // inline zones and the zones file, checked against the map
 
+  // The shipped configs name "recontract", the best on `roboclean bench urgent` with preemption
+  // on (docs/allocation.md).
   std::string strategy = "paper";
   Duration poll_interval{1'000};
   Duration bid_timeout{2'000};

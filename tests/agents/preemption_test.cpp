@@ -74,9 +74,9 @@ TEST_F(Preemption, TheBidOfTheSuspendingRobotIsItsTimeFromWhereItIs) {
   ASSERT_TRUE(a.winner);
   for (const Bid& b : a.bids) {
     ASSERT_TRUE(b.value) << "robot " << b.robot << " refused";
-    // Nobody has to finish a 12-cell zone first: every bid is below the routine sweep + the
-    // urgent one (240 steps).
-    EXPECT_LT(*b.value, 240) << "robot " << b.robot << " bid as if it finished its run first";
+    // From where it stands, the bottom row (12 cells, 120 steps) is a few steps away; finishing
+    // its own zone first (half of it left, 60 steps or more) would come on top.
+    EXPECT_LT(*b.value, 150) << "robot " << b.robot << " bid as if it finished its run first";
   }
 }
 
