@@ -225,6 +225,7 @@ void RobotAgent::announce(TaskId task, uint64_t auction_id) {
   cfp.conversation = auction_id;
   cfp.task = task;
   cfp.reply_by = executor_.now() + config_.bid_timeout;
+  if (const TaskRecord* r = host_.find_task(task)) cfp.priority = r->task.priority;
   bus_.send(std::move(cfp));
 }
 
