@@ -1,5 +1,7 @@
 #include "daemon/scenario/urgent_family.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "agents/estimates.hpp"
