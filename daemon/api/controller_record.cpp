@@ -49,7 +49,9 @@ const std::vector<std::string> kRecordColumns = {"record",
                                                  "distance",
                                                  "distance_limit",
                                                  "q_residual",
-                                                 "q_limit"};
+                                                 "q_limit",
+                                                 "time_to_contain_s",
+                                                 "time_to_clean_s"};
 
 // Where a page starts: in the tasks (after task id N) or, once they are done, in the alerts.
 struct Cursor {
@@ -254,6 +256,8 @@ ApiReply Controller::record(const ApiRequest& r) {
         ev("distance_limit"),
         ev("q_residual"),
         ev("q_limit"),
+        task ? "" : text_of(j["time_to_contain_s"]),
+        task ? "" : text_of(j["time_to_clean_s"]),
     });
   }
   ApiReply done{200, std::move(body), "text/csv; charset=utf-8"};

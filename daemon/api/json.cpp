@@ -118,6 +118,10 @@ json to_json(const AuctionRecord& a) {
           {"winner", opt(a.winner)}};
 }
 
+static double seconds_between(TimePoint from, TimePoint to) {
+  return std::chrono::duration<double>(to - from).count();
+}
+
 json to_json(const store::AllergenAlert& a) {
   return {{"id", a.id},
           {"at", format_time(a.at)},
@@ -130,6 +134,10 @@ json to_json(const store::AllergenAlert& a) {
           {"acknowledged", opt_time(a.acknowledged)},
           {"acknowledged_by", a.acknowledged_by},
           {"acknowledged_note", a.acknowledged_note},
+          {"contained", opt_time(a.contained)},
+          {"cleaned", opt_time(a.cleaned)},
+          {"time_to_contain_s", a.contained ? json(seconds_between(a.at, *a.contained)) : json()},
+          {"time_to_clean_s", a.cleaned ? json(seconds_between(a.at, *a.cleaned)) : json()},
           {"has_spectrum", a.has_evidence}};
 }
 

@@ -7,8 +7,8 @@
 namespace roboclean::api {
 
 void Histogram::observe(double seconds) {
-  for (size_t i = 0; i < kBounds.size(); ++i) {
-    if (seconds <= kBounds[i]) ++buckets_[i];
+  for (size_t i = 0; i < bounds_.size(); ++i) {
+    if (seconds <= bounds_[i]) ++buckets_[i];
   }
   ++count_;
   sum_ += seconds;
@@ -16,9 +16,9 @@ void Histogram::observe(double seconds) {
 
 void Histogram::render(std::string& out, const std::string& name, const std::string& labels) const {
   std::string sep = labels.empty() ? "" : ",";
-  for (size_t i = 0; i < kBounds.size(); ++i) {
+  for (size_t i = 0; i < bounds_.size(); ++i) {
     out +=
-        fmt::format("{}_bucket{{{}{}le=\"{}\"}} {}\n", name, labels, sep, kBounds[i], buckets_[i]);
+        fmt::format("{}_bucket{{{}{}le=\"{}\"}} {}\n", name, labels, sep, bounds_[i], buckets_[i]);
   }
   out += fmt::format("{}_bucket{{{}{}le=\"+Inf\"}} {}\n", name, labels, sep, count_);
   std::string braces = labels.empty() ? "" : "{" + labels + "}";
@@ -50,6 +50,16 @@ void Metrics::command(bool ok) {
 void Metrics::allergen_hit() {
   std::lock_guard lock(mutex_);
   ++allergen_hits_;
+}
+
+void Metrics::allergen_contained(double seconds) {
+  std::lock_guard lock(mutex_);
+  contained_.observe(seconds);
+}
+
+void Metrics::allergen_cleaned(double seconds) {
+  std::lock_guard lock(mutex_);
+  cleaned_.observe(seconds);
 }
 
 void Metrics::api_request(const std::string& route, int status, double seconds) {
@@ -142,6 +152,12 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
   auction_duration_.render(out, "roboclean_auction_duration_seconds", "");
   counter(out, "roboclean_allergen_hits_total", "Allergen detections from sensors.",
           allergen_hits_);
+  header(out, "roboclean_allergen_time_to_contain_seconds", "histogram",
+         "From an allergen hit to a robot setting off to clean its zone.");
+  contained_.render(out, "roboclean_allergen_time_to_contain_seconds", "");
+  header(out, "roboclean_allergen_time_to_clean_seconds", "histogram",
+         "From an allergen hit to its zone cleaned.");
+  cleaned_.render(out, "roboclean_allergen_time_to_clean_seconds", "");
   counter(out, "roboclean_polls_total", "Robot status queries.", polls_);
   counter(out, "roboclean_poll_errors_total", "Robot status queries that failed.", poll_errors_);
   header(out, "roboclean_poll_duration_seconds", "histogram", "Robot status query latency.");

@@ -19,12 +19,20 @@ class Histogram {
  public:
   static constexpr std::array<double, 12> kBounds = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
                                                      0.05,   0.1,   0.25,   0.5,   1.0,  2.5};
+  // From an allergen hit to its zone's cleaning: half a minute to four hours.
+  static constexpr std::array<double, 10> kSpillBounds = {30,  60,   120,  300,  600,
+                                                          900, 1800, 3600, 7200, 14400};
+  Histogram() : Histogram(kBounds) {}
+  template <size_t N>
+  explicit Histogram(const std::array<double, N>& bounds)
+      : bounds_(bounds.begin(), bounds.end()), buckets_(N, 0) {}
   void observe(double seconds);
   void render(std::string& out, const std::string& name, const std::string& labels) const;
   uint64_t count() const { return count_; }
 
  private:
-  std::array<uint64_t, kBounds.size()> buckets_{};
+  std::vector<double> bounds_;
+  std::vector<uint64_t> buckets_;
   uint64_t count_ = 0;
   double sum_ = 0.0;
 };
@@ -35,6 +43,9 @@ class Metrics {
   void poll(double seconds, bool ok);
   void command(bool ok);
   void allergen_hit();
+  // An allergen task began (time to contain) or its zone was done, @p seconds after the hit.
+  void allergen_contained(double seconds);
+  void allergen_cleaned(double seconds);
   void api_request(const std::string& route, int status, double seconds);
   void task_submitted(TaskOrigin origin);
   void reload(bool ok);
@@ -56,6 +67,7 @@ class Metrics {
   std::map<TaskOrigin, uint64_t> submitted_;
   std::map<std::pair<std::string, int>, uint64_t> requests_;
   Histogram poll_latency_, auction_duration_;
+  Histogram contained_{Histogram::kSpillBounds}, cleaned_{Histogram::kSpillBounds};
   std::map<std::string, Histogram> api_latency_;
 };
 

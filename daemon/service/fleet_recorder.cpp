@@ -27,8 +27,23 @@ void FleetRecorder::on_task_changed(const TaskRecord& task) {
                 ok.error().message);
   }
   record("task", api::to_json(task));
+  if (task.task.origin == TaskOrigin::Allergen) time_to_contain(task);
   // A finished task kept in memory would make a year of operation a year of RAM.
   if (ok && is_final(task.task.state) && finished_stored_) finished_stored_(task.task.id);
+}
+
+// Once per allergen task: its first start and its end, counted from the hit that made it.
+void FleetRecorder::time_to_contain(const TaskRecord& task) {
+  auto seconds = [&](TimePoint t) {
+    return std::chrono::duration<double>(t - task.submitted).count();
+  };
+  if (task.started && contained_.insert(task.task.id).second) {
+    metrics_.allergen_contained(seconds(*task.started));
+  }
+  if (task.task.state == TaskState::Done && task.finished) {
+    metrics_.allergen_cleaned(seconds(*task.finished));
+  }
+  if (is_final(task.task.state)) contained_.erase(task.task.id);
 }
 
 void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "agents/fleet.hpp"
 #include "base/executor.hpp"
@@ -31,6 +32,8 @@ class FleetRecorder final : public FleetObserver {
   void on_finished_stored(std::function<void(TaskId)> done) { finished_stored_ = std::move(done); }
 
  private:
+  void time_to_contain(const TaskRecord& task);
+
   Clock& clock_;
   store::Store& store_;
   api::EventHub& hub_;
@@ -38,6 +41,7 @@ class FleetRecorder final : public FleetObserver {
   std::shared_ptr<spdlog::logger> log_;
   // Robot state last written to the event log: polls that change only the charge are not logged.
   std::map<RobotId, std::string> robot_state_;
+  std::set<TaskId> contained_;  // open allergen tasks whose start was counted
   std::function<void(TaskId)> finished_stored_;
 };
 

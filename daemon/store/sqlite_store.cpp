@@ -57,6 +57,10 @@ constexpr std::array<const char*, kSchemaVersion> kMigrations = {
     R"(ALTER TABLE tasks ADD COLUMN suspensions INTEGER NOT NULL DEFAULT 0;
        ALTER TABLE tasks ADD COLUMN swept INTEGER NOT NULL DEFAULT 0;
        ALTER TABLE tasks ADD COLUMN interruptible INTEGER NOT NULL DEFAULT 1;)",
+    // 7: time to contain: when an alert's task began and when its zone was done.
+    R"(ALTER TABLE alerts ADD COLUMN contained_ms INTEGER;
+       ALTER TABLE alerts ADD COLUMN cleaned_ms INTEGER;
+       CREATE INDEX alerts_task ON alerts(task);)",
 };
 
 constexpr int64_t kEventsKept = 100'000;
@@ -194,6 +198,9 @@ class SqliteStore final : public Store {
         .bind(17, int64_t(r.swept))
         .bind(18, int64_t(r.task.interruptible ? 1 : 0));
     if (auto ok = up.run(); !ok) return ok;
+    if (r.task.origin == TaskOrigin::Allergen) {
+      if (auto ok = mark_alerts(r); !ok) return ok;
+    }
     if (changed) {
       Statement h =
           db_.prepare("INSERT INTO task_history(task, at_ms, state, robot) VALUES(?,?,?,?)");
@@ -204,6 +211,19 @@ class SqliteStore final : public Store {
       if (auto ok = h.run(); !ok) return ok;
     }
     return {};
+  }
+
+  // The alerts an allergen task answers learn when it began and when it was done (the first
+  // time each; never before the hit).
+  Result<void> mark_alerts(const TaskRecord& r) {
+    std::optional<int64_t> done =
+        r.task.state == TaskState::Done ? opt_ms(r.finished) : std::nullopt;
+    if (!r.started && !done) return {};
+    Statement s = db_.prepare(
+        "UPDATE alerts SET contained_ms = COALESCE(contained_ms, MAX(?1, at_ms)), "
+        "cleaned_ms = COALESCE(cleaned_ms, MAX(?2, at_ms)) WHERE task = ?3");
+    s.bind(1, opt_ms(r.started)).bind(2, done).bind(3, int64_t(r.task.id));
+    return s.run();
   }
 
   Result<size_t> prune_finished(TimePoint finished_before) override {
@@ -399,7 +419,17 @@ class SqliteStore final : public Store {
         .bind(7, a.task)
         .bind(8, std::string_view(a.evidence));
     if (auto ok = s.run(); !ok) return std::unexpected(ok.error());
-    return int64_t(sqlite3_last_insert_rowid(db_.handle()));
+    int64_t id = sqlite3_last_insert_rowid(db_.handle());
+    if (a.task) {
+      // A hit on a zone whose task is already under way: contained (and cleaned) by it.
+      Statement t = db_.prepare(
+          "UPDATE alerts SET contained_ms = (SELECT MAX(t.started_ms, alerts.at_ms) FROM tasks t "
+          "WHERE t.id = alerts.task), cleaned_ms = (SELECT MAX(t.finished_ms, alerts.at_ms) FROM "
+          "tasks t WHERE t.id = alerts.task AND t.state = 'done') WHERE id = ?");
+      t.bind(1, id);
+      if (auto ok = t.run(); !ok) return std::unexpected(ok.error());
+    }
+    return id;
   }
 
   Result<bool> acknowledge_now(int64_t id, TimePoint at, const std::string& by,
@@ -416,9 +446,9 @@ class SqliteStore final : public Store {
 
   static constexpr const char* kAlertColumns =
       "id, at_ms, sensor, allergen, confidence, robot, zone, task, acknowledged_ms, "
-      "acknowledged_by, acknowledged_note, evidence != ''";
+      "acknowledged_by, acknowledged_note, evidence != '', contained_ms, cleaned_ms";
 
-  // Reads kAlertColumns, then the evidence in column 12 when @p with_evidence.
+  // Reads kAlertColumns, then the evidence in column 14 when @p with_evidence.
   static AllergenAlert read_alert(const Statement& r, bool with_evidence) {
     AllergenAlert a;
     a.id = r.integer(0);
@@ -433,7 +463,9 @@ class SqliteStore final : public Store {
     a.acknowledged_by = r.text(9);
     a.acknowledged_note = r.text(10);
     a.has_evidence = r.integer(11) != 0;
-    if (with_evidence) a.evidence = r.text(12);
+    a.contained = opt_tp(r.optional(12));
+    a.cleaned = opt_tp(r.optional(13));
+    if (with_evidence) a.evidence = r.text(14);
     return a;
   }
 

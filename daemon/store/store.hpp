@@ -32,6 +32,10 @@ struct AllergenAlert {
   // and record_alerts() fill it; alerts() leaves it empty and sets has_evidence.
   std::string evidence;
   bool has_evidence = false;
+  // Time to contain: when cleaning of the alert's task began (a robot set off for the zone),
+  // and when the zone was done; never before the hit (a later hit on a task under way).
+  std::optional<TimePoint> contained;
+  std::optional<TimePoint> cleaned;
 };
 
 // Who asked for a task and the zone as it was then, for the hygiene record (schema 3).
@@ -168,6 +172,6 @@ Result<std::unique_ptr<Store>> open_sqlite_store(const std::string& path,
 /// A Store that forgets everything at exit, for tests.
 std::unique_ptr<Store> make_memory_store();
 
-inline constexpr int kSchemaVersion = 6;
+inline constexpr int kSchemaVersion = 7;
 
 }  // namespace roboclean::store

@@ -142,6 +142,15 @@ function acknowledge(a) {
   return form;
 }
 
+// Time to contain: from the hit to a robot setting off for the zone, then to the zone cleaned.
+const seconds = (s) => (s < 90 ? `${Math.round(s)} s` : `${Math.round(s / 60)} min`);
+function containment(a) {
+  if (a.time_to_contain_s === null || a.time_to_contain_s === undefined) return "waiting";
+  const clean = a.time_to_clean_s === null || a.time_to_clean_s === undefined
+    ? "cleaning" : `clean in ${seconds(a.time_to_clean_s)}`;
+  return `in ${seconds(a.time_to_contain_s)} · ${clean}`;
+}
+
 export function renderAlerts(alerts) {
   // Keep a note being typed across the redraws the event stream causes.
   const typing = document.activeElement?.id?.startsWith("ack-note-") ? document.activeElement : null;
@@ -149,9 +158,9 @@ export function renderAlerts(alerts) {
   for (const a of alerts) {
     rows.push(row([
       a.id, time(a.at), a.allergen, a.sensor, a.robot, a.zone === null ? null : zoneName(a.zone),
-      a.task, toggle(a), acknowledge(a),
+      a.task, containment(a), toggle(a), acknowledge(a),
     ]));
-    if (shown.has(a.id)) rows.push(spectrumRow(a, 9));
+    if (shown.has(a.id)) rows.push(spectrumRow(a, 10));
   }
   const drafts = new Map([...document.querySelectorAll("#alerts input")].map((i) => [i.id, i.value]));
   fill("alerts", rows, "alerts-empty");
@@ -171,10 +180,10 @@ async function renderHistory() {
     const rows = [];
     for (const a of done) {
       rows.push(row([
-        a.id, time(a.at), a.allergen, a.zone === null ? null : zoneName(a.zone),
+        a.id, time(a.at), a.allergen, a.zone === null ? null : zoneName(a.zone), containment(a),
         time(a.acknowledged), a.acknowledged_by, a.acknowledged_note || "–", toggle(a),
       ]));
-      if (shown.has(a.id)) rows.push(spectrumRow(a, 8));
+      if (shown.has(a.id)) rows.push(spectrumRow(a, 9));
     }
     fill("alert-history", rows, "alert-history-empty");
   } catch (_) {

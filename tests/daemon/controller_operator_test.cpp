@@ -219,7 +219,10 @@ TEST_F(OperatorApi, TheRecordHoldsAFinishedTaskAndAnAcknowledgedAlertAsJsonAndCs
   EXPECT_THAT(csv.body, StartsWith("record,id,time,zone,zone_name,zone_rect,robot,outcome"));
   EXPECT_THAT(csv.body, HasSubstr("\r\ntask," + std::to_string(task) + ","));
   EXPECT_THAT(csv.body, HasSubstr(",done,operator,10.0.0.7,'=cmd|' /C calc'!A0,"));
-  EXPECT_THAT(csv.body, HasSubstr("192.0.2.8,\"cleaned, retested, ok\",1.4,3.2,0.02,0.05\r\n"));
+  // The hit came as its task ended: contained and cleaned at once (time to contain 0 s).
+  EXPECT_THAT(csv.body,
+              HasSubstr("192.0.2.8,\"cleaned, retested, ok\",1.4,3.2,0.02,0.05,0.0,0.0\r\n"));
+  EXPECT_THAT(csv.body, HasSubstr(",q_limit,time_to_contain_s,time_to_clean_s\r\n"));
 
   // Pages: one record each, the next page named in the Link header.
   auto page = f.call(&Controller::record, {}, {}, {{"limit", "1"}, {"format", "csv"}});

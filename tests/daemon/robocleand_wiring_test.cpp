@@ -139,6 +139,27 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
   auto metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr("roboclean_allergen_hits_total 0")));
+
+  // Time to contain: the allergen task's start and end reach its alert and /metrics.
+  json cleaned;
+  ASSERT_TRUE(eventually(
+      [&] {
+        for (const json& a : get("/api/v1/alerts")) {
+          if (a["time_to_clean_s"].is_number()) cleaned = a;
+        }
+        return cleaned.is_object();
+      },
+      60s))
+      << get("/api/v1/alerts").dump();
+  EXPECT_GE(cleaned["time_to_contain_s"].get<double>(), 0.0) << cleaned.dump();
+  EXPECT_LE(cleaned["time_to_contain_s"].get<double>(), cleaned["time_to_clean_s"].get<double>());
+  metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
+  ASSERT_TRUE(metrics);
+  for (const char* h : {"roboclean_allergen_time_to_contain_seconds_count 0",
+                        "roboclean_allergen_time_to_clean_seconds_count 0"}) {
+    EXPECT_THAT(metrics->body, HasSubstr(std::string(h).substr(0, std::string(h).size() - 2)));
+    EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr(h)));
+  }
   daemon.kill(SIGTERM);
   EXPECT_EQ(daemon.wait(), 0) << daemon.output();
 }

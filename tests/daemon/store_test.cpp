@@ -119,7 +119,7 @@ TEST(SqliteStore, MigratesAnOlderSchemaAndRefusesANewerOne) {
                  "NULL DEFAULT '');"
                  "CREATE TABLE task_history(id INTEGER PRIMARY KEY, task INTEGER, at_ms "
                  "INTEGER, state TEXT, robot INTEGER);"
-                 "CREATE TABLE alerts(id INTEGER PRIMARY KEY, at_ms INTEGER, "
+                 "CREATE TABLE alerts(id INTEGER PRIMARY KEY, at_ms INTEGER, task INTEGER, "
                  "acknowledged_ms INTEGER);"
                  "INSERT INTO tasks VALUES(7, 2, 0, 1, 'operator', 1, 'queued', NULL, "
                  "NULL, 0, NULL, NULL, 0, '');"
@@ -208,6 +208,58 @@ TEST(SqliteStore, ReportsAnUnwritablePath) {
   auto s = open_sqlite_store("/nonexistent-dir/state.db");
   ASSERT_FALSE(s);
   EXPECT_THAT(s.error().message, ::testing::HasSubstr("/nonexistent-dir/state.db"));
+}
+
+}  // namespace
+
+namespace {
+
+// Time to contain (schema 7): an alert learns when its task began and when its zone was done,
+// the first time each, and never a time before its own hit.
+TEST(SqliteStore, AnAlertKeepsWhenItsTaskBeganAndWasDone) {
+  roboclean::testing::TempDir dir;
+  auto s = open_sqlite_store(dir / "state.db");
+  ASSERT_TRUE(s) << s.error().message;
+  TaskRecord t = task(7, 2);
+  t.task.origin = TaskOrigin::Allergen;
+  t.submitted = at(10'000);
+  ASSERT_TRUE((*s)->save_task(t, at(10'000), Sync::Durable));
+  AllergenAlert first;
+  first.at = at(10'000);
+  first.sensor = "nir-r1";
+  first.allergen = "peanut_flour";
+  first.zone = 2;
+  first.task = 7;
+  auto first_id = (*s)->add_alert(first);
+  ASSERT_TRUE(first_id);
+  EXPECT_FALSE((*(*s)->alert(*first_id))->contained) << "nothing began yet";
+
+  t.task.state = TaskState::Running;
+  t.started = at(40'000);
+  ASSERT_TRUE((*s)->save_task(t, at(40'000), Sync::Durable));
+  AllergenAlert later = first;  // a second hit while the robot is on its way
+  later.at = at(55'000);
+  auto later_id = (*s)->add_alert(later);
+  ASSERT_TRUE(later_id);
+
+  t.task.state = TaskState::Done;
+  t.finished = at(400'000);
+  ASSERT_TRUE((*s)->save_task(t, at(400'000), Sync::Durable));
+  t.started = at(500'000);  // a later save changes nothing that was recorded
+  ASSERT_TRUE((*s)->save_task(t, at(500'000), Sync::Durable));
+
+  auto a = *(*s)->alert(*first_id);
+  ASSERT_TRUE(a && a->contained && a->cleaned);
+  EXPECT_EQ(*a->contained, at(40'000));
+  EXPECT_EQ(*a->cleaned, at(400'000));
+  auto b = *(*s)->alert(*later_id);
+  ASSERT_TRUE(b && b->contained && b->cleaned);
+  EXPECT_EQ(*b->contained, at(55'000)) << "contained at its own hit, not before it";
+  EXPECT_EQ(*b->cleaned, at(400'000));
+  auto listed = (*s)->alerts(false, 10);
+  ASSERT_TRUE(listed);
+  ASSERT_EQ(listed->size(), 2u);
+  EXPECT_EQ(listed->back().contained, at(40'000));
 }
 
 }  // namespace
