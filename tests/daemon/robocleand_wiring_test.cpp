@@ -213,4 +213,56 @@ TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
   EXPECT_EQ(daemon.wait(), 0) << daemon.output();
 }
 
+// Issue 21 on the Neato backend: every robot busy with a routine zone, then urgent work. One
+// routine run is stopped through the cloud API (suspended), the urgent zone is cleaned, and the
+// routine zone is started again (a Neato robot cannot resume another run); all end done.
+TEST_F(Wired, UrgentWorkSuspendsARoutineRunThroughTheNeatoApi) {
+  SimServe cloud(dir_);
+  json creds = cloud.wait_ready();
+  ASSERT_TRUE(creds.contains("beehive_url")) << cloud.output();
+  std::vector<std::string> serials;
+  std::string config = cloud.neato_config(creds, serials) + common("100ms");
+  DaemonProcess daemon(dir_.write("roboclean.toml", config), dir_.path());
+  ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+  ASSERT_TRUE(robots_online(serials.size())) << daemon.output();
+  ASSERT_EQ(serials.size(), 3u);
+  std::vector<std::string> routine;
+  for (int zone : {8, 5, 6}) {
+    json t = post_task({{"zone", zone}, {"priority", 2}});
+    ASSERT_TRUE(t.contains("id")) << t.dump();
+    routine.push_back("/api/v1/tasks/" + std::to_string(t["id"].get<int>()));
+  }
+  auto all_in = [&](const std::vector<std::string>& paths, const char* state) {
+    for (const auto& p : paths) {
+      if (get(p)["state"] != state) return false;
+    }
+    return true;
+  };
+  ASSERT_TRUE(eventually([&] { return all_in(routine, "running"); }, 20s)) << daemon.output();
+  json urgent = post_task({{"zone", 60}, {"priority", 0}});
+  std::string urgent_path = "/api/v1/tasks/" + std::to_string(urgent["id"].get<int>());
+  std::string suspended;
+  ASSERT_TRUE(eventually(
+      [&] {
+        for (const auto& p : routine) {
+          if (get(p)["state"] == "suspended") suspended = p;
+        }
+        return !suspended.empty();
+      },
+      10s))
+      << get("/api/v1/tasks").dump() << "\n"
+      << daemon.output();
+  std::vector<std::string> every = routine;
+  every.push_back(urgent_path);
+  ASSERT_TRUE(eventually([&] { return all_in(every, "done"); }, 90s))
+      << get("/api/v1/tasks").dump() << "\n"
+      << daemon.output();
+  json s = get(suspended);
+  EXPECT_EQ(s["suspensions"], 1) << s.dump();
+  EXPECT_EQ(s["swept"], 0) << "the Neato API does not say how much of a zone is done";
+  EXPECT_LT(get(urgent_path)["finished"].get<std::string>(), s["finished"].get<std::string>());
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
 }  // namespace
