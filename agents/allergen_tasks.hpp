@@ -24,6 +24,7 @@ struct AllergenSighting {
   TimePoint time{};
   std::string sensor;
   std::optional<RobotId> robot;
+  std::optional<Cell> cell;          // where it was seen, when the floor is known (simulator)
   std::optional<int32_t> priority;   // the sensor's own, else AllergenTaskConfig's
   std::optional<Duration> deadline;  // likewise
 };
@@ -40,8 +41,15 @@ class AllergenTasks final : public FleetObserver {
  public:
   /// How a task enters the fleet: FleetControl::submit, or the daemon's durable intake.
   using Submit = std::function<Result<TaskRecord>(const TaskRequest&)>;
+  /// Where the cells a spill was seen on are kept out of every route until its task ends
+  /// (RobotBackend::quarantine); empty: nowhere.
+  struct Containment {
+    std::function<void(TaskId, const std::vector<Cell>&)> hold;
+    std::function<void(TaskId)> release;
+  };
 
-  AllergenTasks(FleetControl& fleet, AllergenTaskConfig config, Submit submit = {});
+  AllergenTasks(FleetControl& fleet, AllergenTaskConfig config, Submit submit = {},
+                Containment containment = {});
   ~AllergenTasks() override;
   AllergenTasks(const AllergenTasks&) = delete;
   AllergenTasks& operator=(const AllergenTasks&) = delete;
@@ -54,7 +62,10 @@ class AllergenTasks final : public FleetObserver {
   FleetControl& fleet_;
   AllergenTaskConfig config_;
   Submit submit_;
+  Containment containment_;
   std::map<ZoneId, TaskId> pending_;
+  std::map<TaskId, std::vector<Cell>> held_;  // quarantined cells, by the task that cleans them
+  void contain(TaskId task, const AllergenSighting& hit);
 };
 
 }  // namespace roboclean

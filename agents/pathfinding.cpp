@@ -106,6 +106,7 @@ bool RouteFinder::search(Cell from, Cell to) {
       Cell n{c.x + kDx[k], c.y + kDy[k]};
       if (!grid.passable(n)) continue;
       uint32_t i = uint32_t(grid.index(n));
+      if (blocked_ != nullptr && (*blocked_)[i] != 0 && i != goal) continue;
       int32_t g = node.g + 1;
       if (visited_stamp_[i] == stamp_ && cost_[i] <= g) continue;
       visited_stamp_[i] = stamp_;

@@ -27,11 +27,15 @@ class RouteFinder {
   std::optional<int32_t> distance(Cell from, Cell to);
   // The cells after `from` up to and including `to`; empty when from == to.
   std::optional<std::vector<Cell>> route(Cell from, Cell to);
+  // Cells no route may cross (one flag per cell; null: none), except where it starts or ends.
+  // The mask must outlive its use.
+  void set_blocked(const std::vector<char>* blocked) { blocked_ = blocked; }
 
  private:
   bool search(Cell from, Cell to);
 
   const Grid* grid_;
+  const std::vector<char>* blocked_ = nullptr;
   std::vector<uint32_t> visited_stamp_;
   std::vector<int32_t> cost_;
   std::vector<uint32_t> parent_;

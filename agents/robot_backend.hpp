@@ -64,6 +64,11 @@ class RobotBackend {
     return std::nullopt;
   }
 
+  /// Containment of a spill: no route may cross @p cells (a way around where one exists) until
+  /// lift_quarantine(@p key). A robot that plans its own routes ignores it: the default.
+  virtual void quarantine(TaskId /*key*/, const std::vector<Cell>& /*cells*/) {}
+  virtual void lift_quarantine(TaskId /*key*/) {}
+
   /// The simulated floor, for emulated sensors; null for real robots.
   virtual FloorView* floor_view() { return nullptr; }
 };

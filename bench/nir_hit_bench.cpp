@@ -57,7 +57,7 @@ void hit_to_task(benchmark::State& state, bool with_log) {
     auto hit = detector.add(positive);  // the scan that completes the run
     if (with_log) (void)log->append(*hit);
     auto d = tasks.on_hit(
-        {*hit->zone, hit->material, hit->score, hit->time, hit->sensor, hit->robot, {}, {}});
+        {*hit->zone, hit->material, hit->score, hit->time, hit->sensor, hit->robot, {}, {}, {}});
     benchmark::DoNotOptimize(d);
   }
   std::filesystem::remove(path);

@@ -53,6 +53,7 @@ SimWorld::SimWorld(FactoryMap map, SimulatorConfig config)
       dirt_(map_.grid.cell_count(), 0.0),
       dirt_material_(map_.grid.cell_count(), 0),
       cleaned_at_(map_.grid.cell_count(), -1),
+      blocked_(map_.grid.cell_count(), 0),
       rng_state_(config.seed) {
   const auto& bases = map_.grid.bases();
   robots_.resize(bases.size());
@@ -80,7 +81,48 @@ Result<SimWorld::Robot*> SimWorld::reachable(RobotId id) {
 }
 
 std::optional<std::vector<Cell>> SimWorld::route(Cell from, Cell to) {
+  if (!quarantines_.empty()) {
+    routes_.set_blocked(&blocked_);
+    auto around = routes_.route(from, to);
+    routes_.set_blocked(nullptr);
+    if (around) return around;
+    if (routes_.route(from, to)) ++quarantine_crossings_;  // no way around: through it
+  }
   return routes_.route(from, to);
+}
+
+void SimWorld::quarantine(TaskId key, const std::vector<Cell>& cells) {
+  std::vector<Cell>& held = quarantines_[key];
+  for (Cell c : cells) {
+    if (!map_.grid.contains(c)) continue;
+    held.push_back(c);
+    blocked_[map_.grid.index(c)] = 1;
+  }
+  // Robots on their way re-plan the rest of a route that crosses it.
+  for (Robot& r : robots_) {
+    if (r.phase != Phase::ToZone && r.phase != Phase::ToBase) continue;
+    bool crosses = std::any_of(r.route.begin() + std::ptrdiff_t(r.route_next), r.route.end(),
+                               [&](Cell c) { return quarantined(c) && c != r.route.back(); });
+    if (!crosses) continue;
+    if (auto around = route(r.pos, r.route.back())) {
+      r.route = std::move(*around);
+      r.route_next = 0;
+    }
+  }
+}
+
+void SimWorld::lift_quarantine(TaskId key) {
+  if (quarantines_.erase(key) == 0) return;
+  std::fill(blocked_.begin(), blocked_.end(), 0);
+  for (const auto& [k, cells] : quarantines_) {
+    for (Cell c : cells)
+      blocked_[map_.grid.index(c)] = 1;
+  }
+}
+
+int64_t SimWorld::material_cells() const {
+  return std::count_if(dirt_material_.begin(), dirt_material_.end(),
+                       [](MaterialId m) { return m != 0; });
 }
 
 void SimWorld::step() {
@@ -173,6 +215,26 @@ void SimWorld::walk(Robot& r) {
   r.pos = r.route[r.route_next++];
   r.charge -= config_.drain_per_travel_step;
   ++r.stats.travel_cells;
+  track_allergen(r);
+}
+
+// Only with the vacuum off: a robot sweeping (or arriving on the cell it sweeps first) picks
+// the material up instead.
+void SimWorld::track_allergen(Robot& r) {
+  bool vacuum_on =
+      r.phase == Phase::Cleaning || (r.phase == Phase::ToZone && r.route_next == r.route.size());
+  if (vacuum_on || !carry_traces_) return;
+  size_t i = map_.grid.index(r.pos);
+  if (dirt_material_[i] != 0) {
+    r.carried = dirt_material_[i];
+    r.carry_cells = kTraceCells;
+    return;
+  }
+  if (r.carry_cells == 0) return;
+  --r.carry_cells;
+  dirt_material_[i] = r.carried;
+  dirt_[i] += kTraceUnits;
+  ++traces_laid_;
 }
 
 // The robot stands on sweep[sweep_next] (or moves there through a detour first).
@@ -216,7 +278,7 @@ void SimWorld::finish_cell(Robot& r) {
       begin_cell(r);  // moving to a neighbour is part of the ten cleaning steps
       return;
     }
-    auto path = route(c, next);
+    auto path = routes_.route(c, next);  // inside the zone it sweeps: quarantine or not
     if (path && !path->empty()) {
       path->pop_back();  // the last move into the cell is part of cleaning it
       r.route = std::move(*path);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,13 @@ inline constexpr const char* kRunCompleted = kAlertRunCompleted;
 inline constexpr const char* kRunIncomplete = kAlertRunIncomplete;
 inline constexpr const char* kBinFullAlert = kAlertBinFull;
 inline constexpr const char* kBinFullError = kErrorBinFull;
+
+// Allergen carried on wheels: a robot that drives over a cell with an uncleaned material (any
+// but dust) with its vacuum off (travelling) leaves a trace of it (kTraceUnits) on each of the
+// next kTraceCells cells it drives over so that have none. Cleaning a cell removes it, as any
+// dirt.
+inline constexpr int32_t kTraceCells = 5;
+inline constexpr double kTraceUnits = 0.2;
 
 struct RobotStats {
   int64_t travel_cells = 0;
@@ -73,6 +81,20 @@ class SimWorld {
   std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone);
   // Computes a zone's route tables now rather than on its first use (part of loading the zones).
   void prepare_zone(const Zone& zone) { (void)estimator_.base_to_zone(0, zone.rect); }
+
+  // Containment: travel avoids these cells (a way around where one exists) until lifted. A
+  // robot sweeping a zone crosses its own cells as it cleans them.
+  void quarantine(TaskId key, const std::vector<Cell>& cells);
+  void lift_quarantine(TaskId key);
+  bool quarantined(Cell c) const { return blocked_[map_.grid.index(c)] != 0; }
+  // Routes that had to cross a quarantine, having no way around it.
+  int64_t quarantine_crossings() const { return quarantine_crossings_; }
+  // Whether wheels carry traces (kTraceCells): on in scenarios, which measure the spread; off
+  // by default, so that the daemon's simulated factory keeps a spill where it was put.
+  void set_carry_traces(bool on) { carry_traces_ = on; }
+  // Cells that got a trace of allergen from a robot's wheels, and cells with any material now.
+  int64_t traces_laid() const { return traces_laid_; }
+  int64_t material_cells() const;
 
   // Fault injection and maintenance.
   Result<void> set_online(RobotId robot, bool online);
@@ -126,6 +148,8 @@ class SimWorld {
     std::vector<Cell> sweep;
     size_t sweep_next = 0;
     int clean_progress = 0;
+    MaterialId carried = 0;  // on its wheels, for carry_cells more cells
+    int32_t carry_cells = 0;
     RobotStats stats;
   };
 
@@ -134,13 +158,14 @@ class SimWorld {
   Result<Robot*> reachable(RobotId id);
   void step_robot(Robot& r);
   void walk(Robot& r);  // one travel step along the current leg
+  void track_allergen(Robot& r);
   void begin_cell(Robot& r);
   void finish_cell(Robot& r);
   void head_home(Robot& r, const char* alert);
   void head_home_to_recharge(Robot& r);
   void resume_after_charge(Robot& r);
   void spawn_dirt();
-  std::optional<std::vector<Cell>> route(Cell from, Cell to);
+  std::optional<std::vector<Cell>> route(Cell from, Cell to);  // travel: around quarantines
 
   FactoryMap map_;
   SimulatorConfig config_;
@@ -150,6 +175,11 @@ class SimWorld {
   std::vector<double> dirt_;
   std::vector<MaterialId> dirt_material_;
   std::vector<int64_t> cleaned_at_;
+  std::map<TaskId, std::vector<Cell>> quarantines_;
+  std::vector<char> blocked_;  // per cell: in some quarantine
+  int64_t quarantine_crossings_ = 0;
+  int64_t traces_laid_ = 0;
+  bool carry_traces_ = false;
   std::vector<uint32_t> empty_cells_;
   std::vector<std::string> materials_{"dust"};
   std::function<void(const CleanedCell&)> cell_listener_;

@@ -38,6 +38,10 @@ class SimulatorBackend final : public RobotBackend, public FloorView {
   void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
   std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override;
+  void quarantine(TaskId key, const std::vector<Cell>& cells) override {
+    world_->quarantine(key, cells);
+  }
+  void lift_quarantine(TaskId key) override { world_->lift_quarantine(key); }
   FloorView* floor_view() override { return this; }
   void on_cell_cleaned(CellListener listener) override;
   std::vector<RobotSpot> robot_spots() const override;

@@ -28,7 +28,10 @@ nlohmann::json figures_json(const scenario::UrgentFigures& f) {
           {"dispatch_p95_steps", scenario::contain_quantile(f, 0.95)},
           {"routine", f.routine},
           {"routine_missed", f.routine_missed},
-          {"mean_utilisation", f.runs ? f.utilisation / f.runs : 0.0}};
+          {"mean_utilisation", f.runs ? f.utilisation / f.runs : 0.0},
+          {"traces_laid", f.traces_laid},
+          {"traces_left", f.traces_left},
+          {"quarantine_crossings", f.crossings}};
 }
 
 }  // namespace
@@ -44,18 +47,22 @@ int bench_urgent(Args& args) {
   if (!json) {
     std::cout << fmt::format("{} factories (seeds {}-{}); times in steps of one second\n", count,
                              first, first + count - 1);
-    std::cout << fmt::format("{:<12} {:<8} {:>7} {:>15} {:>9} {:>9} {:>15} {:>6}\n", "strategy",
-                             "preempt", "spills", "on time (bound)", "dispatch", "p95",
-                             "routine missed", "util");
+    std::cout << fmt::format("{:<12} {:<8} {:<11} {:>6} {:>15} {:>8} {:>5} {:>14} {:>5} {:>12}\n",
+                             "strategy", "preempt", "quarantine", "spills", "on time (bound)",
+                             "dispatch", "p95", "routine missed", "util", "traces/left");
   }
+  struct Mode {
+    bool preempt, contain;
+  };
   for (const std::string& name : strategy_names()) {
-    for (bool preempt : {true, false}) {
+    for (Mode mode : {Mode{true, true}, Mode{false, true}, Mode{true, false}}) {
       scenario::UrgentFigures f;
       for (int64_t seed = first; seed < first + count; ++seed) {
         scenario::Scenario s = scenario::urgent_scenario(uint64_t(seed));
         scenario::RunOptions options;
         options.strategy = name;
-        options.preempt = preempt;
+        options.preempt = mode.preempt;
+        options.contain = mode.contain;
         auto r = scenario::run_scenario(s, options);
         if (!r) {
           std::cerr << s.name << ": " << r.error().message << "\n";
@@ -65,16 +72,18 @@ int bench_urgent(Args& args) {
       }
       nlohmann::json row = figures_json(f);
       row["strategy"] = name;
-      row["preempt"] = preempt ? "urgent" : "never";
+      row["preempt"] = mode.preempt ? "urgent" : "never";
+      row["quarantine"] = mode.contain;
       rows.push_back(row);
       if (json) continue;
       std::cout << fmt::format(
-          "{:<12} {:<8} {:>7} {:>6.1f}% ({:>5.1f}%) {:>9} {:>9} {:>8} ({:>4.1f}%) {:>5.0f}%\n",
-          name, preempt ? "urgent" : "never", f.spills, percent(f.on_time, f.spills),
-          percent(f.feasible_on_time, f.feasible), scenario::contain_quantile(f, 0.5),
-          scenario::contain_quantile(f, 0.95), f.routine_missed,
+          "{:<12} {:<8} {:<11} {:>6} {:>6.1f}% ({:>5.1f}%) {:>8} {:>5} {:>6} ({:>4.1f}%) {:>4.0f}% "
+          "{:>6}/{:<5}\n",
+          name, mode.preempt ? "urgent" : "never", mode.contain ? "on" : "off", f.spills,
+          percent(f.on_time, f.spills), percent(f.feasible_on_time, f.feasible),
+          scenario::contain_quantile(f, 0.5), scenario::contain_quantile(f, 0.95), f.routine_missed,
           percent(f.routine_missed, f.routine),
-          percent(int64_t(f.utilisation * 1000), f.runs * 1000));
+          percent(int64_t(f.utilisation * 1000), f.runs * 1000), f.traces_laid, f.traces_left);
     }
   }
   if (json) std::cout << nlohmann::json{{"rows", rows}}.dump(2) << "\n";

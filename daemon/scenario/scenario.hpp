@@ -22,6 +22,9 @@ struct ScenarioTask {
   int64_t deadline_step = 0;  // steps after the start
   int32_t priority = 1;
   int64_t at = 0;  // step at which it is submitted
+  // An allergen spilled on these cells at `at`: the task is the allergen task that cleans it,
+  // and the cells are quarantined until it is done (RunOptions::contain).
+  std::optional<Rect> spill;
 };
 
 enum class FaultKind : uint8_t { Offline, Online, BinFull, EmptyBin, BatteryLow, Dirt };

@@ -81,20 +81,39 @@ struct AuctionSteps final : FleetObserver {
 
 // Tasks sent together (same step) reach the queue together, as the paper's task list does, so
 // the first auction already sees them in priority order.
-void schedule_tasks(VirtualExecutor& executor, AllocatorAgent& allocator, const Scenario& s,
-                    StepClock clock) {
+// A spill: the material on its cells and, when contained, their quarantine until its task ends.
+void spill(sim::SimulatorBackend& backend, const ScenarioTask& t, bool contain) {
+  sim::SimWorld& world = backend.world();
+  std::vector<Cell> cells = sweep_order(world.grid(), *t.spill);
+  for (Cell c : cells)
+    world.add_dirt(c, 5.0, world.material("peanut_flour"));
+  if (contain) backend.quarantine(t.id, cells);
+}
+
+struct LiftWhenDone final : FleetObserver {
+  sim::SimulatorBackend& backend;
+  explicit LiftWhenDone(sim::SimulatorBackend& b) : backend(b) {}
+  void on_task_changed(const TaskRecord& r) override {
+    if (is_final(r.task.state)) backend.lift_quarantine(r.task.id);
+  }
+};
+
+void schedule_tasks(VirtualExecutor& executor, AllocatorAgent& allocator,
+                    sim::SimulatorBackend& backend, const Scenario& s, StepClock clock,
+                    bool contain) {
   std::map<int64_t, std::vector<const ScenarioTask*>> batches;
   for (const ScenarioTask& t : s.tasks)
     batches[t.at].push_back(&t);
   for (const auto& [at, batch] : batches) {
-    executor.schedule_at(clock.at(at), [&allocator, batch = batch, clock] {
+    executor.schedule_at(clock.at(at), [&allocator, &backend, batch = batch, clock, contain] {
       for (const ScenarioTask* t : batch) {
         TaskRequest r;
         r.id = t->id;
         r.zone = t->zone;
         r.priority = t->priority;
         r.deadline = clock.at(t->deadline_step);
-        r.origin = TaskOrigin::Operator;
+        r.origin = t->spill ? TaskOrigin::Allergen : TaskOrigin::Operator;
+        if (t->spill) spill(backend, *t, contain);
         (void)allocator.submit(r);
       }
     });
@@ -192,6 +211,9 @@ void add_fleet_totals(const sim::SimWorld& world, int64_t end, Totals& totals) {
     busy += world.stats(r).busy_steps;
   }
   if (end > 0) totals.utilisation = double(busy) / (double(world.robot_count()) * double(end));
+  totals.traces_laid = world.traces_laid();
+  totals.material_cells = world.material_cells();
+  totals.quarantine_crossings = world.quarantine_crossings();
 }
 
 }  // namespace
@@ -208,6 +230,7 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   sim_config.seed = s.seed;
   sim::SimulatorBackend backend(executor, std::make_unique<sim::SimWorld>(s.map, sim_config),
                                 clock.step);
+  backend.world().set_carry_traces(true);  // spread is what scenarios measure
   AllocatorConfig config = allocator_config(s, backend.world().grid(), clock.step);
   if (options.preempt) config.agent.preempt.enabled = *options.preempt;
   AllocatorAgent allocator(executor, backend, bus, std::move(*strategy), config, s.zones);
@@ -216,7 +239,9 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   result.strategy = std::string(allocator.strategy().name());
   AuctionSteps observer(result.auction_steps, clock);
   allocator.add_observer(&observer);
-  schedule_tasks(executor, allocator, s, clock);
+  LiftWhenDone lift(backend);
+  allocator.add_observer(&lift);
+  schedule_tasks(executor, allocator, backend, s, clock, options.contain);
   schedule_faults(executor, backend, s, clock);
 
   backend.start();
@@ -230,6 +255,7 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   add_fleet_totals(backend.world(), end, result.totals);
   result.totals.messages = bus.delivered();
   allocator.remove_observer(&observer);
+  allocator.remove_observer(&lift);
   allocator.shutdown(false);
   backend.stop(Duration{0}, [] {});
   return result;

@@ -20,6 +20,7 @@ struct RunOptions {
   int64_t max_steps = 7 * 24 * 3600;    // give up after this many steps
   std::optional<std::string> strategy;  // overrides the scenario's
   std::optional<bool> preempt;          // overrides the scenario's preempt (on or off)
+  bool contain = true;                  // quarantine spills until their task is done
 };
 
 struct TaskOutcome {
@@ -37,12 +38,15 @@ struct Totals {
   int32_t done = 0;
   int32_t unfinished = 0;
   int32_t missed_deadlines = 0;
-  int64_t total_lateness = 0;  // steps
-  int64_t makespan = 0;        // step of the last finish
-  int64_t travel = 0;          // cells driven by all robots
-  double utilisation = 0.0;    // busy robot-steps / (robots x steps of the run)
-  int64_t steps = 0;           // how long the run lasted
-  uint64_t messages = 0;       // agent messages delivered
+  int64_t total_lateness = 0;        // steps
+  int64_t makespan = 0;              // step of the last finish
+  int64_t travel = 0;                // cells driven by all robots
+  double utilisation = 0.0;          // busy robot-steps / (robots x steps of the run)
+  int64_t steps = 0;                 // how long the run lasted
+  uint64_t messages = 0;             // agent messages delivered
+  int64_t traces_laid = 0;           // cells that got allergen from a robot's wheels
+  int64_t material_cells = 0;        // cells with allergen at the end
+  int64_t quarantine_crossings = 0;  // routes with no way around a quarantine
 };
 
 struct ScenarioResult {

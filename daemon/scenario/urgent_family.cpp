@@ -35,6 +35,11 @@ Scenario urgent_scenario(uint64_t seed) {
     spill.priority = kSpillPriority;
     spill.at = horizon / 5 + int64_t(next() % uint64_t(std::max<int64_t>(1, 3 * horizon / 5)));
     spill.deadline_step = spill.at + 900 + int64_t(next() % 601);  // 15-25 minutes
+    // Two cells of powder somewhere in the zone (one where the zone is one cell wide).
+    const Rect& r = s.zones[size_t(spill.zone - 1)].rect;
+    int32_t sx = r.x0 + int32_t(next() % uint64_t(r.x1 - r.x0));
+    int32_t sy = r.y0 + int32_t(next() % uint64_t(r.y1 - r.y0));
+    spill.spill = Rect{sx, sy, std::min(sx + 2, r.x1), sy + 1};
     s.tasks.push_back(spill);
   }
   return s;
@@ -59,6 +64,9 @@ bool spill_feasible(const Scenario& s, const ScenarioTask& spill) {
 void add_run(const Scenario& s, const ScenarioResult& r, UrgentFigures& f) {
   ++f.runs;
   f.utilisation += r.totals.utilisation;
+  f.traces_laid += r.totals.traces_laid;
+  f.traces_left += r.totals.material_cells;
+  f.crossings += r.totals.quarantine_crossings;
   for (const TaskOutcome& t : r.tasks) {
     if (t.spec.priority != kSpillPriority) {
       ++f.routine;

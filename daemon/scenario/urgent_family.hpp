@@ -33,6 +33,9 @@ struct UrgentFigures {
   int32_t routine = 0;
   int32_t routine_missed = 0;
   double utilisation = 0.0;  // summed over the runs
+  int64_t traces_laid = 0;   // cells that got allergen from a robot's wheels
+  int64_t traces_left = 0;   // cells with allergen when every task was done
+  int64_t crossings = 0;     // routes that had no way around a quarantine
 };
 
 // Adds one run's outcome.

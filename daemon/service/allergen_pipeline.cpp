@@ -47,7 +47,8 @@ AllergenPipeline::AllergenPipeline(Executor& executor, FleetControl& fleet,
       config_(std::move(config)),
       floor_(floor),
       log_(std::move(log)),
-      tasks_(fleet, AllergenTaskConfig{config_.priority, config_.deadline}, config_.submit) {}
+      tasks_(fleet, AllergenTaskConfig{config_.priority, config_.deadline}, config_.submit,
+             config_.containment) {}
 
 Result<std::unique_ptr<AllergenPipeline>> AllergenPipeline::create(Executor& executor,
                                                                    FleetControl& fleet,
@@ -230,6 +231,7 @@ void AllergenPipeline::show_material(RobotId robot, const std::string& material)
 
 void AllergenPipeline::on_cell_cleaned(const FloorView::CleanedCell& cell) {
   show_material(cell.robot, cell.material.empty() ? config_.floor_material : cell.material);
+  if (!cell.material.empty()) material_cell_[cell.robot] = cell.cell;
   if (cell.zone) {
     std::lock_guard lock(zones_mutex_);
     robot_zone_[cell.robot] = *cell.zone;
@@ -256,7 +258,15 @@ void AllergenPipeline::on_robot_changed(const RobotView& robot) {
       robot_zone_.erase(robot.id);
     }
   }
-  if (!zone && floor_) show_material(robot.id, config_.floor_material);  // off the powder
+  // Off the powder: no run, or a new one (a task done, suspended or resumed) that starts from
+  // where the robot stands, not on the cell the last material was seen on.
+  auto& last = last_run_[robot.id];
+  bool new_run = last != robot.running;
+  last = robot.running;
+  if ((!zone || new_run) && floor_) {
+    show_material(robot.id, config_.floor_material);
+    material_cell_.erase(robot.id);
+  }
 }
 
 void AllergenPipeline::handle_hit(const nir::StationHit& h) {
@@ -273,9 +283,15 @@ void AllergenPipeline::handle_hit(const nir::StationHit& h) {
     HandledHit done{h.hit, {}, evidence, h.scanned, logged, {}};
     if (h.hit.zone) {
       const nir::AllergenSensorConfig* c = sensor_config(h.hit.sensor);
-      done.decision = tasks_.on_hit({*h.hit.zone, h.hit.material, h.hit.score, h.hit.time,
-                                     h.hit.sensor, h.hit.robot, c ? c->priority : std::nullopt,
-                                     c ? c->deadline : std::nullopt});
+      std::optional<Cell> seen;
+      if (h.hit.robot) {
+        if (auto it = material_cell_.find(*h.hit.robot); it != material_cell_.end()) {
+          seen = it->second;
+        }
+      }
+      done.decision = tasks_.on_hit(
+          {*h.hit.zone, h.hit.material, h.hit.score, h.hit.time, h.hit.sensor, h.hit.robot, seen,
+           c ? c->priority : std::nullopt, c ? c->deadline : std::nullopt});
     } else {
       done.decision.error = "the hit has no zone (robot not in a zone); alert only";
     }

@@ -40,6 +40,8 @@ struct AllergenPipelineConfig {
   std::string floor_material = "dust";  ///< what an emulator sees on a cell without material
   /// How allergen tasks are submitted (the daemon: its durable intake); empty: the fleet.
   AllergenTasks::Submit submit;
+  /// Where the cells of a spill are quarantined until its task ends (the backend's routes).
+  AllergenTasks::Containment containment;
   /// Errors, rejections and hits, one line each (the daemon sends them to the journal).
   std::function<void(const std::string&)> log;
 };
@@ -115,6 +117,9 @@ class AllergenPipeline final : public FleetObserver {
   AllergenTasks tasks_;
   mutable std::mutex zones_mutex_;
   std::map<RobotId, ZoneId> robot_zone_;
+  // Executor only: the last cell each robot's emulator was shown a material on (the spill).
+  std::map<RobotId, Cell> material_cell_;
+  std::map<RobotId, std::optional<TaskId>> last_run_;  // executor only
   std::set<RobotId> docked_;
   std::function<void(const HandledHit&)> observer_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

@@ -191,9 +191,8 @@ Result<void> Daemon::start() {
                                             ? config_.simulator.adhoc
                                             : config::AdhocGenerator{});
   size_t caught_up = planner_->catch_up(*store_);
-  auto sensors =
-      make_sensors(executor_, *fleet_.control, executor_, config_, metered_->floor_view(),
-                   [this](const TaskRequest& r) { return intake_->submit(r); });
+  auto sensors = make_sensors(executor_, *fleet_.control, executor_, config_, *metered_,
+                              [this](const TaskRequest& r) { return intake_->submit(r); });
   if (!sensors) return std::unexpected(sensors.error());
   sensors_ = std::move(*sensors);
   sensors_->on_hit_handled([this](const service::HandledHit& h) { record_alert(h); });

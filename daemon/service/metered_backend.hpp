@@ -57,6 +57,10 @@ class MeteredBackend final : public RobotBackend {
   std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override {
     return inner_.travel_from_here(robot, zone);
   }
+  void quarantine(TaskId key, const std::vector<Cell>& cells) override {
+    inner_.quarantine(key, cells);
+  }
+  void lift_quarantine(TaskId key) override { inner_.lift_quarantine(key); }
   FloorView* floor_view() override { return inner_.floor_view(); }
   // Commands answered so far (either way); read on the executor.
   uint64_t completed_commands() const { return completed_; }

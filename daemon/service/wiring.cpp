@@ -83,13 +83,22 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
 
 Result<std::unique_ptr<service::AllergenPipeline>> make_sensors(
     Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
-    FloorView* floor, AllergenTasks::Submit submit) {
+    RobotBackend& backend, AllergenTasks::Submit submit) {
   service::AllergenPipelineConfig pc;
   pc.sensors = config.sensors;
   pc.log_path = config.logs_dir + "/allergens.jsonl";
   pc.submit = std::move(submit);
   pc.log = [log = logger("sensors")](const std::string& line) { log->info("{}", line); };
-  return service::AllergenPipeline::create(executor, fleet, clock, std::move(pc), floor);
+  pc.containment.hold = [&backend, log = pc.log](TaskId task, const std::vector<Cell>& cells) {
+    std::string where;
+    for (Cell c : cells)
+      where += fmt::format("{}({}, {})", where.empty() ? "" : " ", c.x, c.y);
+    log(fmt::format("allergen task {}: cells {} quarantined until it is done", task, where));
+    backend.quarantine(task, cells);
+  };
+  pc.containment.release = [&backend](TaskId task) { backend.lift_quarantine(task); };
+  return service::AllergenPipeline::create(executor, fleet, clock, std::move(pc),
+                                           backend.floor_view());
 }
 
 }  // namespace roboclean::service

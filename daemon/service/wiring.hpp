@@ -39,6 +39,6 @@ Result<Fleet> make_fleet(Executor& executor, RobotBackend& backend,
 // tasks through `submit`. @p floor: the simulated floor emulated sensors look at, or null.
 Result<std::unique_ptr<service::AllergenPipeline>> make_sensors(
     Executor& executor, FleetControl& fleet, const Clock& clock, const config::DaemonConfig& config,
-    FloorView* floor, AllergenTasks::Submit submit);
+    RobotBackend& backend, AllergenTasks::Submit submit);
 
 }  // namespace roboclean::service

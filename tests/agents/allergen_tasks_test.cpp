@@ -16,7 +16,8 @@ Zone zone(ZoneId id) {
 
 AllergenSighting sighting(ZoneId z, int64_t minute = 0) {
   return {z,       "peanut_flour", 0.97, TimePoint{std::chrono::minutes(minute)},
-          "nir-1", RobotId{2},     {},   {}};
+          "nir-1", RobotId{2},     {},   {},
+          {}};
 }
 
 class AllergenTasksTest : public ::testing::Test {
@@ -59,6 +60,31 @@ TEST_F(AllergenTasksTest, NoFloodingWhileTheZoneTaskIsPending) {
   EXPECT_EQ(next.outcome, AllergenOutcome::Submitted);
   EXPECT_NE(next.task, first.task);
   EXPECT_EQ(fleet_.submitted.size(), 3u);
+}
+
+// Containment: the cells a spill was seen on are held out of routes until its task ends.
+TEST_F(AllergenTasksTest, TheCellsASpillWasSeenOnAreHeldUntilItsTaskEnds) {
+  std::map<TaskId, std::vector<Cell>> held;
+  std::vector<TaskId> released;
+  AllergenTasks tasks(fleet_, {}, {},
+                      {[&](TaskId t, const std::vector<Cell>& cells) { held[t] = cells; },
+                       [&](TaskId t) { released.push_back(t); }});
+  AllergenSighting hit = sighting(5);
+  hit.cell = Cell{3, 4};
+  auto d = tasks.on_hit(hit);
+  ASSERT_EQ(d.outcome, AllergenOutcome::Submitted);
+  EXPECT_EQ(held[*d.task], (std::vector<Cell>{{3, 4}}));
+  hit.cell = Cell{4, 4};  // the robot drives on over the powder
+  EXPECT_EQ(tasks.on_hit(hit).outcome, AllergenOutcome::AlreadyPending);
+  (void)tasks.on_hit(hit);  // the same cell again changes nothing
+  EXPECT_EQ(held[*d.task], (std::vector<Cell>{{3, 4}, {4, 4}}));
+  EXPECT_TRUE(released.empty());
+  (void)tasks.on_hit(sighting(6));  // seen nowhere in particular: nothing to hold
+  EXPECT_EQ(held.size(), 1u);
+  fleet_.change(*d.task, TaskState::Running);
+  EXPECT_TRUE(released.empty()) << "held while it is being cleaned";
+  fleet_.change(*d.task, TaskState::Done);
+  EXPECT_EQ(released, (std::vector<TaskId>{*d.task}));
 }
 
 TEST_F(AllergenTasksTest, FailedOrCancelledTaskFreesTheZone) {

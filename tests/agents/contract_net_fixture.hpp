@@ -105,6 +105,10 @@ class FaultyBackend final : public RobotBackend {
   std::optional<int64_t> travel_from_here(RobotId robot, const Zone& zone) override {
     return inner_.travel_from_here(robot, zone);
   }
+  void quarantine(TaskId key, const std::vector<Cell>& cells) override {
+    inner_.quarantine(key, cells);
+  }
+  void lift_quarantine(TaskId key) override { inner_.lift_quarantine(key); }
 
  private:
   void start_run(RobotId robot, const Zone& zone, int32_t swept, CommandCallback done) {

@@ -139,6 +139,11 @@ TEST_F(Wired, AnEmulatedSensorOnASimulatedRobotTurnsASpillIntoAnAlertAndAnAllerg
   auto metrics = unix_client(dir_ / "api.sock")->Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_THAT(metrics->body, ::testing::Not(HasSubstr("roboclean_allergen_hits_total 0")));
+  // Where the powder was seen is kept out of every route until its task is done.
+  EXPECT_TRUE(eventually(
+      [&] { return daemon.output().find("quarantined until it is done") != std::string::npos; },
+      10s))
+      << daemon.output();
 
   // Time to contain: the allergen task's start and end reach its alert and /metrics.
   json cleaned;

@@ -69,7 +69,8 @@ TEST_F(TaskIntakeTest, AnAllergenHitMakesAStoredUrgentTaskAndAStoredAlert) {
   // The daemon's allergen path: AllergenTasks submits through the intake, then the alert is kept.
   AllergenTasks tasks(*allocator_, {.priority = 0, .deadline = 15min},
                       [this](const TaskRequest& r) { return intake_->submit(r); });
-  AllergenSighting hit{2, "wheat_flour", 0.91, executor_.now(), "nir-line2", std::nullopt, {}, {}};
+  AllergenSighting hit{2, "wheat_flour", 0.91, executor_.now(), "nir-line2", std::nullopt, {}, {},
+                       {}};
   auto decision = tasks.on_hit(hit);
   ASSERT_EQ(decision.outcome, AllergenOutcome::Submitted) << decision.error;
   auto task = allocator_->task(*decision.task);

@@ -1,6 +1,7 @@
 // The urgent-work family (roboclean bench urgent) on a few seeds: with preemption on, every
 // spill a robot could have made in time is done in time and is dispatched sooner than with
-// preemption off. The full family is a benchmark (docs/reliability.md); this slice guards it.
+// preemption off, and the quarantine keeps the powder from spreading. The full family is a
+// benchmark (docs/allocation.md); this slice guards it.
 #include "daemon/scenario/urgent_family.hpp"
 
 #include <gtest/gtest.h>
@@ -8,13 +9,14 @@
 namespace roboclean::scenario {
 namespace {
 
-UrgentFigures run_family(const std::string& strategy, bool preempt) {
+UrgentFigures run_family(const std::string& strategy, bool preempt, bool contain = true) {
   UrgentFigures f;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     Scenario s = urgent_scenario(seed);
     RunOptions options;
     options.strategy = strategy;
     options.preempt = preempt;
+    options.contain = contain;
     auto r = run_scenario(s, options);
     EXPECT_TRUE(r) << r.error().message;
     if (r) add_run(s, *r, f);
@@ -45,6 +47,15 @@ TEST(UrgentFamily, PreemptionMakesEveryFeasibleSpillInTimeAndDispatchesSooner) {
     EXPECT_LE(contain_quantile(on, 0.95), contain_quantile(off, 0.95)) << strategy;
     EXPECT_GT(on.utilisation / on.runs, 0.7) << strategy << ": the routine load keeps robots busy";
   }
+}
+
+TEST(UrgentFamily, TheQuarantineKeepsWheelsFromSpreadingTheSpill) {
+  UrgentFigures contained = run_family("paper", true, true);
+  UrgentFigures open = run_family("paper", true, false);
+  EXPECT_GT(open.traces_laid, 0) << "without it, robots drive through the powder";
+  EXPECT_EQ(contained.traces_laid, 0);
+  EXPECT_EQ(contained.traces_left, 0);
+  EXPECT_EQ(contained.crossings, 0);
 }
 
 }  // namespace

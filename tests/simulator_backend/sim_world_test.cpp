@@ -269,3 +269,47 @@ TEST(SimWorld, EstimateUsesCurrentPosition) {
 
 }  // namespace
 }  // namespace roboclean::sim
+
+namespace roboclean::sim {
+namespace {
+
+// Containment: peanut flour on (3,0), on the straight way from the base (0,0) to a zone in the
+// top right corner. Without a quarantine the robot drives over it and its wheels carry traces;
+// with one it drives around and nothing spreads.
+TEST(SimWorld, AQuarantinedSpillIsDrivenAroundAndWheelsCarryTracesOtherwise) {
+  for (bool quarantined : {false, true}) {
+    SimWorld w = make_world();
+    w.set_carry_traces(true);
+    w.add_dirt(Cell{3, 0}, 5.0, w.material("peanut_flour"));
+    if (quarantined) w.quarantine(42, {Cell{3, 0}});
+    Zone zone{7, "z", {}, Rect{6, 0, 8, 2}};
+    ASSERT_TRUE(w.clean_zone(1, zone));
+    run_until_docked(w, 1);
+    if (quarantined) {
+      EXPECT_EQ(w.traces_laid(), 0);
+      EXPECT_EQ(w.material_cells(), 1) << "only the spill itself";
+      EXPECT_EQ(w.quarantine_crossings(), 0);
+    } else {
+      EXPECT_GT(w.traces_laid(), 0);
+      EXPECT_GT(w.material_cells(), 1) << "traces beyond the spill";
+      EXPECT_LE(w.traces_laid(), 3 * kTraceCells) << "each crossing marks at most kTraceCells";
+    }
+  }
+}
+
+TEST(SimWorld, AQuarantineWithNoWayAroundIsCrossedCountedAndLifted) {
+  SimWorld w = make_world({}, "8 1 1 0\nBEEEEEEE\n");  // one corridor
+  w.quarantine(42, {Cell{3, 0}});
+  EXPECT_TRUE(w.quarantined(Cell{3, 0}));
+  ASSERT_TRUE(w.clean_zone(1, Zone{7, "z", {}, Rect{6, 0, 8, 1}}));
+  EXPECT_EQ(w.quarantine_crossings(), 1) << "the only way goes through it";
+  run_until_docked(w, 1);
+  w.lift_quarantine(42);
+  EXPECT_FALSE(w.quarantined(Cell{3, 0}));
+  int64_t before = w.quarantine_crossings();
+  ASSERT_TRUE(w.clean_zone(1, Zone{7, "z", {}, Rect{6, 0, 8, 1}}));
+  EXPECT_EQ(w.quarantine_crossings(), before);
+}
+
+}  // namespace
+}  // namespace roboclean::sim
