@@ -240,6 +240,14 @@ void AllocatorAgent::pump() {
 
 // ---- offering again what would be late ---------------------------------------------------
 
+// Auctions a task its robot holds again; close_reauction decides whether it moves.
+void AllocatorAgent::reannounce(TaskRecord& r) {
+  reauction_holder_ = r.robot;
+  auctioning_ = r.task.id;
+  ++r.auctions;
+  agent(*r.manager)->announce(r.task.id, next_auction_++);
+}
+
 // An allocated or suspended task its robot would finish after its deadline is offered again;
 // it moves only to a robot that bids strictly less (close_reauction), so nothing moves for
 // nothing. Every strategy does this: a free robot must not stand idle beside a late task.
@@ -262,10 +270,7 @@ bool AllocatorAgent::start_reoffer() {
         agent(*r.manager) == nullptr) {
       continue;
     }
-    reauction_holder_ = r.robot;
-    auctioning_ = r.task.id;
-    ++r.auctions;
-    agent(*r.manager)->announce(r.task.id, next_auction_++);
+    reannounce(r);
     return true;
   }
   return false;
@@ -302,10 +307,7 @@ void AllocatorAgent::start_reauction() {
     if (next != nullptr) {
       TaskRecord& r = tasks_.at(next->task.id);
       reauctioned_.insert(r.task.id);
-      reauction_holder_ = r.robot;
-      auctioning_ = r.task.id;
-      ++r.auctions;
-      agent(*r.manager)->announce(r.task.id, next_auction_++);
+      reannounce(r);
       return;
     }
     if (!reauction_moved_ || ++reauction_rounds_ >= kMaxRounds) {

@@ -100,6 +100,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void park(TaskId id);
   void offer_at_risk(std::optional<TaskId> only = std::nullopt);
   bool start_reoffer();
+  void reannounce(TaskRecord& r);
   void start_reauction();
   void rearm_reauctions();
   void close_reauction(AuctionRecord& record, TaskRecord& r);
