@@ -297,7 +297,9 @@ void AllocatorAgent::start_reauction() {
   while (reauctions_armed_) {
     const TaskRecord* next = nullptr;
     for (const auto& [id, r] : tasks_) {
-      if (r.task.state != TaskState::Allocated || !r.robot || !r.manager) continue;
+      // A suspended task may move too: a free robot can resume it sooner than its holder.
+      bool held = r.task.state == TaskState::Allocated || r.task.state == TaskState::Suspended;
+      if (!held || !r.robot || !r.manager) continue;
       if (reauctioned_.count(id) != 0 || agent(*r.robot) == nullptr ||
           agent(*r.manager) == nullptr) {
         continue;

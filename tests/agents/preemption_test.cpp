@@ -179,6 +179,25 @@ TEST_F(Preemption, AFreeRobotTakesATaskThatWouldBeLateBehindABusyOne) {
   EXPECT_TRUE(reoffered);
 }
 
+// Recontracting moves a suspended task like an allocated one: while its robot cleans the
+// urgent zone, a free robot takes it over and goes on from where it was stopped.
+TEST_F(Preemption, RecontractingHandsASuspendedTaskToAFreeRobot) {
+  build("recontract");
+  TaskId routine = submit(1, kRoutine, 36000);
+  run_checked(60);
+  ASSERT_EQ(record(routine).task.state, TaskState::Running);
+  RobotId first = *record(routine).robot;
+  TaskId urgent = submit(4, kUrgent, 400);
+  run_checked(6);
+  EXPECT_EQ(record(urgent).robot, first) << "the nearest robot stopped its run for it";
+  EXPECT_TRUE(ever(routine, TaskState::Suspended));
+  run_checked(5000);
+  expect_all_done_once();
+  EXPECT_NE(record(routine).robot, first) << "a free robot took the suspended task";
+  EXPECT_LE(cells_cleaned(), 24 + 1) << "resumed where it stopped, not swept again";
+  EXPECT_EQ(double_cleans_, 0) << first_double_clean_;
+}
+
 TEST_F(Preemption, ASuspendedTaskSurvivesARestartOnceAndIsNotDoubled) {
   build("finish_time");
   std::vector<TaskId> routine = busy_fleet();
