@@ -87,6 +87,31 @@ TEST_F(OperatorApi, ZonesAreCreatedReplacedAndDeletedWithErrorsThatNameTheField)
   EXPECT_TRUE(zone(8).is_null());
 }
 
+// Whether urgent work may suspend a task: set when adding it, changed with PATCH at any time
+// (no new auction for that alone), and a value that is not a boolean is refused by name.
+TEST_F(OperatorApi, InterruptibleIsSetOnAddAndPatchAndRefusedWhenNotABoolean) {
+  auto added = f.call(&Controller::add_task, R"({"zone": 8, "interruptible": false})");
+  ASSERT_EQ(added.status, 201) << added.body;
+  json t = json::parse(added.body);
+  EXPECT_EQ(t["interruptible"], false);
+  const std::string id = t["id"].dump();
+  const int auctions = t["auctions"].get<int>();
+  for (const char* bad : {R"({"interruptible": "no"})", R"({"interruptible": 0})"}) {
+    auto r = f.call(&Controller::update_task, bad, id);
+    EXPECT_EQ(r.status, 400) << bad;
+    EXPECT_THAT(r.body, HasSubstr("interruptible")) << bad;
+  }
+  auto refused = f.call(&Controller::add_task, R"({"zone": 8, "interruptible": null})");
+  EXPECT_EQ(refused.status, 400) << refused.body;
+  auto changed = f.call(&Controller::update_task, R"({"interruptible": true})", id);
+  ASSERT_EQ(changed.status, 200) << changed.body;
+  json c = json::parse(changed.body);
+  EXPECT_EQ(c["interruptible"], true);
+  EXPECT_EQ(c["auctions"].get<int>(), auctions) << "no new auction for this alone";
+  auto stored = f.call(&Controller::task, {}, id);
+  EXPECT_EQ(json::parse(stored.body)["interruptible"], true) << "stored as changed";
+}
+
 constexpr const char* kEvidence =
     R"({"wavelengths_nm":[1550,1600,1650],"absorbance":[0.2,0.5,0.3],"label":"peanut_flour",)"
     R"("score":0.98,"distance":1.4,"distance_limit":3.2,"q_residual":0.02,"q_limit":0.05,)"
