@@ -185,10 +185,20 @@ Result<NeatoState> NeatoClient::run_command(RobotId robot, std::string_view cmd,
     std::lock_guard g(mutex_);
     ++stats_.ambiguous;
   }
+  auto read_verdict = [&](Result<NeatoState>& now) {
+    for (int attempt = 0; attempt < 3 && !now; ++attempt)
+      now = state(robot);
+    return now ? command_verdict(cmd, *now, boundary_id) : Verdict::Unknown;
+  };
   Result<NeatoState> now = fail(Errc::Transport, "not read");
-  for (int attempt = 0; attempt < 3 && !now; ++attempt)
-    now = state(robot);
-  const Verdict v = now ? command_verdict(cmd, *now, boundary_id) : Verdict::Unknown;
+  Verdict v = read_verdict(now);
+  if (v == Verdict::NotApplied && !reply && failure->code == Errc::Timeout &&
+      config_.timeouts.settle > Duration{0}) {
+    // The request may still be in flight: a read that overtook it proves nothing yet.
+    env_.sleep(config_.timeouts.settle);
+    now = fail(Errc::Transport, "not read");
+    v = read_verdict(now);
+  }
   std::lock_guard g(mutex_);
   if (v == Verdict::Applied) {
     ++stats_.reconciled_applied;

@@ -62,6 +62,10 @@ struct Timeouts {
   Duration total{30'000};
   int64_t low_speed_bytes_per_second = 1;
   Duration low_speed_time{10'000};
+  // A command that timed out once sent may still be on its way: the cloud can carry it out
+  // after the client gave up. A state that shows it not carried out is read again this much
+  // later before the command is called failed.
+  Duration settle{5'000};
 };
 
 struct NeatoBackendConfig {

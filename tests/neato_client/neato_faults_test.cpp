@@ -123,10 +123,31 @@ TEST_F(FaultsTest, CommandThatDidNotRunFailsSoTheAgentCanTryLater) {
     if (cmd == "pauseCleaning") return fail(Errc::Timeout, "timed out");
     return json_response(200, state_reply(2, 1));
   };
+  env.sleeps.clear();
+  sent.clear();
   auto r = client().command(1, "pauseCleaning");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::Timeout);
   EXPECT_EQ(client().command_stats().reconciled_not_applied, 5u);
+  // ... and is called failed only after a second look, the settle time later; a 5xx is final.
+  EXPECT_EQ(env.sleeps, std::vector<Duration>{config.timeouts.settle});
+  EXPECT_EQ(sent["getRobotState"], 2);
+}
+
+TEST_F(FaultsTest, ACommandTheCloudCarriesOutAfterTheTimeoutIsASuccess) {
+  // The read overtakes the timed-out request: the robot starts only after the client gave up.
+  answer = [&](const std::string& cmd) -> Result<HttpResponse> {
+    if (cmd == "startCleaning") return fail(Errc::Timeout, "timed out");
+    const bool started = !env.sleeps.empty();
+    return json_response(200, started ? state_reply(2, 1) : state_reply(1, 0));
+  };
+  ASSERT_TRUE(client().state(1));  // services known: no extra read
+  auto r = client().command(1, "startCleaning");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(sent["startCleaning"], 1);
+  EXPECT_EQ(env.sleeps, std::vector<Duration>{config.timeouts.settle});
+  EXPECT_EQ(client().command_stats().reconciled_applied, 1u);
+  EXPECT_EQ(client().command_stats().reconciled_not_applied, 0u);
 }
 
 TEST_F(FaultsTest, AcceptedCommandWithAnUnreadableStateIsASuccess) {

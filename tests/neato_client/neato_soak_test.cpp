@@ -101,7 +101,8 @@ void soak_run(uint64_t seed, double rate, Figures& f) {
   config.auth = AuthMode::Token;
   config.token = cloud.token();
   config.retry = {3, Duration{1}, Duration{50}, 3, Duration{0}, Duration{300}};
-  config.timeouts = {timeout, timeout, 1, scaled(Duration{1000})};
+  // A loaded machine may carry out a command a while after the client gave up on it.
+  config.timeouts = {timeout, timeout, 1, scaled(Duration{1000}), scaled(Duration{1000})};
   for (const auto& r : cloud.robots())
     config.robots.push_back(r.serial);
   for (const Zone& z : kZones) {
