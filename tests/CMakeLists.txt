@@ -18,7 +18,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
     daemon_http_api_test neato_soak_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
-    nir_ble_test nir_station_test base_test speech_front_end_test)
+    nir_ble_test nir_station_test base_test speech_front_end_test valetudo_test)
 
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s]): one gtest binary, every
 # case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case
@@ -111,6 +111,11 @@ roboclean_test(neato_soak_test
 roboclean_test(neato_sim_server_test
   SOURCES neato_client/sim_server_e2e_test.cpp
   DEPS roboclean_neato roboclean_simulator roboclean_cli)
+
+roboclean_test(valetudo_test
+  SOURCES valetudo/calibration_test.cpp valetudo/valetudo_state_test.cpp
+    valetudo/valetudo_backend_test.cpp valetudo/fixtures_test.cpp
+  DEPS roboclean_valetudo roboclean_simulator)
 
 roboclean_test(nir_station_test
   SOURCES nir_sensor/sensor_station_test.cpp

@@ -1,7 +1,7 @@
 # The roboclean command-line tool: operator commands over the control API, and the offline tools
-# (map, scenario, bench, nir, sim serve).
+# (map, scenario, bench, nir, sim serve, sim valetudo, valetudo calibrate).
 roboclean_component(cli DIR daemon/cli
-  USES agents api base config nir_link nir_spectral scenario simulator
+  USES agents api base config neato nir_link nir_spectral scenario simulator valetudo
   SOURCES
     api_client.cpp
     args.cpp
@@ -19,6 +19,7 @@ roboclean_component(cli DIR daemon/cli
     record_command.cpp
     scenario_command.cpp
     sim_command.cpp
+    valetudo_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 # Each command file has its own file-local kUsage and helpers: not one translation unit.
 set_target_properties(roboclean_cli PROPERTIES UNITY_BUILD OFF)

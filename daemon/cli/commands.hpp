@@ -16,6 +16,8 @@ int bench_command(Args& args);
 int bench_urgent(Args& args);  // roboclean bench urgent
 int nir_command(Args& args);
 int sim_command(Args& args);
+int sim_valetudo(Args& args);  // roboclean sim valetudo
+int valetudo_command(Args& args);
 // Operator commands over robocleand's control API (operator_command.cpp).
 int status_command(Args& args);
 int robots_command(Args& args);

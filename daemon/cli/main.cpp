@@ -38,6 +38,9 @@ constexpr const char* kTopUsage =
 
     "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
     "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n"
+    "  sim valetudo --map FILE [--port N]   Valetudo-compatible robots on the simulator\n"
+    "  valetudo calibrate ROBOT [--config FILE] [--check]\n"
+    "                                       a Valetudo robot's frame, and the fit's residuals\n"
     "operator commands (a running robocleand; [--api URL | --socket PATH] [--token-file F] "
     "[--json]):\n"
     "  status                               the service, robots, tasks and alerts in brief\n"
@@ -66,7 +69,7 @@ constexpr Group kGroups[] = {
     {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
     {"robots", robots_command}, {"robot", robot_command},       {"zones", zones_command},
     {"tasks", tasks_command},   {"alerts", alerts_command},     {"say", say_command},
-    {"record", record_command},
+    {"record", record_command}, {"valetudo", valetudo_command},
 };
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "neato_client/neato_config.hpp"
 #include "nir_sensor/station/sensor_config.hpp"
 #include "simulator_backend/sim_config.hpp"
+#include "valetudo_client/calibration.hpp"
 
 namespace roboclean::config {
 
@@ -90,7 +91,24 @@ struct NeatoSettings {
   friend bool operator==(const NeatoSettings&, const NeatoSettings&) = default;
 };
 
-enum class BackendKind : uint8_t { Simulator, Neato };
+// Valetudo robots on the plant LAN; make_backend turns it into a ValetudoBackendConfig.
+struct ValetudoRobotSettings {
+  std::string url;
+  std::string username;
+  SecretRef password_ref;
+  Secret password;  // resolved from password_ref
+  std::vector<valetudo::CalibrationPoint> calibration;
+  std::string map_id;  // the robot's map when it was calibrated; "" = the first one seen
+  friend bool operator==(const ValetudoRobotSettings&, const ValetudoRobotSettings&) = default;
+};
+
+struct ValetudoSettings {
+  std::vector<ValetudoRobotSettings> robots;  // robot i is the i-th base on factory.map
+  Duration pose_interval{5'000};  // the map (the robot's position) is read at most this often
+  friend bool operator==(const ValetudoSettings&, const ValetudoSettings&) = default;
+};
+
+enum class BackendKind : uint8_t { Simulator, Neato, Valetudo };
 
 struct ScheduleEntry {
   std::string zone;              // id, name or alias; resolved against the zones at run time
@@ -137,6 +155,7 @@ struct DaemonConfig {
   BackendKind backend = BackendKind::Simulator;
   SimulatorSettings simulator;
   NeatoSettings neato;
+  ValetudoSettings valetudo;
 
   // The factory: the simulator's map, or for real robots the map used for estimates.
   std::string factory_map_path;

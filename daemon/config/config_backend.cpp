@@ -166,19 +166,95 @@ void parse_neato(Section s, const Environment& env, DaemonConfig& c) {
   s.reject_unknown();
 }
 
+// One [[backend.valetudo.robots]] entry's calibration: [[cell x, cell y, robot x, robot y], ...].
+std::vector<valetudo::CalibrationPoint> parse_calibration(Section& s) {
+  std::vector<valetudo::CalibrationPoint> points;
+  const toml::node* node = s.node("calibration");
+  if (node == nullptr) {
+    s.error("calibration",
+            "missing: three or more [grid x, grid y, robot x cm, robot y cm] "
+            "(roboclean valetudo calibrate prints the robot's side)");
+    return points;
+  }
+  const toml::array* list = node->as_array();
+  if (list == nullptr) {
+    s.error_at(*node, "calibration", "must be an array of [grid x, grid y, robot x, robot y]");
+    return points;
+  }
+  for (size_t i = 0; i < list->size(); ++i) {
+    const toml::array* p = (*list)[i].as_array();
+    const bool ok = p != nullptr && p->size() == 4 && (*p)[0].is_integer() &&
+                    (*p)[1].is_integer() && (*p)[2].is_number() && (*p)[3].is_number();
+    if (!ok) {
+      s.error_at((*list)[i], fmt::format("calibration[{}]", i),
+                 "must be [grid x, grid y, robot x, robot y]: two cells (integers), two cm");
+      continue;
+    }
+    auto num = [&](size_t k) { return (*p)[k].value<double>().value_or(0); };
+    points.push_back({{int32_t((*p)[0].value<int64_t>().value_or(0)),
+                       int32_t((*p)[1].value<int64_t>().value_or(0))},
+                      {num(2), num(3)}});
+  }
+  if (points.size() == list->size()) {
+    if (auto fit = valetudo::Calibration::fit(points); !fit)
+      s.error_at(*node, "calibration", fit.error().message);
+  }
+  return points;
+}
+
+void parse_valetudo(Section s, const Environment& env, DaemonConfig& c) {
+  const toml::array* list = s.table_array("robots");
+  if (list == nullptr || list->empty()) {
+    s.error("robots",
+            "missing: one [[backend.valetudo.robots]] per robot, in the order of "
+            "their bases on factory.map");
+  }
+  for (size_t i = 0; list != nullptr && i < list->size(); ++i) {
+    Section r((*list)[i].as_table(), fmt::format("{}.robots[{}]", s.path(), i), s.errors());
+    ValetudoRobotSettings v;
+    v.url = r.string("url").value_or("");
+    if (v.url.empty()) {
+      r.error("url", "missing (the robot's address, e.g. \"http://10.20.0.51\")");
+    } else if (!v.url.starts_with("http://") && !v.url.starts_with("https://")) {
+      r.error("url", "must be an http:// URL (Valetudo serves plain HTTP on the LAN)");
+    }
+    v.username = r.string("username").value_or("");
+    v.password_ref = secret_ref(r, "password", false);
+    v.password = resolve(r, "password", v.password_ref, env);
+    if (!v.password.empty() && v.username.empty())
+      r.error("username", "missing: a password is set for basic auth");
+    v.calibration = parse_calibration(r);
+    v.map_id = r.string("map_id").value_or("");
+    r.reject_unknown();
+    c.valetudo.robots.push_back(std::move(v));
+  }
+  if (auto d = s.duration("pose_interval", Duration{100})) c.valetudo.pose_interval = *d;
+  s.reject_unknown();
+}
+
+// Robots a real backend drives (each at its base on factory.map, in order).
+size_t configured_robots(const DaemonConfig& c) {
+  return c.backend == BackendKind::Valetudo ? c.valetudo.robots.size() : c.neato.robots.size();
+}
+
 }  // namespace
 
 void parse_backend(Section s, const Environment& env, DaemonConfig& c) {
-  auto kind = s.choice("kind", {"simulator", "neato"}).value_or("simulator");
-  c.backend = kind == "neato" ? BackendKind::Neato : BackendKind::Simulator;
-  const toml::table* sim = s.subtable("simulator");
-  const toml::table* neato = s.subtable("neato");
-  if (c.backend == BackendKind::Simulator) {
-    parse_simulator(Section(sim, s.key_path("simulator"), s.errors()), c);
-    if (neato != nullptr) s.error("neato", "set, but backend.kind is \"simulator\"");
-  } else {
-    parse_neato(Section(neato, s.key_path("neato"), s.errors()), env, c);
-    if (sim != nullptr) s.error("simulator", "set, but backend.kind is \"neato\"");
+  auto kind = s.choice("kind", {"simulator", "neato", "valetudo"}).value_or("simulator");
+  c.backend = kind == "neato"      ? BackendKind::Neato
+              : kind == "valetudo" ? BackendKind::Valetudo
+                                   : BackendKind::Simulator;
+  // Exactly the kind's own table; another kind's table is a mistake worth naming.
+  for (const char* other : {"simulator", "neato", "valetudo"}) {
+    const toml::table* t = s.subtable(other);
+    if (other == kind) {
+      Section own(t, s.key_path(other), s.errors());
+      if (c.backend == BackendKind::Simulator) parse_simulator(std::move(own), c);
+      if (c.backend == BackendKind::Neato) parse_neato(std::move(own), env, c);
+      if (c.backend == BackendKind::Valetudo) parse_valetudo(std::move(own), env, c);
+    } else if (t != nullptr) {
+      s.error(other, fmt::format("set, but backend.kind is \"{}\"", kind));
+    }
   }
   s.reject_unknown();
 }
@@ -193,12 +269,12 @@ void parse_factory(Section s, DaemonConfig& c) {
     } else {
       c.factory_map = load_map(s, "map", c.factory_map_path);
       size_t bases = c.factory_map ? c.factory_map->grid.bases().size() : 0;
-      if (c.factory_map && c.neato.robots.size() > bases) {
+      if (c.factory_map && configured_robots(c) > bases) {
         s.error("map", fmt::format("{} robots are configured but the map has {} bases",
-                                   c.neato.robots.size(), bases));
+                                   configured_robots(c), bases));
       }
     }
-  } else if (c.backend == BackendKind::Neato) {
+  } else if (c.backend != BackendKind::Simulator) {
     s.error("map", "missing: real robots bid with estimates from the factory map");
   }
   if (auto path = s.file_path("zones_file")) {

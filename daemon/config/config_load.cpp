@@ -125,7 +125,15 @@ Result<DaemonConfig> load_config(const LoadOptions& options) {
 }
 
 const char* to_string(BackendKind kind) {
-  return kind == BackendKind::Simulator ? "simulator" : "neato";
+  switch (kind) {
+    case BackendKind::Simulator:
+      return "simulator";
+    case BackendKind::Neato:
+      return "neato";
+    case BackendKind::Valetudo:
+      return "valetudo";
+  }
+  return "?";
 }
 
 std::string describe(const DaemonConfig& c) {
@@ -140,6 +148,17 @@ std::string describe(const DaemonConfig& c) {
       out += fmt::format("ad hoc tasks: every {} on average (seed {})\n",
                          format_duration(c.simulator.adhoc.mean_interval), c.simulator.adhoc.seed);
     }
+  } else if (c.backend == BackendKind::Valetudo) {
+    out += fmt::format("backend: valetudo, {} robots\n", c.valetudo.robots.size());
+    for (size_t i = 0; i < c.valetudo.robots.size(); ++i) {
+      const ValetudoRobotSettings& r = c.valetudo.robots[i];
+      out += fmt::format("  robot {}: {}{}, {} calibration points\n", i + 1, r.url,
+                         r.username.empty() ? std::string()
+                                            : fmt::format(", basic auth as {} ({}, value redacted)",
+                                                          r.username, r.password_ref.describe()),
+                         r.calibration.size());
+    }
+    if (c.factory_map) out += fmt::format("factory map: {}\n", c.factory_map_path);
   } else {
     out += fmt::format(
         "backend: neato, beehive {}, vendor {}, auth {} ({})\n", c.neato.beehive_url,

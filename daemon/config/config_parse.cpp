@@ -14,6 +14,7 @@
 #include "daemon/config/config_sections.hpp"
 #include "daemon/config/zones_file.hpp"
 #include "neato_client/neato_config.hpp"
+#include "valetudo_client/valetudo_config.hpp"
 
 namespace roboclean::config {
 namespace {
@@ -173,6 +174,8 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
   // The cloud is not a simulator: without an explicit interval, poll it at its own pace.
   if (c.backend == BackendKind::Neato && !root.at_path("fleet.poll_interval"))
     c.poll_interval = neato::kDefaultPollInterval;
+  if (c.backend == BackendKind::Valetudo && !root.at_path("fleet.poll_interval"))
+    c.poll_interval = valetudo::kDefaultPollInterval;
   parse_schedule(top, c);
   parse_sensors(top, c);
   parse_speech(Section(top.subtable("speech"), "speech", errors), c);

@@ -102,10 +102,12 @@ std::vector<ReloadSetting> make_table() {
       // All of it, secrets included (compared, never printed): the client logs in at start.
       field(
           "backend.neato", Apply::Restart, [](auto& c) -> auto& { return c.neato; }),
+      field(
+          "backend.valetudo", Apply::Restart, [](auto& c) -> auto& { return c.valetudo; }),
       {"factory.map", Apply::Restart,
        [](const DaemonConfig& a, const DaemonConfig& b) {
          // With the simulator this is backend.simulator.map.
-         return (a.backend == BackendKind::Neato || b.backend == BackendKind::Neato) &&
+         return (a.backend != BackendKind::Simulator || b.backend != BackendKind::Simulator) &&
                 (a.factory_map_path != b.factory_map_path ||
                  !same_map(a.factory_map, b.factory_map));
        },

@@ -9,6 +9,7 @@
 #include "daemon/config/step_period.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "simulator_backend/simulator_backend.hpp"
+#include "valetudo_client/valetudo_backend.hpp"
 
 namespace roboclean::service {
 
@@ -35,6 +36,15 @@ neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config) {
   return c;
 }
 
+valetudo::ValetudoBackendConfig valetudo_config(const config::DaemonConfig& config) {
+  valetudo::ValetudoBackendConfig c;
+  for (const auto& r : config.valetudo.robots)
+    c.robots.push_back({r.url, r.username, r.password.reveal(), r.calibration, r.map_id});
+  c.factory_map = config.factory_map;
+  c.map_period = config.valetudo.pose_interval;
+  return c;
+}
+
 Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
                                                    const config::DaemonConfig& config) {
   if (config.backend == config::BackendKind::Simulator) {
@@ -49,6 +59,8 @@ Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
     Duration step = config::step_period(*config.factory_map, config.simulator.step_period);
     return std::make_unique<sim::SimulatorBackend>(executor, std::move(world), step);
   }
+  if (config.backend == config::BackendKind::Valetudo)
+    return std::make_unique<valetudo::ValetudoBackend>(executor, valetudo_config(config));
   return std::make_unique<neato::NeatoBackend>(executor, neato_config(config));
 }
 

@@ -1,5 +1,5 @@
-// Where the configuration becomes parts: the backend (simulator or Neato), the fleet (the agents)
-// and the allergen sensors.
+// Where the configuration becomes parts: the backend (simulator, Neato or Valetudo), the fleet
+// (the agents) and the allergen sensors.
 #pragma once
 
 #include <functional>
@@ -18,7 +18,8 @@ namespace roboclean::service {
 
 // The Neato client's settings from the config (secrets included: never log the result).
 neato::NeatoBackendConfig neato_config(const config::DaemonConfig& config);
-// The simulator on the config's map, or the Neato cloud client (libcurl: curl_global_init first).
+// The simulator on the config's map, the Neato cloud client or the Valetudo robots (libcurl:
+// curl_global_init first).
 Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
                                                    const config::DaemonConfig& config);
 

@@ -90,6 +90,58 @@ TEST(Config, ShippedNeatoExampleLoadsWithItsCredential) {
   EXPECT_THAT(describe(*c), Not(HasSubstr("s3cret")));
 }
 
+TEST(Config, ShippedValetudoExampleLoadsWithItsCredential) {
+  roboclean::testing::TempDir dir;
+  dir.write("creds/valetudo-1", "horse-staple\n", 0400);
+  LoadOptions o = options(dir, source("config/roboclean.valetudo.toml"));
+  o.env.credentials_directory = dir / "creds";
+  o.env.runtime_directory = dir / "run";
+  auto c = load_config(o);
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->backend, BackendKind::Valetudo);
+  ASSERT_EQ(c->valetudo.robots.size(), 2u);
+  EXPECT_EQ(c->valetudo.robots[0].url, "http://10.20.0.51");
+  EXPECT_EQ(c->valetudo.robots[0].password.reveal(), "horse-staple");
+  EXPECT_EQ(c->valetudo.robots[0].calibration.size(), 4u);
+  EXPECT_EQ(c->valetudo.robots[0].map_id, "853");
+  EXPECT_TRUE(c->valetudo.robots[1].password.empty());
+  EXPECT_EQ(c->poll_interval, Duration{5'000});
+  EXPECT_THAT(describe(*c), HasSubstr("backend: valetudo, 2 robots"));
+  EXPECT_THAT(describe(*c), Not(HasSubstr("horse-staple")));
+}
+
+TEST(Config, ValetudoMistakesAreLocated) {
+  roboclean::testing::TempDir dir;
+  const std::string text = R"(config_version = 1
+[backend]
+kind = "valetudo"
+[[backend.valetudo.robots]]
+url = "10.20.0.51"
+calibration = [[1, 1, 100, 100], [5, 5, 300, 300], [9, 9, 500, 500]]
+[[backend.valetudo.robots]]
+url = "http://10.20.0.52"
+calibration = [[1, 1, 100, 100], [5, 5]]
+[[backend.valetudo.robots]]
+url = "http://10.20.0.53"
+password_file = "pw"
+calibration = [[1, 1, 100, 100], [5, 1, 300, 100]]
+[factory]
+map = ")" + source("config/factory.map") +
+                           "\"\n";
+  dir.write("pw", "x\n", 0400);
+  auto c = load_config(options(dir, dir.write("v.toml", text)));
+  ASSERT_FALSE(c);
+  const std::string& e = c.error().message;
+  EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[0].url: must be an http:// URL"));
+  EXPECT_THAT(e, HasSubstr("v.toml:6:15: backend.valetudo.robots[0].calibration: calibration "
+                           "points lie on one line"));
+  EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[1].calibration[1]: must be [grid x, grid y, "
+                           "robot x, robot y]"));
+  EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[2].username: missing: a password is set"));
+  EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[2].calibration: calibration needs three or "
+                           "more points, got 2"));
+}
+
 TEST(Config, NeatoBackendPollsAtTheCloudsPaceUnlessTold) {
   roboclean::testing::TempDir dir;
   dir.write("pw", "s3cret-pw\n", 0400);

@@ -66,6 +66,17 @@ DaemonConfig neato_config() {
   return c;
 }
 
+DaemonConfig valetudo_config() {
+  DaemonConfig c = neato_config();
+  c.backend = BackendKind::Valetudo;
+  c.neato = {};
+  ValetudoRobotSettings r;
+  r.url = "http://10.20.0.51";
+  r.calibration = {{{0, 0}, {100, 100}}, {{3, 0}, {250, 100}}, {{0, 3}, {100, 250}}};
+  c.valetudo.robots = {r};
+  return c;
+}
+
 bool is_restart(std::string_view key) {
   for (const auto& s : reload_table()) {
     if (s.key == key) return s.apply == Apply::Restart;
@@ -107,6 +118,16 @@ auto fields(NeatoSettings& n) {
          ca_file, pinned_public_key, robots, zones, create_boundaries] = n;
   return std::tie(beehive_url, nucleo_url, vendor, auth, email, password_ref, token_ref, password,
                   token, ca_file, pinned_public_key, robots, zones, create_boundaries);
+}
+
+auto fields(ValetudoRobotSettings& r) {
+  auto& [url, username, password_ref, password, calibration, map_id] = r;
+  return std::tie(url, username, password_ref, password, calibration, map_id);
+}
+
+auto fields(ValetudoSettings& v) {
+  auto& [robots, pose_interval] = v;
+  return std::tie(robots, pose_interval);
 }
 
 auto fields(ApiSettings& a) {
@@ -153,12 +174,13 @@ auto fields(PreemptPolicy& p) {
 }
 
 auto fields(DaemonConfig& c) {
-  auto& [files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
+  auto& [files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones, strategy,
          poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors, speech,
          api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
-  return std::tie(files, backend, simulator, neato, factory_map_path, factory_map, zones, strategy,
-                  poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors,
-                  speech, api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop);
+  return std::tie(files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones,
+                  strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
+                  sensors, speech, api, state_dir, store_retention, logs_dir, log,
+                  send_robots_home_on_stop);
 }
 
 template <class T>
@@ -231,7 +253,7 @@ bool change_leaf(T& v, int& k) {
 }
 
 TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
-  const DaemonConfig bases[] = {sim_config(), neato_config()};
+  const DaemonConfig bases[] = {sim_config(), neato_config(), valetudo_config()};
   std::set<std::string> keys_seen;
   int leaves = 0;
   for (int k = 0;; ++k) {
@@ -262,7 +284,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 91);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 100);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";

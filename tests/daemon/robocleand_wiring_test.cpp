@@ -1,5 +1,6 @@
 // Black-box tests of the parts robocleand wires from its config: emulated NIRONE sensors riding
-// on simulated robots, and the Neato cloud backend talking HTTPS to `roboclean sim serve`.
+// on simulated robots, the Neato cloud backend talking HTTPS to `roboclean sim serve`, and the
+// Valetudo backend talking to `roboclean sim valetudo`.
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -216,6 +217,64 @@ TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
   EXPECT_THAT(daemon.output(), ::testing::Not(HasSubstr(creds["password"].get<std::string>())));
   daemon.kill(SIGTERM);
   EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
+TEST_F(Wired, TheValetudoBackendCleansAZoneAndShowsWhereTheRobotsAre) {
+  SimValetudo robots(dir_);
+  const std::string backend = robots.config(3);
+  ASSERT_FALSE(backend.empty()) << robots.output();
+  DaemonProcess daemon(dir_.write("roboclean.toml", backend + common("100ms")), dir_.path());
+  ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+  ASSERT_TRUE(robots_online(3)) << daemon.output();
+  json t = post_task({{"zone", 60}, {"priority", 0}});
+  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
+  json now;
+  bool seen_away = false;
+  ASSERT_TRUE(eventually(
+      [&] {
+        // The live floor places robot 1 from its map: off its base (3, 7) while it works.
+        const json floor = get("/api/v1/floor");
+        for (const json& r : floor.value("robots", json::array())) {
+          if (r["id"] == 1 && (r["x"] != 3 || r["y"] != 7)) seen_away = true;
+        }
+        now = get(path);
+        return now.is_object() && now["state"] == "done";
+      },
+      30s))
+      << now.dump() << "\n"
+      << daemon.output() << "\n"
+      << robots.output();
+  EXPECT_EQ(now["robot"], 1) << get("/api/v1/auctions").dump();
+  EXPECT_TRUE(seen_away) << "the floor never showed robot 1 away from its base";
+  json floor = get("/api/v1/floor");
+  ASSERT_EQ(floor["robots"].size(), 3u) << floor.dump();
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
+TEST_F(Wired, ValetudoCalibratePrintsTheRobotsFrameAndChecksTheFit) {
+  SimValetudo robots(dir_);
+  const std::string backend = robots.config(3);
+  ASSERT_FALSE(backend.empty()) << robots.output();
+  const std::string good = dir_.write("good.toml", backend);
+  auto shown = run_command(roboclean_binary() + " valetudo calibrate 1 --config " + good);
+  EXPECT_EQ(shown.exit_code, 0) << shown.output;
+  EXPECT_THAT(shown.output, HasSubstr("Valetudo RoboCleanSimRobot, map id 1"));
+  EXPECT_THAT(shown.output, HasSubstr("charger  at ("));
+  auto checked =
+      run_command(roboclean_binary() + " valetudo calibrate 1 --config " + good + " --check");
+  EXPECT_EQ(checked.exit_code, 0) << checked.output;
+  EXPECT_THAT(checked.output, HasSubstr("one grid cell is 50.0 cm"));
+  EXPECT_THAT(checked.output, HasSubstr("by this fit the robot stands on grid cell (3, 7)"));
+  // A fourth pair written down five cells wrong is found.
+  std::string text = backend;
+  const size_t at = text.find("]]\n", text.find("calibration = "));  // robot 1's, at its end
+  text.insert(at + 1, ", [30, 20, 2655, 2145]");
+  auto wrong = run_command(roboclean_binary() + " valetudo calibrate 1 --config " +
+                           dir_.write("wrong.toml", text) + " --check");
+  EXPECT_EQ(wrong.exit_code, 1) << wrong.output;
+  EXPECT_THAT(wrong.output, HasSubstr("more than one cell off"));
+  EXPECT_THAT(wrong.output, HasSubstr("the pair furthest off is [30, 20, ...]"));
 }
 
 // Issue 21 on the Neato backend: every robot busy with a routine zone, then urgent work. One

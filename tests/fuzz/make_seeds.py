@@ -34,6 +34,7 @@ put("zones_toml", "one.toml", '[[zones]]\nid = 1\nname = "a"\naliases = ["x"]\nr
 put("zones_toml", "bad-rect.toml", '[[zones]]\nid = 9223372036854775807\nrect = [5, 5, -1, 2147483648]\n')
 copy("config_toml", "roboclean.sim.toml", "config/roboclean.sim.toml")
 copy("config_toml", "roboclean.neato.toml", "config/roboclean.neato.toml")
+copy("config_toml", "roboclean.valetudo.toml", "config/roboclean.valetudo.toml")
 put("config_toml", "minimal.toml", 'config_version = 1\n[api]\nlisten = ["127.0.0.1:0"]\n')
 for s in ("paper-initial.toml", "paper-additional.toml"):
     copy("scenario_toml", s, f"config/scenarios/{s}", lambda t: t.replace('"../', '"'))
@@ -127,3 +128,23 @@ def mllr(streams, offset=0.0):
 put("mllr_file", "en-us.mllr", mllr([13, 13, 13], 0.25))
 put("mllr_file", "one-stream.mllr", mllr([39]))
 put("mllr_file", "cut-short.mllr", mllr([13, 13, 13])[:700])
+
+# Valetudo: the replies recorded from the real server, in the order the target asks.
+def fixture(name):
+    text = (ROOT / "tests/valetudo/fixtures" / f"{name}.response.txt").read_text()
+    head, body = text.split("\n\n", 1)
+    lines = head.split("\n")
+    status = lines[0].split(" ")[1]
+    return (status + "\n" + "".join(l + "\n" for l in lines[1:]) + "\n" + body).encode()
+
+
+MAP = (ROOT / "tests/valetudo/fixtures/map-trimmed.json").read_text()
+put("valetudo_client", "recorded", RS.join([
+    fixture("robot"), fixture("state-attributes-cleaning"), b"200\n\n" + MAP.encode(),
+    fixture("zonecleaning-properties"), fixture("zonecleaning-clean"),
+    fixture("basiccontrol-home"), fixture("locate"), fixture("state-attributes-docked")]))
+put("valetudo_client", "refusals", RS.join([
+    fixture("auth-robot-wrong-credentials"), fixture("unknown-capability"),
+    fixture("basiccontrol-malformed-json"), fixture("zonecleaning-missing-pD"),
+    fixture("state-attributes-paused"), fixture("basiccontrol-invalid-action"),
+    fixture("state-attributes-returning")]))

@@ -94,4 +94,59 @@ class SimServe {
   pid_t pid_ = -1;
 };
 
+// `roboclean sim valetudo` on the factory map in a child process: Valetudo-compatible robots,
+// each on its own loopback port and in a frame of its own.
+class SimValetudo {
+ public:
+  explicit SimValetudo(const TempDir& dir) : dir_(dir) {
+    std::string out = dir_ / "sim-valetudo.log";
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::string map = source_path("config/factory.map");
+      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "valetudo", "--map", map.c_str(),
+              "--step-ms", "50", static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~SimValetudo() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  SimValetudo(const SimValetudo&) = delete;
+  SimValetudo& operator=(const SimValetudo&) = delete;
+
+  // The [backend] section it prints for @p robots robots ("" on timeout), with the factory's
+  // map and zones and zone 60, a small one by robot 1's base.
+  std::string config(size_t robots) {
+    std::string text;
+    eventually(
+        [&] {
+          text = output();
+          size_t n = 0;
+          for (size_t at = text.find("calibration = "); at != std::string::npos;
+               at = text.find("calibration = ", at + 1))
+            ++n;
+          return n == robots && text.ends_with("]\n");
+        },
+        std::chrono::seconds(10));
+    const size_t begin = text.find("[backend]");
+    if (begin == std::string::npos) return {};
+    return "config_version = 1\n" + text.substr(begin) +
+           "[backend.valetudo]\npose_interval = \"100ms\"\n" + "[factory]\nmap = \"" +
+           source_path("config/factory.map") + "\"\nzones_file = \"" +
+           source_path("config/factory.zones.toml") +
+           "\"\n[[zones]]\nid = 60\nname = \"Base corner\"\nrect = [4, 6, 6, 8]\n";
+  }
+  std::string output() const { return whole_file(dir_ / "sim-valetudo.log"); }
+
+ private:
+  const TempDir& dir_;
+  pid_t pid_ = -1;
+};
+
 }  // namespace roboclean::testing

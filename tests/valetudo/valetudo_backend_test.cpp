@@ -1,0 +1,261 @@
+// The Valetudo backend end to end: the real client (libcurl, plain HTTP on loopback) against
+// the stand-in of `roboclean sim serve --valetudo` over the simulator: zone cleans that clean,
+// pause and resume, refusals, a changed map, an unreachable robot, credentials, lost answers.
+#include "valetudo_client/valetudo_backend.hpp"
+
+#include <curl/curl.h>
+#include <gtest/gtest.h>
+
+#include "base/real_executor.hpp"
+#include "simulator_backend/valetudo_server/valetudo_server.hpp"
+#include "tests/neato_client/test_support.hpp"
+#include "tests/support/eventually.hpp"
+
+namespace roboclean::valetudo {
+namespace {
+
+using roboclean::testing::scaled;
+using namespace std::chrono_literals;
+
+class CurlEnvironment : public ::testing::Environment {
+  void SetUp() override { curl_global_init(CURL_GLOBAL_DEFAULT); }
+  void TearDown() override { curl_global_cleanup(); }
+};
+const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
+
+// Two robots; 20 ms a step.
+constexpr const char* kMap =
+    "10 6 2 0\n"
+    "BEEEEEEEEB\n"
+    "EEEEEEEEEE\n"
+    "EEEEEEEEEE\n"
+    "EEEEEEEEEE\n"
+    "EEEEEEEEEE\n"
+    "EEEEEEEEEE\n";
+const Zone kWest{1, "West", {}, {0, 3, 3, 6}};
+const Zone kEast{2, "East", {}, {6, 2, 10, 5}};
+
+// The points a plant engineer would measure: three cells and where the robot's frame puts them.
+std::vector<CalibrationPoint> measured(const sim::ValetudoFrame& f) {
+  std::vector<CalibrationPoint> out;
+  for (Cell c : {Cell{0, 0}, Cell{9, 0}, Cell{0, 5}}) {
+    auto [x, y] = f.to_robot(c.x + 0.5, c.y + 0.5);
+    out.push_back({c, {x, y}});
+  }
+  return out;
+}
+
+class ValetudoBackendTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto map = parse_factory_map(kMap, "valetudo.map");
+    ASSERT_TRUE(map) << map.error().message;
+    factory_ = std::make_shared<const FactoryMap>(*map);
+    sim_loop_.start_thread();
+  }
+  void TearDown() override {
+    backend_.reset();
+    if (server_) server_->stop();
+    sim_loop_.stop();
+  }
+
+  void start(sim::ValetudoServerOptions so = {}, std::string password = {}) {
+    so.keep_alive_seconds = 1;  // stop() waits for idle connections to close
+    sim_ = std::make_unique<sim::SimulatorBackend>(
+        sim_loop_, std::make_unique<sim::SimWorld>(*factory_, sim::SimulatorConfig{}), step_);
+    sim_loop_.post([this] { sim_->start(); });
+    server_ = std::make_unique<sim::ValetudoServer>(sim_loop_, *sim_, so);
+    ASSERT_TRUE(server_->start());
+    config_.factory_map = factory_;
+    config_.map_period = Duration{0};
+    config_.timeouts = {scaled(500ms), scaled(500ms), 1, scaled(500ms), scaled(1500ms)};
+    for (RobotId id : {1, 2}) {
+      ValetudoRobotConfig r;
+      r.url = server_->url(id);
+      r.username = so.username;
+      r.password = password.empty() ? so.password : password;
+      r.calibration = measured(server_->frame(id));
+      config_.robots.push_back(r);
+    }
+    neato::CurlOptions o;
+    o.timeouts = config_.timeouts;
+    o.allow_http = true;
+    transport_ = std::make_unique<neato::CurlTransport>(o);
+    backend_ = std::make_unique<ValetudoBackend>(loop_, config_, *transport_,
+                                                 neato::Environment::system());
+  }
+
+  Result<RobotStatus> status(RobotId id) {
+    std::optional<Result<RobotStatus>> got;
+    backend_->query_status(id, [&](Result<RobotStatus> r) { got = std::move(r); });
+    EXPECT_TRUE(loop_.pump_until([&] { return got.has_value(); }, 10s));
+    return got ? *got : fail(Errc::Timeout, "no answer");
+  }
+  template <class Call>
+  Result<void> command(Call call) {
+    std::optional<Result<void>> got;
+    call([&](Result<void> r) { got = std::move(r); });
+    EXPECT_TRUE(loop_.pump_until([&] { return got.has_value(); }, 10s));
+    return got ? *got : fail(Errc::Timeout, "no answer");
+  }
+  // Polls until @p pred holds for robot @p id's status.
+  bool wait_status(RobotId id, const std::function<bool(const RobotStatus&)>& pred,
+                   std::chrono::milliseconds within = 10s) {
+    return roboclean::testing::eventually(
+        [&] {
+          auto s = status(id);
+          return s && pred(*s);
+        },
+        within);
+  }
+  bool zone_cleaned(const Rect& r) {
+    std::promise<bool> p;
+    sim_loop_.post([&] {
+      const sim::SimWorld& w = sim_->world();
+      bool all = true;
+      for (int32_t y = r.y0; y < r.y1; ++y)
+        for (int32_t x = r.x0; x < r.x1; ++x)
+          all = all && w.cleaned_at(w.grid().index({x, y})) >= 0;
+      p.set_value(all);
+    });
+    return p.get_future().get();
+  }
+
+  std::shared_ptr<const FactoryMap> factory_;
+  Duration step_{20};  // a simulated step
+  RealExecutor sim_loop_;
+  std::unique_ptr<sim::SimulatorBackend> sim_;
+  std::unique_ptr<sim::ValetudoServer> server_;
+  ValetudoBackendConfig config_;
+  std::unique_ptr<neato::CurlTransport> transport_;
+  neato::testing::PumpExecutor loop_;
+  std::unique_ptr<ValetudoBackend> backend_;
+};
+
+TEST_F(ValetudoBackendTest, AZoneCleanCleansTheZoneInEachRobotsOwnFrameAndTheRobotComesHome) {
+  start();
+  ASSERT_NE(server_->frame(1).quarter_turns, server_->frame(2).quarter_turns);
+  for (auto [id, zone] : {std::pair{RobotId(1), kWest}, std::pair{RobotId(2), kEast}}) {
+    SCOPED_TRACE(zone.name);
+    auto r = command([&](auto cb) { backend_->clean_zone(id, zone, cb); });
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(server_->applied(id, "zone"), 1u);
+    ASSERT_TRUE(wait_status(id, [&](const RobotStatus& s) { return is_cleaning(s); }));
+    auto during = status(id);
+    ASSERT_TRUE(during);
+    EXPECT_EQ(during->zone, zone.id);
+    ASSERT_TRUE(wait_status(
+        id, [](const RobotStatus& s) { return s.state == RobotState::Idle && s.docked; }, 20s));
+    EXPECT_TRUE(zone_cleaned(zone.rect));
+  }
+}
+
+TEST_F(ValetudoBackendTest, TheLiveFloorShowsTheRobotWhereItsMapSaysItIs) {
+  start();
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(2, kEast, cb); }));
+  ASSERT_TRUE(wait_status(2, [](const RobotStatus& s) { return is_cleaning(s); }));
+  ASSERT_TRUE(status(1));
+  ASSERT_TRUE(status(2));
+  auto spots = backend_->robot_spots();
+  ASSERT_EQ(spots.size(), 2u);
+  const auto& s2 = spots[1];
+  EXPECT_EQ(s2.robot, 2);
+  // The simulator's truth, read just after: the robot moves one cell a step at most.
+  std::promise<Cell> where;
+  sim_loop_.post([&] { where.set_value(sim_->world().position(2)); });
+  const Cell now = where.get_future().get();
+  EXPECT_LE(std::abs(now.x - s2.cell.x) + std::abs(now.y - s2.cell.y), 3)
+      << s2.cell.x << "," << s2.cell.y << " vs " << now.x << "," << now.y;
+  EXPECT_EQ(spots[0].cell, (Cell{0, 0}));  // robot 1 on its base
+  EXPECT_EQ(spots[0].phase, "docked");
+}
+
+TEST_F(ValetudoBackendTest, PauseResumeAndHome) {
+  start();
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));
+  ASSERT_TRUE(command([&](auto cb) { backend_->pause(1, cb); }));
+  auto paused = status(1);
+  ASSERT_TRUE(paused);
+  EXPECT_EQ(paused->state, RobotState::Paused);
+  ASSERT_TRUE(command([&](auto cb) { backend_->resume(1, cb); }));
+  EXPECT_TRUE(wait_status(1, [](const RobotStatus& s) { return s.state == RobotState::Busy; }));
+  ASSERT_TRUE(command([&](auto cb) { backend_->send_to_base(1, cb); }));
+  EXPECT_TRUE(wait_status(
+      1, [](const RobotStatus& s) { return s.docked; }, 20s));
+  EXPECT_TRUE(command([&](auto cb) { backend_->find_me(1, cb); }));
+}
+
+TEST_F(ValetudoBackendTest, ARefusalIsARejectedErrorNamingTheRobot) {
+  start();
+  server_->refuse_next(1, "Error code -1");
+  auto r = command([&](auto cb) { backend_->clean_zone(1, kWest, cb); });
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::Rejected);
+  EXPECT_NE(r.error().message.find("robot 1 (" + server_->url(1) + ")"), std::string::npos)
+      << r.error().message;
+  EXPECT_NE(r.error().message.find("Error code -1"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("not carried out"), std::string::npos) << r.error().message;
+  EXPECT_EQ(server_->applied(1, "zone"), 0u);
+  EXPECT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));  // next one runs
+}
+
+TEST_F(ValetudoBackendTest, AChangedMapRefusesZoneCleansUntilTheRobotIsCalibratedAgain) {
+  start();
+  ASSERT_TRUE(status(1));  // the map it was calibrated on: "1"
+  server_->set_map_id(1, "2");
+  auto out = status(1);
+  ASSERT_TRUE(out);
+  EXPECT_EQ(out->state, RobotState::Error);  // out of service, on the dashboard
+  EXPECT_EQ(out->error, "map changed (map id 2, calibrated on 1): calibrate again");
+  auto r = command([&](auto cb) { backend_->clean_zone(1, kWest, cb); });
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::Rejected);
+  EXPECT_NE(r.error().message.find("map changed (map id 2, calibrated on 1)"), std::string::npos)
+      << r.error().message;
+  EXPECT_EQ(server_->applied(1, "zone"), 0u);
+  EXPECT_TRUE(command([&](auto cb) { backend_->clean_zone(2, kEast, cb); }));  // others go on
+}
+
+TEST_F(ValetudoBackendTest, AnUnreachableRobotIsOfflineInTimeAndHoldsNoOtherRobot) {
+  start();
+  server_->set_reachable(2, false);
+  std::optional<Result<RobotStatus>> one, two;
+  backend_->query_status(2, [&](Result<RobotStatus> r) { two = std::move(r); });
+  backend_->query_status(1, [&](Result<RobotStatus> r) { one = std::move(r); });
+  ASSERT_TRUE(loop_.pump_until([&] { return one.has_value(); }, 5s));
+  EXPECT_TRUE(*one);
+  EXPECT_FALSE(two.has_value()) << "robot 2 answered while unreachable";
+  ASSERT_TRUE(loop_.pump_until([&] { return two.has_value(); }, 5s));
+  ASSERT_FALSE(*two);
+  EXPECT_EQ(two->error().code, Errc::Offline) << two->error().message;
+  server_->set_reachable(2, true);
+  EXPECT_TRUE(status(2));
+}
+
+TEST_F(ValetudoBackendTest, WrongCredentialsAreRefusedAndThePasswordIsNeverInTheError) {
+  start({"127.0.0.1", 0, "fleet", "right-horse-battery", 5, 1}, "wrong-staple");
+  auto s = status(1);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, Errc::Rejected);
+  EXPECT_NE(s.error().message.find("credentials"), std::string::npos) << s.error().message;
+  EXPECT_EQ(s.error().message.find("wrong-staple"), std::string::npos);
+}
+
+TEST_F(ValetudoBackendTest, TheRightCredentialsGetThrough) {
+  start({"127.0.0.1", 0, "fleet", "right-horse-battery", 5, 1});
+  EXPECT_TRUE(status(1));
+}
+
+TEST_F(ValetudoBackendTest, AZoneCleanWhoseAnswerIsLostIsSettledFromTheStateNotSentAgain) {
+  step_ = Duration{400};  // the run must outlast the client's wait and the settle time
+  start();
+  ASSERT_TRUE(status(1));
+  // The robot takes the request only after the client gave up on it.
+  server_->slow_next(1, scaled(900ms));
+  auto r = command([&](auto cb) { backend_->clean_zone(1, kWest, cb); });
+  EXPECT_EQ(server_->applied(1, "zone"), 1u);
+  ASSERT_TRUE(r) << r.error().message;
+}
+
+}  // namespace
+}  // namespace roboclean::valetudo
