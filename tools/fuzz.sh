@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The libFuzzer targets of tests/fuzz/ under ASan and UBSan, in build-fuzz/.
-#   tools/fuzz.sh ci              build, then fuzz each target for 20 s (FUZZ_SECONDS) on its
-#                                 seed corpus and regression inputs; fails on any crash
-#   tools/fuzz.sh long [seconds]  the same for longer (default 600 s per target)
+#   tools/fuzz.sh ci              build, then run each target over its seed corpus and regression
+#                                 inputs and on for a fixed count of inputs from a fixed seed
+#                                 (FUZZ_RUNS, default 20000; FUZZ_SEED, default 1): the same
+#                                 inputs on every run, so CI never fails by chance; fails on any
+#                                 crash
+#   tools/fuzz.sh long [seconds]  random exploration for a time (default 600 s per target)
 #   tools/fuzz.sh build           build only
 # Both runs print the executions per target. New inputs go to build-fuzz/fuzz-corpus/<target>/,
 # crashers to build-fuzz/fuzz-artifacts/<target>/: copy a fixed one to
@@ -12,9 +15,9 @@ cd "$(dirname "$0")/.."
 
 mode="${1:-ci}"
 case "$mode" in
-  ci) seconds="${FUZZ_SECONDS:-20}" ;;
-  long) seconds="${2:-600}" ;;
-  build) seconds=0 ;;
+  ci) budget=(-seed="${FUZZ_SEED:-1}" -runs="${FUZZ_RUNS:-20000}") ;;
+  long) budget=(-max_total_time="${2:-600}") ;;
+  build) budget=() ;;
   *) echo "usage: tools/fuzz.sh ci | long [seconds] | build" >&2; exit 2 ;;
 esac
 
@@ -57,10 +60,12 @@ for t in $targets; do
   work="$build/fuzz-corpus/$t"
   artifacts="$build/fuzz-artifacts/$t"
   log="$build/fuzz-logs/$t.log"
+  # CI starts from the committed inputs only, so that each run fuzzes the same inputs.
+  [ "$mode" = ci ] && rm -rf "$work"
   mkdir -p "$work" "$artifacts" "$(dirname "$log")"
   status=ok
   # The first directory receives the new inputs; seeds and regressions stay as committed.
-  if ! "$build/tests/fuzz/${t}_fuzz" -max_total_time="$seconds" -print_final_stats=1 \
+  if ! "$build/tests/fuzz/${t}_fuzz" "${budget[@]}" -print_final_stats=1 \
       -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$artifacts/" \
       "$work" "tests/fuzz/corpus/$t" "tests/fuzz/regressions/$t" >"$log" 2>&1; then
     status=CRASH
@@ -77,4 +82,4 @@ if [ "$failed" != 0 ]; then
   echo "fuzz: crashes; inputs in $build/fuzz-artifacts/, logs in $build/fuzz-logs/" >&2
   exit 1
 fi
-echo "fuzz: $(echo "$targets" | wc -w) targets, ${seconds} s each, no crash"
+echo "fuzz: $(echo "$targets" | wc -w) targets (${budget[*]}), no crash"

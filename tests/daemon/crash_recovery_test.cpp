@@ -92,7 +92,7 @@ TEST(CrashRecovery, KillNineUnderLoadLosesNothingAndAdoptsRunningTasks) {
     }
     // Once the robots have answered, what ran at the kill is adopted or re-queued.
     if (!running_at_kill.empty()) {
-      eventually(
+      const bool answered = eventually(
           [&] {
             json robots = get_json(*api, "/api/v1/robots");
             return robots.is_array() && std::all_of(robots.begin(), robots.end(), [](auto& r) {
@@ -100,6 +100,10 @@ TEST(CrashRecovery, KillNineUnderLoadLosesNothingAndAdoptsRunningTasks) {
                    });
           },
           scaled(10s));
+      ASSERT_TRUE(answered) << "round " << round
+                            << ": the robots never answered after the restart\n"
+                            << get_json(*api, "/api/v1/robots").dump() << "\n"
+                            << daemon.output();
       for (const auto& [id, robot] : running_at_kill) {
         json t = get_json(*api, "/api/v1/tasks/" + std::to_string(id));
         std::string state = t["state"];
@@ -109,6 +113,8 @@ TEST(CrashRecovery, KillNineUnderLoadLosesNothingAndAdoptsRunningTasks) {
           ++finished_meanwhile;
         } else {
           ++requeued;
+          ADD_FAILURE() << "round " << round << ": task " << id << " ran on robot " << robot
+                        << " at the kill and was re-queued, not adopted: " << t.dump();
         }
       }
     }
@@ -148,6 +154,9 @@ TEST(CrashRecovery, KillNineUnderLoadLosesNothingAndAdoptsRunningTasks) {
       "running at a kill: %d adopted by their robot, %d found done by it, %d re-queued\n",
       rounds, kills_while_running, acknowledged.size(), adopted, finished_meanwhile, requeued);
   EXPECT_GT(kills_while_running, 0);
+  // The sim's robots go on cleaning through every kill: each task that ran is adopted (or was
+  // finished by its robot meanwhile), none is cleaned again.
+  EXPECT_EQ(requeued, 0);
   EXPECT_GT(adopted, 0) << "no running task was ever adopted";
 }
 

@@ -305,11 +305,15 @@ TEST_F(ZonesAndAlertsDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAn
               HasSubstr("limit"));
   screenshot(browser, tab, "#alerts-panel", "alert-spectrum.png");
 
+  // The sensor may raise another alert meanwhile: wait until this one's row is drawn, and
+  // submit its own form.
   json open_alert = get("/api/v1/alerts?open=true")[0];
   const std::string note = "Swabbed, ATP 12 RLU, released 06:40";
-  browser.evaluate(tab, "document.getElementById('ack-note-" + open_alert["id"].dump() +
-                            "').value = " + json(note).dump() +
-                            "; document.querySelector('#alerts form.ack').requestSubmit()");
+  const std::string field = "document.getElementById('ack-note-" + open_alert["id"].dump() + "')";
+  ASSERT_TRUE(browser.wait_for(tab, field + " !== null", 5s))
+      << browser.evaluate(tab, "document.getElementById('alerts').innerText");
+  browser.evaluate(
+      tab, field + ".value = " + json(note).dump() + "; " + field + ".form.requestSubmit()");
   ASSERT_TRUE(browser.wait_for(tab,
                                "document.getElementById('message').textContent"
                                ".includes('acknowledged')",

@@ -1,12 +1,16 @@
 // The systemd unit: `systemd-analyze verify` is clean and the offline security exposure is at
-// most 2.0 (systemd 252 takes the threshold in tenths: 20). The sysusers file parses.
+// most 2.0 (systemd 252 takes the threshold in tenths: 20). The sysusers file parses, and
+// systemd-tmpfiles creates what the tmpfiles file names.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <regex>
 
 #include "daemon/config/exit_codes.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace {
 
@@ -81,7 +85,7 @@ TEST(SystemdUnit, LimitsCoreDumpsMemoryTasksAndFiles) {
   EXPECT_THAT(shown.output, ::testing::Not(::testing::HasSubstr("Unknown key")));
 }
 
-TEST(SystemdUnit, SysusersAndTmpfilesParse) {
+TEST(SystemdUnit, SysusersParses) {
   if (run_command("command -v systemd-sysusers").exit_code != 0)
     GTEST_SKIP() << "no systemd-sysusers";
   std::string src = ROBOCLEAN_SOURCE_DIR;
@@ -89,9 +93,22 @@ TEST(SystemdUnit, SysusersAndTmpfilesParse) {
                            "/systemd/roboclean.sysusers");
   EXPECT_EQ(users.exit_code, 0) << users.output;
   EXPECT_THAT(users.output, ::testing::HasSubstr("roboclean"));
-  auto tmp = run_command("systemd-tmpfiles --dry-run --create --root=/nonexistent " + src +
-                         "/systemd/roboclean.tmpfiles 2>&1 || systemd-tmpfiles --help >/dev/null");
-  EXPECT_EQ(tmp.exit_code, 0) << tmp.output;
+}
+
+// systemd-tmpfiles really creates what the package needs, under a scratch root.
+TEST(SystemdUnit, TmpfilesCreatesTheDropInDirectory) {
+  if (run_command("command -v systemd-tmpfiles").exit_code != 0)
+    GTEST_SKIP() << "no systemd-tmpfiles";
+  if (::geteuid() != 0) GTEST_SKIP() << "creating root-owned directories needs root";
+  roboclean::testing::TempDir root;
+  auto tmp = run_command("systemd-tmpfiles --create --root=" + root.path() + " " +
+                         ROBOCLEAN_SOURCE_DIR + "/systemd/roboclean.tmpfiles 2>&1");
+  ASSERT_EQ(tmp.exit_code, 0) << tmp.output;
+  struct stat st {};
+  ASSERT_EQ(::stat((root / "etc/roboclean/conf.d").c_str(), &st), 0) << tmp.output;
+  EXPECT_TRUE(S_ISDIR(st.st_mode));
+  EXPECT_EQ(st.st_mode & 07777, 0755u);
+  EXPECT_EQ(st.st_uid, 0u);
 }
 
 }  // namespace
