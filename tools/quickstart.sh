@@ -3,7 +3,7 @@
 #   tools/quickstart.sh demo   install what is missing, build, run on the bundled model factory
 #   tools/quickstart.sh test   install what is missing, build with ASan/UBSan and run the whole
 #                              test suite; run the threaded suites again under ThreadSanitizer;
-#                              fuzz every parser for a bounded time; then a Release build (as
+#                              fuzz every parser (fixed seed and count); then a Release build (as
 #                              packagers build) must compile. Warnings are errors in the GCC
 #                              builds.
 set -eu
