@@ -134,8 +134,14 @@ void ValetudoBackend::run(RobotId robot, std::function<void(T)> done,
 void ValetudoBackend::discover(DiscoverCallback done) {
   // The configured robots are the fleet: each answers (or not) on its own strand later.
   std::vector<RobotInfo> list;
-  for (const auto& r : robots_)
-    list.push_back({r->id, r->client.name(), "Valetudo"});
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    // Named by its address, as the plant's network knows it.
+    std::string name = config_.robots[i].url;
+    if (auto at = name.find("://"); at != std::string::npos) name.erase(0, at + 3);
+    while (!name.empty() && name.back() == '/')
+      name.pop_back();
+    list.push_back({robots_[i]->id, name, "Valetudo"});
+  }
   done = in_flight_.track(std::move(done));
   executor_.post([done = std::move(done), list = std::move(list)]() mutable { done(list); });
 }

@@ -108,12 +108,16 @@ Result<MapPose> parse_map_pose(const json& map, std::string_view robot) {
     const json& e = (*entities)[i];
     const std::string path = fmt::format("map.entities[{}].", i);
     if (!e.is_object()) return std::unexpected(wrong(robot, path, "object", e));
-    auto type = string_at(e, "type", path, robot);
-    if (!type) return std::unexpected(type.error());
-    if (*type != "robot_position" && *type != "charger_location") continue;
+    // The type is read in place: GCC 12 at -O3 mistakes a copied short string here for a free
+    // of a non-heap object (-Wfree-nonheap-object).
+    auto t = e.find("type");
+    if (t == e.end() || t->is_null()) continue;
+    if (!t->is_string()) return std::unexpected(wrong(robot, path + "type", "string", *t));
+    const std::string& type = t->get_ref<const std::string&>();
+    if (type != "robot_position" && type != "charger_location") continue;
     auto p = point_entity(e, path, robot);
     if (!p) return std::unexpected(p.error());
-    if (*type == "charger_location") {
+    if (type == "charger_location") {
       pose.charger = *p;
       continue;
     }

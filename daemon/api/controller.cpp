@@ -138,7 +138,8 @@ ApiReply Controller::status(const ApiRequest&) {
              {"utterances", v.utterances},
              {"woken", v.woken},
              {"asked_again", v.asked_again},
-             {"carried_out", v.carried_out}};
+             {"carried_out", v.carried_out},
+             {"failures", v.failures}};
   }
   return ok({{"service", "robocleand"},
              {"version", info_.version},

@@ -176,6 +176,9 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
             "Woken utterances too unsure to act on (asked again).", voice->asked_again);
     counter(out, "roboclean_voice_commands_total", "Heard sentences carried out.",
             voice->carried_out);
+    counter(out, "roboclean_voice_failures_total",
+            "Microphone threads that threw (logged, and the microphone restarted).",
+            voice->failures);
   }
   header(out, "roboclean_api_requests_total", "counter", "Control API requests.");
   for (const auto& [key, n] : requests_) {

@@ -47,6 +47,7 @@ struct VoiceCounts {
   uint64_t woken = 0;        ///< began with the wake phrase
   uint64_t asked_again = 0;  ///< too unsure to act: "Sorry, say that again."
   uint64_t carried_out = 0;  ///< sentences handed to the command language
+  uint64_t failures = 0;     ///< a microphone's thread threw (and was restarted)
 };
 
 }  // namespace roboclean::api

@@ -48,8 +48,6 @@ class SpeechExecutor {
                        Duration default_deadline);
 
   void set_robot_control(RobotControlPort& robots) { robots_ = &robots; }
-  /// How long a team-wide command waits for its "yes".
-  void set_confirm_timeout(Duration d) { confirm_timeout_ = d; }
 
   static constexpr int32_t kSpeechPriority = 1;  ///< what a spoken task gets unless told
 

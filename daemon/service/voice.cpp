@@ -63,7 +63,7 @@ void Voice::on_zones_changed() {
 
 api::VoiceCounts Voice::counts() const {
   speech::VoiceFrontEnd::Counts c = front_->counts();
-  return {c.utterances, c.woken, c.asked_again, c.carried_out};
+  return {c.utterances, c.woken, c.asked_again, c.carried_out, c.failures};
 }
 
 std::optional<std::string> Voice::say(const std::string& text,

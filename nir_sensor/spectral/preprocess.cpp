@@ -41,10 +41,6 @@ Result<Eigen::VectorXd> snv(const Eigen::VectorXd& x) {
   return c / sd;
 }
 
-Eigen::VectorXd column_mean(const Eigen::MatrixXd& rows) {
-  return rows.colwise().mean();
-}
-
 Result<Preprocessor> Preprocessor::make(const PreprocessParams& p, Eigen::Index input_size) {
   Preprocessor pre;
   pre.params_ = p;

@@ -28,9 +28,6 @@ Spectrum absorbance_from_reflectance(const Spectrum& reflectance);
 /// spectrum, whose shape carries no information.
 Result<Eigen::VectorXd> snv(const Eigen::VectorXd& x);
 
-/// Column means of @p rows (one spectrum per row): the mean-centring vector.
-Eigen::VectorXd column_mean(const Eigen::MatrixXd& rows);
-
 struct PreprocessParams {
   bool use_savgol = true;
   SavgolParams savgol{11, 2, 1, 2.0};  // the S2.0 defaults of the reference (window 22 nm)

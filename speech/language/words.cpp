@@ -112,15 +112,6 @@ std::optional<int64_t> as_number(std::string_view word) {
   return v;
 }
 
-const std::vector<std::string>& number_words() {
-  static const std::vector<std::string> words = [] {
-    std::vector<std::string> w(kUnits.begin(), kUnits.end());
-    w.insert(w.end(), kTens.begin(), kTens.end());
-    return w;
-  }();
-  return words;
-}
-
 std::string number_in_words(int64_t n) {
   if (n < 0 || n > 99) return std::to_string(n);
   if (n < 20) return std::string(kUnits[size_t(n)]);

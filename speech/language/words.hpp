@@ -21,9 +21,6 @@ std::string join(const Words& words, size_t from = 0, size_t to = SIZE_MAX);
 /// A word of digits (at most 9) as a number.
 std::optional<int64_t> as_number(std::string_view word);
 
-/// The number words the language knows, for the grammar: "zero" … "ninety".
-const std::vector<std::string>& number_words();
-
 /// @p n (0..99) in words: "twenty one".
 std::string number_in_words(int64_t n);
 

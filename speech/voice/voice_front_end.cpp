@@ -72,7 +72,7 @@ void VoiceFrontEnd::set_vocabulary(std::vector<Zone> zones, std::vector<RobotId>
 
 void VoiceFrontEnd::start() {
   for (auto& m : mics_)
-    m->thread = std::thread([this, mic = m.get()] { run(*mic); });
+    m->thread = std::thread([this, mic = m.get()] { guarded_run(*mic); });
 }
 
 void VoiceFrontEnd::stop() {
@@ -84,6 +84,29 @@ void VoiceFrontEnd::stop() {
 VoiceFrontEnd::Counts VoiceFrontEnd::counts() const {
   std::lock_guard lock(mutex_);
   return counts_;
+}
+
+void VoiceFrontEnd::guarded_run(Microphone& mic) {
+  while (!stopping_) {
+    std::string what;
+    try {
+      run(mic);
+      return;
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+      what = "an exception of unknown type";
+    }
+    {
+      std::lock_guard lock(mutex_);
+      ++counts_.failures;
+    }
+    logger("speech")->error("microphone {}: failed ({}); restarting it in a second",
+                            mic.settings.id, what);
+    mic.endpointer = Endpointer(settings_.endpoint);  // half an utterance is not a command
+    for (int i = 0; i < 10 && !stopping_; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
 }
 
 void VoiceFrontEnd::run(Microphone& mic) {

@@ -72,12 +72,15 @@ class VoiceFrontEnd {
     uint64_t woken = 0;       ///< with the wake phrase
     uint64_t asked_again = 0;
     uint64_t carried_out = 0;
+    uint64_t failures = 0;  ///< a microphone's loop threw: logged, and the microphone restarted
   };
   Counts counts() const;
 
  private:
   struct Microphone;
   VoiceFrontEnd(VoiceSettings settings, std::unique_ptr<SpeechOutput> output, Say say);
+  // The microphone's thread: run() behind an exception barrier, restarted after a failure.
+  void guarded_run(Microphone& mic);
   void run(Microphone& mic);
   void handle(Microphone& mic, std::span<const int16_t> utterance);
   void speak(const std::string& text);
