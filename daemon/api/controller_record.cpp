@@ -97,22 +97,25 @@ std::string text_of(const json& v) {
   return v.dump();
 }
 
-}  // namespace
-
-ApiReply Controller::record(const ApiRequest& r) {
+// What the query asks for.
+struct RecordQuery {
   size_t limit = kRecordPage;
+  store::RecordWindow window;
+  bool csv = false;
+  Cursor cursor;
+};
+
+// Reads from, to, format, after and limit into @p q; an error reply for a bad one.
+std::optional<ApiReply> parse_record_query(const ApiRequest& r, TimePoint now, RecordQuery& q) {
   if (auto it = r.query.find("limit"); it != r.query.end()) {
     auto v = to_int(it->second);
     if (!v || *v < 1 || size_t(*v) > kRecordPageMax)
       return error_reply(400,
                          fmt::format("limit: must be an integer from 1 to {}", kRecordPageMax));
-    limit = size_t(*v);
+    q.limit = size_t(*v);
   }
-  const TimePoint now = clock_.now();
   // Up to now included: `to` is exclusive.
-  store::RecordWindow window{now - kRecordDefaultWindow, now + Duration(1), 0, limit};
-  bool csv = false;
-  Cursor cursor;
+  q.window = store::RecordWindow{now - kRecordDefaultWindow, now + Duration(1), 0, q.limit};
   for (const auto& [key, value] : r.query) {
     if (key == "from" || key == "to") {
       auto t = record_time(value);
@@ -121,60 +124,71 @@ ApiReply Controller::record(const ApiRequest& r) {
                                             "2024-05-01T06:00:00Z (or a date, 2024-05-01)",
                                             key, quote_bytes(value)));
       }
-      (key == "from" ? window.from : window.to) = *t;
+      (key == "from" ? q.window.from : q.window.to) = *t;
     } else if (key == "format") {
       if (value != "csv" && value != "json")
         return error_reply(400,
                            fmt::format("format: \"{}\" is not csv or json", quote_bytes(value)));
-      csv = value == "csv";
+      q.csv = value == "csv";
     } else if (key == "after") {
       auto c = parse_cursor(value);
       if (!c) return error_reply(400, "after: must be task:N or alert:N (from the Link header)");
-      cursor = *c;
+      q.cursor = *c;
     } else if (key != "limit") {
       return error_reply(400, fmt::format("{}: unknown parameter (from, to, format, after, limit)",
                                           quote_bytes(key)));
     }
   }
   if (r.query.find("from") == r.query.end() && r.query.find("to") != r.query.end())
-    window.from = window.to - kRecordDefaultWindow;
-  if (window.from >= window.to) return error_reply(400, "from: must be before to");
+    q.window.from = q.window.to - kRecordDefaultWindow;
+  if (q.window.from >= q.window.to) return error_reply(400, "from: must be before to");
+  return std::nullopt;
+}
 
-  // The page: tasks first (id order), then alerts; one more than asked says whether more remain.
+struct RecordPage {
   std::vector<store::RecordTask> tasks;
   std::vector<store::AllergenAlert> alerts;
   std::optional<Cursor> next;
-  if (!cursor.alerts) {
-    window.after = cursor.after;
-    window.limit = limit + 1;
-    auto found = store_.record_tasks(window);
-    if (!found) return failed(found.error());
-    tasks = std::move(*found);
-    if (tasks.size() > limit) {
-      tasks.resize(limit);
-      next = Cursor{false, tasks.back().task.task.id};
-    }
-  }
-  if (!next && limit > tasks.size()) {
-    size_t room = limit - tasks.size();
-    window.after = cursor.alerts ? cursor.after : 0;
-    window.limit = room + 1;
-    auto found = store_.record_alerts(window);
-    if (!found) return failed(found.error());
-    alerts = std::move(*found);
-    if (alerts.size() > room) {
-      alerts.resize(room);
-      next = Cursor{true, alerts.back().id};
-    }
-  } else if (!next) {
-    // The page is full of tasks: say there may be alerts (the next page may be empty).
-    next = Cursor{true, 0};
-  }
+};
 
-  auto zones = fleet_.zones();
+// The page: tasks first (id order), then alerts; one more than asked says whether more remain.
+Result<RecordPage> read_page(store::Store& store, RecordQuery q) {
+  RecordPage page;
+  if (!q.cursor.alerts) {
+    q.window.after = q.cursor.after;
+    q.window.limit = q.limit + 1;
+    auto found = store.record_tasks(q.window);
+    if (!found) return std::unexpected(found.error());
+    page.tasks = std::move(*found);
+    if (page.tasks.size() > q.limit) {
+      page.tasks.resize(q.limit);
+      page.next = Cursor{false, page.tasks.back().task.task.id};
+    }
+  }
+  if (!page.next && q.limit > page.tasks.size()) {
+    size_t room = q.limit - page.tasks.size();
+    q.window.after = q.cursor.alerts ? q.cursor.after : 0;
+    q.window.limit = room + 1;
+    auto found = store.record_alerts(q.window);
+    if (!found) return std::unexpected(found.error());
+    page.alerts = std::move(*found);
+    if (page.alerts.size() > room) {
+      page.alerts.resize(room);
+      page.next = Cursor{true, page.alerts.back().id};
+    }
+  } else if (!page.next) {
+    // The page is full of tasks: say there may be alerts (the next page may be empty).
+    page.next = Cursor{true, 0};
+  }
+  return page;
+}
+
+// Each record as JSON; a task's history only in JSON (the CSV has one row per record).
+std::vector<json> record_json(const RecordPage& page, const std::vector<Zone>& zones,
+                              store::Store& store, bool csv) {
   std::vector<json> records;
-  records.reserve(tasks.size() + alerts.size());
-  for (const auto& t : tasks) {
+  records.reserve(page.tasks.size() + page.alerts.size());
+  for (const auto& t : page.tasks) {
     const TaskRecord& rec = t.task;
     // The zone as it was when the task was submitted; the zone now for older tasks.
     std::optional<Zone> zone = t.request.zone ? t.request.zone : zone_by_id(zones, rec.task.zone);
@@ -185,7 +199,7 @@ ApiReply Controller::record(const ApiRequest& r) {
     j["requested_by"] = t.request.client.empty() ? json(nullptr) : json(t.request.client);
     if (!csv) {
       json history = json::array();
-      if (auto h = store_.history(rec.task.id)) {
+      if (auto h = store.history(rec.task.id)) {
         for (const auto& e : *h)
           history.push_back(to_json(e));
       }
@@ -193,7 +207,7 @@ ApiReply Controller::record(const ApiRequest& r) {
     }
     records.push_back(std::move(j));
   }
-  for (const auto& a : alerts) {
+  for (const auto& a : page.alerts) {
     json j = to_json(a);
     j.erase("has_spectrum");
     j["record"] = "alert";
@@ -201,23 +215,11 @@ ApiReply Controller::record(const ApiRequest& r) {
     j["spectrum"] = alert_evidence(a);
     records.push_back(std::move(j));
   }
+  return records;
+}
 
-  std::string next_query;
-  if (next) {
-    next_query = fmt::format("/api/v1/record?from={}&to={}&format={}&limit={}&after={}:{}",
-                             format_time(window.from), format_time(window.to), csv ? "csv" : "json",
-                             limit, next->alerts ? "alert" : "task", next->after);
-  }
-  if (!csv) {
-    json out = {{"from", format_time(window.from)},
-                {"to", format_time(window.to)},
-                {"generated", format_time(now)},
-                {"records", std::move(records)},
-                {"next", next ? json(next_query) : json(nullptr)}};
-    ApiReply done = ok(out);
-    if (next) done.headers.emplace_back("Link", "<" + next_query + ">; rel=\"next\"");
-    return done;
-  }
+// One row per record, in kRecordColumns' order.
+std::string record_csv(const std::vector<json>& records) {
   std::string body = csv_row(kRecordColumns);
   for (const json& j : records) {
     const bool task = j["record"] == "task";
@@ -260,9 +262,38 @@ ApiReply Controller::record(const ApiRequest& r) {
         task ? "" : text_of(j["time_to_clean_s"]),
     });
   }
-  ApiReply done{200, std::move(body), "text/csv; charset=utf-8"};
-  done.headers.emplace_back("Content-Disposition", "attachment; filename=\"hygiene-record.csv\"");
-  if (next) done.headers.emplace_back("Link", "<" + next_query + ">; rel=\"next\"");
+  return body;
+}
+
+}  // namespace
+
+ApiReply Controller::record(const ApiRequest& r) {
+  const TimePoint now = clock_.now();
+  RecordQuery q;
+  if (auto bad = parse_record_query(r, now, q)) return *bad;
+  auto page = read_page(store_, q);
+  if (!page) return failed(page.error());
+  std::vector<json> records = record_json(*page, fleet_.zones(), store_, q.csv);
+  std::string next_query;
+  if (page->next) {
+    next_query = fmt::format("/api/v1/record?from={}&to={}&format={}&limit={}&after={}:{}",
+                             format_time(q.window.from), format_time(q.window.to),
+                             q.csv ? "csv" : "json", q.limit,
+                             page->next->alerts ? "alert" : "task", page->next->after);
+  }
+  ApiReply done;
+  if (!q.csv) {
+    done = ok({{"from", format_time(q.window.from)},
+               {"to", format_time(q.window.to)},
+               {"generated", format_time(now)},
+               {"records", std::move(records)},
+               {"next", page->next ? json(next_query) : json(nullptr)}});
+  } else {
+    done = ApiReply{200, record_csv(records), "text/csv; charset=utf-8"};
+    done.headers.emplace_back("Content-Disposition",
+                              "attachment; filename=\"hygiene-record.csv\"");
+  }
+  if (page->next) done.headers.emplace_back("Link", "<" + next_query + ">; rel=\"next\"");
   return done;
 }
 

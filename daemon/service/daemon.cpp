@@ -144,17 +144,32 @@ Result<void> Daemon::start() {
   info_.backend = config::to_string(config_.backend);
   info_.strategy = config_.strategy;
   info_.map = config_.factory_map;
-  if (auto ok = make_directories(config_.state_dir, 0750); !ok) return ok;
-  if (auto ok = make_directories(config_.logs_dir, 0750); !ok) return ok;
+  auto token = open_state();
+  if (!token) return std::unexpected(token.error());
+  auto figures = start_fleet();
+  if (!figures) return std::unexpected(figures.error());
+  if (auto ok = start_watchers(*figures); !ok) return ok;
+  if (auto ok = start_api(*token); !ok) return ok;
+  if (auto ok = start_voice(); !ok) return ok;
+  announce_ready(*figures);
+  return {};
+}
+
+// The state and logs directories, the store and the API token (returned).
+Result<std::string> Daemon::open_state() {
+  if (auto ok = make_directories(config_.state_dir, 0750); !ok) return std::unexpected(ok.error());
+  if (auto ok = make_directories(config_.logs_dir, 0750); !ok) return std::unexpected(ok.error());
   auto store = store::open_sqlite_store(config_.state_dir + "/roboclean.db");
   if (!store) {
     store_corrupt_ = store.error().code == Errc::Protocol;  // open_sqlite_store: corrupt file
     return std::unexpected(store.error());
   }
   store_ = std::move(*store);
-  auto token = api::ensure_api_token(config_.api.token_file);
-  if (!token) return std::unexpected(token.error());
+  return api::ensure_api_token(config_.api.token_file);
+}
 
+// The backend, the agents, what records them, and the tasks and robots as they were.
+Result<Daemon::StartFigures> Daemon::start_fleet() {
   auto backend = make_backend(executor_, config_);
   if (!backend) return std::unexpected(backend.error());
   backend_ = std::move(*backend);
@@ -177,7 +192,7 @@ Result<void> Daemon::start() {
     });
   });
   intake_ = std::make_unique<TaskIntake>(executor_, *fleet_.control, *store_, metrics_);
-  if (auto ok = intake_->init(); !ok) return ok;
+  if (auto ok = intake_->init(); !ok) return std::unexpected(ok.error());
   metered_->start();
   // Before the robots and the tasks come back: a robot taken out of service must not win one.
   auto kept_out = keep_robots_out_of_service();
@@ -186,11 +201,16 @@ Result<void> Daemon::start() {
   auto restored = intake_->restore();
   if (!restored) return std::unexpected(restored.error());
   prune_store();
+  return StartFigures{*restored, 0, *kept_out};
+}
+
+// The planner (schedule, missed entries), the sensors, the deadline watch and the live floor.
+Result<void> Daemon::start_watchers(StartFigures& figures) {
   planner_ = std::make_unique<Planner>(executor_, *fleet_.control, *intake_);
   planner_->configure(config_.schedule, config_.backend == config::BackendKind::Simulator
                                             ? config_.simulator.adhoc
                                             : config::AdhocGenerator{});
-  size_t caught_up = planner_->catch_up(*store_);
+  figures.caught_up = planner_->catch_up(*store_);
   auto sensors = make_sensors(executor_, *fleet_.control, executor_, config_, *metered_,
                               [this](const TaskRequest& r) { return intake_->submit(r); });
   if (!sensors) return std::unexpected(sensors.error());
@@ -212,22 +232,32 @@ Result<void> Daemon::start() {
         std::make_unique<FloorPublisher>(executor_, *info_.floor, hub_, kFloorEventPeriod);
     floor_publisher_->start();
   }
+  return {};
+}
 
+Result<void> Daemon::start_api(const std::string& token) {
   controller_ = std::make_unique<api::Controller>(executor_, *fleet_.control, *store_, *intake_,
                                                   metrics_, info_, config_.default_deadline);
   controller_->set_event_hub(&hub_);
-  http_ = std::make_unique<api::HttpApi>(executor_, *controller_, hub_, metrics_, *token);
+  http_ = std::make_unique<api::HttpApi>(executor_, *controller_, hub_, metrics_, token);
   auto endpoints = http_->start(config_.api);
   if (!endpoints) return std::unexpected(endpoints.error());
   info_.endpoints = *endpoints;
-  if (config_.speech.enabled) {
-    auto voice = Voice::make(executor_, *fleet_.control, *controller_, config_.speech);
-    if (!voice) return std::unexpected(voice.error());
-    voice_ = std::move(*voice);
-    voice_->start();
-    info_.voice = [this] { return voice_ ? voice_->counts() : api::VoiceCounts{}; };
-  }
+  return {};
+}
 
+Result<void> Daemon::start_voice() {
+  if (!config_.speech.enabled) return {};
+  auto voice = Voice::make(executor_, *fleet_.control, *controller_, config_.speech);
+  if (!voice) return std::unexpected(voice.error());
+  voice_ = std::move(*voice);
+  voice_->start();
+  info_.voice = [this] { return voice_ ? voice_->counts() : api::VoiceCounts{}; };
+  return {};
+}
+
+// The watchdog's heartbeat, the log line, the event, and READY=1 for systemd.
+void Daemon::announce_ready(const StartFigures& f) {
   uint64_t usec = 0;
   if (sd_watchdog_enabled(0, &usec) > 0) {
     watchdog_ = true;
@@ -237,16 +267,15 @@ Result<void> Daemon::start() {
   log_->info(
       "robocleand ready: {} backend, fleet {}, {} zones, {} unfinished tasks restored, {} missed "
       "scheduled tasks made, {} robots kept out of service; API {}; {} microphones; {} log",
-      info_.backend, fleet_.kind, fleet_.control->zones().size(), *restored, caught_up, *kept_out,
-      fmt::join(info_.endpoints, ", "), config_.speech.microphones.size(),
+      info_.backend, fleet_.kind, fleet_.control->zones().size(), f.restored, f.caught_up,
+      f.kept_out, fmt::join(info_.endpoints, ", "), config_.speech.microphones.size(),
       logging_to_journal() ? "journal" : "stderr");
-  recorder_->record("started", {{"restored", *restored},
-                                {"schedule_caught_up", caught_up},
-                                {"kept_out_of_service", *kept_out},
+  recorder_->record("started", {{"restored", f.restored},
+                                {"schedule_caught_up", f.caught_up},
+                                {"kept_out_of_service", f.kept_out},
                                 {"api", info_.endpoints}});
   notify(fmt::format("READY=1\nSTATUS={}\nX_ROBOCLEAN_API={}", status_line(),
                      fmt::join(info_.endpoints, " ")));
-  return {};
 }
 
 // An operator took these robots out of service (a stop for repair, a wet-clean): a restart must

@@ -37,7 +37,19 @@ class Daemon {
   int run();
 
  private:
+  // What start() found, for its log line and event.
+  struct StartFigures {
+    size_t restored = 0;   // unfinished tasks from the store
+    size_t caught_up = 0;  // scheduled tasks missed while down, made now
+    size_t kept_out = 0;   // robots an operator had taken out of service
+  };
   Result<void> start();
+  Result<std::string> open_state();
+  Result<StartFigures> start_fleet();
+  Result<void> start_watchers(StartFigures& figures);
+  Result<void> start_api(const std::string& token);
+  Result<void> start_voice();
+  void announce_ready(const StartFigures& figures);
   void reload();
   void shutdown();
   void heartbeat();

@@ -287,20 +287,22 @@ TEST_F(OperatorApi, StatusAndMetricsShowTheVoiceCountsOnlyWithAVoice) {
   EXPECT_EQ(off["voice"], json({{"enabled", false}}));
   EXPECT_THAT(f.call(&Controller::metrics).body, Not(HasSubstr("roboclean_voice_")));
 
-  api::VoiceCounts counts{7, 5, 2, 3};
+  api::VoiceCounts counts{7, 5, 2, 3, 1};
   f.info.voice = [&counts] { return counts; };
   json on = f.json_of(f.call(&Controller::status));
   EXPECT_EQ(on["voice"], json({{"enabled", true},
                                {"utterances", 7},
                                {"woken", 5},
                                {"asked_again", 2},
-                               {"carried_out", 3}}));
+                               {"carried_out", 3},
+                               {"failures", 1}}));
   counts.carried_out = 4;  // read at each request
   std::string metrics = f.call(&Controller::metrics).body;
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_utterances_total 7\n"));
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_woken_total 5\n"));
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_asked_again_total 2\n"));
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_commands_total 4\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_failures_total 1\n"));
   EXPECT_THAT(metrics, HasSubstr("# TYPE roboclean_voice_commands_total counter\n"));
 }
 
