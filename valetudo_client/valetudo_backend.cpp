@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <exception>
+#include <utility>
 
 namespace roboclean::valetudo {
 
@@ -20,6 +21,7 @@ struct ValetudoBackend::Robot {
   const size_t base_index;
   ValetudoClient client;
   const Result<Calibration> calibration;
+  std::string events_error;  // the last one logged (its strand only): said once, not every poll
 
   // Written on the robot's strand, read on the executor (robot_spots) and the strand.
   mutable std::mutex mutex;
@@ -156,6 +158,15 @@ Result<RobotStatus> ValetudoBackend::read_status(Robot& r) {
   }
   RobotStatus s = to_status(*a);
   read_pose(r, s);
+  // A full bin is an event, not a state: the robot stays out of service until it is dismissed.
+  if (auto ev = r.client.events(); !ev) {
+    if (std::exchange(r.events_error, ev.error().message) != ev.error().message)
+      spdlog::warn("valetudo: {}: events not read: {}", r.client.name(), ev.error().message);
+  } else if (!ev->bin_full.empty() && s.state != RobotState::Busy && s.error.empty()) {
+    s.state = RobotState::Error;
+    s.error = kErrorBinFull;
+    s.alert = kAlertBinFull;
+  }
   // Probed once while the robot answers, so that a zone clean later needs one request only.
   if (auto n = r.client.zone_count(); !n)
     spdlog::warn("valetudo: {}: zone limits not read: {}", r.client.name(), n.error().message);
@@ -248,7 +259,14 @@ void ValetudoBackend::find_me(RobotId robot, CommandCallback done) {
   run<Result<void>>(robot, std::move(done), [](Robot& r) { return r.client.locate(); });
 }
 void ValetudoBackend::bin_emptied(RobotId robot, CommandCallback done) {
-  run<Result<void>>(robot, std::move(done), [](Robot&) -> Result<void> { return {}; });
+  run<Result<void>>(robot, std::move(done), [](Robot& r) -> Result<void> {
+    auto ev = r.client.events();
+    if (!ev) return std::unexpected(ev.error());
+    for (const std::string& id : ev->bin_full) {
+      if (auto ok = r.client.dismiss(id); !ok) return ok;
+    }
+    return {};
+  });
 }
 
 Result<Estimate> ValetudoBackend::estimate(RobotId robot, const Zone& zone) {

@@ -43,7 +43,7 @@ class ValetudoBackend final : public RobotBackend, public FloorView {
   void resume(RobotId robot, CommandCallback done) override;
   void send_to_base(RobotId robot, CommandCallback done) override;
   void find_me(RobotId robot, CommandCallback done) override;
-  // Valetudo robots clear a bin-full state themselves once the bin is back.
+  // Dismisses the robot's dust-bin-full events (/api/v2/events/ID/interact "ok").
   void bin_emptied(RobotId robot, CommandCallback done) override;
   Result<Estimate> estimate(RobotId robot, const Zone& zone) override;
   FloorView* floor_view() override { return this; }

@@ -4,6 +4,9 @@
 #include <openssl/evp.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
+
 namespace roboclean::valetudo {
 namespace {
 
@@ -190,6 +193,28 @@ Result<void> ValetudoClient::locate() {
       send("PUT", "/api/v2/robot/capabilities/LocateCapability", json{{"action", "locate"}}.dump());
   if (!e.result) return std::unexpected(e.result.error());
   if (e.result->status != 200) return std::unexpected(reply_error(*e.result, "locate"));
+  return {};
+}
+
+Result<Events> ValetudoClient::events() {
+  auto j = get_json("/api/v2/events");
+  if (!j) return std::unexpected(j.error());
+  return parse_events(*j, name_);
+}
+
+Result<void> ValetudoClient::dismiss(const std::string& event_id) {
+  // Event ids are UUIDs; anything else must not be spliced into a path.
+  const bool safe = !event_id.empty() && event_id.size() <= 64 &&
+                    std::all_of(event_id.begin(), event_id.end(), [](char c) {
+                      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+                    });
+  if (!safe)
+    return fail(Errc::Protocol,
+                fmt::format("{}: event id \"{}\" is not a UUID", name_, excerpt(event_id)));
+  auto e =
+      send("PUT", "/api/v2/events/" + event_id + "/interact", json{{"interaction", "ok"}}.dump());
+  if (!e.result) return std::unexpected(e.result.error());
+  if (e.result->status != 200) return std::unexpected(reply_error(*e.result, "dismiss event"));
   return {};
 }
 

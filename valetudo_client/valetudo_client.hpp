@@ -41,6 +41,9 @@ class ValetudoClient {
   /// never sent again blindly.
   Result<void> command(Command c, const std::vector<RobotBox>& boxes = {});
   Result<void> locate();
+  Result<Events> events();
+  /// Dismisses an event ("ok"), as the robot's own UI does once the bin is emptied.
+  Result<void> dismiss(const std::string& event_id);
 
   // "robot 2 (http://10.20.0.51)": how errors and logs name it (never with credentials).
   const std::string& name() const { return name_; }

@@ -142,6 +142,27 @@ Result<int32_t> parse_zone_count(const json& properties, std::string_view robot)
   return int32_t(std::clamp<int64_t>(max->get<int64_t>(), 1, 100));
 }
 
+Result<Events> parse_events(const json& events, std::string_view robot) {
+  if (!events.is_array()) return std::unexpected(wrong(robot, "events", "array", events));
+  Events out;
+  for (size_t i = 0; i < events.size(); ++i) {
+    const json& e = events[i];
+    const std::string path = fmt::format("events[{}].", i);
+    if (!e.is_object()) return std::unexpected(wrong(robot, path, "object", e));
+    auto cls = e.find("__class");
+    if (cls == e.end() || !cls->is_string() || *cls != "DustBinFullValetudoEvent") continue;
+    auto processed = e.find("processed");
+    if (processed != e.end() && !processed->is_boolean())
+      return std::unexpected(wrong(robot, path + "processed", "boolean", *processed));
+    if (processed != e.end() && processed->get<bool>()) continue;
+    auto id = e.find("id");
+    if (id == e.end() || !id->is_string())
+      return std::unexpected(wrong(robot, path + "id", "string", id == e.end() ? json() : *id));
+    out.bin_full.push_back(id->get<std::string>());
+  }
+  return out;
+}
+
 RobotStatus to_status(const Attributes& a) {
   RobotStatus s;
   s.charge = std::max(a.battery, 0);

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "agents/robot_status.hpp"
 #include "base/result.hpp"
@@ -32,11 +33,17 @@ struct MapPose {
   std::string map_id;  // metaData.vendorMapId as text; "" when the robot gives none
 };
 
+// From /api/v2/events: the dust-bin-full events nobody has dismissed yet (their ids).
+struct Events {
+  std::vector<std::string> bin_full;
+};
+
 // @p robot names the robot in errors ("robot 2 (http://10.20.0.51)").
 Result<Attributes> parse_attributes(const nlohmann::json& reply, std::string_view robot);
 Result<MapPose> parse_map_pose(const nlohmann::json& map, std::string_view robot);
 // ZoneCleaningCapability/properties: zoneCount.max (1 when absent).
 Result<int32_t> parse_zone_count(const nlohmann::json& properties, std::string_view robot);
+Result<Events> parse_events(const nlohmann::json& events, std::string_view robot);
 
 // The attributes in the agents' terms (Neato's state vocabulary, agents/robot_status.hpp).
 RobotStatus to_status(const Attributes& a);

@@ -276,10 +276,10 @@ ApiReply Controller::record(const ApiRequest& r) {
   std::vector<json> records = record_json(*page, fleet_.zones(), store_, q.csv);
   std::string next_query;
   if (page->next) {
-    next_query = fmt::format("/api/v1/record?from={}&to={}&format={}&limit={}&after={}:{}",
-                             format_time(q.window.from), format_time(q.window.to),
-                             q.csv ? "csv" : "json", q.limit,
-                             page->next->alerts ? "alert" : "task", page->next->after);
+    next_query =
+        fmt::format("/api/v1/record?from={}&to={}&format={}&limit={}&after={}:{}",
+                    format_time(q.window.from), format_time(q.window.to), q.csv ? "csv" : "json",
+                    q.limit, page->next->alerts ? "alert" : "task", page->next->after);
   }
   ApiReply done;
   if (!q.csv) {
@@ -290,8 +290,7 @@ ApiReply Controller::record(const ApiRequest& r) {
                {"next", page->next ? json(next_query) : json(nullptr)}});
   } else {
     done = ApiReply{200, record_csv(records), "text/csv; charset=utf-8"};
-    done.headers.emplace_back("Content-Disposition",
-                              "attachment; filename=\"hygiene-record.csv\"");
+    done.headers.emplace_back("Content-Disposition", "attachment; filename=\"hygiene-record.csv\"");
   }
   if (page->next) done.headers.emplace_back("Link", "<" + next_query + ">; rel=\"next\"");
   return done;

@@ -175,12 +175,15 @@ json ValetudoServer::attributes(RobotId id) {
       value = "paused", flag = s->zone ? "zone" : "none";
       break;
     case RobotState::Error:
+      if (s->error == kErrorBinFull) {  // Valetudo says this with an event, not a status
+        value = s->docked ? "docked" : "idle";
+        break;
+      }
       value = "error";
-      status["error"] = {
-          {"severity", {{"kind", "permanent"}, {"level", "error"}}},
-          {"subsystem", "attachments"},
-          {"message", s->error == "ui_error_dust_bin_full" ? "Dustbin full" : s->error},
-          {"vendorErrorCode", s->error}};
+      status["error"] = {{"severity", {{"kind", "permanent"}, {"level", "error"}}},
+                         {"subsystem", "attachments"},
+                         {"message", s->error},
+                         {"vendorErrorCode", s->error}};
       break;
     default:
       value = s->docked ? "docked" : "idle";
@@ -327,6 +330,33 @@ void ValetudoServer::routes(Robot& r) {
           send_json(res, 200,
                     {{"zoneCount", {{"min", 1}, {"max", options_.zone_count}}},
                      {"iterationCount", {{"min", 1}, {"max", 1}}}});
+        });
+  // Events: a full bin is one DustBinFullValetudoEvent until it is dismissed ("ok").
+  const std::string bin_event = fmt::format("00000000-0000-4000-a000-{:012}", r.id);
+  h.Get("/api/v2/events", [this, &r, bin_event](const httplib::Request&, httplib::Response& res) {
+    auto s = on_loop([&] { return backend_.world().status(r.id); });
+    json events = json::array();
+    if (s && s->alert == kAlertBinFull)
+      events.push_back({{"__class", "DustBinFullValetudoEvent"},
+                        {"metaData", json::object()},
+                        {"id", bin_event},
+                        {"timestamp", "2026-12-19T06:00:00.000Z"},
+                        {"processed", false}});
+    send_json(res, 200, events);
+  });
+  h.Put("/api/v2/events/" + bin_event + "/interact",
+        [this, &r](const httplib::Request& req, httplib::Response& res) {
+          json body = json::parse(req.body, nullptr, false);
+          if (!body.is_object() || body.value("interaction", "") != "ok")
+            return send_text(res, 400, "Bad Request");
+          auto done = on_loop([&] { return backend_.world().empty_bin(r.id); });
+          if (!done)
+            return send_text(res, 500, "Failed to interact with event: " + done.error().message);
+          {
+            std::lock_guard g(mutex_);
+            ++r.applied["dismiss"];
+          }
+          send_json(res, 200, {{"__class", "DustBinFullValetudoEvent"}, {"processed", true}});
         });
   auto put = [this, &r](const std::string& what) {
     return [this, &r, what](const httplib::Request& req, httplib::Response& res) {

@@ -142,7 +142,13 @@ MAP = (ROOT / "tests/valetudo/fixtures/map-trimmed.json").read_text()
 put("valetudo_client", "recorded", RS.join([
     fixture("robot"), fixture("state-attributes-cleaning"), b"200\n\n" + MAP.encode(),
     fixture("zonecleaning-properties"), fixture("zonecleaning-clean"),
-    fixture("basiccontrol-home"), fixture("locate"), fixture("state-attributes-docked")]))
+    fixture("basiccontrol-home"), fixture("locate"),
+    # /api/v2/events in ValetudoEvent's shape (not recorded: the mock's own are at its start).
+    b'200\n\n[{"__class":"DustBinFullValetudoEvent","metaData":{},'
+    b'"id":"6f1c2a4e-0d7b-4c55-9a0e-3b8f1f2d9c10","timestamp":"2026-12-19T06:00:00.000Z",'
+    b'"processed":false}]',
+    b'200\n\n{"__class":"DustBinFullValetudoEvent","processed":true}',
+    fixture("state-attributes-docked")]))
 put("valetudo_client", "refusals", RS.join([
     fixture("auth-robot-wrong-credentials"), fixture("unknown-capability"),
     fixture("basiccontrol-malformed-json"), fixture("zonecleaning-missing-pD"),

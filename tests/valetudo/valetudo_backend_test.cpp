@@ -1,10 +1,13 @@
 // The Valetudo backend end to end: the real client (libcurl, plain HTTP on loopback) against
-// the stand-in of `roboclean sim serve --valetudo` over the simulator: zone cleans that clean,
-// pause and resume, refusals, a changed map, an unreachable robot, credentials, lost answers.
+// the stand-in of `roboclean sim valetudo` over the simulator: zone cleans that clean, pause
+// and resume, a full bin's event, refusals, a changed map, an unreachable robot, credentials,
+// lost answers.
 #include "valetudo_client/valetudo_backend.hpp"
 
 #include <curl/curl.h>
 #include <gtest/gtest.h>
+
+#include <future>
 
 #include "base/real_executor.hpp"
 #include "simulator_backend/valetudo_server/valetudo_server.hpp"
@@ -183,6 +186,25 @@ TEST_F(ValetudoBackendTest, PauseResumeAndHome) {
   EXPECT_TRUE(wait_status(
       1, [](const RobotStatus& s) { return s.docked; }, 20s));
   EXPECT_TRUE(command([&](auto cb) { backend_->find_me(1, cb); }));
+}
+
+TEST_F(ValetudoBackendTest, AFullBinEventTakesTheRobotOutOfServiceUntilItIsDismissed) {
+  start();
+  std::promise<Result<void>> filled;
+  sim_loop_.post([&] { filled.set_value(sim_->world().fill_bin(1)); });
+  ASSERT_TRUE(filled.get_future().get());
+  auto full = status(1);
+  ASSERT_TRUE(full);
+  EXPECT_EQ(full->state, RobotState::Error);
+  EXPECT_EQ(full->error, kErrorBinFull);
+  EXPECT_EQ(full->alert, kAlertBinFull);
+  EXPECT_TRUE(status(2) && status(2)->state == RobotState::Idle);  // the others work on
+  ASSERT_TRUE(command([&](auto cb) { backend_->bin_emptied(1, cb); }));
+  EXPECT_EQ(server_->applied(1, "dismiss"), 1u);
+  auto emptied = status(1);
+  ASSERT_TRUE(emptied);
+  EXPECT_EQ(emptied->state, RobotState::Idle);
+  EXPECT_TRUE(emptied->error.empty()) << emptied->error;
 }
 
 TEST_F(ValetudoBackendTest, ARefusalIsARejectedErrorNamingTheRobot) {

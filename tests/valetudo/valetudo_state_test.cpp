@@ -96,6 +96,30 @@ TEST(ValetudoState, TheMapGivesThePoseTheChargerAndTheMapId) {
       << bad.error().message;
 }
 
+TEST(ValetudoState, OnlyUndismissedDustBinEventsCount) {
+  // The shape of ValetudoEvent (backend/lib/valetudo_events): __class, metaData, id, timestamp,
+  // processed; newest first.
+  json events =
+      json::array({{{"__class", "ErrorStateValetudoEvent"},
+                    {"id", "e1"},
+                    {"processed", false},
+                    {"message", "This is an error message"}},
+                   {{"__class", "DustBinFullValetudoEvent"},
+                    {"metaData", json::object()},
+                    {"id", "b2"},
+                    {"timestamp", "2026-12-19T06:00:00.000Z"},
+                    {"processed", false}},
+                   {{"__class", "DustBinFullValetudoEvent"}, {"id", "b1"}, {"processed", true}}});
+  auto e = parse_events(events, "robot 1");
+  ASSERT_TRUE(e) << e.error().message;
+  EXPECT_EQ(e->bin_full, std::vector<std::string>{"b2"});
+  events[1]["processed"] = "no";
+  auto bad = parse_events(events, "robot 1");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("events[1].processed"), std::string::npos);
+  EXPECT_FALSE(parse_events(json::object(), "robot 1"));
+}
+
 TEST(ValetudoState, ZoneCountComesFromThePropertiesAndIsBounded) {
   EXPECT_EQ(parse_zone_count({{"zoneCount", {{"min", 1}, {"max", 5}}}}, "r"), 5);
   EXPECT_EQ(parse_zone_count(json::object(), "r"), 1);
