@@ -1,6 +1,8 @@
 // Entry points of the `roboclean` command groups; each returns the process exit code.
 #pragma once
 
+#include <signal.h>
+
 #include "daemon/cli/args.hpp"
 #include "daemon/config/exit_codes.hpp"
 
@@ -17,6 +19,8 @@ int bench_urgent(Args& args);  // roboclean bench urgent
 int nir_command(Args& args);
 int sim_command(Args& args);
 int sim_valetudo(Args& args);  // roboclean sim valetudo
+// SIGINT and SIGTERM, blocked for sigwait(): call before any thread starts (sim_command.cpp).
+sigset_t block_stop_signals();
 int valetudo_command(Args& args);
 // Operator commands over robocleand's control API (operator_command.cpp).
 int status_command(Args& args);

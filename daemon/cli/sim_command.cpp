@@ -132,16 +132,6 @@ Result<sim::TlsMaterial> load_tls(const ServeOptions& o) {
   return tls;
 }
 
-// Signals are taken synchronously with sigwait(); block them before any thread starts.
-sigset_t block_stop_signals() {
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  return signals;
-}
-
 void print_banner(const sim::NeatoServer& server, size_t robots, size_t zones) {
   std::cout << fmt::format("roboclean sim: {} robots, {} zones, Beehive and Nucleo at {}\n", robots,
                            zones, server.base_url());
@@ -212,6 +202,15 @@ int serve(Args& args) {
 }
 
 }  // namespace
+
+sigset_t block_stop_signals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
 
 int sim_command(Args& args) {
   auto sub = args.next_positional();

@@ -183,11 +183,7 @@ int sim_valetudo(Args& args) {
   auto map = parse_factory_map(*text, *map_path);
   if (!map) return failed(map.error().message);
 
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  sigset_t signals = block_stop_signals();
   RealExecutor executor;
   executor.start_thread();
   const std::optional<Duration> step_ms =

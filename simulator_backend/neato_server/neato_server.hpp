@@ -18,6 +18,7 @@
 #include "base/executor.hpp"
 #include "simulator_backend/neato_server/https_server.hpp"
 #include "simulator_backend/neato_server/tls_certs.hpp"
+#include "simulator_backend/on_loop.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::sim {
@@ -118,10 +119,7 @@ class NeatoServer {
   // The simulator lives on the executor's thread; HTTP threads wait for it there.
   template <class F>
   auto on_loop(F&& fn) -> decltype(fn()) {
-    auto task = std::make_shared<std::packaged_task<decltype(fn())()>>(std::forward<F>(fn));
-    auto future = task->get_future();
-    executor_.post([task] { (*task)(); });
-    return future.get();
+    return run_on(executor_, std::forward<F>(fn));
   }
 
   Executor& executor_;

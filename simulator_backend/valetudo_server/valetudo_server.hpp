@@ -7,7 +7,6 @@
 
 #include <httplib.h>
 
-#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -17,6 +16,7 @@
 #include <vector>
 
 #include "base/executor.hpp"
+#include "simulator_backend/on_loop.hpp"
 #include "simulator_backend/simulator_backend.hpp"
 
 namespace roboclean::sim {
@@ -70,10 +70,7 @@ class ValetudoServer {
   std::pair<int, nlohmann::json> zone_clean(Robot& r, const nlohmann::json& body);
   template <class F>
   auto on_loop(F&& fn) -> decltype(fn()) {
-    auto task = std::make_shared<std::packaged_task<decltype(fn())()>>(std::forward<F>(fn));
-    auto future = task->get_future();
-    executor_.post([task] { (*task)(); });
-    return future.get();
+    return run_on(executor_, std::forward<F>(fn));
   }
 
   Executor& executor_;

@@ -27,32 +27,47 @@ inline std::string whole_file(const std::string& path) {
   return s.str();
 }
 
-class SimServe {
+// `roboclean ARGS...` in a child process, its output in @p log; stopped (SIGTERM) and reaped
+// when this goes away.
+class RobocleanChild {
  public:
-  explicit SimServe(const TempDir& dir, const std::string& seed = "5") : dir_(dir) {
-    std::string out = dir_ / "sim-serve.log";
+  RobocleanChild(const std::string& log, std::vector<std::string> args) {
     pid_ = ::fork();
     if (pid_ == 0) {
-      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(fd, 1);
       ::dup2(fd, 2);
-      std::string map = source_path("config/factory.map");
-      std::string zones = source_path("config/factory.zones.toml");
-      std::string creds = dir_ / "cloud.json";
-      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "serve", "--map", map.c_str(),
-              "--zones", zones.c_str(), "--port", "0", "--credentials-out", creds.c_str(), "--seed",
-              seed.c_str(), "--step-ms", "5", static_cast<char*>(nullptr));
+      std::vector<char*> argv;
+      static char name[] = "roboclean";
+      argv.push_back(name);
+      for (auto& a : args)
+        argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(roboclean_binary().c_str(), argv.data());
       ::_exit(127);
     }
   }
-  ~SimServe() {
+  ~RobocleanChild() {
     if (pid_ > 0) {
       ::kill(pid_, SIGTERM);
       ::waitpid(pid_, nullptr, 0);
     }
   }
-  SimServe(const SimServe&) = delete;
-  SimServe& operator=(const SimServe&) = delete;
+  RobocleanChild(const RobocleanChild&) = delete;
+  RobocleanChild& operator=(const RobocleanChild&) = delete;
+
+ private:
+  pid_t pid_ = -1;
+};
+
+class SimServe {
+ public:
+  explicit SimServe(const TempDir& dir, const std::string& seed = "5")
+      : dir_(dir),
+        child_(dir / "sim-serve.log",
+               {"sim", "serve", "--map", source_path("config/factory.map"), "--zones",
+                source_path("config/factory.zones.toml"), "--port", "0", "--credentials-out",
+                dir / "cloud.json", "--seed", seed, "--step-ms", "5"}) {}
 
   // The credentials file once the server listens (null on timeout).
   nlohmann::json wait_ready() {
@@ -91,34 +106,18 @@ class SimServe {
 
  private:
   const TempDir& dir_;
-  pid_t pid_ = -1;
+  RobocleanChild child_;
 };
 
 // `roboclean sim valetudo` on the factory map in a child process: Valetudo-compatible robots,
 // each on its own loopback port and in a frame of its own.
 class SimValetudo {
  public:
-  explicit SimValetudo(const TempDir& dir) : dir_(dir) {
-    std::string out = dir_ / "sim-valetudo.log";
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::string map = source_path("config/factory.map");
-      ::execl(roboclean_binary().c_str(), "roboclean", "sim", "valetudo", "--map", map.c_str(),
-              "--step-ms", "50", static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
+  explicit SimValetudo(const TempDir& dir)
+      : dir_(dir),
+        child_(dir / "sim-valetudo.log",
+               {"sim", "valetudo", "--map", source_path("config/factory.map"), "--step-ms", "50"}) {
   }
-  ~SimValetudo() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  SimValetudo(const SimValetudo&) = delete;
-  SimValetudo& operator=(const SimValetudo&) = delete;
 
   // The [backend] section it prints for @p robots robots ("" on timeout), with the factory's
   // map and zones and zone 60, a small one by robot 1's base.
@@ -146,7 +145,7 @@ class SimValetudo {
 
  private:
   const TempDir& dir_;
-  pid_t pid_ = -1;
+  RobocleanChild child_;
 };
 
 }  // namespace roboclean::testing
