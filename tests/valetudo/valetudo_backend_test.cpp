@@ -26,7 +26,7 @@ class CurlEnvironment : public ::testing::Environment {
 };
 const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
 
-// Two robots; 20 ms a step.
+// Two robots.
 constexpr const char* kMap =
     "10 6 2 0\n"
     "BEEEEEEEEB\n"
@@ -125,7 +125,9 @@ class ValetudoBackendTest : public ::testing::Test {
   }
 
   std::shared_ptr<const FactoryMap> factory_;
-  Duration step_{20};  // a simulated step
+  // A simulated step: slow enough that a poll sees a run, and that the robot moves little
+  // between a map read and the test's look at the simulator, on a loaded machine too.
+  Duration step_{100};
   RealExecutor sim_loop_;
   std::unique_ptr<sim::SimulatorBackend> sim_;
   std::unique_ptr<sim::ValetudoServer> server_;
