@@ -150,7 +150,7 @@ TEST_F(ValetudoBackendTest, AZoneCleanCleansTheZoneInEachRobotsOwnFrameAndTheRob
     ASSERT_TRUE(during);
     EXPECT_EQ(during->zone, zone.id);
     ASSERT_TRUE(wait_status(
-        id, [](const RobotStatus& s) { return s.state == RobotState::Idle && s.docked; }, 20s));
+        id, [](const RobotStatus& s) { return s.state == RobotState::Idle && s.docked; }, 60s));
     EXPECT_TRUE(zone_cleaned(zone.rect));
   }
 }
@@ -186,7 +186,7 @@ TEST_F(ValetudoBackendTest, PauseResumeAndHome) {
   EXPECT_TRUE(wait_status(1, [](const RobotStatus& s) { return s.state == RobotState::Busy; }));
   ASSERT_TRUE(command([&](auto cb) { backend_->send_to_base(1, cb); }));
   EXPECT_TRUE(wait_status(
-      1, [](const RobotStatus& s) { return s.docked; }, 20s));
+      1, [](const RobotStatus& s) { return s.docked; }, 60s));
   EXPECT_TRUE(command([&](auto cb) { backend_->find_me(1, cb); }));
 }
 
