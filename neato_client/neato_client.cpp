@@ -195,9 +195,14 @@ Result<NeatoState> NeatoClient::run_command(RobotId robot, std::string_view cmd,
   if (v == Verdict::NotApplied && !reply && failure->code == Errc::Timeout &&
       config_.timeouts.settle > Duration{0}) {
     // The request may still be in flight: a read that overtook it proves nothing yet.
+    const std::string alert_before = now->status.alert;
     env_.sleep(config_.timeouts.settle);
     now = fail(Errc::Transport, "not read");
     v = read_verdict(now);
+    // A short run may have started and ended meanwhile: its end leaves the run-completed alert.
+    if (v == Verdict::NotApplied && cmd == "startCleaning" &&
+        now->status.alert == kAlertRunCompleted && alert_before != kAlertRunCompleted)
+      v = Verdict::Applied;
   }
   std::lock_guard g(mutex_);
   if (v == Verdict::Applied) {

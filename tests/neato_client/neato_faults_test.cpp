@@ -150,6 +150,31 @@ TEST_F(FaultsTest, ACommandTheCloudCarriesOutAfterTheTimeoutIsASuccess) {
   EXPECT_EQ(client().command_stats().reconciled_not_applied, 0u);
 }
 
+TEST_F(FaultsTest, AShortRunThatStartedAndEndedWhileTheClientWaitedIsASuccess) {
+  // The start arrives late, and the whole run is over by the second look: its alert tells.
+  answer = [&](const std::string& cmd) -> Result<HttpResponse> {
+    if (cmd == "startCleaning") return fail(Errc::Timeout, "timed out");
+    json idle = state_reply(1, 0);
+    if (!env.sleeps.empty()) idle["alert"] = "clean_completed_to_start";
+    return json_response(200, idle);
+  };
+  ASSERT_TRUE(client().state(1));  // services known: no extra read
+  auto r = client().command(1, "startCleaning");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(sent["startCleaning"], 1);
+  // An alert that was there before proves nothing.
+  env.sleeps.clear();
+  answer = [&](const std::string& cmd) -> Result<HttpResponse> {
+    if (cmd == "startCleaning") return fail(Errc::Timeout, "timed out");
+    json idle = state_reply(1, 0);
+    idle["alert"] = "clean_completed_to_start";
+    return json_response(200, idle);
+  };
+  auto stale = client().command(1, "startCleaning");
+  ASSERT_FALSE(stale);
+  EXPECT_NE(stale.error().message.find("not carried out"), std::string::npos);
+}
+
 TEST_F(FaultsTest, AcceptedCommandWithAnUnreadableStateIsASuccess) {
   answer = [&](const std::string& cmd) -> Result<HttpResponse> {
     if (cmd == "stopCleaning") {

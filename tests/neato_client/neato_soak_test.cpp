@@ -31,7 +31,8 @@ class CurlEnvironment : public ::testing::Environment {
 };
 const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
 
-// Three robots, a zone each; 20 ms a step, so a 3x3 zone takes about two seconds to clean.
+// Three robots, a zone each; 50 ms a step (scaled), so that a zone's run outlasts the client's
+// timeout and its settle time: a start the cloud carries out late is still seen running.
 constexpr const char* kMap =
     "10 6 3 0\n"
     "BEEEBEEEEB\n"
@@ -74,7 +75,7 @@ void soak_run(uint64_t seed, double rate, Figures& f) {
   sim::SimulatorConfig sc;
   sc.seed = seed;
   auto simulator = std::make_unique<sim::SimulatorBackend>(
-      sim_loop, std::make_unique<sim::SimWorld>(*map, sc), Duration{20});
+      sim_loop, std::make_unique<sim::SimWorld>(*map, sc), scaled(Duration{50}));
   // An ASSERT returning early must stop sim_loop before ~SimulatorBackend, which it still ticks.
   struct StopLoop {
     RealExecutor& e;
