@@ -36,6 +36,10 @@ AllocatorAgent::~AllocatorAgent() {
 void AllocatorAgent::start() {
   if (started_) return;
   started_ = true;
+  backend_.on_status_changed([this, alive = alive_](RobotId robot) {
+    if (!*alive) return;
+    if (RobotAgent* a = agent(robot)) a->poll_now();
+  });
   discover();
 }
 

@@ -383,6 +383,12 @@ void RobotAgent::adopt(TaskId task, bool was_running) {
   host_.robot_changed(info_.id);
 }
 
+void RobotAgent::poll_now() {
+  if (!active_ || poll_in_flight_) return;  // the answer on its way is at least as new
+  executor_.cancel(poll_timer_);
+  poll();
+}
+
 void RobotAgent::poll() {
   if (!active_) return;
   // While the last poll is unanswered, asking again would only build a queue of stale polls.

@@ -65,6 +65,8 @@ class RobotAgent {
   RobotId id() const { return info_.id; }
   // Starts polling the robot (the allocator found it online).
   void activate();
+  // The robot pushed a new state: poll at once rather than at the next interval.
+  void poll_now();
   // Manager role: announce a task this agent manages.
   void announce(TaskId task, uint64_t auction_id);
   // The task was cancelled: drop it, stopping the robot if it is running it.

@@ -23,6 +23,7 @@ class RobotBackend {
   using StatusCallback = std::function<void(Result<RobotStatus>)>;
   using CommandCallback = std::function<void(Result<void>)>;
   using StoppedCallback = std::function<void()>;
+  using ChangedCallback = std::function<void(RobotId)>;
 
   virtual ~RobotBackend() = default;
 
@@ -31,6 +32,11 @@ class RobotBackend {
   /// Takes no new work and runs @p stopped on the executor once every call in flight has been
   /// answered, or after @p grace at the latest (answers after that are dropped).
   virtual void stop(Duration grace, StoppedCallback stopped) = 0;
+
+  /// For robots that push their state: @p changed runs on the executor when a robot reported a
+  /// new state, so that its agent polls now instead of at its next interval. Called on the
+  /// executor; a later call replaces the callback. The default: robots are only polled.
+  virtual void on_status_changed(ChangedCallback /*changed*/) {}
 
   /// Lists the robots the backend can reach (online or not).
   virtual void discover(DiscoverCallback done) = 0;

@@ -114,7 +114,8 @@ roboclean_test(neato_sim_server_test
 
 roboclean_test(valetudo_test
   SOURCES valetudo/calibration_test.cpp valetudo/valetudo_state_test.cpp
-    valetudo/valetudo_backend_test.cpp valetudo/fixtures_test.cpp
+    valetudo/valetudo_backend_test.cpp valetudo/fixtures_test.cpp valetudo/event_stream_test.cpp
+    valetudo/valetudo_fleet_test.cpp
   DEPS roboclean_valetudo roboclean_simulator)
 
 roboclean_test(nir_station_test

@@ -31,6 +31,9 @@ struct ValetudoBackend::Robot {
   std::string phase = "unknown";
   std::optional<ZoneId> zone;  // the zone this backend last started on the robot
   std::optional<SteadyTime> last_map_read;
+
+  std::optional<RobotStatus> last_pushed;  // the follower's thread only
+  std::unique_ptr<AttributeFollower> follower;
 };
 
 namespace {
@@ -60,14 +63,18 @@ ValetudoBackend::ValetudoBackend(Executor& executor, ValetudoBackendConfig confi
   o.allow_http = true;  // Valetudo serves plain HTTP only; keep the robots on their own VLAN
   o.max_body_bytes = config_.max_body_bytes;
   owned_transport_ = std::make_unique<neato::CurlTransport>(o);
+  owned_events_ = std::make_unique<CurlEventSource>();
+  events_ = owned_events_.get();
   make_robots(*owned_transport_);
 }
 
 ValetudoBackend::ValetudoBackend(Executor& executor, ValetudoBackendConfig config,
-                                 neato::HttpTransport& transport, neato::Environment env)
+                                 neato::HttpTransport& transport, EventSource& events,
+                                 neato::Environment env)
     : executor_(executor),
       config_(std::move(config)),
       env_(std::move(env)),
+      events_(&events),
       in_flight_(executor),
       pool_(config_.worker_threads) {
   make_robots(transport);
@@ -87,7 +94,43 @@ void ValetudoBackend::make_robots(neato::HttpTransport& transport) {
 
 ValetudoBackend::~ValetudoBackend() {
   alive_->store(false);
+  stop_following();
   pool_.stop();
+}
+
+void ValetudoBackend::start() {
+  if (!config_.follow_state) return;
+  for (auto& r : robots_) {
+    if (r->follower) continue;
+    Robot* robot = r.get();
+    r->follower = std::make_unique<AttributeFollower>(
+        r->client.name(), *events_, r->client.stream_request("/api/v2/robot/state/attributes/sse"),
+        [this, robot](const Attributes& a) { pushed(*robot, a); }, config_.stream_backoff);
+  }
+}
+
+void ValetudoBackend::stop_following() {
+  for (auto& r : robots_)
+    if (r->follower) r->follower->stop();
+}
+
+// Only a change of what the agents act on wakes them: real robots push after every status
+// read, mostly the same attributes (and the battery's percent, which the next poll brings).
+void ValetudoBackend::pushed(Robot& r, const Attributes& a) {
+  const RobotStatus s = to_status(a);
+  const bool same = r.last_pushed && r.last_pushed->state == s.state &&
+                    r.last_pushed->action == s.action && r.last_pushed->docked == s.docked &&
+                    r.last_pushed->charging == s.charging && r.last_pushed->error == s.error;
+  r.last_pushed = s;
+  if (same || !alive_->load()) return;
+  executor_.post([this, alive = alive_, id = r.id] {
+    if (alive->load() && changed_) changed_(id);
+  });
+}
+
+FollowerCounts ValetudoBackend::stream_counts(RobotId robot) {
+  Robot* r = find(robot);
+  return r != nullptr && r->follower ? r->follower->counts() : FollowerCounts{};
 }
 
 ValetudoBackend::Robot* ValetudoBackend::find(RobotId id) {
@@ -97,6 +140,7 @@ ValetudoBackend::Robot* ValetudoBackend::find(RobotId id) {
 
 void ValetudoBackend::stop(Duration grace, StoppedCallback stopped) {
   stopped_ = true;
+  stop_following();
   in_flight_.drain(grace, std::move(stopped));
 }
 

@@ -17,6 +17,7 @@
 #include "neato_client/curl_transport.hpp"
 #include "neato_client/retry.hpp"
 #include "neato_client/work_pool.hpp"
+#include "valetudo_client/attribute_follower.hpp"
 #include "valetudo_client/valetudo_client.hpp"
 
 namespace roboclean::valetudo {
@@ -25,15 +26,17 @@ class ValetudoBackend final : public RobotBackend, public FloorView {
  public:
   // Production: libcurl (plain HTTP allowed), the real sleep.
   ValetudoBackend(Executor& executor, ValetudoBackendConfig config);
-  // Tests: any transport (it must outlive the backend), clock and sleep.
+  // Tests: any transport and event source (both must outlive the backend), clock and sleep.
   ValetudoBackend(Executor& executor, ValetudoBackendConfig config, neato::HttpTransport& transport,
-                  neato::Environment env);
+                  EventSource& events, neato::Environment env);
   ~ValetudoBackend() override;
   ValetudoBackend(const ValetudoBackend&) = delete;
   ValetudoBackend& operator=(const ValetudoBackend&) = delete;
 
-  void start() override {}
+  // Opens each robot's state stream (follow_state).
+  void start() override;
   void stop(Duration grace, StoppedCallback stopped) override;
+  void on_status_changed(ChangedCallback changed) override { changed_ = std::move(changed); }
   void discover(DiscoverCallback done) override;
   void query_status(RobotId robot, StatusCallback done) override;
   void clean_zone(RobotId robot, const Zone& zone, CommandCallback done) override;
@@ -55,6 +58,8 @@ class ValetudoBackend final : public RobotBackend, public FloorView {
   std::vector<Cell> route_ahead(RobotId, size_t) const override { return {}; }
 
   size_t queued() const { return pool_.queued(); }
+  // For tests: the state stream of @p robot (zeros when it is not followed).
+  FollowerCounts stream_counts(RobotId robot);
 
  private:
   struct Robot;
@@ -66,11 +71,16 @@ class ValetudoBackend final : public RobotBackend, public FloorView {
   void read_pose(Robot& r, const RobotStatus& status);
   Result<void> start_zone(Robot& r, const Zone& zone);
   void make_robots(neato::HttpTransport& transport);
+  void pushed(Robot& r, const Attributes& a);  // on the robot's follower thread
+  void stop_following();
 
   Executor& executor_;
   ValetudoBackendConfig config_;
   neato::Environment env_;
   std::unique_ptr<neato::CurlTransport> owned_transport_;
+  std::unique_ptr<CurlEventSource> owned_events_;
+  EventSource* events_ = nullptr;
+  ChangedCallback changed_;  // executor only
   std::vector<std::unique_ptr<Robot>> robots_;
   std::unique_ptr<Estimator> estimator_;
   InFlight in_flight_;

@@ -99,6 +99,13 @@ ValetudoClient::ValetudoClient(RobotId id, ValetudoRobotConfig config,
     authorization_ = "Basic " + base64(config_.username + ":" + config_.password);
 }
 
+EventSource::Request ValetudoClient::stream_request(std::string_view path) const {
+  EventSource::Request r;
+  r.url = base_url_ + std::string(path);
+  if (!authorization_.empty()) r.headers.emplace_back("Authorization", authorization_);
+  return r;
+}
+
 neato::Exchange ValetudoClient::send(std::string_view method, std::string_view path,
                                      std::string body) {
   neato::HttpRequest r;

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "neato_client/http_transport.hpp"
+#include "valetudo_client/event_stream.hpp"
 #include "valetudo_client/valetudo_config.hpp"
 #include "valetudo_client/valetudo_state.hpp"
 
@@ -44,6 +45,10 @@ class ValetudoClient {
   Result<Events> events();
   /// Dismisses an event ("ok"), as the robot's own UI does once the bin is emptied.
   Result<void> dismiss(const std::string& event_id);
+
+  /// The GET of one of the robot's event streams (@p path: "/api/v2/robot/state/attributes/sse"),
+  /// with its credentials.
+  EventSource::Request stream_request(std::string_view path) const;
 
   // "robot 2 (http://10.20.0.51)": how errors and logs name it (never with credentials).
   const std::string& name() const { return name_; }

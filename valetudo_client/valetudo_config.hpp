@@ -34,6 +34,10 @@ struct ValetudoBackendConfig {
   neato::Timeouts timeouts{Duration{3'000}, Duration{10'000}, 1, Duration{5'000}, Duration{3'000}};
   // The map (for the position) is a large reply: read it no more often than this per robot.
   Duration map_period{5'000};
+  // Follow each robot's state-attribute stream: a pushed change makes its agent poll at once.
+  // One connection per robot, of the 5 that Valetudo gives each stream.
+  bool follow_state = true;
+  Duration stream_backoff{1'000};  // the first wait before a lost stream is opened again
   size_t worker_threads = 4;
   size_t max_body_bytes = size_t{16} << 20;  // a factory map with segments runs to a few MiB
 };

@@ -105,6 +105,7 @@ struct ValetudoRobotSettings {
 struct ValetudoSettings {
   std::vector<ValetudoRobotSettings> robots;  // robot i is the i-th base on factory.map
   Duration pose_interval{5'000};  // the map (the robot's position) is read at most this often
+  bool follow_state = true;       // follow each robot's state-attribute stream (SSE)
   friend bool operator==(const ValetudoSettings&, const ValetudoSettings&) = default;
 };
 

@@ -229,6 +229,7 @@ void parse_valetudo(Section s, const Environment& env, DaemonConfig& c) {
     c.valetudo.robots.push_back(std::move(v));
   }
   if (auto d = s.duration("pose_interval", Duration{100})) c.valetudo.pose_interval = *d;
+  c.valetudo.follow_state = s.boolean("follow_state").value_or(true);
   s.reject_unknown();
 }
 

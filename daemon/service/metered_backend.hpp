@@ -18,6 +18,9 @@ class MeteredBackend final : public RobotBackend {
   void stop(Duration grace, StoppedCallback stopped) override {
     inner_.stop(grace, std::move(stopped));
   }
+  void on_status_changed(ChangedCallback changed) override {
+    inner_.on_status_changed(std::move(changed));
+  }
   void discover(DiscoverCallback done) override { inner_.discover(std::move(done)); }
   void query_status(RobotId robot, StatusCallback done) override {
     auto t0 = std::chrono::steady_clock::now();

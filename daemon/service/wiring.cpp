@@ -42,6 +42,7 @@ valetudo::ValetudoBackendConfig valetudo_config(const config::DaemonConfig& conf
     c.robots.push_back({r.url, r.username, r.password.reveal(), r.calibration, r.map_id});
   c.factory_map = config.factory_map;
   c.map_period = config.valetudo.pose_interval;
+  c.follow_state = config.valetudo.follow_state;
   return c;
 }
 

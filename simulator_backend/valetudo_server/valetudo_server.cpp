@@ -66,6 +66,8 @@ struct ValetudoServer::Robot {
   std::string map_id = "1";
   bool reachable = true;
   bool stopping = false;
+  uint64_t stream_generation = 0;  // drop_streams() ends the streams of older generations
+  size_t open_streams = 0;
   std::map<std::string, uint64_t> applied;
   std::condition_variable wake;
 };
@@ -125,6 +127,66 @@ std::string ValetudoServer::url(RobotId robot) const {
 
 ValetudoFrame ValetudoServer::frame(RobotId robot) const {
   return robots_.at(size_t(robot - 1))->frame;
+}
+
+void ValetudoServer::drop_streams(RobotId robot) {
+  std::lock_guard g(mutex_);
+  Robot& r = *robots_.at(size_t(robot - 1));
+  ++r.stream_generation;
+  r.wake.notify_all();
+}
+
+size_t ValetudoServer::open_streams(RobotId robot) const {
+  std::lock_guard g(mutex_);
+  return robots_.at(size_t(robot - 1))->open_streams;
+}
+
+// /api/v2/robot/state/attributes/sse: StateAttributesUpdated with the attribute array whenever
+// it changed, and a keep-alive comment when nothing was sent for a while. An unreachable
+// robot's stream goes silent (the client's idle timeout must notice).
+void ValetudoServer::attribute_stream(Robot& r, httplib::Response& res) {
+  using Clock = std::chrono::steady_clock;
+  struct Sent {
+    std::string attributes;
+    Clock::time_point at = Clock::now();
+  };
+  uint64_t generation = 0;
+  {
+    std::lock_guard g(mutex_);
+    generation = r.stream_generation;
+    ++r.open_streams;
+  }
+  auto sent = std::make_shared<Sent>();
+  res.set_header("Cache-Control", "no-cache");
+  res.set_chunked_content_provider(
+      "text/event-stream",
+      [this, &r, generation, sent](size_t, httplib::DataSink& sink) {
+        {
+          std::unique_lock g(mutex_);
+          auto ended = [&] { return r.stopping || r.stream_generation != generation; };
+          r.wake.wait_for(g, std::chrono::milliseconds(50), ended);
+          if (ended()) return false;
+          if (!r.reachable) return true;
+        }
+        std::string out;
+        if (options_.push_attributes) {
+          json a = attributes(r.id);
+          std::string text = a.is_null() ? std::string() : a.dump();
+          if (!text.empty() && text != sent->attributes) {
+            out = "event: StateAttributesUpdated\ndata: " + text + "\n\n";
+            sent->attributes = std::move(text);
+          }
+        }
+        if (out.empty() && Clock::now() - sent->at >= options_.stream_keep_alive)
+          out = ": sse-keep-alive\n\n";
+        if (out.empty()) return true;
+        sent->at = Clock::now();
+        return sink.write(out.data(), out.size());
+      },
+      [this, &r](bool) {
+        std::lock_guard g(mutex_);
+        --r.open_streams;
+      });
 }
 
 void ValetudoServer::refuse_next(RobotId robot, std::string message) {
@@ -322,6 +384,8 @@ void ValetudoServer::routes(Robot& r) {
           if (a.is_null()) return send_text(res, 500, "Error: robot offline");
           send_json(res, 200, a);
         });
+  h.Get("/api/v2/robot/state/attributes/sse",
+        [this, &r](const httplib::Request&, httplib::Response& res) { attribute_stream(r, res); });
   h.Get("/api/v2/robot/state/map", [this, &r](const httplib::Request&, httplib::Response& res) {
     send_json(res, 200, map(r));
   });

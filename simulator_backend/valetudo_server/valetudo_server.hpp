@@ -38,6 +38,10 @@ struct ValetudoServerOptions {
   std::string password;
   int32_t zone_count = 5;      // ZoneCleaningCapability/properties zoneCount.max
   int keep_alive_seconds = 5;  // as Valetudo closes idle connections
+  // The state-attribute stream pushes every change, as real robots do; false: keep-alive
+  // comments only, as the real mock robot.
+  bool push_attributes = true;
+  Duration stream_keep_alive{5'000};  // Valetudo's ": sse-keep-alive" period
 };
 
 class ValetudoServer {
@@ -59,12 +63,15 @@ class ValetudoServer {
   void slow_next(RobotId robot, Duration delay);         // the next request waits this long first
   void set_map_id(RobotId robot, std::string map_id);    // a new map: the frame moved
   void set_reachable(RobotId robot, bool reachable);     // unreachable: replies never come
+  void drop_streams(RobotId robot);                      // ends its open event streams
   uint64_t applied(RobotId robot, const std::string& command) const;
+  size_t open_streams(RobotId robot) const;
 
  private:
   struct Robot;
   void routes(Robot& r);
   nlohmann::json attributes(RobotId id);
+  void attribute_stream(Robot& r, httplib::Response& res);
   nlohmann::json map(Robot& r);
   std::pair<int, nlohmann::json> control(Robot& r, const std::string& action);
   std::pair<int, nlohmann::json> zone_clean(Robot& r, const nlohmann::json& body);

@@ -105,6 +105,7 @@ TEST(Config, ShippedValetudoExampleLoadsWithItsCredential) {
   EXPECT_EQ(c->valetudo.robots[0].calibration.size(), 4u);
   EXPECT_EQ(c->valetudo.robots[0].map_id, "853");
   EXPECT_TRUE(c->valetudo.robots[1].password.empty());
+  EXPECT_TRUE(c->valetudo.follow_state);
   EXPECT_EQ(c->poll_interval, Duration{5'000});
   EXPECT_THAT(describe(*c), HasSubstr("backend: valetudo, 2 robots"));
   EXPECT_THAT(describe(*c), Not(HasSubstr("horse-staple")));
@@ -125,6 +126,8 @@ calibration = [[1, 1, 100, 100], [5, 5]]
 url = "http://10.20.0.53"
 password_file = "pw"
 calibration = [[1, 1, 100, 100], [5, 1, 300, 100]]
+[backend.valetudo]
+follow_state = "yes"
 [factory]
 map = ")" + source("config/factory.map") +
                            "\"\n";
@@ -140,6 +143,7 @@ map = ")" + source("config/factory.map") +
   EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[2].username: missing: a password is set"));
   EXPECT_THAT(e, HasSubstr("backend.valetudo.robots[2].calibration: calibration needs three or "
                            "more points, got 2"));
+  EXPECT_THAT(e, HasSubstr("v.toml:15:16: backend.valetudo.follow_state: must be true or false"));
 }
 
 TEST(Config, NeatoBackendPollsAtTheCloudsPaceUnlessTold) {

@@ -126,8 +126,8 @@ auto fields(ValetudoRobotSettings& r) {
 }
 
 auto fields(ValetudoSettings& v) {
-  auto& [robots, pose_interval] = v;
-  return std::tie(robots, pose_interval);
+  auto& [robots, pose_interval, follow_state] = v;
+  return std::tie(robots, pose_interval, follow_state);
 }
 
 auto fields(ApiSettings& a) {
@@ -284,7 +284,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 100);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 101);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";

@@ -252,6 +252,33 @@ TEST_F(Wired, TheValetudoBackendCleansAZoneAndShowsWhereTheRobotsAre) {
   EXPECT_EQ(daemon.wait(), 0) << daemon.output();
 }
 
+// A robot that pushes its state (as real Valetudo robots do) is followed between polls: with a
+// poll only every minute, the run is seen to start and to end from the pushes alone.
+TEST_F(Wired, AValetudoRobotsPushedStateFinishesATaskWithoutWaitingForAPoll) {
+  SimValetudo robots(dir_);
+  const std::string backend = robots.config(3);
+  ASSERT_FALSE(backend.empty()) << robots.output();
+  DaemonProcess daemon(dir_.write("roboclean.toml", backend + common("60s")), dir_.path());
+  ASSERT_THAT(daemon.start_ready(10s), HasSubstr("READY=1")) << daemon.output();
+  ASSERT_TRUE(robots_online(3)) << daemon.output();
+  const auto posted = std::chrono::steady_clock::now();
+  json t = post_task({{"zone", 60}, {"priority", 0}});
+  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
+  json now;
+  ASSERT_TRUE(eventually(
+      [&] {
+        now = get(path);
+        return now.is_object() && now["state"] == "done";
+      },
+      45s))
+      << now.dump() << "\n"
+      << daemon.output() << "\n"
+      << robots.output();
+  EXPECT_LT(std::chrono::steady_clock::now() - posted, 55s) << "a poll, not a push, ended it";
+  daemon.kill(SIGTERM);
+  EXPECT_EQ(daemon.wait(), 0) << daemon.output();
+}
+
 TEST_F(Wired, ValetudoCalibratePrintsTheRobotsFrameAndChecksTheFit) {
   SimValetudo robots(dir_);
   const std::string backend = robots.config(3);

@@ -154,3 +154,16 @@ put("valetudo_client", "refusals", RS.join([
     fixture("basiccontrol-malformed-json"), fixture("zonecleaning-missing-pD"),
     fixture("state-attributes-paused"), fixture("basiccontrol-invalid-action"),
     fixture("state-attributes-returning")]))
+
+# Valetudo's state stream as a real robot sends it (keep-alives, then pushed attributes),
+# cut in the middle of a CRLF and of a JSON value.
+def attributes_event(name):
+    body = fixture(name).split(b"\n\n", 1)[1].replace(b"\n", b"")
+    return b"event: StateAttributesUpdated\r\ndata: " + body + b"\r\n\r\n"
+
+
+put("valetudo_sse", "pushes", b": sse-keep-alive\r" + RS + b"\n" +
+    attributes_event("state-attributes-cleaning")[:60] + RS +
+    attributes_event("state-attributes-cleaning")[60:] + b": sse-keep-alive\r\n" +
+    attributes_event("state-attributes-docked"))
+

@@ -7,12 +7,14 @@
 #include <curl/curl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <future>
 
 #include "base/real_executor.hpp"
 #include "simulator_backend/valetudo_server/valetudo_server.hpp"
 #include "tests/neato_client/test_support.hpp"
 #include "tests/support/eventually.hpp"
+#include "tests/valetudo/stand_in.hpp"
 
 namespace roboclean::valetudo {
 namespace {
@@ -26,27 +28,7 @@ class CurlEnvironment : public ::testing::Environment {
 };
 const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
 
-// Two robots.
-constexpr const char* kMap =
-    "10 6 2 0\n"
-    "BEEEEEEEEB\n"
-    "EEEEEEEEEE\n"
-    "EEEEEEEEEE\n"
-    "EEEEEEEEEE\n"
-    "EEEEEEEEEE\n"
-    "EEEEEEEEEE\n";
-const Zone kWest{1, "West", {}, {0, 3, 3, 6}};
-const Zone kEast{2, "East", {}, {6, 2, 10, 5}};
-
-// The points a plant engineer would measure: three cells and where the robot's frame puts them.
-std::vector<CalibrationPoint> measured(const sim::ValetudoFrame& f) {
-  std::vector<CalibrationPoint> out;
-  for (Cell c : {Cell{0, 0}, Cell{9, 0}, Cell{0, 5}}) {
-    auto [x, y] = f.to_robot(c.x + 0.5, c.y + 0.5);
-    out.push_back({c, {x, y}});
-  }
-  return out;
-}
+using namespace stand_in;
 
 class ValetudoBackendTest : public ::testing::Test {
  protected:
@@ -64,27 +46,21 @@ class ValetudoBackendTest : public ::testing::Test {
 
   void start(sim::ValetudoServerOptions so = {}, std::string password = {}) {
     so.keep_alive_seconds = 1;  // stop() waits for idle connections to close
+    // Well inside the client's idle timeout, as Valetudo's 5 s are inside our 15 s.
+    so.stream_keep_alive = std::min(so.stream_keep_alive, Duration{500});
     sim_ = std::make_unique<sim::SimulatorBackend>(
         sim_loop_, std::make_unique<sim::SimWorld>(*factory_, sim::SimulatorConfig{}), step_);
     sim_loop_.post([this] { sim_->start(); });
     server_ = std::make_unique<sim::ValetudoServer>(sim_loop_, *sim_, so);
     ASSERT_TRUE(server_->start());
-    config_.factory_map = factory_;
-    config_.map_period = Duration{0};
-    config_.timeouts = {scaled(500ms), scaled(500ms), 1, scaled(500ms), scaled(1500ms)};
-    for (RobotId id : {1, 2}) {
-      ValetudoRobotConfig r;
-      r.url = server_->url(id);
-      r.username = so.username;
-      r.password = password.empty() ? so.password : password;
-      r.calibration = measured(server_->frame(id));
-      config_.robots.push_back(r);
-    }
+    config_ = stand_in_config(*server_, factory_, so, password);
     neato::CurlOptions o;
     o.timeouts = config_.timeouts;
     o.allow_http = true;
     transport_ = std::make_unique<neato::CurlTransport>(o);
-    backend_ = std::make_unique<ValetudoBackend>(loop_, config_, *transport_,
+    events_ = std::make_unique<CurlEventSource>(
+        CurlEventSourceOptions{scaled(500ms), scaled(2s), size_t{1} << 20});
+    backend_ = std::make_unique<ValetudoBackend>(loop_, config_, *transport_, *events_,
                                                  neato::Environment::system());
   }
 
@@ -133,6 +109,7 @@ class ValetudoBackendTest : public ::testing::Test {
   std::unique_ptr<sim::ValetudoServer> server_;
   ValetudoBackendConfig config_;
   std::unique_ptr<neato::CurlTransport> transport_;
+  std::unique_ptr<CurlEventSource> events_;
   neato::testing::PumpExecutor loop_;
   std::unique_ptr<ValetudoBackend> backend_;
 };
@@ -279,6 +256,92 @@ TEST_F(ValetudoBackendTest, AZoneCleanWhoseAnswerIsLostIsSettledFromTheStateNotS
   auto r = command([&](auto cb) { backend_->clean_zone(1, kWest, cb); });
   EXPECT_EQ(server_->applied(1, "zone"), 1u);
   ASSERT_TRUE(r) << r.error().message;
+}
+
+// The state streams (SSE). The agents' hint: a robot whose pushed state changed.
+class ValetudoStreamTest : public ValetudoBackendTest {
+ protected:
+  void follow() {
+    backend_->on_status_changed([this](RobotId id) { changed_.push_back(id); });
+    backend_->start();
+    ASSERT_TRUE(roboclean::testing::eventually(
+        [&] { return server_->open_streams(1) == 1 && server_->open_streams(2) == 1; }, 10s));
+  }
+  size_t changes(RobotId id) const {
+    return size_t(std::count(changed_.begin(), changed_.end(), id));
+  }
+  bool pump_until_changes(RobotId id, size_t n) {
+    return loop_.pump_until([&] { return changes(id) >= n; }, scaled(10s));
+  }
+  std::vector<RobotId> changed_;
+};
+
+TEST_F(ValetudoStreamTest, APushedStateChangeWakesTheRobotsAgentWithoutAPoll) {
+  start();
+  follow();
+  // On connecting, each robot's first push is news.
+  ASSERT_TRUE(pump_until_changes(1, 1));
+  ASSERT_TRUE(pump_until_changes(2, 1));
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));
+  // Cleaning, then coming home: each one a change, with no poll in between (docked again comes
+  // after the whole run, seconds later).
+  EXPECT_TRUE(pump_until_changes(1, 3)) << changes(1);
+  EXPECT_GT(backend_->stream_counts(1).events, 0u);
+  // Robot 2 stood on its base the whole time: its pushes (the battery) woke nobody.
+  EXPECT_EQ(changes(2), 1u);
+  EXPECT_EQ(backend_->stream_counts(1).bad_events, 0u);
+}
+
+TEST_F(ValetudoStreamTest, ARobotThatDoesNotPushIsPolledAsBefore) {
+  sim::ValetudoServerOptions so;
+  so.push_attributes = false;  // as the real mock robot
+  so.stream_keep_alive = Duration{200};
+  start(so);
+  follow();
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));
+  EXPECT_TRUE(wait_status(1, [](const RobotStatus& s) { return is_cleaning(s); }));
+  loop_.pump_until([] { return false; }, 500ms);
+  EXPECT_TRUE(changed_.empty());
+  // Kept open by its keep-alives: no reconnects.
+  EXPECT_EQ(backend_->stream_counts(1).connects, 1u);
+  EXPECT_EQ(backend_->stream_counts(1).events, 0u);
+}
+
+TEST_F(ValetudoStreamTest, ALostStreamIsOpenedAgainAndPushesAgain) {
+  start();
+  follow();
+  ASSERT_TRUE(pump_until_changes(1, 1));
+  server_->drop_streams(1);
+  ASSERT_TRUE(roboclean::testing::eventually(
+      [&] { return backend_->stream_counts(1).connects >= 2 && server_->open_streams(1) == 1; },
+      10s));
+  const size_t before = changes(1);
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));
+  EXPECT_TRUE(pump_until_changes(1, before + 2)) << changes(1);
+}
+
+TEST_F(ValetudoStreamTest, AStreamThatFallsSilentIsGivenUpAndOpenedAgain) {
+  start();
+  follow();
+  ASSERT_TRUE(pump_until_changes(1, 1));
+  server_->set_reachable(1, false);  // no keep-alive either: the idle timeout must see it
+  ASSERT_TRUE(roboclean::testing::eventually(
+      [&] { return backend_->stream_counts(1).connects >= 2; }, scaled(10s)));
+  server_->set_reachable(1, true);
+  ASSERT_TRUE(
+      roboclean::testing::eventually([&] { return server_->open_streams(1) == 1; }, scaled(20s)));
+  const size_t before = changes(1);
+  ASSERT_TRUE(command([&](auto cb) { backend_->clean_zone(1, kWest, cb); }));
+  EXPECT_TRUE(pump_until_changes(1, before + 2)) << changes(1);
+}
+
+TEST_F(ValetudoStreamTest, TheStreamNeedsTheCredentialsToo) {
+  sim::ValetudoServerOptions so;
+  so.username = "fleet";
+  so.password = "stream-secret";
+  start(so);
+  follow();
+  EXPECT_TRUE(pump_until_changes(1, 1));
 }
 
 }  // namespace
