@@ -68,6 +68,10 @@ std::unique_ptr<BidStrategy> make_deadline_strategy();
 // over. The greedy one-pass auction cannot undo an early award that later tasks make a poor one.
 std::unique_ptr<BidStrategy> make_recontract_strategy();
 
+// Without a `strategy` key: the best on `roboclean bench urgent` with preemption on, on seeds
+// it was chosen on and on held-out ones (docs/allocation.md). "paper" reproduces the paper.
+inline constexpr const char* kDefaultStrategy = "recontract";
+
 std::vector<std::string> strategy_names();
 Result<std::unique_ptr<BidStrategy>> make_strategy(std::string_view name);
 

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "agents/bid_strategy.hpp"
 #include "agents/factory_map.hpp"
 #include "agents/task.hpp"
 #include "agents/zone.hpp"
@@ -163,9 +164,7 @@ struct DaemonConfig {
   std::shared_ptr<const FactoryMap> factory_map;
   std::vector<Zone> zones;  // inline zones and the zones file, checked against the map
 
-  // The shipped configs name "recontract", the best on `roboclean bench urgent` with preemption
-  // on (docs/allocation.md).
-  std::string strategy = "paper";
+  std::string strategy = kDefaultStrategy;
   Duration poll_interval{1'000};
   Duration bid_timeout{2'000};
   PreemptPolicy preempt;  // preempt, preempt_priority, max_suspensions

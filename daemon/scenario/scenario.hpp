@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/bid_strategy.hpp"
 #include "agents/factory_map.hpp"
 #include "agents/robot_agent.hpp"
 #include "agents/task.hpp"
@@ -44,7 +45,7 @@ struct Scenario {
   std::vector<Zone> zones;
   std::vector<ScenarioTask> tasks;
   std::vector<Fault> faults;
-  std::string strategy = "paper";
+  std::string strategy = kDefaultStrategy;
   uint64_t seed = 1;
   int64_t start_seconds = 0;  // the factory clock at step 0, seconds after midnight
   int64_t seconds_per_step = 1;

@@ -192,7 +192,7 @@ Result<Scenario> load_scenario(const std::string& path) {
     return fail(Errc::Invalid, errors.joined());
   }
   s.map = std::move(*map);
-  s.strategy = config::read_string(root, "strategy", "", errors, false).value_or("paper");
+  s.strategy = config::read_string(root, "strategy", "", errors, false).value_or(kDefaultStrategy);
   if (auto made = make_strategy(s.strategy); !made) {
     errors.add(*root.get("strategy"), "strategy", made.error().message);
   }

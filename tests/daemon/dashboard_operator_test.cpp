@@ -173,7 +173,15 @@ TEST_F(OperatorDashboard, AZoneBiggerThanOneChargeIsDoneInLegs) {
   for (const auto& r : floor["robots"])
     if (r["id"] == robot) spot = r;
   EXPECT_GE(spot["legs"].get<int>(), 3) << floor["robots"].dump();
-  EXPECT_EQ(get("/api/v1/tasks/" + task["id"].dump())["auctions"], 1) << "one run, in legs";
+  // One run, in legs: once running, the task never went back to auction.
+  json done = get("/api/v1/tasks/" + task["id"].dump());
+  std::vector<std::string> after_start;
+  bool started = false;
+  for (const auto& h : done["history"]) {
+    started = started || h["state"] == "running";
+    if (started) after_start.push_back(h["state"]);
+  }
+  EXPECT_EQ(after_start, (std::vector<std::string>{"running", "done"})) << done.dump();
 }
 
 TEST_F(OperatorDashboard, ThePageFitsALaptopAndATabletAndHasAFavicon) {

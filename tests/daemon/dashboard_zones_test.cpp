@@ -343,8 +343,10 @@ TEST_F(ZonesAndAlertsDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAn
   EXPECT_THAT(r.output, HasSubstr("written to " + csv));
   std::string text = read_whole(csv);
   EXPECT_THAT(text, ::testing::StartsWith("record,id,time,zone,zone_name,zone_rect,robot,outcome"));
-  EXPECT_THAT(text,
-              HasSubstr(",60,Base corner,4 4 8 8,1,done,operator,unix-socket,'=spill check,"));
+  // Whichever robot finished it: the allergen task suspended robot 1's run, which recontracting
+  // may have moved to a free robot.
+  EXPECT_THAT(text, ::testing::ContainsRegex(
+                        ",60,Base corner,4 4 8 8,[123],done,operator,unix-socket,'=spill check,"));
   EXPECT_THAT(text, HasSubstr(",done,allergen,,"));
   EXPECT_THAT(text, HasSubstr("\r\nalert," + open_alert["id"].dump() + ","));
   EXPECT_THAT(text, HasSubstr(",acknowledged,"));
@@ -359,8 +361,11 @@ TEST_F(ZonesAndAlertsDashboard, AnAlertShowsItsSpectrumIsAcknowledgedWithANoteAn
   json doc = json::parse(read_whole(js), nullptr, false);
   ASSERT_TRUE(doc.is_object()) << read_whole(js);
   ASSERT_GE(doc["records"].size(), 3u);
-  const json& alert = doc["records"].back();
-  EXPECT_EQ(alert["record"], "alert");
+  // The acknowledged alert (the sensor may have raised more while the zone waited).
+  json alert;
+  for (const json& rec : doc["records"])
+    if (rec["record"] == "alert" && rec["id"] == open_alert["id"]) alert = rec;
+  ASSERT_TRUE(alert.is_object()) << doc.dump();
   EXPECT_EQ(alert["acknowledged_note"], note);
   EXPECT_GT(alert["spectrum"]["absorbance"].size(), 20u);
   EXPECT_THAT(r.output, HasSubstr("page(s)"));

@@ -251,10 +251,18 @@ TEST_F(Robocleand, ATaskIsAuctionedAllocatedAndCompletedOnTheSimulator) {
   EXPECT_EQ(auctions.back()["task"], t["id"]);
   EXPECT_EQ(auctions.back()["winner"], 1);
   EXPECT_EQ(auctions.back()["bids"].size(), 3u);
+  // The metrics count what the auction log shows (recontract, the default, auctions a task
+  // again while it waits, so there may be more than one).
+  size_t proposals = 0;
+  for (const auto& a : auctions)
+    for (const auto& b : a["bids"])
+      proposals += b["bid"].is_null() ? 0 : 1;
   auto metrics = api()->Get("/metrics");
-  EXPECT_THAT(metrics->body, HasSubstr("roboclean_auctions_total 1"));
+  EXPECT_THAT(metrics->body,
+              HasSubstr("roboclean_auctions_total " + std::to_string(auctions.size())));
   EXPECT_THAT(metrics->body, HasSubstr("roboclean_tasks{state=\"done\"} 1"));
-  EXPECT_THAT(metrics->body, HasSubstr("roboclean_bids_total{kind=\"propose\"} 3"));
+  EXPECT_THAT(metrics->body,
+              HasSubstr("roboclean_bids_total{kind=\"propose\"} " + std::to_string(proposals)));
 }
 
 TEST_F(Robocleand, SighupAppliesAGoodConfigAndKeepsTheOldOneOnABadOne) {
