@@ -52,7 +52,8 @@ std::optional<double> RobotAgent::urgent_bid(const BidContext& context, const Zo
   now.docked = true;  // it sets off from where it stands, not from home
   now.queue = &ahead;
   std::optional<double> preempting = finish_time().bid(now);
-  if (!preempting || (behind && *behind <= *preempting)) return behind;
+  const double min_gain = double(config_.preempt.min_gain.count()) / double(context.step_ms);
+  if (!preempting || (behind && *behind <= *preempting + min_gain)) return behind;
   preempt_offers_[task.id] = *victim;
   return preempting;
 }

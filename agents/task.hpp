@@ -43,6 +43,9 @@ struct PreemptPolicy {
   bool enabled = true;          // [fleet] preempt = "urgent" (true) | "never"
   int32_t priority = 0;         // [fleet] preempt_priority: this or more important is urgent
   int32_t max_suspensions = 3;  // a task suspended this often runs to its end
+  // [fleet] preempt_min_gain: a routine run is stopped only when that gets the urgent zone clean
+  // at least this much sooner than waiting for the run to end (0: whenever it is sooner).
+  Duration min_gain{0};
   bool urgent(const Task& t) const { return enabled && t.priority <= priority; }
   bool operator==(const PreemptPolicy&) const = default;
 };

@@ -1,18 +1,23 @@
-// roboclean bench urgent [--count N] [--first SEED] [--json]: every bid strategy, with
-// preemption on and off, on the urgent-work family (allergen spills under routine load).
+// roboclean bench urgent [--count N] [--first SEED] [--preempt-min-gain D] [--json]: every bid
+// strategy, with preemption on and off, on the urgent-work family (allergen spills under
+// routine load).
 #include <fmt/format.h>
 
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "agents/bid_strategy.hpp"
+#include "base/time.hpp"
 #include "daemon/cli/commands.hpp"
 #include "daemon/scenario/urgent_family.hpp"
 
 namespace roboclean::cli {
 namespace {
 
-constexpr const char* kUsage = "usage: roboclean bench urgent [--count N] [--first SEED] [--json]";
+constexpr const char* kUsage =
+    "usage: roboclean bench urgent [--count N] [--first SEED] [--preempt-min-gain DURATION] "
+    "[--json]";
 
 double percent(int64_t part, int64_t whole) {
   return whole > 0 ? 100.0 * double(part) / double(whole) : 0.0;
@@ -41,6 +46,11 @@ int bench_urgent(Args& args) {
   int64_t count = 100, first = 1;
   if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
   if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  std::optional<Duration> min_gain;
+  if (auto v = args.value("--preempt-min-gain")) {
+    min_gain = parse_duration(*v);
+    if (!min_gain) args.error("--preempt-min-gain: not a duration: " + std::string(*v));
+  }
   args.finish();
   if (!args.ok() || count < 1 || first < 1) return usage_error(args, kUsage);
   nlohmann::json rows = nlohmann::json::array();
@@ -62,6 +72,7 @@ int bench_urgent(Args& args) {
         scenario::RunOptions options;
         options.strategy = name;
         options.preempt = mode.preempt;
+        options.preempt_min_gain = min_gain;
         options.contain = mode.contain;
         auto r = scenario::run_scenario(s, options);
         if (!r) {

@@ -171,10 +171,14 @@ std::string describe(const DaemonConfig& c) {
   out += fmt::format("zones: {}\n", c.zones.size());
   out += fmt::format("strategy: {}, poll every {}, bid timeout {}\n", c.strategy,
                      format_duration(c.poll_interval), format_duration(c.bid_timeout));
-  out += c.preempt.enabled
-             ? fmt::format("urgent work (priority {} or less) may suspend a task up to {} times\n",
-                           c.preempt.priority, c.preempt.max_suspensions)
-             : std::string("urgent work never suspends a task\n");
+  out +=
+      c.preempt.enabled
+          ? fmt::format("urgent work (priority {} or less) may suspend a task up to {} times{}\n",
+                        c.preempt.priority, c.preempt.max_suspensions,
+                        c.preempt.min_gain > Duration{0}
+                            ? " when that saves " + format_duration(c.preempt.min_gain)
+                            : std::string())
+          : std::string("urgent work never suspends a task\n");
   out += fmt::format("schedule: {} entries; sensors: {}\n", c.schedule.size(), c.sensors.size());
   std::vector<std::string> listen;
   for (const auto& e : c.api.listen)

@@ -135,6 +135,7 @@ void parse_fleet(Section s, DaemonConfig& c) {
   if (auto v = s.choice("preempt", {"urgent", "never"})) c.preempt.enabled = *v == "urgent";
   if (auto v = s.integer("preempt_priority", 0, 1000)) c.preempt.priority = int32_t(*v);
   if (auto v = s.integer("max_suspensions", 0, 100)) c.preempt.max_suspensions = int32_t(*v);
+  if (auto v = s.duration("preempt_min_gain", Duration{0})) c.preempt.min_gain = *v;
   if (auto v = s.integer("seed", 0, INT64_MAX)) c.seed = uint64_t(*v);
   if (auto v = s.duration("default_deadline", Duration{1000})) c.default_deadline = *v;
   s.reject_unknown();

@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "base/files.hpp"
+#include "base/time.hpp"
 #include "daemon/config/step_period.hpp"
 #include "daemon/config/toml_errors.hpp"
 #include "daemon/config/zones_file.hpp"
@@ -171,8 +172,8 @@ Result<Scenario> load_scenario(const std::string& path) {
   config::reject_unknown_keys(
       root,
       {"name", "map", "zones_file", "strategy", "seed", "start", "seconds_per_step", "tie_break",
-       "preempt", "preempt_priority", "max_suspensions", "dirt_per_hour_per_1000_cells", "zones",
-       "tasks", "faults"},
+       "preempt", "preempt_priority", "max_suspensions", "preempt_min_gain",
+       "dirt_per_hour_per_1000_cells", "zones", "tasks", "faults"},
       "", errors);
   Scenario s;
   s.name = config::read_string(root, "name", "", errors, false)
@@ -223,6 +224,14 @@ Result<Scenario> load_scenario(const std::string& path) {
       errors.add(*root.get(key), key, fmt::format("must be from 0 to {}", max));
     } else if (v) {
       *field = int32_t(*v);
+    }
+  }
+  if (auto g = config::read_string(root, "preempt_min_gain", "", errors, false)) {
+    if (auto d = parse_duration(*g)) {
+      s.preempt.min_gain = *d;
+    } else {
+      errors.add(*root.get("preempt_min_gain"), "preempt_min_gain",
+                 "must be a duration such as \"90s\" or \"10m\"");
     }
   }
   s.simulator.seed = s.seed;

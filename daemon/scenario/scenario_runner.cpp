@@ -233,6 +233,7 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   backend.world().set_carry_traces(true);  // spread is what scenarios measure
   AllocatorConfig config = allocator_config(s, backend.world().grid(), clock.step);
   if (options.preempt) config.agent.preempt.enabled = *options.preempt;
+  if (options.preempt_min_gain) config.agent.preempt.min_gain = *options.preempt_min_gain;
   AllocatorAgent allocator(executor, backend, bus, std::move(*strategy), config, s.zones);
 
   ScenarioResult result;

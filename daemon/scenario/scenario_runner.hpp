@@ -16,11 +16,12 @@ enum class Until : uint8_t { AllDone, Allocated, Step };
 
 struct RunOptions {
   Until until = Until::AllDone;
-  int64_t step = 0;                     // for Until::Step
-  int64_t max_steps = 7 * 24 * 3600;    // give up after this many steps
-  std::optional<std::string> strategy;  // overrides the scenario's
-  std::optional<bool> preempt;          // overrides the scenario's preempt (on or off)
-  bool contain = true;                  // quarantine spills until their task is done
+  int64_t step = 0;                          // for Until::Step
+  int64_t max_steps = 7 * 24 * 3600;         // give up after this many steps
+  std::optional<std::string> strategy;       // overrides the scenario's
+  std::optional<bool> preempt;               // overrides the scenario's preempt (on or off)
+  std::optional<Duration> preempt_min_gain;  // overrides the scenario's
+  bool contain = true;                       // quarantine spills until their task is done
 };
 
 struct TaskOutcome {

@@ -130,6 +130,9 @@ std::vector<ReloadSetting> make_table() {
           "fleet.max_suspensions", Apply::Restart,
           [](auto& c) -> auto& { return c.preempt.max_suspensions; }),
       field(
+          "fleet.preempt_min_gain", Apply::Restart,
+          [](auto& c) -> auto& { return c.preempt.min_gain; }),
+      field(
           "fleet.seed", Apply::Restart, [](auto& c) -> auto& { return c.seed; }),
       field(
           "fleet.default_deadline", Apply::DefaultDeadline,

@@ -154,6 +154,33 @@ TEST_F(Preemption, PreemptNeverLetsTheUrgentTaskWaitAsThePaperDoes) {
   expect_all_done_once();
 }
 
+// preempt_min_gain: a run is stopped only when that gets the urgent zone clean at least so much
+// sooner. Here stopping saves a minute or two: a 30 s minimum still stops a run, 10 min does not.
+TEST_F(Preemption, ARunIsStoppedOnlyWhenThatSavesAtLeastTheMinimumGain) {
+  config_.agent.preempt.min_gain = std::chrono::seconds(30);
+  build("finish_time");
+  std::vector<TaskId> routine = busy_fleet();
+  submit(4, kUrgent, 1200);
+  run_checked(4);
+  EXPECT_EQ(std::count_if(routine.begin(), routine.end(),
+                          [&](TaskId t) { return record(t).task.state == TaskState::Suspended; }),
+            1);
+}
+
+TEST_F(Preemption, AGainBelowTheMinimumLetsTheUrgentTaskWaitForTheRunToEnd) {
+  config_.agent.preempt.min_gain = std::chrono::minutes(10);
+  build("finish_time");
+  std::vector<TaskId> routine = busy_fleet();
+  TaskId urgent = submit(4, kUrgent, 1200);
+  run_checked(10);
+  EXPECT_EQ(record(urgent).task.state, TaskState::Allocated);
+  run_checked(5000);
+  for (TaskId t : routine)
+    EXPECT_FALSE(ever(t, TaskState::Suspended)) << "task " << t;
+  expect_all_done_once();
+  EXPECT_LE(*record(urgent).finished, record(urgent).task.deadline) << "urgent task late";
+}
+
 // With the paper's bids and no preemption, the urgent task goes behind a busy robot. When
 // another robot becomes free first, the task is offered again and moves to it.
 TEST_F(Preemption, AFreeRobotTakesATaskThatWouldBeLateBehindABusyOne) {

@@ -219,6 +219,22 @@ level = "loud"
   EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 6) << m;
 }
 
+TEST(Config, PreemptMinGainIsADurationAndOffUnlessSet) {
+  roboclean::testing::TempDir dir;
+  auto plain = load_config(options(dir, source("config/roboclean.sim.toml")));
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->preempt.min_gain, Duration{0});  // urgent work stops a run whenever sooner
+  auto set = load_config(options(
+      dir, dir.write("set.toml", minimal() + "[fleet]\npreempt_min_gain = \"10m\"\n")));
+  ASSERT_TRUE(set) << set.error().message;
+  EXPECT_EQ(set->preempt.min_gain, std::chrono::minutes(10));
+  EXPECT_THAT(describe(*set), HasSubstr("when that saves 10m"));
+  const std::string bad = dir.write("bad.toml", minimal() + "[fleet]\npreempt_min_gain = 600\n");
+  auto refused = load_config(options(dir, bad));
+  ASSERT_FALSE(refused);
+  EXPECT_THAT(refused.error().message, HasSubstr("fleet.preempt_min_gain: must be a duration"));
+}
+
 TEST(Config, SpillRectBeyondAnyMapIsRejectedNotWrapped) {
   roboclean::testing::TempDir dir;
   std::string main = dir.write("roboclean.toml", minimal() + R"(

@@ -169,8 +169,8 @@ auto fields(SpeechSettings& s) {
 }
 
 auto fields(PreemptPolicy& p) {
-  auto& [enabled, priority, max_suspensions] = p;
-  return std::tie(enabled, priority, max_suspensions);
+  auto& [enabled, priority, max_suspensions, min_gain] = p;
+  return std::tie(enabled, priority, max_suspensions, min_gain);
 }
 
 auto fields(DaemonConfig& c) {
@@ -284,7 +284,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 101);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 102);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";
