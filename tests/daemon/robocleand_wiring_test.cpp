@@ -48,6 +48,16 @@ class Wired : public ::testing::Test {
     EXPECT_EQ(r->status, 201) << r->body;
     return json::parse(r->body);
   }
+  // Waits until @p task (as posted) is done; @p now is its last view.
+  bool task_done(const json& task, std::chrono::seconds within, json& now) {
+    const std::string path = "/api/v1/tasks/" + std::to_string(task["id"].get<int>());
+    return eventually(
+        [&] {
+          now = get(path);
+          return now.is_object() && now["state"] == "done";
+        },
+        within);
+  }
   // Waits until the fleet knows `count` robots, all online (so every one of them bids).
   bool robots_online(size_t count) {
     return eventually(
@@ -200,17 +210,10 @@ TEST_F(Wired, TheNeatoBackendCleansAZoneThroughTheCloudApi) {
 
   ASSERT_TRUE(robots_online(serials.size())) << daemon.output();
   json t = post_task({{"zone", 60}, {"priority", 0}});
-  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
   json now;
-  ASSERT_TRUE(eventually(
-      [&] {
-        now = get(path);
-        return now.is_object() && now["state"] == "done";
-      },
-      30s))
-      << now.dump() << "\n"
-      << daemon.output() << "\n"
-      << cloud.output();
+  ASSERT_TRUE(task_done(t, 30s, now)) << now.dump() << "\n"
+                                      << daemon.output() << "\n"
+                                      << cloud.output();
   // Robot 1's base (3, 7) is next to the zone; all bid 0 (no tasks yet), the tie goes to 1.
   EXPECT_EQ(now["robot"], 1) << get("/api/v1/auctions").dump();
   // The password never reaches the log.
@@ -263,17 +266,10 @@ TEST_F(Wired, AValetudoRobotsPushedStateFinishesATaskWithoutWaitingForAPoll) {
   ASSERT_TRUE(robots_online(3)) << daemon.output();
   const auto posted = std::chrono::steady_clock::now();
   json t = post_task({{"zone", 60}, {"priority", 0}});
-  std::string path = "/api/v1/tasks/" + std::to_string(t["id"].get<int>());
   json now;
-  ASSERT_TRUE(eventually(
-      [&] {
-        now = get(path);
-        return now.is_object() && now["state"] == "done";
-      },
-      45s))
-      << now.dump() << "\n"
-      << daemon.output() << "\n"
-      << robots.output();
+  ASSERT_TRUE(task_done(t, 45s, now)) << now.dump() << "\n"
+                                      << daemon.output() << "\n"
+                                      << robots.output();
   EXPECT_LT(std::chrono::steady_clock::now() - posted, 55s) << "a poll, not a push, ended it";
   daemon.kill(SIGTERM);
   EXPECT_EQ(daemon.wait(), 0) << daemon.output();

@@ -5,8 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include "neato_client/curl_transport.hpp"
 #include "simulator_backend/valetudo_server/valetudo_server.hpp"
 #include "tests/support/eventually.hpp"
+#include "valetudo_client/event_stream.hpp"
 #include "valetudo_client/valetudo_config.hpp"
 
 namespace roboclean::valetudo::stand_in {
@@ -54,6 +56,23 @@ inline ValetudoBackendConfig stand_in_config(const sim::ValetudoServer& server,
     config.robots.push_back(r);
   }
   return config;
+}
+
+// The libcurl transport and event source a production backend owns, with @p config's timeouts
+// (the stream's idle limit scaled for sanitizers too).
+struct StandInCurl {
+  std::unique_ptr<neato::CurlTransport> transport;
+  std::unique_ptr<CurlEventSource> events;
+};
+inline StandInCurl stand_in_curl(const ValetudoBackendConfig& config) {
+  using roboclean::testing::scaled;
+  using namespace std::chrono_literals;
+  neato::CurlOptions o;
+  o.timeouts = config.timeouts;
+  o.allow_http = true;
+  return {std::make_unique<neato::CurlTransport>(o),
+          std::make_unique<CurlEventSource>(
+              CurlEventSourceOptions{scaled(500ms), scaled(2s), size_t{1} << 20})};
 }
 
 }  // namespace roboclean::valetudo::stand_in

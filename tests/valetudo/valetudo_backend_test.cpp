@@ -54,13 +54,8 @@ class ValetudoBackendTest : public ::testing::Test {
     server_ = std::make_unique<sim::ValetudoServer>(sim_loop_, *sim_, so);
     ASSERT_TRUE(server_->start());
     config_ = stand_in_config(*server_, factory_, so, password);
-    neato::CurlOptions o;
-    o.timeouts = config_.timeouts;
-    o.allow_http = true;
-    transport_ = std::make_unique<neato::CurlTransport>(o);
-    events_ = std::make_unique<CurlEventSource>(
-        CurlEventSourceOptions{scaled(500ms), scaled(2s), size_t{1} << 20});
-    backend_ = std::make_unique<ValetudoBackend>(loop_, config_, *transport_, *events_,
+    curl_ = stand_in_curl(config_);
+    backend_ = std::make_unique<ValetudoBackend>(loop_, config_, *curl_.transport, *curl_.events,
                                                  neato::Environment::system());
   }
 
@@ -108,8 +103,7 @@ class ValetudoBackendTest : public ::testing::Test {
   std::unique_ptr<sim::SimulatorBackend> sim_;
   std::unique_ptr<sim::ValetudoServer> server_;
   ValetudoBackendConfig config_;
-  std::unique_ptr<neato::CurlTransport> transport_;
-  std::unique_ptr<CurlEventSource> events_;
+  StandInCurl curl_;
   neato::testing::PumpExecutor loop_;
   std::unique_ptr<ValetudoBackend> backend_;
 };

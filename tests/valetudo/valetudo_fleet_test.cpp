@@ -63,14 +63,9 @@ class ValetudoFleetTest : public ::testing::Test {
     server_ = std::make_unique<sim::ValetudoServer>(sim_loop_, *sim_, so);
     ASSERT_TRUE(server_->start());
     const ValetudoBackendConfig config = stand_in_config(*server_, factory_, so);
-    neato::CurlOptions o;
-    o.timeouts = config.timeouts;
-    o.allow_http = true;
-    transport_ = std::make_unique<neato::CurlTransport>(o);
-    events_ = std::make_unique<CurlEventSource>(
-        CurlEventSourceOptions{scaled(500ms), scaled(2s), size_t{1} << 20});
-    backend_ = std::make_unique<ValetudoBackend>(agents_loop_, config, *transport_, *events_,
-                                                 neato::Environment::system());
+    curl_ = stand_in_curl(config);
+    backend_ = std::make_unique<ValetudoBackend>(agents_loop_, config, *curl_.transport,
+                                                 *curl_.events, neato::Environment::system());
     AllocatorConfig ac;
     ac.agent.poll_interval = Duration{200};
     ac.agent.bid_timeout = scaled(1s);
@@ -139,8 +134,7 @@ class ValetudoFleetTest : public ::testing::Test {
   RealExecutor agents_loop_;
   std::unique_ptr<sim::SimulatorBackend> sim_;
   std::unique_ptr<sim::ValetudoServer> server_;
-  std::unique_ptr<neato::CurlTransport> transport_;
-  std::unique_ptr<CurlEventSource> events_;
+  StandInCurl curl_;
   std::unique_ptr<ValetudoBackend> backend_;
   InProcessBus bus_{agents_loop_};
   Ledger ledger_;
