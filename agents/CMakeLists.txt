@@ -13,6 +13,7 @@ roboclean_component(agents DIR agents PURE
     pathfinding.cpp
     robot_agent.cpp
     robot_agent_commands.cpp
+    robot_agent_doubt.cpp
     robot_agent_preempt.cpp
     robot_status.cpp
     task.cpp

@@ -2,5 +2,5 @@
 # an Intent out, and the JSGF grammar the recogniser listens with. Pure: no I/O, no clock.
 roboclean_component(speech_language DIR speech/language PURE
   USES agents base
-  SOURCES grammar.cpp intent.cpp parser.cpp words.cpp zone_match.cpp
+  SOURCES grammar.cpp intent.cpp parser.cpp spoken_time.cpp words.cpp zone_match.cpp
   LINKS fmt::fmt)

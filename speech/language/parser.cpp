@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <initializer_list>
 
+#include "speech/language/spoken_time.hpp"
 #include "speech/language/words.hpp"
 #include "speech/language/zone_match.hpp"
 
@@ -165,149 +166,6 @@ std::optional<int32_t> take_priority(Words& w, std::string& bad) {
   return std::nullopt;
 }
 
-// Minutes after midnight for "3 pm", "3:30", "15 30", "noon", "half past 3" at w[i..]; the
-// number of words used goes to @p used. @p ambiguous: no am/pm on an hour up to 12.
-std::optional<int32_t> time_of_day(const Words& w, size_t i, size_t& used, bool& ambiguous) {
-  ambiguous = false;
-  if (i >= w.size()) return std::nullopt;
-  if (w[i] == "noon" || w[i] == "midday") return used = 1, 12 * 60;
-  if (w[i] == "midnight") return used = 1, 0;
-  size_t j = i;
-  int32_t extra = 0;
-  bool to = false;
-  if (w[j] == "half" && j + 2 < w.size() && w[j + 1] == "past") {
-    extra = 30;
-    j += 2;
-  } else if (w[j] == "quarter" && j + 2 < w.size() && (w[j + 1] == "past" || w[j + 1] == "to")) {
-    to = w[j + 1] == "to";
-    extra = to ? -15 : 15;
-    j += 2;
-  }
-  int64_t h = -1, m = 0;
-  if (auto colon = w[j].find(':'); colon != std::string::npos) {
-    auto hh = as_number(std::string_view(w[j]).substr(0, colon));
-    auto mm = as_number(std::string_view(w[j]).substr(colon + 1));
-    if (!hh || !mm) return std::nullopt;
-    h = *hh;
-    m = *mm;
-    ++j;
-  } else if (auto n = as_number(w[j])) {
-    h = *n;
-    ++j;
-    if (j < w.size()) {
-      if (auto mm = as_number(w[j]); mm && *mm < 60 && extra == 0) {
-        m = *mm;  // "three thirty"
-        ++j;
-      } else if (w[j] == "oclock") {
-        ++j;
-      }
-    }
-  } else {
-    return std::nullopt;
-  }
-  if (h > 23 || m > 59) return std::nullopt;
-  bool pm = false, am = false;
-  if (j < w.size() && (w[j] == "pm" || w[j] == "am")) {
-    pm = w[j] == "pm";
-    am = w[j] == "am";
-    ++j;
-  } else if (j + 1 < w.size() && w[j] == "in" && w[j + 1] == "the" && j + 2 < w.size()) {
-    pm = w[j + 2] == "afternoon" || w[j + 2] == "evening";
-    am = w[j + 2] == "morning";
-    if (pm || am) j += 3;
-  }
-  if ((pm || am) && (h < 1 || h > 12)) return std::nullopt;
-  if (pm && h < 12) h += 12;
-  if (am && h == 12) h = 0;
-  ambiguous = !pm && !am && h >= 1 && h <= 12;
-  used = j - i;
-  int32_t minutes = int32_t(h * 60 + m) + extra;
-  return (minutes + 24 * 60) % (24 * 60);
-}
-
-// "20 minutes", "an hour", "half an hour", "2 and a half hours" at w[i..].
-std::optional<Duration> duration_at(const Words& w, size_t i, size_t& used) {
-  using namespace std::chrono;
-  if (i >= w.size()) return std::nullopt;
-  auto unit = [](std::string_view u) -> std::optional<Duration> {
-    if (u == "minute" || u == "minutes" || u == "min" || u == "mins") return minutes(1);
-    if (u == "hour" || u == "hours" || u == "hr" || u == "hrs") return hours(1);
-    if (u == "second" || u == "seconds") return seconds(1);
-    return std::nullopt;
-  };
-  if (i + 2 < w.size() && w[i] == "half" && (w[i + 1] == "an" || w[i + 1] == "a") &&
-      w[i + 2] == "hour") {
-    used = 3;
-    return minutes(30);
-  }
-  if (i + 1 < w.size() && w[i] == "a" && w[i + 1] == "quarter") {
-    if (i + 4 < w.size() && w[i + 2] == "of" && w[i + 3] == "an" && w[i + 4] == "hour") {
-      used = 5;
-      return minutes(15);
-    }
-  }
-  double count = 0;
-  size_t j = i;
-  if (w[j] == "an" || w[j] == "a" || w[j] == "one") {
-    count = 1;
-    ++j;
-  } else if (auto n = as_number(w[j])) {
-    count = double(*n);
-    ++j;
-  } else {
-    return std::nullopt;
-  }
-  if (j + 3 < w.size() && w[j] == "and" && w[j + 1] == "a" && w[j + 2] == "half") {
-    count += 0.5;  // "two and a half hours"
-    j += 3;
-  }
-  if (j >= w.size()) return std::nullopt;
-  auto u = unit(w[j]);
-  if (!u) return std::nullopt;
-  ++j;
-  if (j + 2 < w.size() + 0 && w[j] == "and" && w[j + 1] == "a" && w[j + 2] == "half") {
-    count += 0.5;  // "an hour and a half"
-    j += 3;
-  }
-  if (count > 7 * 24 * 60) return std::nullopt;
-  used = j - i;
-  return Duration(int64_t(count * double(u->count())));
-}
-
-// Deadlines: "by 3 pm", "before noon", "within 20 minutes", "in the next hour".
-std::optional<TimePoint> take_deadline(Words& w, TimePoint now, std::string& bad) {
-  for (size_t i = 0; i < w.size(); ++i) {
-    if (w[i] == "by" || w[i] == "before" || w[i] == "until" || w[i] == "at") {
-      size_t used = 0;
-      bool ambiguous = false;
-      if (auto m = time_of_day(w, i + 1, used, ambiguous)) {
-        TimePoint t = next_time_of_day(now, *m);
-        if (ambiguous) t = std::min(t, next_time_of_day(now, (*m + 12 * 60) % (24 * 60)));
-        w.erase(w.begin() + long(i), w.begin() + long(i + 1 + used));
-        return t;
-      }
-    }
-    if (w[i] == "within" || w[i] == "in") {
-      size_t from = i + 1;
-      if (from + 1 < w.size() && w[from] == "the" && w[from + 1] == "next") from += 2;
-      if (from < w.size() && (w[from] == "hour" || w[from] == "minute") && from == i + 3) {
-        w.erase(w.begin() + long(i), w.begin() + long(from + 1));  // "in the next hour"
-        return now + std::chrono::hours(1);
-      }
-      size_t used = 0;
-      if (auto d = duration_at(w, from, used)) {
-        if (*d <= Duration::zero()) {
-          bad = "a deadline must be in the future";
-          return std::nullopt;
-        }
-        w.erase(w.begin() + long(i), w.begin() + long(from + used));
-        return now + *d;
-      }
-    }
-  }
-  return std::nullopt;
-}
-
 Intent of(IntentKind kind, std::vector<ZoneId> zones = {}) {
   Intent i;
   i.kind = kind;
@@ -419,14 +277,8 @@ std::optional<QueryKind> query_kind(const Words& w, bool question) {
   return std::nullopt;
 }
 
-}  // namespace
-
-Intent parse_command(std::string_view text, const ParseContext& ctx) {
-  Words w = to_words(text.substr(0, 2000));
-  strip_politeness(w);
-  if (w.empty() || is(w, {{"robo", "clean"}, {"roboclean"}}))
-    return not_understood("say a command after \"robo clean\"", kCommandHints);
-
+// "yes", "no", "help": whole answers, not commands.
+std::optional<Intent> answer(const Words& w) {
   if (is(w, {{"yes"},
              {"yeah"},
              {"yep"},
@@ -459,116 +311,117 @@ Intent parse_command(std::string_view text, const ParseContext& ctx) {
     return of(IntentKind::Deny);
   if (is(w, {{"help"}, {"what", "can", "you", "do"}, {"what", "can", "i", "say"}, {"commands"}}))
     return of(IntentKind::Help);
+  return std::nullopt;
+}
 
-  ZoneIndex index(ctx.zones);
-  Intent out;
-  std::string bad;
-  Who who = take_who(w, ctx);
-  if (who.unknown_robot) {
-    std::vector<std::string> names;
-    for (const auto& r : ctx.robots)
-      names.push_back(fmt::format("robot {}", r.id));
-    return not_understood(fmt::format("there is no robot {}", who.said), names);
+bool asks(const Words& w) {
+  return !w.empty() &&
+         (w[0] == "where" || w[0] == "wheres" || w[0] == "what" || w[0] == "whats" ||
+          w[0] == "how" || w[0] == "hows" || w[0] == "which" || w[0] == "is" || w[0] == "are" ||
+          w[0] == "any" || w[0] == "tell" || w[0] == "show" || w[0] == "list" || w[0] == "give" ||
+          w[0] == "status" || w[0] == "report" || w[0] == "has" || w[0] == "have");
+}
+
+// A question about the fleet: "where is robot 2", "battery", "any alerts".
+std::optional<Intent> query(const Words& w, const ParseContext& ctx, Intent out) {
+  const bool question = asks(w);
+  if (!question && !has(w, {"battery", "status", "alerts", "allergen", "allergens"}))
+    return std::nullopt;
+  auto q = query_kind(w, question);
+  if (!q) return std::nullopt;
+  out.kind = IntentKind::Query;
+  out.query = *q;
+  if (!out.robot && !out.team) {
+    const bool about_robots =
+        *q == QueryKind::Where || *q == QueryKind::Doing || *q == QueryKind::Battery;
+    if (about_robots && ctx.here_robot && has(w, {"you", "your"}))
+      out.robot = ctx.here_robot;
+    else
+      out.team = about_robots || *q == QueryKind::Team;
   }
-  out.robot = who.robot;
-  out.team = who.team;
+  if (out.robot) out.team = false;
+  return out;
+}
 
-  const bool question =
-      !w.empty() &&
-      (w[0] == "where" || w[0] == "wheres" || w[0] == "what" || w[0] == "whats" || w[0] == "how" ||
-       w[0] == "hows" || w[0] == "which" || w[0] == "is" || w[0] == "are" || w[0] == "any" ||
-       w[0] == "tell" || w[0] == "show" || w[0] == "list" || w[0] == "give" || w[0] == "status" ||
-       w[0] == "report" || w[0] == "has" || w[0] == "have");
-  if (question || has(w, {"battery", "status", "alerts", "allergen", "allergens"})) {
-    if (auto q = query_kind(w, question)) {
-      out.kind = IntentKind::Query;
-      out.query = *q;
-      if (!out.robot && !out.team) {
-        if ((*q == QueryKind::Where || *q == QueryKind::Doing || *q == QueryKind::Battery) &&
-            ctx.here_robot && has(w, {"you", "your"}))
-          out.robot = ctx.here_robot;
-        else
-          out.team = *q == QueryKind::Where || *q == QueryKind::Doing || *q == QueryKind::Battery ||
-                     *q == QueryKind::Team;
-      }
-      if (out.robot) out.team = false;
-      return out;
-    }
-  }
-
-  // Negation: "don't clean …", "do not …", "never …", "no need to …".
-  bool negated = false;
-  if (size_t at = find_seq(w, {"no", "need", "to"}); at == 0) {
+// Negation: "don't clean …", "do not …", "never …", "no need to …" (taken off the words).
+bool take_negation(Words& w) {
+  if (find_seq(w, {"no", "need", "to"}) == 0) {
     w.erase(w.begin(), w.begin() + 3);
-    negated = true;
-  } else if (!w.empty() && (w[0] == "dont" || w[0] == "never" || w[0] == "not")) {
+    return true;
+  }
+  if (!w.empty() && (w[0] == "dont" || w[0] == "never" || w[0] == "not")) {
     w.erase(w.begin());
-    negated = true;
-  } else if (find_seq(w, {"do", "not"}) == 0) {
+    return true;
+  }
+  if (find_seq(w, {"do", "not"}) == 0) {
     w.erase(w.begin(), w.begin() + 2);
-    negated = true;
+    return true;
   }
+  return false;
+}
 
-  out.priority = take_priority(w, bad);
-  if (!bad.empty()) return not_understood(bad);
-  out.deadline = take_deadline(w, ctx.now, bad);
-  if (!bad.empty()) return not_understood(bad);
-
-  // Cancelling: "cancel the packing task", "cancel task 12", "call off the oven hall".
-  if (take(w, {{"cancel"},
-               {"call", "off"},
-               {"forget", "about"},
-               {"forget"},
-               {"scrap"},
-               {"abort"},
-               {"drop"}})) {
-    if (negated) return of(IntentKind::Deny);
-    out.kind = IntentKind::Cancel;
-    for (size_t i = 0; i + 1 < w.size(); ++i) {
-      if ((w[i] == "task" || w[i] == "number") && as_number(w[i + 1])) {
-        out.task = *as_number(w[i + 1]);
-        w.erase(w.begin() + long(i), w.begin() + long(i + 2));
-        break;
-      }
+// Cancelling: "cancel the packing task", "cancel task 12", "call off the oven hall".
+std::optional<Intent> cancel(Words& w, bool negated, const ParseContext& ctx,
+                             const ZoneIndex& index, Intent out) {
+  if (!take(w, {{"cancel"},
+                {"call", "off"},
+                {"forget", "about"},
+                {"forget"},
+                {"scrap"},
+                {"abort"},
+                {"drop"}}))
+    return std::nullopt;
+  if (negated) return of(IntentKind::Deny);
+  out.kind = IntentKind::Cancel;
+  for (size_t i = 0; i + 1 < w.size(); ++i) {
+    if ((w[i] == "task" || w[i] == "number") && as_number(w[i + 1])) {
+      out.task = *as_number(w[i + 1]);
+      w.erase(w.begin() + long(i), w.begin() + long(i + 2));
+      break;
     }
-    if (auto fail = zones_of(w, ctx, index, out)) return *fail;
-    if (!out.task && out.zones.empty())
-      return not_understood("say which zone or task to cancel", index.closest(w, 3));
-    out.priority.reset();
-    out.deadline.reset();
-    return out;
   }
+  if (auto fail = zones_of(w, ctx, index, out)) return *fail;
+  if (!out.task && out.zones.empty())
+    return not_understood("say which zone or task to cancel", index.closest(w, 3));
+  out.priority.reset();
+  out.deadline.reset();
+  return out;
+}
 
-  // Control: "pause robot 2", "send everyone home", "stop cleaning" (a zone: cancel it).
-  if (auto c = control_verb(w)) {
-    Words rest = w;
-    drop_task_words(rest);
-    if (*c == ControlKind::Stop && !only_fillers(rest)) {
-      Intent cancel;
-      cancel.kind = IntentKind::Cancel;
-      if (auto fail = zones_of(w, ctx, index, cancel)) return *fail;
-      if (negated) return of(IntentKind::Negated, cancel.zones);
-      return cancel;
-    }
-    if (!only_fillers(rest) && !is(rest, {{"you"}, {"yourself"}, {"your", "work"}})) {
-      return not_understood(fmt::format("\"{}\" is not a robot or the team", join(rest)),
-                            {"robot 1", "all robots"});
-    }
-    if (negated) return of(IntentKind::Negated);
-    out.kind = IntentKind::Control;
-    out.control = *c;
-    out.priority.reset();
-    out.deadline.reset();
-    if (!out.robot && !out.team) {
-      if (ctx.here_robot)
-        out.robot = ctx.here_robot;
-      else
-        out.team = true;
-    }
-    return out;
+// Control: "pause robot 2", "send everyone home", "stop cleaning" (a zone: cancel it).
+std::optional<Intent> control(Words& w, bool negated, const ParseContext& ctx,
+                              const ZoneIndex& index, Intent out) {
+  auto c = control_verb(w);
+  if (!c) return std::nullopt;
+  Words rest = w;
+  drop_task_words(rest);
+  if (*c == ControlKind::Stop && !only_fillers(rest)) {
+    Intent stop_zone;
+    stop_zone.kind = IntentKind::Cancel;
+    if (auto fail = zones_of(w, ctx, index, stop_zone)) return *fail;
+    if (negated) return of(IntentKind::Negated, stop_zone.zones);
+    return stop_zone;
   }
+  if (!only_fillers(rest) && !is(rest, {{"you"}, {"yourself"}, {"your", "work"}})) {
+    return not_understood(fmt::format("\"{}\" is not a robot or the team", join(rest)),
+                          {"robot 1", "all robots"});
+  }
+  if (negated) return of(IntentKind::Negated);
+  out.kind = IntentKind::Control;
+  out.control = *c;
+  out.priority.reset();
+  out.deadline.reset();
+  if (!out.robot && !out.team) {
+    if (ctx.here_robot)
+      out.robot = ctx.here_robot;
+    else
+      out.team = true;
+  }
+  return out;
+}
 
-  // Cleaning: "clean …", "hoover …", or a zone alone ("the oven hall").
+// Cleaning: "clean …", "hoover …", or a zone alone ("the oven hall"), "but not …" left out.
+Intent clean(Words& w, bool negated, const ParseContext& ctx, const ZoneIndex& index, Intent out) {
   while (take(w, {{"take", "care", "of"},
                   {"clean", "up"},
                   {"tidy", "up"},
@@ -587,7 +440,6 @@ Intent parse_command(std::string_view text, const ParseContext& ctx) {
                   {"have"},
                   {"get"}})) {
   }
-  // "but not the packing aisle", "except the oven hall": zones left out.
   Words except;
   for (List cut : {List{"but", "not"}, List{"except", "for"}, List{"except"}, List{"apart", "from"},
                    List{"but", "leave"}, List{"not"}}) {
@@ -619,6 +471,40 @@ Intent parse_command(std::string_view text, const ParseContext& ctx) {
   }
   out.team = false;
   return out;
+}
+
+}  // namespace
+
+Intent parse_command(std::string_view text, const ParseContext& ctx) {
+  Words w = to_words(text.substr(0, 2000));
+  strip_politeness(w);
+  if (w.empty() || is(w, {{"robo", "clean"}, {"roboclean"}}))
+    return not_understood("say a command after \"robo clean\"", kCommandHints);
+  if (auto a = answer(w)) return *a;
+
+  Intent out;
+  Who who = take_who(w, ctx);
+  if (who.unknown_robot) {
+    std::vector<std::string> names;
+    for (const auto& r : ctx.robots)
+      names.push_back(fmt::format("robot {}", r.id));
+    return not_understood(fmt::format("there is no robot {}", who.said), names);
+  }
+  out.robot = who.robot;
+  out.team = who.team;
+  if (auto q = query(w, ctx, out)) return *q;
+
+  const bool negated = take_negation(w);
+  std::string bad;
+  out.priority = take_priority(w, bad);
+  if (!bad.empty()) return not_understood(bad);
+  out.deadline = take_deadline(w, ctx.now, bad);
+  if (!bad.empty()) return not_understood(bad);
+
+  ZoneIndex index(ctx.zones);
+  if (auto c = cancel(w, negated, ctx, index, out)) return *c;
+  if (auto c = control(w, negated, ctx, index, out)) return *c;
+  return clean(w, negated, ctx, index, out);
 }
 
 }  // namespace roboclean::speech
