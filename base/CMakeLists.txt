@@ -4,6 +4,7 @@
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET GLOBAL libsystemd)
 roboclean_component(base DIR base PURE
   SOURCES
+    caught.cpp
     endpoint.cpp
     files.cpp
     logging.cpp

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 
+#include "base/caught.hpp"
 #include "base/logging.hpp"
 
 namespace roboclean {
@@ -22,6 +23,7 @@ bool run_guarded(const Executor::Callback& fn) {
   } catch (...) {
     logger("daemon")->critical("a job on the agents' loop threw a non-exception and was dropped");
   }
+  count_caught("agents");
   return false;
 }
 

@@ -5,6 +5,8 @@
 
 #include <exception>
 
+#include "base/caught.hpp"
+
 namespace roboclean::neato {
 
 NeatoBackend::NeatoBackend(Executor& executor, NeatoBackendConfig config)
@@ -58,10 +60,12 @@ void NeatoBackend::run(RobotId robot, std::function<void(T)> done, std::function
         return work();
       } catch (const std::exception& e) {
         spdlog::error("neato: robot {}: request failed with an exception: {}", robot, e.what());
+        count_caught("neato");
         return T(
             fail(Errc::Protocol, fmt::format("robot {}: internal error: {}", robot, e.what())));
       } catch (...) {
         spdlog::error("neato: robot {}: request failed with an exception", robot);
+        count_caught("neato");
         return T(fail(Errc::Protocol, fmt::format("robot {}: internal error", robot)));
       }
     }();

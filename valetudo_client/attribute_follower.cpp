@@ -6,6 +6,8 @@
 #include <exception>
 #include <nlohmann/json.hpp>
 
+#include "base/caught.hpp"
+
 namespace roboclean::valetudo {
 
 AttributeFollower::AttributeFollower(std::string name, EventSource& source,
@@ -61,6 +63,7 @@ void AttributeFollower::run() {
         return source_.follow(
             request_, [this](const SseEvent& e) { on_event(e); }, keep_going);
       } catch (const std::exception& e) {
+        count_caught("valetudo");
         return fail(Errc::Protocol, std::string("internal error: ") + e.what());
       }
     }();
@@ -87,8 +90,10 @@ void AttributeFollower::on_event(const SseEvent& e) noexcept {
     take(e);
   } catch (const std::exception& ex) {
     spdlog::error("valetudo: {}: state event failed: {}", name_, ex.what());
+    count_caught("valetudo");
   } catch (...) {
     spdlog::error("valetudo: {}: state event failed", name_);
+    count_caught("valetudo");
   }
 }
 

@@ -6,6 +6,8 @@
 #include <exception>
 #include <utility>
 
+#include "base/caught.hpp"
+
 namespace roboclean::valetudo {
 
 struct ValetudoBackend::Robot {
@@ -164,9 +166,11 @@ void ValetudoBackend::run(RobotId robot, std::function<void(T)> done,
                    } catch (const std::exception& e) {
                      spdlog::error("valetudo: {}: request failed with an exception: {}",
                                    r->client.name(), e.what());
+                     count_caught("valetudo");
                      return T(fail(Errc::Protocol, fmt::format("{}: internal error: {}",
                                                                r->client.name(), e.what())));
                    } catch (...) {
+                     count_caught("valetudo");
                      return T(fail(Errc::Protocol, r->client.name() + ": internal error"));
                    }
                  }();

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <nlohmann/json.hpp>
 
+#include "base/caught.hpp"
 #include "daemon/api/handler_support.hpp"
 #include "daemon/api/json.hpp"
 #include "daemon/api/safe_text.hpp"
@@ -155,7 +156,8 @@ ApiReply Controller::status(const ApiRequest&) {
              {"reloads", info_.reloads},
              {"last_reload_error", info_.last_reload_error},
              {"restart_needed", info_.restart_needed},
-             {"voice", voice}});
+             {"voice", voice},
+             {"caught_exceptions", caught_counts()}});
 }
 
 ApiReply Controller::auctions(const ApiRequest& r) {

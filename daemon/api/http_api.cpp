@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <mutex>
 
+#include "base/caught.hpp"
 #include "base/logging.hpp"
 #include "daemon/api/request_checks.hpp"
 #include "daemon/api/safe_text.hpp"
@@ -68,6 +69,7 @@ ApiReply guarded(const std::function<ApiReply()>& handler, spdlog::logger& log) 
   } catch (...) {
     log.error("API handler failed: an exception that is no std::exception");
   }
+  count_caught("api");
   return error_reply(500, "internal error; robocleand goes on, and its log says more");
 }
 
@@ -248,6 +250,7 @@ void HttpApi::install_routes(httplib::Server& s, bool check_host) {
     } catch (...) {
       log_->error("{} {} failed", req.method, quote_bytes(req.path));
     }
+    count_caught("api");
     ApiReply reply = error_reply(500, "internal error; robocleand goes on, and its log says more");
     res.status = reply.status;
     res.set_content(reply.body, reply.content_type.c_str());
@@ -341,6 +344,7 @@ void HttpApi::add_event_stream(httplib::Server& s) {
             return sink.is_writable() && sink.write(text.data(), text.size());
           } catch (const std::exception& e) {
             log->error("event stream failed: {}", e.what());
+            count_caught("api");
             return false;
           }
         },

@@ -4,6 +4,8 @@
 
 #include <chrono>
 
+#include "base/caught.hpp"
+
 namespace roboclean::api {
 
 void Histogram::observe(double seconds) {
@@ -180,6 +182,10 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
             "Microphone threads that threw (logged, and the microphone restarted).",
             voice->failures);
   }
+  header(out, "roboclean_caught_exceptions_total", "counter",
+         "Jobs that threw, by component (logged and dropped; robocleand went on).");
+  for (const auto& [component, n] : caught_counts())
+    out += fmt::format("roboclean_caught_exceptions_total{{component=\"{}\"}} {}\n", component, n);
   header(out, "roboclean_api_requests_total", "counter", "Control API requests.");
   for (const auto& [key, n] : requests_) {
     out += fmt::format("roboclean_api_requests_total{{route=\"{}\",code=\"{}\"}} {}\n", key.first,

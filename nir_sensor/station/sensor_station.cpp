@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 
+#include "base/caught.hpp"
 #include "nir_sensor/spectral/preprocess.hpp"
 
 namespace roboclean::nir {
@@ -71,6 +72,7 @@ StepReport SensorStation::step() {
   try {
     return run_step();
   } catch (const std::exception& e) {
+    count_caught("nir_station");
     return error(fmt::format("unexpected exception: {}", e.what()));
   }
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "base/caught.hpp"
 #include "base/logging.hpp"
 
 namespace roboclean::speech {
@@ -101,6 +102,7 @@ void VoiceFrontEnd::guarded_run(Microphone& mic) {
       std::lock_guard lock(mutex_);
       ++counts_.failures;
     }
+    count_caught("voice");
     logger("speech")->error("microphone {}: failed ({}); restarting it in a second",
                             mic.settings.id, what);
     mic.endpointer = Endpointer(settings_.endpoint);  // half an utterance is not a command

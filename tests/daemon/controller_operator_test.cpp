@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "base/caught.hpp"
 #include "daemon/api/csv.hpp"
 #include "tests/daemon/controller_fixture.hpp"
 
@@ -304,6 +305,20 @@ TEST_F(OperatorApi, StatusAndMetricsShowTheVoiceCountsOnlyWithAVoice) {
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_commands_total 4\n"));
   EXPECT_THAT(metrics, HasSubstr("\nroboclean_voice_failures_total 1\n"));
   EXPECT_THAT(metrics, HasSubstr("# TYPE roboclean_voice_commands_total counter\n"));
+}
+
+TEST_F(OperatorApi, StatusAndMetricsCountTheJobsThatThrewPerComponent) {
+  const uint64_t before = caught_counts()["nir_station"];
+  count_caught("nir_station");  // what the sensor station's barrier does with a throw
+  json status = f.json_of(f.call(&Controller::status));
+  EXPECT_EQ(status["caught_exceptions"]["nir_station"], before + 1);
+  for (const char* c : {"agents", "api", "neato", "valetudo", "voice"})
+    EXPECT_TRUE(status["caught_exceptions"].contains(c)) << c;  // at 0 when nothing threw
+  std::string metrics = f.call(&Controller::metrics).body;
+  EXPECT_THAT(metrics, HasSubstr("# TYPE roboclean_caught_exceptions_total counter\n"));
+  EXPECT_THAT(metrics, HasSubstr("\nroboclean_caught_exceptions_total{component=\"nir_station\"} " +
+                                 std::to_string(before + 1) + "\n"));
+  EXPECT_THAT(metrics, HasSubstr("roboclean_caught_exceptions_total{component=\"neato\"} "));
 }
 
 }  // namespace

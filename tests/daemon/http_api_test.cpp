@@ -10,6 +10,7 @@
 #include <future>
 #include <nlohmann/json.hpp>
 
+#include "base/caught.hpp"
 #include "base/real_executor.hpp"
 #include "daemon/api/safe_text.hpp"
 #include "tests/agents/fake_fleet.hpp"
@@ -197,12 +198,15 @@ TEST_F(HttpApiTest, LimitsHoldBeforeTheBodyIsRead) {
 
 TEST_F(HttpApiTest, AHandlerThatThrowsGets500AndTheNextRequestIsServed) {
   start();
+  const uint64_t caught = caught_counts()["api"];
   intake_.throw_next = true;
   std::string r = post_task(R"({"zone": 2})");
   EXPECT_EQ(status_of(r), 500) << r;
   EXPECT_THAT(body_of(r), HasSubstr("internal error"));
   EXPECT_EQ(status_of(post_task(R"({"zone": 2})")), 201);
   EXPECT_TRUE(healthy());
+  // Counted for /metrics and the status: one job of the API threw.
+  EXPECT_EQ(caught_counts()["api"], caught + 1);
 }
 
 TEST_F(HttpApiTest, AChangeThatTimedOutWaitingForTheLoopIsNeverApplied) {

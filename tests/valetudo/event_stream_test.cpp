@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "base/caught.hpp"
+#include "tests/support/eventually.hpp"
 #include "valetudo_client/attribute_follower.hpp"
 
 namespace roboclean::valetudo {
@@ -110,6 +114,28 @@ TEST(AttributeEvent, TheDataIsTheAttributeArray) {
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().message, "robot 4 (http://10.0.0.4): state event is not JSON");
   EXPECT_FALSE(parse_attribute_event("{\"value\":\"cleaning\"}", "robot 4"));
+}
+
+// An event source that throws from inside the stream, as a bug in a parser would.
+class ThrowingSource final : public EventSource {
+ public:
+  Result<void> follow(const Request&, const OnEvent&, const KeepGoing&) override {
+    ++calls;
+    throw std::runtime_error("a parser bug");
+  }
+  std::atomic<int> calls{0};
+};
+
+TEST(AttributeFollower, AStreamThatThrowsIsCountedAndOpenedAgain) {
+  const uint64_t caught = caught_counts()["valetudo"];
+  ThrowingSource source;
+  AttributeFollower follower(
+      "robot 1", source, {}, [](const Attributes&) {}, Duration{1}, Duration{2});
+  EXPECT_TRUE(
+      roboclean::testing::eventually([&] { return source.calls >= 3; }, std::chrono::seconds(5)));
+  follower.stop();
+  EXPECT_GE(follower.counts().connects, 3u);
+  EXPECT_GE(caught_counts()["valetudo"], caught + 3);
 }
 
 }  // namespace
