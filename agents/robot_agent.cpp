@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <utility>
 
 namespace roboclean {
 
@@ -384,7 +385,11 @@ void RobotAgent::adopt(TaskId task, bool was_running) {
 }
 
 void RobotAgent::poll_now() {
-  if (!active_ || poll_in_flight_) return;  // the answer on its way is at least as new
+  if (!active_) return;
+  if (poll_in_flight_) {  // it may have been read before the change: ask again once answered
+    poll_again_ = true;
+    return;
+  }
   executor_.cancel(poll_timer_);
   poll();
 }
@@ -399,6 +404,7 @@ void RobotAgent::poll() {
       if (!*alive) return;
       poll_in_flight_ = false;
       on_status(std::move(s), seq);
+      if (*alive && std::exchange(poll_again_, false)) poll_now();
     });
   }
   poll_timer_ = executor_.schedule_after(config_.poll_interval, [this, alive = alive_] {

@@ -153,6 +153,7 @@ class RobotAgent {
   int32_t failed_polls_ = 0;
   Executor::TimerId poll_timer_ = 0;
   bool poll_in_flight_ = false;  // at most one: a slow backend gets no queue of stale polls
+  bool poll_again_ = false;      // the robot pushed a change while a poll was in flight
   uint64_t polls_sent_ = 0;
 
   std::vector<TaskId> tasks_;  // execution order; tasks_[0] is the running one when running_

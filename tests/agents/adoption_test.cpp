@@ -124,6 +124,32 @@ TEST_F(ContractNet, ASlowBackendGetsOnePollPerRobotAtATime) {
   EXPECT_GE(faulty_->status_queries - before, 6) << "polling resumes once the reply is in";
 }
 
+// A pushed change polls at once; one that comes while a poll is out (which may have read the
+// state before the change) is read again as soon as that poll is answered, not a poll later.
+TEST_F(ContractNet, APushedChangeIsPolledAtOnceAndAgainAfterAPollInFlight) {
+  build();
+  run(5);
+  ASSERT_TRUE(faulty_->changed) << "the allocator registers for pushed changes";
+  int before = faulty_->status_queries;
+  faulty_->changed(1);
+  ex_.run_for(seconds(0));
+  EXPECT_EQ(faulty_->status_queries - before, 1) << "polled at once, in the same instant";
+  faulty_->hold_status = true;
+  run(1);  // every robot's next poll is now out, unanswered
+  ASSERT_EQ(faulty_->held.size(), 3u);
+  before = faulty_->status_queries;
+  faulty_->changed(1);
+  ex_.run_for(seconds(0));
+  EXPECT_EQ(faulty_->status_queries, before) << "no second poll while one is out";
+  faulty_->hold_status = false;
+  auto held = std::move(faulty_->held);
+  faulty_->held.clear();
+  for (auto& done : held)
+    done(fail(Errc::Timeout, "no reply"));
+  ex_.run_for(seconds(0));
+  EXPECT_EQ(faulty_->status_queries - before, 1) << "robot 1 asked again at once, only robot 1";
+}
+
 TEST_F(ContractNet, RestartsAtRandomMomentsNeverLoseOrDoubleATask) {
   build();
   uint64_t x = 11;

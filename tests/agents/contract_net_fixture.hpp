@@ -65,6 +65,9 @@ class FaultyBackend final : public RobotBackend {
   std::deque<StatusCallback> held;
 
   void start() override { inner_.start(); }
+  // A test pushes "robot N's state changed" through this, as a Valetudo robot's stream does.
+  ChangedCallback changed;
+  void on_status_changed(ChangedCallback c) override { changed = std::move(c); }
   void stop(Duration grace, StoppedCallback stopped) override {
     inner_.stop(grace, std::move(stopped));
   }
