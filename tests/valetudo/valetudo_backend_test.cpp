@@ -6,6 +6,7 @@
 
 #include <curl/curl.h>
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <future>
@@ -22,8 +23,14 @@ namespace {
 using roboclean::testing::scaled;
 using namespace std::chrono_literals;
 
+// Once per process, on the main thread before any thread of the tests starts, as robocleand's
+// main does: libcurl, and spdlog's registry (a function-local static inside libspdlog, made on
+// first use: made first on two of our threads at once, ThreadSanitizer cannot see its guard).
 class CurlEnvironment : public ::testing::Environment {
-  void SetUp() override { curl_global_init(CURL_GLOBAL_DEFAULT); }
+  void SetUp() override {
+    curl_global_init(CURL_GLOBAL_DEFAULT);
+    spdlog::default_logger_raw();
+  }
   void TearDown() override { curl_global_cleanup(); }
 };
 const auto* const kCurl = ::testing::AddGlobalTestEnvironment(new CurlEnvironment);
