@@ -224,8 +224,8 @@ TEST(Config, PreemptMinGainIsADurationAndOffUnlessSet) {
   auto plain = load_config(options(dir, source("config/roboclean.sim.toml")));
   ASSERT_TRUE(plain) << plain.error().message;
   EXPECT_EQ(plain->preempt.min_gain, Duration{0});  // urgent work stops a run whenever sooner
-  auto set = load_config(options(
-      dir, dir.write("set.toml", minimal() + "[fleet]\npreempt_min_gain = \"10m\"\n")));
+  auto set = load_config(
+      options(dir, dir.write("set.toml", minimal() + "[fleet]\npreempt_min_gain = \"10m\"\n")));
   ASSERT_TRUE(set) << set.error().message;
   EXPECT_EQ(set->preempt.min_gain, std::chrono::minutes(10));
   EXPECT_THAT(describe(*set), HasSubstr("when that saves 10m"));
