@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "agents/factory_map.hpp"
 #include "neato_client/curl_transport.hpp"
 #include "simulator_backend/valetudo_server/valetudo_server.hpp"
 #include "tests/support/eventually.hpp"
@@ -24,6 +25,11 @@ constexpr const char* kMap =
     "EEEEEEEEEE\n";
 inline const Zone kWest{1, "West", {}, {0, 3, 3, 6}};
 inline const Zone kEast{2, "East", {}, {6, 2, 10, 5}};
+
+// kMap, parsed (it is a constant known to be well formed).
+inline std::shared_ptr<const FactoryMap> two_robot_floor() {
+  return std::make_shared<const FactoryMap>(parse_factory_map(kMap, "valetudo.map").value());
+}
 
 // The points a plant engineer would measure: three cells and where the robot's frame puts them.
 inline std::vector<CalibrationPoint> measured(const sim::ValetudoFrame& f) {

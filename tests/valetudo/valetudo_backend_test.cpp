@@ -40,9 +40,7 @@ using namespace stand_in;
 class ValetudoBackendTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto map = parse_factory_map(kMap, "valetudo.map");
-    ASSERT_TRUE(map) << map.error().message;
-    factory_ = std::make_shared<const FactoryMap>(*map);
+    factory_ = two_robot_floor();
     sim_loop_.start_thread();
   }
   void TearDown() override {

@@ -38,9 +38,7 @@ struct Ledger final : FleetObserver {
 class ValetudoFleetTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto map = parse_factory_map(kMap, "valetudo.map");
-    ASSERT_TRUE(map) << map.error().message;
-    factory_ = std::make_shared<const FactoryMap>(*map);
+    factory_ = two_robot_floor();
     sim_loop_.start_thread();
     agents_loop_.start_thread();
   }
