@@ -109,6 +109,7 @@ class RobotAgent {
   void on_accept(const Message& m);
   void on_reply(const Message& m);
   std::optional<double> urgent_bid(const BidContext& context, const Zone& zone);
+  bool keeps_deadline(TaskId task, double urgent_done);
   std::optional<TaskId> suspendable_run(const Task& urgent) const;
   void suspend_running(TaskId urgent);
   void close_auction(uint64_t auction_id);

@@ -52,8 +52,13 @@ std::optional<double> RobotAgent::urgent_bid(const BidContext& context, const Zo
   now.docked = true;  // it sets off from where it stands, not from home
   now.queue = &ahead;
   std::optional<double> preempting = finish_time().bid(now);
-  const double min_gain = double(config_.preempt.min_gain.count()) / double(context.step_ms);
-  if (!preempting || (behind && *behind <= *preempting + min_gain)) return behind;
+  if (!preempting) return behind;
+  // Stopping a run that still meets its deadline after the urgent work costs it nothing, so any
+  // gain will do; one that would be late for it is stopped only for preempt_min_gain or more.
+  const double min_gain = keeps_deadline(*victim, *preempting)
+                              ? 0.0
+                              : double(config_.preempt.min_gain.count()) / double(context.step_ms);
+  if (behind && *behind <= *preempting + min_gain) return behind;
   preempt_offers_[task.id] = *victim;
   return preempting;
 }
@@ -86,6 +91,19 @@ void RobotAgent::suspend_running(TaskId urgent) {
         host_.robot_changed(info_.id);
         try_start();
       });
+}
+
+// Whether the run @p id, stopped now and started again once the urgent work is done in
+// @p urgent_done steps, still ends by its deadline: the whole zone again from here (an upper
+// bound: a resumed sweep skips what it swept).
+bool RobotAgent::keeps_deadline(TaskId id, double urgent_done) {
+  const TaskRecord* record = host_.find_task(id);
+  const Zone* zone = record ? host_.find_zone(record->task.zone) : nullptr;
+  if (zone == nullptr) return false;
+  auto estimate = backend_.estimate(info_.id, *zone);
+  if (!estimate) return false;
+  BidContext c = bid_context(record->task, *estimate);
+  return urgent_done + double(estimate->move + estimate->clean) <= double(c.steps_to_deadline);
 }
 
 bool RobotAgent::late_here(TaskId id) {

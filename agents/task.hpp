@@ -43,9 +43,11 @@ struct PreemptPolicy {
   bool enabled = true;          // [fleet] preempt = "urgent" (true) | "never"
   int32_t priority = 0;         // [fleet] preempt_priority: this or more important is urgent
   int32_t max_suspensions = 3;  // a task suspended this often runs to its end
-  // [fleet] preempt_min_gain: a routine run is stopped only when that gets the urgent zone clean
-  // at least this much sooner than waiting for the run to end (0: whenever it is sooner).
-  Duration min_gain{0};
+  // [fleet] preempt_min_gain: a routine run that would miss its deadline for the urgent work is
+  // stopped only when that gets the urgent zone clean at least this much sooner than waiting
+  // for the run to end; one that keeps its deadline anyway, whenever it is sooner at all.
+  // Chosen on the urgent family's seeds 1-100 (docs/allocation.md).
+  Duration min_gain{600'000};
   bool urgent(const Task& t) const { return enabled && t.priority <= priority; }
   bool operator==(const PreemptPolicy&) const = default;
 };

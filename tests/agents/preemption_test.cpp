@@ -13,9 +13,9 @@ constexpr int kUrgent = 0;
 class Preemption : public ContractNet {
  protected:
   // Three routine tasks, one per robot, each under way with a few cells swept.
-  std::vector<TaskId> busy_fleet(int priority = kRoutine) {
-    std::vector<TaskId> routine = {submit(1, priority, 36000), submit(2, priority, 36000),
-                                   submit(3, priority, 36000)};
+  std::vector<TaskId> busy_fleet(int priority = kRoutine, int64_t deadline = 36000) {
+    std::vector<TaskId> routine = {submit(1, priority, deadline), submit(2, priority, deadline),
+                                   submit(3, priority, deadline)};
     run_checked(60);
     for (TaskId t : routine)
       EXPECT_EQ(record(t).task.state, TaskState::Running) << "task " << t;
@@ -167,10 +167,29 @@ TEST_F(Preemption, ARunIsStoppedOnlyWhenThatSavesAtLeastTheMinimumGain) {
             1);
 }
 
+// The default minimum gain (10 minutes) holds back only a stop that would make the stopped
+// task late: these routine runs have hours to spare, so the nearest is stopped at once.
+TEST_F(Preemption, ARunThatKeepsItsDeadlineIsStoppedForAnyGain) {
+  ASSERT_EQ(config_.agent.preempt.min_gain, std::chrono::minutes(10));
+  build("finish_time");
+  std::vector<TaskId> routine = busy_fleet();
+  TaskId urgent = submit(4, kUrgent, 1200);
+  run_checked(10);
+  EXPECT_EQ(record(urgent).task.state, TaskState::Running);
+  run_checked(5000);
+  EXPECT_EQ(std::count_if(routine.begin(), routine.end(),
+                          [&](TaskId t) { return ever(t, TaskState::Suspended); }),
+            1);
+  expect_all_done_once();
+}
+
+// Routine runs due 200 s after they start: each ends on time (about 125 s) unless it is
+// stopped for the urgent zone (about 130 s more). Stopping one would make it late, and would get
+// the urgent zone clean less than 10 minutes sooner: the urgent task waits.
 TEST_F(Preemption, AGainBelowTheMinimumLetsTheUrgentTaskWaitForTheRunToEnd) {
   config_.agent.preempt.min_gain = std::chrono::minutes(10);
   build("finish_time");
-  std::vector<TaskId> routine = busy_fleet();
+  std::vector<TaskId> routine = busy_fleet(kRoutine, 200);
   TaskId urgent = submit(4, kUrgent, 1200);
   run_checked(10);
   EXPECT_EQ(record(urgent).task.state, TaskState::Allocated);
