@@ -112,7 +112,7 @@ TEST_F(WallClockStep, PollsAuctionsAndTheWatchdogCarryOnWhenTheWallClockStepsBac
       << "the wall clock did not step: " << before.dump() << " then " << after.dump();
 
   // The watchdog: heartbeats keep coming, about one per 200 ms.
-  daemon.notify().messages.clear();
+  daemon.notify().clear();
   for (int i = 0; i < 5; ++i) {
     ASSERT_THAT(daemon.notify().wait_for("WATCHDOG=1", 2000ms), HasSubstr("WATCHDOG=1"))
         << "heartbeat " << i << " after the step did not come";

@@ -11,13 +11,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/support/eventually.hpp"
@@ -28,6 +32,9 @@ inline std::string robocleand_binary() {
   return std::string(ROBOCLEAN_BINARY_DIR) + "/daemon/robocleand";
 }
 
+// Reads robocleand's sd_notify datagrams on a thread of its own, as systemd does: a datagram
+// socket nobody reads holds only a few (net.unix.max_dgram_qlen), and then robocleand's next
+// notify blocks its executor. A long test must not freeze the daemon that way.
 class NotifySocket {
  public:
   explicit NotifySocket(std::string path) : path_(std::move(path)) {
@@ -37,36 +44,62 @@ class NotifySocket {
     std::strncpy(addr.sun_path, path_.c_str(), sizeof addr.sun_path - 1);
     ::unlink(path_.c_str());
     ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    reader_ = std::thread([this] { read_all(); });
   }
   ~NotifySocket() {
+    stop_ = true;
+    reader_.join();
     ::close(fd_);
     ::unlink(path_.c_str());
   }
   const std::string& path() const { return path_; }
 
-  // Waits for a datagram containing `needle`; returns it, or "" after scaled(`timeout`).
-  // Blocks in poll() rather than polling: a datagram wakes it at once.
+  // Waits for a datagram containing `needle` that no earlier wait_for() has passed over;
+  // returns it, or "" after scaled(`timeout`).
   std::string wait_for(const std::string& needle, std::chrono::milliseconds timeout) {
-    auto end = std::chrono::steady_clock::now() + scaled(timeout);
-    for (;;) {
-      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          end - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return "";
+    std::unique_lock lock(mutex_);
+    std::string found;
+    arrived_.wait_for(lock, scaled(timeout), [&] {
+      while (cursor_ < messages_.size()) {
+        const std::string& m = messages_[cursor_++];
+        if (m.find(needle) != std::string::npos) {
+          found = m;
+          return true;
+        }
+      }
+      return false;
+    });
+    return found;
+  }
+  // Forgets every datagram so far: the next wait_for() sees only later ones.
+  void clear() {
+    std::lock_guard lock(mutex_);
+    messages_.clear();
+    cursor_ = 0;
+  }
+
+ private:
+  void read_all() {
+    while (!stop_) {
       pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, int(left.count())) <= 0) continue;
+      if (::poll(&p, 1, 50) <= 0) continue;
       char buf[4096];
       ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
       if (n <= 0) continue;
-      std::string m(buf, size_t(n));
-      messages.push_back(m);
-      if (m.find(needle) != std::string::npos) return m;
+      std::lock_guard lock(mutex_);
+      messages_.emplace_back(buf, size_t(n));
+      arrived_.notify_all();
     }
   }
-  std::vector<std::string> messages;
 
- private:
   std::string path_;
   int fd_ = -1;
+  std::mutex mutex_;
+  std::condition_variable arrived_;
+  std::vector<std::string> messages_;
+  size_t cursor_ = 0;
+  std::atomic<bool> stop_{false};
+  std::thread reader_;
 };
 
 class DaemonProcess {
