@@ -11,8 +11,8 @@
 namespace roboclean {
 namespace {
 
-constexpr const char* kComponents[] = {"daemon", "api",     "store",  "fleet",
-                                       "agents", "backend", "sensors"};
+constexpr const char* kComponents[] = {"daemon", "api",     "store",   "fleet",
+                                       "agents", "backend", "sensors", "mqtt"};
 
 bool journal_requested() {
   return std::getenv("JOURNAL_STREAM") != nullptr;

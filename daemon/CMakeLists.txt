@@ -2,6 +2,7 @@
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 add_subdirectory(store)
 add_subdirectory(api)
+add_subdirectory(mqtt)
 add_subdirectory(config)
 add_subdirectory(scenario)
 add_subdirectory(service)

@@ -15,7 +15,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 # The suites that run threads of their own: label "threaded", built together by the target
 # threaded_tests; tools/tsan.sh runs them under ThreadSanitizer. (Not robocleand_clock_test: it
 # preloads libfaketime, whose own unsynchronised reads of its offset file TSan reports.)
-set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test
+set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test robocleand_mqtt_test
     daemon_http_api_test neato_soak_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
     nir_ble_test nir_station_test base_test speech_front_end_test valetudo_test)
@@ -128,7 +128,7 @@ roboclean_test(allergen_pipeline_test
 
 roboclean_test(daemon_config_test
   SOURCES daemon/config_test.cpp daemon/endpoint_test.cpp daemon/secret_files_test.cpp
-          daemon/api_config_test.cpp daemon/config_speech_test.cpp
+          daemon/api_config_test.cpp daemon/config_speech_test.cpp daemon/mqtt_config_test.cpp
   DEPS roboclean_config)
 
 roboclean_test(daemon_reload_test
@@ -229,3 +229,14 @@ roboclean_test(speech_front_end_test
 
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests ${ROBOCLEAN_THREADED_TESTS})
+
+# MQTT: the outbox, the topic parser and the discovery schema without a broker; then the real
+# robocleand against Debian's real mosquitto (TLS, passwords, ACL).
+pkg_check_modules(MOSQUITTO_TEST REQUIRED IMPORTED_TARGET libmosquitto)
+roboclean_test(mqtt_unit_test
+  SOURCES mqtt/mqtt_unit_test.cpp
+  DEPS roboclean_mqtt_bridge)
+roboclean_test(robocleand_mqtt_test
+  SOURCES mqtt/robocleand_mqtt_test.cpp
+  DEPS roboclean_service PkgConfig::MOSQUITTO_TEST)
+add_dependencies(robocleand_mqtt_test robocleand)

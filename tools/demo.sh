@@ -18,10 +18,21 @@ TMP="$(mktemp -d)"
 mkdir -p "$TMP/conf.d" "$TMP/run"
 # A drop-in for the demo: any free port, so a robocleand already on 8377 does not clash.
 printf '[api]\nlisten = ["127.0.0.1:0"]\n' >"$TMP/conf.d/50-demo.toml"
+# With Debian's mosquitto installed, a broker of the demo's own on a free loopback port, and
+# robocleand publishing the fleet on it (docs/mqtt.md).
+MQTT_PORT=""
+if command -v mosquitto >/dev/null 2>&1; then
+  MQTT_PORT="$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
+  printf 'listener %s 127.0.0.1\nallow_anonymous true\n' "$MQTT_PORT" >"$TMP/mosquitto.conf"
+  mosquitto -c "$TMP/mosquitto.conf" >"$TMP/mosquitto.log" 2>&1 &
+  BROKER=$!
+  printf '[mqtt]\nbroker = "mqtt://127.0.0.1:%s"\nclient_id = "demo"\n' "$MQTT_PORT" \
+    >"$TMP/conf.d/60-mqtt.toml"
+fi
 STATE_DIRECTORY="$TMP/state" LOGS_DIRECTORY="$TMP/logs" RUNTIME_DIRECTORY="$TMP/run" \
   "$D" --config config/roboclean.sim.toml --conf-dir "$TMP/conf.d" 2>"$TMP/robocleand.log" &
 PID=$!
-trap 'kill "$PID" 2>/dev/null || true; rm -rf "$TMP"' EXIT
+trap 'kill "$PID" ${BROKER:-} 2>/dev/null || true; rm -rf "$TMP"' EXIT
 i=0
 until [ -S "$TMP/run/api.sock" ] && [ -f "$TMP/state/api-token" ]; do
   i=$((i + 1))
@@ -46,6 +57,11 @@ echo
 echo "== dashboard: $URL/  (token for changes: $TMP/state/api-token) =="
 echo "   The sieve corner has peanut flour on it: when the robot cleaning it passes over, its"
 echo "   emulated NIRONE raises an allergen alert and an urgent task for the zone."
+if [ -n "$MQTT_PORT" ]; then
+  echo "   MQTT (Home Assistant discovery and the roboclean/v1 topics) on the demo's broker:"
+  echo "     mosquitto_sub -h 127.0.0.1 -p $MQTT_PORT -t 'roboclean/#' -t 'homeassistant/#' -v"
+  echo "     mosquitto_pub -h 127.0.0.1 -p $MQTT_PORT -t roboclean/v1/zones/8/clean -m PRESS"
+fi
 if [ -n "${DEMO_SECONDS:-}" ]; then
   sleep "$DEMO_SECONDS"
   C alerts

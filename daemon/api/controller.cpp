@@ -157,6 +157,7 @@ ApiReply Controller::status(const ApiRequest&) {
              {"last_reload_error", info_.last_reload_error},
              {"restart_needed", info_.restart_needed},
              {"voice", voice},
+             {"mqtt", mqtt_json()},
              {"caught_exceptions", caught_counts()}});
 }
 
@@ -174,8 +175,25 @@ ApiReply Controller::auctions(const ApiRequest& r) {
 ApiReply Controller::metrics(const ApiRequest&) {
   std::optional<VoiceCounts> voice;
   if (info_.voice) voice = info_.voice();
-  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size(), voice),
+  std::optional<MqttCounts> mqtt;
+  if (info_.mqtt) mqtt = info_.mqtt();
+  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size(), voice, mqtt),
           "text/plain; version=0.0.4"};
+}
+
+json Controller::mqtt_json() const {
+  if (!info_.mqtt) return {{"enabled", false}};
+  MqttCounts m = info_.mqtt();
+  return {{"enabled", true},
+          {"connected", m.connected},
+          {"connects", m.connects},
+          {"connect_failures", m.connect_failures},
+          {"published", m.published},
+          {"refused", m.refused},
+          {"received", m.received},
+          {"dropped_state", m.dropped_state},
+          {"dropped_events", m.dropped_events},
+          {"queued", m.queued}};
 }
 
 }  // namespace roboclean::api

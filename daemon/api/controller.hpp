@@ -57,6 +57,7 @@ struct ServiceInfo {
   std::shared_ptr<const FactoryMap> map;    // the factory map, for /map (null: none configured)
   std::function<std::vector<SensorStatus>()> sensors;  // thread-safe; empty: none
   std::function<VoiceCounts()> voice;                  // thread-safe; empty: no [speech]
+  std::function<MqttCounts()> mqtt;                    // thread-safe; empty: no [mqtt]
   Duration step{1000};         // one estimate step in factory time (deadline risk)
   FloorView* floor = nullptr;  // the simulated floor (on the loop only); null for real robots
 };
@@ -115,6 +116,7 @@ class Controller {
   // Puts @p zone into the fleet and the store (controller_zones.cpp); 201 or 200 on success.
   ApiReply store_zone(const Zone& zone, int status);
   std::map<TaskState, int64_t> task_counts();
+  nlohmann::json mqtt_json() const;
 
   Clock& clock_;
   FleetControl& fleet_;

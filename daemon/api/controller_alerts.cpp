@@ -94,7 +94,9 @@ ApiReply Controller::acknowledge_alert(const ApiRequest& r) {
   if (!*done) return error_reply(404, fmt::format("no alert {}", *id));
   auto after = store_.alert(*id);
   if (!after || !after->has_value()) return ok({{"acknowledged", *id}});
-  return ok({{"acknowledged", *id}, {"alert", to_json(**after)}});
+  json out{{"acknowledged", *id}, {"alert", to_json(**after)}};
+  if (hub_ != nullptr) hub_->publish("alert_acknowledged", safe_dump(out));
+  return ok(out);
 }
 
 }  // namespace roboclean::api

@@ -2,6 +2,7 @@
 // changing a task that has not started, and cancelling.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "agents/deadline_risk.hpp"
@@ -164,8 +165,8 @@ ApiReply Controller::task(const ApiRequest& r) {
 
 ApiReply Controller::add_task(const ApiRequest& r) {
   ApiReply reply;
-  auto body =
-      object_body(r, {"zone", "deadline", "within", "priority", "note", "interruptible"}, reply);
+  auto body = object_body(
+      r, {"zone", "deadline", "within", "priority", "note", "interruptible", "robot"}, reply);
   if (!body) return reply;
   TaskRequest req;
   req.origin = TaskOrigin::Operator;
@@ -204,6 +205,15 @@ ApiReply Controller::add_task(const ApiRequest& r) {
   if (auto n = body->find("note"); n != body->end()) {
     if (!n->is_string()) return error_reply(400, "note: must be a string");
     req.note = n->get<std::string>();
+  }
+  if (auto robot = body->find("robot"); robot != body->end()) {
+    auto robots = fleet_.robots();
+    if (!robot->is_number_integer() ||
+        std::none_of(robots.begin(), robots.end(),
+                     [&](const RobotView& v) { return v.id == robot->get<int64_t>(); })) {
+      return error_reply(404, fmt::format("robot: no robot {}", safe_dump(*robot)));
+    }
+    req.robot = robot->get<RobotId>();
   }
   if (req.note.empty()) req.note = "operator " + r.client;
   auto task = intake_.submit(req, r.client);

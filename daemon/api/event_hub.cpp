@@ -43,14 +43,17 @@ void EventHub::unsubscribe(const std::shared_ptr<Subscription>& s) {
 }
 
 void EventHub::publish(std::string_view kind, std::string_view data) {
-  std::lock_guard lock(mutex_);
-  std::string text = fmt::format("id: {}\nevent: {}\ndata: {}\n\n", next_id_++, kind, data);
-  for (auto& s : subs_) {
-    std::lock_guard sl(s->mutex_);
-    if (s->queue_.size() >= kQueueLimit) s->queue_.pop_front();
-    s->queue_.push_back(text);
-    s->ready_.notify_one();
+  {
+    std::lock_guard lock(mutex_);
+    std::string text = fmt::format("id: {}\nevent: {}\ndata: {}\n\n", next_id_++, kind, data);
+    for (auto& s : subs_) {
+      std::lock_guard sl(s->mutex_);
+      if (s->queue_.size() >= kQueueLimit) s->queue_.pop_front();
+      s->queue_.push_back(text);
+      s->ready_.notify_one();
+    }
   }
+  if (listener_) listener_(kind, data);
 }
 
 void EventHub::close() {

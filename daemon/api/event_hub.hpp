@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -36,8 +37,11 @@ class EventHub {
   // A subscription unless @p max_subscribers are subscribed already (then null).
   std::shared_ptr<Subscription> try_subscribe(size_t max_subscribers);
   void unsubscribe(const std::shared_ptr<Subscription>& s);
-  // `data` is one line of JSON.
+  // `data` is one line of JSON. Called on the executor.
   void publish(std::string_view kind, std::string_view data);
+  // Also hears every event, on the executor as publish() is called (the MQTT bridge).
+  using Listener = std::function<void(std::string_view kind, std::string_view data)>;
+  void set_listener(Listener listener) { listener_ = std::move(listener); }
   // Ends every stream (at shutdown).
   void close();
   size_t subscribers() const;
@@ -48,6 +52,7 @@ class EventHub {
   std::vector<std::shared_ptr<Subscription>> subs_;
   uint64_t next_id_ = 1;
   bool closed_ = false;
+  Listener listener_;
 };
 
 }  // namespace roboclean::api

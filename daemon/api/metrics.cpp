@@ -99,7 +99,8 @@ void counter(std::string& out, const char* name, const char* help, uint64_t valu
 
 std::string Metrics::render(const std::vector<RobotView>& robots,
                             const std::map<TaskState, int64_t>& tasks, size_t zones,
-                            const std::optional<VoiceCounts>& voice) const {
+                            const std::optional<VoiceCounts>& voice,
+                            const std::optional<MqttCounts>& mqtt) const {
   std::string out;
   header(out, "roboclean_robots", "gauge",
          "Robots by state (offline: the agent does not hear from it; out_of_service: taken out "
@@ -181,6 +182,25 @@ std::string Metrics::render(const std::vector<RobotView>& robots,
     counter(out, "roboclean_voice_failures_total",
             "Microphone threads that threw (logged, and the microphone restarted).",
             voice->failures);
+  }
+  if (mqtt) {
+    header(out, "roboclean_mqtt_connected", "gauge", "1 while the MQTT broker is connected.");
+    out += fmt::format("roboclean_mqtt_connected {}\n", mqtt->connected ? 1 : 0);
+    counter(out, "roboclean_mqtt_connects_total", "MQTT sessions the broker accepted.",
+            mqtt->connects);
+    counter(out, "roboclean_mqtt_connect_failures_total", "MQTT connects refused or failed.",
+            mqtt->connect_failures);
+    counter(out, "roboclean_mqtt_published_total", "MQTT messages the broker acknowledged.",
+            mqtt->published);
+    counter(out, "roboclean_mqtt_refused_total", "MQTT messages refused (e.g. by the ACL).",
+            mqtt->refused);
+    counter(out, "roboclean_mqtt_received_total", "MQTT messages received.", mqtt->received);
+    header(out, "roboclean_mqtt_dropped_total", "counter",
+           "MQTT messages dropped from the full outbox while the broker was away.");
+    out += fmt::format("roboclean_mqtt_dropped_total{{kind=\"state\"}} {}\n", mqtt->dropped_state);
+    out += fmt::format("roboclean_mqtt_dropped_total{{kind=\"event\"}} {}\n", mqtt->dropped_events);
+    header(out, "roboclean_mqtt_queued", "gauge", "MQTT messages waiting for the broker.");
+    out += fmt::format("roboclean_mqtt_queued {}\n", mqtt->queued);
   }
   header(out, "roboclean_caught_exceptions_total", "counter",
          "Jobs that threw, by component (logged and dropped; robocleand went on).");

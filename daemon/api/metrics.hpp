@@ -56,7 +56,8 @@ class Metrics {
   // without a voice front end) from the front end.
   std::string render(const std::vector<RobotView>& robots,
                      const std::map<TaskState, int64_t>& tasks, size_t zones,
-                     const std::optional<VoiceCounts>& voice = std::nullopt) const;
+                     const std::optional<VoiceCounts>& voice = std::nullopt,
+                     const std::optional<MqttCounts>& mqtt = std::nullopt) const;
 
  private:
   mutable std::mutex mutex_;

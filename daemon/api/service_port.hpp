@@ -50,4 +50,17 @@ struct VoiceCounts {
   uint64_t failures = 0;     ///< a microphone's thread threw (and was restarted)
 };
 
+/// The MQTT link, as /api/v1/status and /metrics show it.
+struct MqttCounts {
+  bool connected = false;
+  uint64_t connects = 0;          ///< sessions the broker accepted
+  uint64_t connect_failures = 0;  ///< attempts refused or failed
+  uint64_t published = 0;         ///< messages the broker acknowledged
+  uint64_t refused = 0;           ///< messages the broker or the library refused
+  uint64_t received = 0;
+  uint64_t dropped_state = 0;   ///< older state values dropped from a full outbox
+  uint64_t dropped_events = 0;  ///< events dropped from a full outbox
+  uint64_t queued = 0;          ///< waiting for the broker now
+};
+
 }  // namespace roboclean::api

@@ -15,6 +15,7 @@
 #include "agents/zone.hpp"
 #include "base/time.hpp"
 #include "daemon/api/api_settings.hpp"
+#include "mqtt_client/link_options.hpp"
 #include "neato_client/neato_config.hpp"
 #include "nir_sensor/station/sensor_config.hpp"
 #include "simulator_backend/sim_config.hpp"
@@ -145,6 +146,23 @@ struct SpeechSettings {
   friend bool operator==(const SpeechSettings&, const SpeechSettings&) = default;
 };
 
+// [mqtt]: the plant's broker (docs/mqtt.md). Absent: no MQTT.
+struct MqttSettings {
+  bool enabled = false;
+  std::string broker_url;
+  mqtt::BrokerAddress broker;  // parsed from broker_url
+  std::string client_id = "robocleand";
+  std::string username;
+  SecretRef password_ref;
+  Secret password;  // resolved from password_ref
+  std::string ca_file, cert_file, key_file;
+  std::string topic_prefix = "roboclean";
+  std::string discovery_prefix = "homeassistant";  // "" turns Home Assistant discovery off
+  Duration keepalive{30'000};
+  bool allow_plaintext = false;  // mqtt:// to a broker beyond loopback
+  friend bool operator==(const MqttSettings&, const MqttSettings&) = default;
+};
+
 using ApiSettings = api::ApiSettings;
 
 struct LogSettings {
@@ -175,6 +193,7 @@ struct DaemonConfig {
   std::vector<nir::AllergenSensorConfig> sensors;
   SpeechSettings speech;
   ApiSettings api;
+  MqttSettings mqtt;
   std::string state_dir;
   // [store] retention: finished tasks older than this leave the database. Two years by default:
   // cleaning records are food-safety records, and FDA's preventive-controls rule (21 CFR 117.315)

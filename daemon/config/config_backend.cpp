@@ -97,29 +97,6 @@ void parse_simulator(Section s, DaemonConfig& c) {
   s.reject_unknown();
 }
 
-SecretRef secret_ref(Section& s, const std::string& base, bool required) {
-  SecretRef ref;
-  ref.credential = s.string(base + "_credential").value_or("");
-  ref.file = s.file_path(base + "_file").value_or("");
-  if (!ref.credential.empty() && !ref.file.empty()) {
-    s.error(base + "_file", fmt::format("give {0}_credential or {0}_file, not both", base));
-  } else if (required && ref.credential.empty() && ref.file.empty()) {
-    s.error(base + "_credential",
-            fmt::format("missing: {0}_credential (systemd credential name) or {0}_file", base));
-  }
-  return ref;
-}
-
-Secret resolve(Section& s, const std::string& base, const SecretRef& ref, const Environment& env) {
-  if (ref.credential.empty() && ref.file.empty()) return {};
-  auto secret = read_secret(ref, env.credentials_directory);
-  if (!secret) {
-    s.error(base + (ref.credential.empty() ? "_file" : "_credential"), secret.error().message);
-    return {};
-  }
-  return *secret;
-}
-
 void check_url(Section& s, std::string_view key, const std::string& url) {
   if (!url.empty() && !url.starts_with("https://")) s.error(key, "must be an https:// URL");
 }
@@ -239,6 +216,29 @@ size_t configured_robots(const DaemonConfig& c) {
 }
 
 }  // namespace
+
+SecretRef secret_ref(Section& s, const std::string& base, bool required) {
+  SecretRef ref;
+  ref.credential = s.string(base + "_credential").value_or("");
+  ref.file = s.file_path(base + "_file").value_or("");
+  if (!ref.credential.empty() && !ref.file.empty()) {
+    s.error(base + "_file", fmt::format("give {0}_credential or {0}_file, not both", base));
+  } else if (required && ref.credential.empty() && ref.file.empty()) {
+    s.error(base + "_credential",
+            fmt::format("missing: {0}_credential (systemd credential name) or {0}_file", base));
+  }
+  return ref;
+}
+
+Secret resolve(Section& s, const std::string& base, const SecretRef& ref, const Environment& env) {
+  if (ref.credential.empty() && ref.file.empty()) return {};
+  auto secret = read_secret(ref, env.credentials_directory);
+  if (!secret) {
+    s.error(base + (ref.credential.empty() ? "_file" : "_credential"), secret.error().message);
+    return {};
+  }
+  return *secret;
+}
 
 void parse_backend(Section s, const Environment& env, DaemonConfig& c) {
   auto kind = s.choice("kind", {"simulator", "neato", "valetudo"}).value_or("simulator");

@@ -176,7 +176,8 @@ std::string describe(const DaemonConfig& c) {
           ? fmt::format("urgent work (priority {} or less) may suspend a task up to {} times{}\n",
                         c.preempt.priority, c.preempt.max_suspensions,
                         c.preempt.min_gain > Duration{0}
-                            ? " when that saves " + format_duration(c.preempt.min_gain)
+                            ? " (a task it would make late, only when that saves " +
+                                  format_duration(c.preempt.min_gain) + ")"
                             : std::string())
           : std::string("urgent work never suspends a task\n");
   out += fmt::format("schedule: {} entries; sensors: {}\n", c.schedule.size(), c.sensors.size());

@@ -21,8 +21,8 @@ namespace {
 
 constexpr std::string_view kLevels[] = {"trace", "debug",    "info", "warn",
                                         "error", "critical", "off"};
-constexpr std::string_view kComponents[] = {"daemon", "api",     "store",  "fleet",
-                                            "agents", "backend", "sensors"};
+constexpr std::string_view kComponents[] = {"daemon", "api",     "store",   "fleet",
+                                            "agents", "backend", "sensors", "mqtt"};
 
 void parse_api(Section s, const Environment& env, DaemonConfig& c) {
   bool bad_listen = false;  // reported already: no "needs an address" on top
@@ -111,7 +111,7 @@ void parse_log(Section s, DaemonConfig& c) {
           std::end(kComponents)) {
         comp.errors().add(
             key.source(), comp.key_path(name),
-            "unknown component (daemon, api, store, fleet, agents, backend, sensors)");
+            "unknown component (daemon, api, store, fleet, agents, backend, sensors, mqtt)");
         comp.node(name);
         continue;
       }
@@ -181,6 +181,7 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
   parse_sensors(top, c);
   parse_speech(Section(top.subtable("speech"), "speech", errors), c);
   parse_api(Section(top.subtable("api"), "api", errors), env, c);
+  parse_mqtt(Section(top.subtable("mqtt"), "mqtt", errors), env, c);
   parse_paths(Section(top.subtable("paths"), "paths", errors), env, c);
   parse_store(Section(top.subtable("store"), "store", errors), c);
   parse_log(Section(top.subtable("log"), "log", errors), c);

@@ -151,6 +151,7 @@ Result<void> Daemon::start() {
   if (auto ok = start_watchers(*figures); !ok) return ok;
   if (auto ok = start_api(*token); !ok) return ok;
   if (auto ok = start_voice(); !ok) return ok;
+  start_mqtt();
   announce_ready(*figures);
   return {};
 }
@@ -254,6 +255,62 @@ Result<void> Daemon::start_voice() {
   voice_->start();
   info_.voice = [this] { return voice_ ? voice_->counts() : api::VoiceCounts{}; };
   return {};
+}
+
+// The broker is not needed to start: the link connects (and reconnects) on its own thread.
+void Daemon::start_mqtt() {
+  const config::MqttSettings& m = config_.mqtt;
+  if (!m.enabled) return;
+  mqtt_bridge::BridgeOptions options;
+  options.topics = {m.topic_prefix + "/v1", m.discovery_prefix, mqtt_bridge::slug(m.client_id)};
+  options.version = info_.version;
+  for (const auto& s : config_.sensors)
+    options.sensors.push_back({s.name, s.zone, s.robot});
+  mqtt::LinkOptions link;
+  link.broker = m.broker;
+  link.client_id = m.client_id;
+  link.username = m.username;
+  link.password = m.password.reveal();
+  link.ca_file = m.ca_file;
+  link.cert_file = m.cert_file;
+  link.key_file = m.key_file;
+  link.keepalive = m.keepalive;
+  link.availability_topic = options.topics.availability();
+  mqtt_link_ = std::make_unique<mqtt::MosquittoLink>(
+      std::move(link), executor_, [this] { mqtt_bridge_->on_connected(); },
+      [this](mqtt::InMessage msg) { mqtt_bridge_->on_message(std::move(msg)); });
+  mqtt_bridge_ = std::make_unique<mqtt_bridge::MqttBridge>(
+      std::move(options), executor_, *fleet_.control, *controller_, *store_, info_, *mqtt_link_);
+  fleet_.control->add_observer(mqtt_bridge_.get());
+  hub_.set_listener([this](std::string_view kind, std::string_view data) {
+    if (mqtt_bridge_) mqtt_bridge_->on_event(kind, data);
+  });
+  mqtt_bridge_->start();
+  mqtt_link_->start();
+  info_.mqtt = [this] {
+    mqtt::LinkCounts c = mqtt_link_->counts();
+    return api::MqttCounts{.connected = c.connected,
+                           .connects = c.connects,
+                           .connect_failures = c.connect_failures,
+                           .published = c.published,
+                           .refused = c.refused,
+                           .received = c.received,
+                           .dropped_state = c.dropped_state,
+                           .dropped_events = c.dropped_events,
+                           .queued = c.queued};
+  };
+  log_->info("MQTT: {} as {}, topics {}/v1/..., Home Assistant discovery {}", m.broker_url,
+             m.client_id, m.topic_prefix,
+             m.discovery_prefix.empty() ? "off" : "under " + m.discovery_prefix);
+}
+
+// The last states and events go out, then "offline", then a clean disconnect.
+void Daemon::stop_mqtt() {
+  if (!mqtt_link_) return;
+  mqtt_bridge_->stop();
+  fleet_.control->remove_observer(mqtt_bridge_.get());
+  hub_.set_listener({});
+  mqtt_link_->stop(Duration(2000));
 }
 
 // The watchdog's heartbeat, the log line, the event, and READY=1 for systemd.
@@ -427,6 +484,7 @@ void Daemon::shutdown() {
       log_->info("{} robots answered the go-home command",
                  metered_->completed_commands() - commands_before);
     }
+    stop_mqtt();
     executor_.stop();
   });
 }

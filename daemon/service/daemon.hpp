@@ -12,6 +12,7 @@
 #include "daemon/api/http_api.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/config/config_load.hpp"
+#include "daemon/mqtt/mqtt_bridge.hpp"
 #include "daemon/service/deadline_watch.hpp"
 #include "daemon/service/fleet_recorder.hpp"
 #include "daemon/service/floor_publisher.hpp"
@@ -21,6 +22,7 @@
 #include "daemon/service/voice.hpp"
 #include "daemon/service/wiring.hpp"
 #include "daemon/service/zone_sync.hpp"
+#include "mqtt_client/mosquitto_link.hpp"
 
 namespace roboclean::service {
 
@@ -49,6 +51,8 @@ class Daemon {
   Result<void> start_watchers(StartFigures& figures);
   Result<void> start_api(const std::string& token);
   Result<void> start_voice();
+  void start_mqtt();
+  void stop_mqtt();
   void announce_ready(const StartFigures& figures);
   void reload();
   void shutdown();
@@ -80,7 +84,9 @@ class Daemon {
   std::unique_ptr<DeadlineWatch> deadline_watch_;
   std::unique_ptr<api::HttpApi> http_;
   std::unique_ptr<service::AllergenPipeline> sensors_;
-  std::unique_ptr<Voice> voice_;  // [speech]: the microphones
+  std::unique_ptr<Voice> voice_;                          // [speech]: the microphones
+  std::unique_ptr<mqtt::MosquittoLink> mqtt_link_;        // [mqtt]: the broker
+  std::unique_ptr<mqtt_bridge::MqttBridge> mqtt_bridge_;  // the fleet on it
   Duration heartbeat_period_{5000};
   bool watchdog_ = false;
   bool stopping_ = false;

@@ -160,6 +160,9 @@ std::vector<ReloadSetting> make_table() {
       field(
           "api.max_event_streams", Apply::Restart,
           [](auto& c) -> auto& { return c.api.max_event_streams; }),
+      // All of it, the password included (compared, never printed): the link is made at start.
+      field(
+          "mqtt", Apply::Restart, [](auto& c) -> auto& { return c.mqtt; }),
       field(
           "paths.state_dir", Apply::Restart, [](auto& c) -> auto& { return c.state_dir; }),
       field(

@@ -5,6 +5,7 @@
 
 #include "daemon/api/host_check.hpp"
 #include "daemon/config/config_load.hpp"
+#include "tests/daemon/section_config.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace {
@@ -16,18 +17,7 @@ using namespace roboclean::config;
 class ApiConfig : public ::testing::Test {
  protected:
   Result<DaemonConfig> load(const std::string& api) {
-    const std::string src = ROBOCLEAN_SOURCE_DIR;
-    std::string main = dir_.write("roboclean.toml",
-                                  "config_version = 1\n[backend.simulator]\n"
-                                  "map = \"" +
-                                      src +
-                                      "/config/factory.map\"\n"
-                                      "[factory]\nzones_file = \"" +
-                                      src + "/config/factory.zones.toml\"\n[api]\n" + api);
-    LoadOptions o;
-    o.path = main;
-    o.env.state_directory = dir_ / "state";
-    return load_config(o);
+    return roboclean::testing::load_with_section(dir_, "api", api);
   }
   roboclean::testing::TempDir dir_;
 };

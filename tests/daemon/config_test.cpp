@@ -219,16 +219,17 @@ level = "loud"
   EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 6) << m;
 }
 
-TEST(Config, PreemptMinGainIsADurationAndOffUnlessSet) {
+TEST(Config, PreemptMinGainIsADurationOfTenMinutesUnlessSet) {
   roboclean::testing::TempDir dir;
   auto plain = load_config(options(dir, source("config/roboclean.sim.toml")));
   ASSERT_TRUE(plain) << plain.error().message;
-  EXPECT_EQ(plain->preempt.min_gain, Duration{0});  // urgent work stops a run whenever sooner
+  EXPECT_EQ(plain->preempt.min_gain, std::chrono::minutes(10));  // docs/allocation.md
+  EXPECT_THAT(describe(*plain), HasSubstr("only when that saves 10m"));
   auto set = load_config(
-      options(dir, dir.write("set.toml", minimal() + "[fleet]\npreempt_min_gain = \"10m\"\n")));
+      options(dir, dir.write("set.toml", minimal() + "[fleet]\npreempt_min_gain = \"0s\"\n")));
   ASSERT_TRUE(set) << set.error().message;
-  EXPECT_EQ(set->preempt.min_gain, std::chrono::minutes(10));
-  EXPECT_THAT(describe(*set), HasSubstr("when that saves 10m"));
+  EXPECT_EQ(set->preempt.min_gain, Duration{0});  // urgent work stops a run whenever sooner
+  EXPECT_THAT(describe(*set), Not(HasSubstr("saves")));
   const std::string bad = dir.write("bad.toml", minimal() + "[fleet]\npreempt_min_gain = 600\n");
   auto refused = load_config(options(dir, bad));
   ASSERT_FALSE(refused);

@@ -137,6 +137,18 @@ auto fields(ApiSettings& a) {
                   max_event_streams);
 }
 
+auto fields(mqtt::BrokerAddress& b) {
+  auto& [host, port, tls] = b;
+  return std::tie(host, port, tls);
+}
+
+auto fields(MqttSettings& m) {
+  auto& [enabled, broker_url, broker, client_id, username, password_ref, password, ca_file,
+         cert_file, key_file, topic_prefix, discovery_prefix, keepalive, allow_plaintext] = m;
+  return std::tie(enabled, broker_url, broker, client_id, username, password_ref, password, ca_file,
+                  cert_file, key_file, topic_prefix, discovery_prefix, keepalive, allow_plaintext);
+}
+
 auto fields(LogSettings& l) {
   auto& [level, components] = l;
   return std::tie(level, components);
@@ -176,10 +188,10 @@ auto fields(PreemptPolicy& p) {
 auto fields(DaemonConfig& c) {
   auto& [files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones, strategy,
          poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors, speech,
-         api, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
+         api, mqtt, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
   return std::tie(files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones,
                   strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
-                  sensors, speech, api, state_dir, store_retention, logs_dir, log,
+                  sensors, speech, api, mqtt, state_dir, store_retention, logs_dir, log,
                   send_robots_home_on_stop);
 }
 
@@ -284,7 +296,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 102);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 119);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";
