@@ -29,8 +29,14 @@ nlohmann::json figures_json(const scenario::UrgentFigures& f) {
           {"feasible", f.feasible},
           {"feasible_on_time", f.feasible_on_time},
           {"on_time", f.on_time},
-          {"dispatch_median_steps", scenario::contain_quantile(f, 0.5)},
-          {"dispatch_p95_steps", scenario::contain_quantile(f, 0.95)},
+          {"dispatch_median_steps", scenario::quantile(f.contain, 0.5)},
+          {"dispatch_p95_steps", scenario::quantile(f.contain, 0.95)},
+          {"on_zone_median_steps", scenario::quantile(f.on_zone, 0.5)},
+          {"on_zone_p95_steps", scenario::quantile(f.on_zone, 0.95)},
+          {"over_nearest_median", scenario::quantile(f.over_nearest, 0.5)},
+          {"over_nearest_p95", scenario::quantile(f.over_nearest, 0.95)},
+          {"nearest_median_steps", scenario::quantile(f.nearest, 0.5)},
+          {"nearest_p95_steps", scenario::quantile(f.nearest, 0.95)},
           {"routine", f.routine},
           {"routine_missed", f.routine_missed},
           {"mean_utilisation", f.runs ? f.utilisation / f.runs : 0.0},
@@ -57,9 +63,13 @@ int bench_urgent(Args& args) {
   if (!json) {
     std::cout << fmt::format("{} factories (seeds {}-{}); times in steps of one second\n", count,
                              first, first + count - 1);
-    std::cout << fmt::format("{:<12} {:<8} {:<11} {:>6} {:>15} {:>8} {:>5} {:>14} {:>5} {:>12}\n",
-                             "strategy", "preempt", "quarantine", "spills", "on time (bound)",
-                             "dispatch", "p95", "routine missed", "util", "traces/left");
+    std::cout << "dispatch: spill to start command; on zone: spill to sweeping the zone; "
+                 "x nearest: on zone over the nearest robot's travel at the spill\n";
+    std::cout << fmt::format(
+        "{:<12} {:<8} {:<10} {:>6} {:>15} {:>8} {:>5} {:>7} {:>5} {:>9} {:>5} {:>14} {:>5} "
+        "{:>12}\n",
+        "strategy", "preempt", "quarantine", "spills", "on time (bound)", "dispatch", "p95",
+        "on zone", "p95", "x nearest", "p95", "routine missed", "util", "traces/left");
   }
   struct Mode {
     bool preempt, contain;
@@ -87,13 +97,15 @@ int bench_urgent(Args& args) {
       row["quarantine"] = mode.contain;
       rows.push_back(row);
       if (json) continue;
+      using scenario::quantile;
       std::cout << fmt::format(
-          "{:<12} {:<8} {:<11} {:>6} {:>6.1f}% ({:>5.1f}%) {:>8} {:>5} {:>6} ({:>4.1f}%) {:>4.0f}% "
-          "{:>6}/{:<5}\n",
+          "{:<12} {:<8} {:<10} {:>6} {:>6.1f}% ({:>5.1f}%) {:>8} {:>5} {:>7} {:>5} {:>9.2f} "
+          "{:>5.2f} {:>6} ({:>4.1f}%) {:>4.0f}% {:>6}/{:<5}\n",
           name, mode.preempt ? "urgent" : "never", mode.contain ? "on" : "off", f.spills,
           percent(f.on_time, f.spills), percent(f.feasible_on_time, f.feasible),
-          scenario::contain_quantile(f, 0.5), scenario::contain_quantile(f, 0.95), f.routine_missed,
-          percent(f.routine_missed, f.routine),
+          quantile(f.contain, 0.5), quantile(f.contain, 0.95), quantile(f.on_zone, 0.5),
+          quantile(f.on_zone, 0.95), quantile(f.over_nearest, 0.5), quantile(f.over_nearest, 0.95),
+          f.routine_missed, percent(f.routine_missed, f.routine),
           percent(int64_t(f.utilisation * 1000), f.runs * 1000), f.traces_laid, f.traces_left);
     }
   }

@@ -98,14 +98,54 @@ struct LiftWhenDone final : FleetObserver {
   }
 };
 
+// What the figures of a spill need beyond its task record: the nearest robot's travel at the
+// hit, and the step its robot reached the zone and began to sweep it.
+struct SpillWatch final : FleetObserver {
+  struct Spill {
+    ZoneId zone = 0;
+    std::optional<RobotId> robot;  // while its task runs
+    std::optional<int64_t> nearest_travel;
+    std::optional<int64_t> on_zone;
+  };
+  sim::SimWorld& world;
+  std::map<TaskId, Spill> spills;
+
+  explicit SpillWatch(sim::SimWorld& w) : world(w) {}
+
+  void hit(const ScenarioTask& t, const Zone& zone) {
+    Spill& s = spills[t.id];
+    s.zone = t.zone;
+    for (RobotId r = 1; r <= RobotId(world.robot_count()); ++r) {
+      if (!world.online(r)) continue;
+      auto travel = world.travel_from_here(r, zone);
+      if (travel && (!s.nearest_travel || *travel < *s.nearest_travel)) s.nearest_travel = travel;
+    }
+  }
+  void on_task_changed(const TaskRecord& r) override {
+    auto it = spills.find(r.task.id);
+    if (it == spills.end() || it->second.on_zone) return;
+    it->second.robot = r.task.state == TaskState::Running ? r.robot : std::nullopt;
+  }
+  // Called after every step.
+  void check(int64_t step) {
+    for (auto& [id, s] : spills) {
+      if (s.on_zone || !s.robot) continue;
+      if (world.phase(*s.robot) == sim::SimWorld::Phase::Cleaning &&
+          world.zone(*s.robot) == s.zone) {
+        s.on_zone = step;
+      }
+    }
+  }
+};
+
 void schedule_tasks(VirtualExecutor& executor, AllocatorAgent& allocator,
-                    sim::SimulatorBackend& backend, const Scenario& s, StepClock clock,
-                    bool contain) {
+                    sim::SimulatorBackend& backend, SpillWatch& watch, const Scenario& s,
+                    StepClock clock, bool contain) {
   std::map<int64_t, std::vector<const ScenarioTask*>> batches;
   for (const ScenarioTask& t : s.tasks)
     batches[t.at].push_back(&t);
   for (const auto& [at, batch] : batches) {
-    executor.schedule_at(clock.at(at), [&allocator, &backend, batch = batch, clock, contain] {
+    executor.schedule_at(clock.at(at), [&, batch = batch, clock, contain] {
       for (const ScenarioTask* t : batch) {
         TaskRequest r;
         r.id = t->id;
@@ -113,7 +153,12 @@ void schedule_tasks(VirtualExecutor& executor, AllocatorAgent& allocator,
         r.priority = t->priority;
         r.deadline = clock.at(t->deadline_step);
         r.origin = t->spill ? TaskOrigin::Allergen : TaskOrigin::Operator;
-        if (t->spill) spill(backend, *t, contain);
+        if (t->spill) {
+          spill(backend, *t, contain);
+          auto zone = std::find_if(s.zones.begin(), s.zones.end(),
+                                   [&](const Zone& z) { return z.id == t->zone; });
+          if (zone != s.zones.end()) watch.hit(*t, *zone);
+        }
         (void)allocator.submit(r);
       }
     });
@@ -155,13 +200,14 @@ bool reached(Until until, const AllocatorAgent& allocator, uint64_t& auctions_se
 }
 
 // Steps the executor until the run's end condition, or its step limit; returns the last step.
-int64_t run_until(VirtualExecutor& executor, const AllocatorAgent& allocator,
+int64_t run_until(VirtualExecutor& executor, const AllocatorAgent& allocator, SpillWatch& watch,
                   const RunOptions& options, StepClock clock, int64_t last_arrival) {
   int64_t limit = options.until == Until::Step ? options.step : options.max_steps;
   uint64_t auctions_seen = allocator.auctions_held();
   for (int64_t now = 0; now < limit;) {
     executor.run_for(clock.step);
     now = clock.step_of(executor.now());
+    watch.check(now);
     if (now < last_arrival) continue;
     if (reached(options.until, allocator, auctions_seen)) break;
   }
@@ -170,7 +216,8 @@ int64_t run_until(VirtualExecutor& executor, const AllocatorAgent& allocator,
 
 // What became of each task of the scenario by step @p end, added to @p totals.
 std::vector<TaskOutcome> task_outcomes(const Scenario& s, const AllocatorAgent& allocator,
-                                       StepClock clock, int64_t end, Totals& totals) {
+                                       const SpillWatch& watch, StepClock clock, int64_t end,
+                                       Totals& totals) {
   std::map<TaskId, TaskRecord> records;
   for (auto& r : allocator.tasks())
     records.emplace(r.task.id, r);
@@ -186,6 +233,10 @@ std::vector<TaskOutcome> task_outcomes(const Scenario& s, const AllocatorAgent& 
       o.auctions = r.auctions;
       if (r.started) o.start = clock.step_of(*r.started);
       if (r.finished && r.task.state == TaskState::Done) o.finish = clock.step_of(*r.finished);
+    }
+    if (auto w = watch.spills.find(spec.id); w != watch.spills.end()) {
+      o.on_zone = w->second.on_zone;
+      o.nearest_travel = w->second.nearest_travel;
     }
     int64_t reference = o.finish.value_or(end);
     o.lateness = std::max<int64_t>(0, reference - spec.deadline_step);
@@ -242,21 +293,24 @@ Result<ScenarioResult> run_scenario(const Scenario& s, const RunOptions& options
   allocator.add_observer(&observer);
   LiftWhenDone lift(backend);
   allocator.add_observer(&lift);
-  schedule_tasks(executor, allocator, backend, s, clock, options.contain);
+  SpillWatch watch(backend.world());
+  allocator.add_observer(&watch);
+  schedule_tasks(executor, allocator, backend, watch, s, clock, options.contain);
   schedule_faults(executor, backend, s, clock);
 
   backend.start();
   allocator.start();
   executor.run_for(Duration(0));
-  const int64_t end = run_until(executor, allocator, options, clock, last_arrival(s));
+  const int64_t end = run_until(executor, allocator, watch, options, clock, last_arrival(s));
 
   result.auctions = allocator.recent_auctions(SIZE_MAX);
   result.totals.steps = end;
-  result.tasks = task_outcomes(s, allocator, clock, end, result.totals);
+  result.tasks = task_outcomes(s, allocator, watch, clock, end, result.totals);
   add_fleet_totals(backend.world(), end, result.totals);
   result.totals.messages = bus.delivered();
   allocator.remove_observer(&observer);
   allocator.remove_observer(&lift);
+  allocator.remove_observer(&watch);
   allocator.shutdown(false);
   backend.stop(Duration{0}, [] {});
   return result;

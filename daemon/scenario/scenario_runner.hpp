@@ -30,6 +30,10 @@ struct TaskOutcome {
   std::optional<RobotId> robot;
   std::optional<int64_t> start;   // step
   std::optional<int64_t> finish;  // step
+  // Spills: the step its robot began sweeping the zone, and how many steps the robot nearest
+  // to the zone at the hit needed to get there (what a robot sent at once would have taken).
+  std::optional<int64_t> on_zone;
+  std::optional<int64_t> nearest_travel;
   bool late = false;
   int64_t lateness = 0;  // steps past the deadline (at the end of the run when unfinished)
   int32_t auctions = 0;

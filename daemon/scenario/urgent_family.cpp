@@ -80,15 +80,24 @@ void add_run(const Scenario& s, const ScenarioResult& r, UrgentFigures& f) {
     f.feasible_on_time += feasible && on_time ? 1 : 0;
     f.on_time += on_time ? 1 : 0;
     if (t.start) f.contain.push_back(*t.start - t.spec.at);
+    if (!t.on_zone) continue;
+    f.on_zone.push_back(*t.on_zone - t.spec.at);
+    if (t.nearest_travel) {
+      f.nearest.push_back(*t.nearest_travel);
+      f.over_nearest.push_back(double(*t.on_zone - t.spec.at) /
+                               double(std::max<int64_t>(1, *t.nearest_travel)));
+    }
   }
 }
 
-int64_t contain_quantile(const UrgentFigures& f, double q) {
-  if (f.contain.empty()) return -1;
-  std::vector<int64_t> v = f.contain;
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
   std::sort(v.begin(), v.end());
-  size_t i = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
-  return v[i];
+  return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+double quantile(const std::vector<int64_t>& values, double q) {
+  return quantile(std::vector<double>(values.begin(), values.end()), q);
 }
 
 }  // namespace roboclean::scenario

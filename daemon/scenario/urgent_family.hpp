@@ -29,7 +29,12 @@ struct UrgentFigures {
   int32_t feasible = 0;          // spills a robot on its base could have made in time
   int32_t feasible_on_time = 0;  // of those, done by their deadline
   int32_t on_time = 0;
-  std::vector<int64_t> contain;  // steps from the spill to the start of its cleaning
+  std::vector<int64_t> contain;  // steps from the spill to its robot's start command
+  std::vector<int64_t> on_zone;  // steps from the spill to its robot sweeping the zone
+  std::vector<int64_t> nearest;  // steps the nearest robot at the spill needed to the zone
+  // Per spill, on_zone over the nearest robot's travel at the hit (at least one step): 1.0 is
+  // a robot that was sent at once from nearest the zone.
+  std::vector<double> over_nearest;
   int32_t routine = 0;
   int32_t routine_missed = 0;
   double utilisation = 0.0;  // summed over the runs
@@ -41,7 +46,8 @@ struct UrgentFigures {
 // Adds one run's outcome.
 void add_run(const Scenario& s, const ScenarioResult& r, UrgentFigures& f);
 
-// The q-th quantile (0..1) of the time to contain, in steps; -1 when there is none.
-int64_t contain_quantile(const UrgentFigures& f, double q);
+// The q-th quantile (0..1) of @p values (nearest rank); -1 when there is none.
+double quantile(std::vector<double> values, double q);
+double quantile(const std::vector<int64_t>& values, double q);
 
 }  // namespace roboclean::scenario

@@ -43,10 +43,41 @@ TEST(UrgentFamily, PreemptionMakesEveryFeasibleSpillInTimeAndDispatchesSooner) {
     UrgentFigures off = run_family(strategy, false);
     ASSERT_GT(on.feasible, 0) << strategy;
     EXPECT_EQ(on.feasible_on_time, on.feasible) << strategy;
-    EXPECT_LT(contain_quantile(on, 0.5), contain_quantile(off, 0.5)) << strategy;
-    EXPECT_LE(contain_quantile(on, 0.95), contain_quantile(off, 0.95)) << strategy;
+    EXPECT_LT(quantile(on.contain, 0.5), quantile(off.contain, 0.5)) << strategy;
+    EXPECT_LE(quantile(on.contain, 0.95), quantile(off.contain, 0.95)) << strategy;
     EXPECT_GT(on.utilisation / on.runs, 0.7) << strategy << ": the routine load keeps robots busy";
   }
+}
+
+// No robot gets to a spill sooner than the one nearest to it at the hit could drive there, and
+// sweeping starts after the start command: the bound the containment figure is measured against.
+TEST(UrgentFamily, EverySpillIsReachedNoSoonerThanTheNearestRobotCouldDriveThere) {
+  int measured = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    Scenario s = urgent_scenario(seed);
+    RunOptions options;
+    options.strategy = "deadline";
+    options.preempt_min_gain = Duration(0);
+    auto r = run_scenario(s, options);
+    ASSERT_TRUE(r) << r.error().message;
+    for (const TaskOutcome& t : r->tasks) {
+      if (t.spec.priority != kSpillPriority) continue;
+      ASSERT_TRUE(t.on_zone && t.nearest_travel && t.start) << s.name << " task " << t.spec.id;
+      EXPECT_GE(*t.on_zone - t.spec.at, *t.nearest_travel) << s.name << " task " << t.spec.id;
+      EXPECT_GE(*t.on_zone, *t.start) << s.name << " task " << t.spec.id;
+      EXPECT_LE(*t.on_zone, *t.finish) << s.name << " task " << t.spec.id;
+      ++measured;
+    }
+  }
+  EXPECT_GE(measured, 8);
+}
+
+TEST(UrgentFamily, PreemptionBringsARobotToTheSpillCloseToTheNearestRobotsTravel) {
+  UrgentFigures on = run_family("deadline", true);
+  UrgentFigures off = run_family("deadline", false);
+  ASSERT_EQ(on.over_nearest.size(), size_t(on.spills));
+  EXPECT_LT(quantile(on.over_nearest, 0.5), quantile(off.over_nearest, 0.5));
+  EXPECT_LT(quantile(on.on_zone, 0.95), quantile(off.on_zone, 0.95));
 }
 
 TEST(UrgentFamily, TheQuarantineKeepsWheelsFromSpreadingTheSpill) {
