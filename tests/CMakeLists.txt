@@ -18,7 +18,7 @@ add_test(NAME dependency_rules_catch_a_forbidden_include
 set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intake_test robocleand_mqtt_test
     daemon_http_api_test neato_soak_test
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
-    nir_ble_test nir_station_test base_test speech_front_end_test valetudo_test)
+    nir_ble_test nir_station_test base_test neato_serial_test speech_front_end_test valetudo_test)
 
 # roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s]): one gtest binary, every
 # case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case
@@ -77,6 +77,10 @@ roboclean_test(cli_test
     daemon/scenario_test.cpp daemon/cli_nir_test.cpp daemon/urgent_family_test.cpp
   DEPS roboclean_cli roboclean_scenario)
 add_dependencies(cli_test roboclean)
+
+roboclean_test(neato_serial_test
+  SOURCES neato_serial/console_reply_test.cpp neato_serial/console_test.cpp
+  DEPS roboclean_neato_serial)
 
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp

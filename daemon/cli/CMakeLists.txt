@@ -1,7 +1,7 @@
 # The roboclean command-line tool: operator commands over the control API, and the offline tools
 # (map, scenario, bench, nir, sim serve, sim valetudo, valetudo calibrate).
 roboclean_component(cli DIR daemon/cli
-  USES agents api base config neato nir_link nir_spectral scenario simulator valetudo
+  USES agents api base config neato nir_link nir_spectral scenario serial simulator valetudo
   SOURCES
     api_client.cpp
     args.cpp

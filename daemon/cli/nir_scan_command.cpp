@@ -15,7 +15,7 @@
 
 #include "base/clock.hpp"
 #include "daemon/cli/commands.hpp"
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/spectral/allergen_model.hpp"
 #include "nir_sensor/spectral/preprocess.hpp"

@@ -14,7 +14,7 @@
 #include "base/clock.hpp"
 #include "daemon/cli/commands.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 
 namespace roboclean::cli {

@@ -241,7 +241,14 @@ Secret resolve(Section& s, const std::string& base, const SecretRef& ref, const 
 }
 
 void parse_backend(Section s, const Environment& env, DaemonConfig& c) {
-  auto kind = s.choice("kind", {"simulator", "neato", "valetudo"}).value_or("simulator");
+  std::string kind = "simulator";
+  if (s.string("kind") == "neato_serial") {
+    s.error("kind",
+            "\"neato_serial\" is not implemented yet: only its console layer is "
+            "(docs/neato-serial.md); use \"simulator\", \"neato\" or \"valetudo\"");
+  } else {
+    kind = s.choice("kind", {"simulator", "neato", "valetudo"}).value_or("simulator");
+  }
   c.backend = kind == "neato"      ? BackendKind::Neato
               : kind == "valetudo" ? BackendKind::Valetudo
                                    : BackendKind::Simulator;

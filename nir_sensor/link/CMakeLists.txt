@@ -1,9 +1,8 @@
 # The link half of nir_sensor: transports, the NIRONE protocol, the emulator, allergen hits.
 pkg_check_modules(SDBUSCPP REQUIRED IMPORTED_TARGET sdbus-c++)
 roboclean_component(nir_link DIR nir_sensor/link
-  USES agents base
+  USES agents base serial
   SOURCES
-    fd_transport.cpp
     nirone_client.cpp
     material_library.cpp
     nirone_emulator.cpp

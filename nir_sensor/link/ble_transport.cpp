@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "nir_sensor/link/poll_timeout.hpp"
+#include "serial_link/poll_timeout.hpp"
 
 namespace roboclean::nir {
 namespace {

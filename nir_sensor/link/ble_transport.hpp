@@ -9,7 +9,7 @@
 #include <string>
 
 #include "base/executor.hpp"
-#include "nir_sensor/link/transport.hpp"
+#include "serial_link/byte_stream.hpp"
 
 namespace sdbus {
 class IConnection;

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::nir {
 namespace {

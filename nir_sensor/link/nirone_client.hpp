@@ -20,7 +20,7 @@
 
 #include "base/executor.hpp"
 #include "base/result.hpp"
-#include "nir_sensor/link/transport.hpp"
+#include "serial_link/byte_stream.hpp"
 
 namespace roboclean::nir {
 

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "base/executor.hpp"
-#include "nir_sensor/link/transport.hpp"
+#include "serial_link/byte_stream.hpp"
 
 namespace roboclean::nir {
 

@@ -13,7 +13,7 @@
 #include <functional>
 #include <string>
 
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::nir {
 

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "nir_sensor/link/ble_transport.hpp"
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/rfcomm_transport.hpp"
 

@@ -7,7 +7,7 @@
 
 #include "base/clock.hpp"
 #include "base/result.hpp"
-#include "nir_sensor/link/transport.hpp"
+#include "serial_link/byte_stream.hpp"
 #include "nir_sensor/station/sensor_config.hpp"
 #include "nir_sensor/station/sensor_station.hpp"
 

@@ -171,6 +171,16 @@ map = ")" + source("config/factory.map") +
   EXPECT_EQ(sim->poll_interval, Duration{1'000});
 }
 
+TEST(Config, TheSerialConsoleBackendSaysItIsNotImplementedYet) {
+  roboclean::testing::TempDir dir;
+  std::string text = minimal() + "[backend]\nkind = \"neato_serial\"\n";
+  auto c = load_config(options(dir, dir.write("serial.toml", text)));
+  ASSERT_FALSE(c);
+  EXPECT_THAT(c.error().message,
+              HasSubstr("serial.toml:7:8: backend.kind: \"neato_serial\" is not implemented yet"));
+  EXPECT_THAT(c.error().message, Not(HasSubstr("is not one of")));
+}
+
 TEST(Config, DropInsOverrideInLexicalOrderAndMergeZonesById) {
   roboclean::testing::TempDir dir;
   std::string main = dir.write("roboclean.toml", minimal() + "[fleet]\npoll_interval = \"5s\"\n");

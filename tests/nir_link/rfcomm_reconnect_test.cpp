@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "nir_sensor/link/emulator_server.hpp"
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/rfcomm_transport.hpp"

@@ -14,7 +14,7 @@
 
 #include "base/clock.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "tests/support/eventually.hpp"
 

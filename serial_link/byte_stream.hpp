@@ -1,4 +1,5 @@
-// The byte-stream port under the NIRONE protocol: a USB tty, an RFCOMM socket or a BLE UART bridge.
+// The byte-stream port under the serial protocols (NIRONE sensors, the Neato console): a USB tty,
+// a Unix socket, an RFCOMM socket or a BLE UART bridge.
 #pragma once
 
 #include <cstddef>
@@ -9,9 +10,9 @@
 #include "base/result.hpp"
 #include "base/time.hpp"
 
-namespace roboclean::nir {
+namespace roboclean {
 
-/// One bidirectional byte stream to a sensor.
+/// One bidirectional byte stream to a device.
 ///
 /// Errors: Errc::Timeout when nothing arrived before the deadline (the link is still up);
 /// Errc::Transport when the connection is lost, after which is_open() is false and the next
@@ -38,4 +39,4 @@ class Transport {
   virtual std::string describe() const = 0;
 };
 
-}  // namespace roboclean::nir
+}  // namespace roboclean

@@ -3,7 +3,7 @@
 
 #include "base/clock.hpp"
 
-namespace roboclean::nir {
+namespace roboclean {
 
 // Milliseconds until `deadline` for poll(2): 0 when past, capped so an int cannot overflow.
 inline int poll_timeout_ms(const Clock& clock, SteadyTime deadline) {
@@ -12,4 +12,4 @@ inline int poll_timeout_ms(const Clock& clock, SteadyTime deadline) {
   return left > 3'600'000 ? 3'600'000 : static_cast<int>(left);
 }
 
-}  // namespace roboclean::nir
+}  // namespace roboclean

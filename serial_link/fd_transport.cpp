@@ -1,4 +1,4 @@
-#include "nir_sensor/link/fd_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -12,9 +12,9 @@
 #include <cerrno>
 #include <cstring>
 
-#include "nir_sensor/link/poll_timeout.hpp"
+#include "serial_link/poll_timeout.hpp"
 
-namespace roboclean::nir {
+namespace roboclean {
 namespace {
 
 std::string errno_text() {
@@ -107,17 +107,16 @@ Result<void> make_raw_tty(int fd, const std::string& what) {
   return {};
 }
 
-Result<int> TtyTransport::connect_fd() {
-  int fd = ::open(path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+Result<int> open_raw_tty(const std::string& path, const std::string& what) {
+  int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    return fail(errno == ENOENT ? Errc::NotFound : Errc::Offline,
-                describe() + ": open: " + errno_text());
+    return fail(errno == ENOENT ? Errc::NotFound : Errc::Offline, what + ": open: " + errno_text());
   }
   if (!::isatty(fd)) {
     ::close(fd);
-    return fail(Errc::Invalid, describe() + ": not a terminal");
+    return fail(Errc::Invalid, what + ": not a terminal");
   }
-  if (auto raw = make_raw_tty(fd, describe()); !raw) {
+  if (auto raw = make_raw_tty(fd, what); !raw) {
     ::close(fd);
     return std::unexpected(raw.error());
   }
@@ -126,6 +125,10 @@ Result<int> TtyTransport::connect_fd() {
   (void)::ioctl(fd, TIOCMBIS, &lines);
   ::tcflush(fd, TCIOFLUSH);
   return fd;
+}
+
+Result<int> TtyTransport::connect_fd() {
+  return open_raw_tty(path_, describe());
 }
 
 Result<int> UnixSocketTransport::connect_fd() {
@@ -146,4 +149,4 @@ Result<int> UnixSocketTransport::connect_fd() {
   return fd;
 }
 
-}  // namespace roboclean::nir
+}  // namespace roboclean

@@ -5,9 +5,9 @@
 #include <string>
 
 #include "base/executor.hpp"
-#include "nir_sensor/link/transport.hpp"
+#include "serial_link/byte_stream.hpp"
 
-namespace roboclean::nir {
+namespace roboclean {
 
 /// A Transport over a stream fd. Subclasses only say how to obtain the connected fd.
 class FdTransport : public Transport {
@@ -68,4 +68,7 @@ class UnixSocketTransport final : public FdTransport {
 /// Puts a tty fd in raw 115200 8N1 mode (shared by the transport and the emulator's pty).
 Result<void> make_raw_tty(int fd, const std::string& what);
 
-}  // namespace roboclean::nir
+/// Opens @p path as a raw, non-blocking tty with DTR and RTS up; errors start with @p what.
+Result<int> open_raw_tty(const std::string& path, const std::string& what);
+
+}  // namespace roboclean
