@@ -70,6 +70,7 @@ roboclean_test(contract_net_test
 
 roboclean_test(simulator_test
   SOURCES simulator_backend/sim_world_test.cpp simulator_backend/simulator_backend_test.cpp
+    simulator_backend/botvac_test.cpp
   DEPS roboclean_simulator)
 
 roboclean_test(cli_test
@@ -80,7 +81,9 @@ add_dependencies(cli_test roboclean)
 
 roboclean_test(neato_serial_test
   SOURCES neato_serial/console_reply_test.cpp neato_serial/console_test.cpp
-  DEPS roboclean_neato_serial)
+    neato_serial/emulator_console_test.cpp
+  DEPS roboclean_neato_serial roboclean_simulator)
+add_dependencies(neato_serial_test roboclean)
 
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp

@@ -19,6 +19,7 @@ roboclean_component(cli DIR daemon/cli
     record_command.cpp
     scenario_command.cpp
     sim_command.cpp
+    sim_serial_command.cpp
     valetudo_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 # Each command file has its own file-local kUsage and helpers: not one translation unit.

@@ -19,6 +19,7 @@ int bench_urgent(Args& args);  // roboclean bench urgent
 int nir_command(Args& args);
 int sim_command(Args& args);
 int sim_valetudo(Args& args);  // roboclean sim valetudo
+int sim_serial(Args& args);    // roboclean sim serial
 // SIGINT and SIGTERM, blocked for sigwait(): call before any thread starts (sim_command.cpp).
 sigset_t block_stop_signals();
 int valetudo_command(Args& args);

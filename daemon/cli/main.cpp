@@ -39,6 +39,8 @@ constexpr const char* kTopUsage =
     "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
     "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n"
     "  sim valetudo --map FILE [--port N]   Valetudo-compatible robots on the simulator\n"
+    "  sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]\n"
+    "                                       an emulated Botvac's serial console on a pty\n"
     "  valetudo calibrate ROBOT [--config FILE] [--check]\n"
     "                                       a Valetudo robot's frame, and the fit's residuals\n"
     "operator commands (a running robocleand; [--api URL | --socket PATH] [--token-file F] "

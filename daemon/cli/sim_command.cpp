@@ -216,6 +216,7 @@ int sim_command(Args& args) {
   auto sub = args.next_positional();
   if (sub && *sub == "serve") return serve(args);
   if (sub && *sub == "valetudo") return sim_valetudo(args);
+  if (sub && *sub == "serial") return sim_serial(args);
   args.error(sub ? "unknown sim command '" + *sub + "'" : "missing sim command");
   return usage_error(args, kUsage);
 }

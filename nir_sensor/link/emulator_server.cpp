@@ -10,51 +10,15 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "serial_link/fd_transport.hpp"
+#include "serial_link/pty.hpp"
 
 namespace roboclean::nir {
-namespace {
-
-bool write_all(int fd, const std::string& data) {
-  size_t done = 0;
-  while (done < data.size()) {
-    ssize_t n = ::send(fd, data.data() + done, data.size() - done, MSG_NOSIGNAL);
-    if (n < 0 && errno == ENOTSOCK) n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0 && (errno == EINTR || errno == EAGAIN)) {
-      pollfd p{fd, POLLOUT, 0};
-      ::poll(&p, 1, 100);
-      continue;
-    }
-    if (n <= 0) return false;
-    done += static_cast<size_t>(n);
-  }
-  return true;
-}
-
-}  // namespace
-
 Result<std::unique_ptr<EmulatorServer>> EmulatorServer::open_pty(NironeEmulator& emulator) {
-  int master = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-  if (master < 0) return fail(Errc::Io, std::string("posix_openpt: ") + std::strerror(errno));
-  char name[128] = {};
-  if (::grantpt(master) != 0 || ::unlockpt(master) != 0 ||
-      ::ptsname_r(master, name, sizeof name) != 0) {
-    ::close(master);
-    return fail(Errc::Io, std::string("pty setup: ") + std::strerror(errno));
-  }
-  int slave = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
-  if (slave < 0) {
-    ::close(master);
-    return fail(Errc::Io, std::string(name) + ": " + std::strerror(errno));
-  }
-  // Raw from the start, so nothing is echoed or translated before the client configures it.
-  if (auto raw = make_raw_tty(slave, name); !raw) {
-    ::close(slave);
-    ::close(master);
-    return std::unexpected(raw.error());
-  }
-  auto server = std::unique_ptr<EmulatorServer>(new EmulatorServer(emulator, name, master, true));
-  server->slave_ = slave;
+  auto pty = open_pty_pair();
+  if (!pty) return std::unexpected(pty.error());
+  auto server =
+      std::unique_ptr<EmulatorServer>(new EmulatorServer(emulator, pty->path, pty->master, true));
+  server->slave_ = pty->slave;
   return server;
 }
 

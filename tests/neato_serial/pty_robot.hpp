@@ -3,9 +3,7 @@
 // notes when each command came and when its answer was written.
 #pragma once
 
-#include <fcntl.h>
 #include <poll.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -17,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "serial_link/fd_transport.hpp"
+#include "serial_link/pty.hpp"
 
 namespace roboclean::testing {
 
@@ -38,16 +36,9 @@ class PtyRobot {
   using Handler = std::function<std::optional<RobotAnswer>(const std::string& command)>;
 
   explicit PtyRobot(Handler handler) : handler_(std::move(handler)) {
-    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-    char name[128] = {};
-    if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0 ||
-        ::ptsname_r(master_, name, sizeof name) != 0) {
-      return;
-    }
-    path_ = name;
-    // Our own slave end keeps the pty up while the console is closed, and raw from the start.
-    slave_ = ::open(name, O_RDWR | O_NOCTTY | O_CLOEXEC);
-    if (slave_ < 0 || !make_raw_tty(slave_, path_)) return;
+    auto pty = open_pty_pair();
+    if (!pty) return;
+    pty_ = *pty;
     thread_ = std::thread([this] { serve(); });
   }
   ~PtyRobot() { unplug(); }
@@ -55,15 +46,13 @@ class PtyRobot {
   PtyRobot& operator=(const PtyRobot&) = delete;
 
   // The tty's path ("/dev/pts/N"); empty when the pty could not be made.
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return pty_.path; }
 
   // As a pulled cable: the pty is gone, and a console reading it sees the device lost.
   void unplug() {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
-    if (slave_ >= 0) ::close(slave_);
-    if (master_ >= 0) ::close(master_);
-    slave_ = master_ = -1;
+    close_pty_pair(pty_);
   }
 
   std::vector<Exchange> exchanges() const {
@@ -83,10 +72,10 @@ class PtyRobot {
   void serve() {
     std::string pending;
     while (!stop_) {
-      pollfd p{master_, POLLIN, 0};
+      pollfd p{pty_.master, POLLIN, 0};
       if (::poll(&p, 1, 20) <= 0) continue;
       char buf[512];
-      ssize_t n = ::read(master_, buf, sizeof buf);
+      ssize_t n = ::read(pty_.master, buf, sizeof buf);
       if (n <= 0) continue;
       pending.append(buf, size_t(n));
       for (size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
@@ -97,23 +86,21 @@ class PtyRobot {
     }
   }
 
+  // Noted before the answer goes, so that a test that has the answer sees the exchange.
   void answer(const std::string& command) {
     Exchange e{command, Steady::now(), {}};
     auto a = handler_(command);
-    if (a) {
-      std::this_thread::sleep_for(a->delay);
-      e.answered = Steady::now();
-      (void)!::write(master_, a->text.data(), a->text.size());
-    } else {
-      e.answered = Steady::now();
+    if (a) std::this_thread::sleep_for(a->delay);
+    e.answered = Steady::now();
+    {
+      std::lock_guard lock(mutex_);
+      exchanges_.push_back(e);
     }
-    std::lock_guard lock(mutex_);
-    exchanges_.push_back(e);
+    if (a) (void)!::write(pty_.master, a->text.data(), a->text.size());
   }
 
   Handler handler_;
-  int master_ = -1, slave_ = -1;
-  std::string path_;
+  PtyPair pty_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
   mutable std::mutex mutex_;

@@ -1,0 +1,92 @@
+// roboclean sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]
+// An emulated Botvac D7's serial console on a pty, the simulator's floor as its physics: what
+// the neato_serial layer talks to when there is no robot (docs/neato-serial.md).
+#include <fmt/format.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "agents/factory_map.hpp"
+#include "base/files.hpp"
+#include "daemon/cli/commands.hpp"
+#include "simulator_backend/botvac/botvac_server.hpp"
+
+namespace roboclean::cli {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: roboclean sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]\n"
+    "  serves robot N's console (default 1, from its base on the map) on a new pty; --link\n"
+    "  makes PATH a symlink to it (as /dev/serial/by-id/... names a real one); --time-scale 10\n"
+    "  runs the robot's physics ten times faster than real time";
+
+int failed(const std::string& message) {
+  std::cerr << "roboclean: " << message << "\n";
+  return kExitFailure;
+}
+
+// A symlink at @p link to @p target; an existing symlink is replaced, anything else is kept.
+Result<void> make_link(const std::string& link, const std::string& target) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(link, ec)) && !fs::is_symlink(fs::symlink_status(link, ec))) {
+    return fail(Errc::Invalid, link + ": exists and is not a symlink; not replaced");
+  }
+  fs::remove(link, ec);
+  fs::create_symlink(target, link, ec);
+  if (ec) return fail(Errc::Io, link + ": " + ec.message());
+  return {};
+}
+
+}  // namespace
+
+int sim_serial(Args& args) {
+  auto map_path = args.value("--map");
+  auto robot_text = args.value("--robot");
+  auto link = args.value("--link");
+  auto scale_text = args.value("--time-scale");
+  args.finish();
+  if (!map_path) args.error("missing --map FILE");
+  auto robot = robot_text ? to_integer(args, "--robot", *robot_text) : std::optional<long long>(1);
+  if (robot && *robot < 1) args.error("--robot: 1 or more");
+  double scale = 1.0;
+  if (scale_text) {
+    char* end = nullptr;
+    scale = std::strtod(std::string(*scale_text).c_str(), &end);
+    if (end == nullptr || *end != '\0' || !(scale > 0 && scale <= 1000)) {
+      args.error("--time-scale: a number above 0, at most 1000");
+    }
+  }
+  if (!args.ok() || !robot) return usage_error(args, kUsage);
+  auto text = read_text_file(std::string(*map_path));
+  if (!text) return failed(text.error().message);
+  auto map = parse_factory_map(*text, *map_path);
+  if (!map) return failed(map.error().message);
+
+  sigset_t signals = block_stop_signals();
+  sim::BotvacServerOptions options;
+  options.robot = RobotId(*robot);
+  options.time_scale = scale;
+  auto server = sim::BotvacServer::open_pty(*map, options);
+  if (!server) return failed(server.error().message);
+  if (link) {
+    if (auto ok = make_link(std::string(*link), (*server)->path()); !ok) {
+      return failed(ok.error().message);
+    }
+  }
+  std::cout << fmt::format("roboclean sim: Botvac console of robot {} on {}{}\n", *robot,
+                           (*server)->path(), link ? fmt::format(" (link {})", *link) : "")
+            << "  any terminal program speaks to it (picocom "
+            << (link ? std::string(*link) : (*server)->path())
+            << "): GetVersion, TestMode On, SetLDSRotation On, GetLDSScan\n"
+            << std::flush;
+  int sig = 0;
+  sigwait(&signals, &sig);
+  if (link) ::unlink(std::string(*link).c_str());
+  std::cout << "roboclean sim: stopping\n" << std::flush;
+  return kExitOk;
+}
+
+}  // namespace roboclean::cli

@@ -1,0 +1,112 @@
+// The physics of one emulated Botvac on the factory grid: a disc on two wheels driven by
+// relative wheel moves, its bumpers, wheel drop, battery and charge base, and its laser
+// scanner, ray cast on the map. What the serial console reads and drives (botvac_console).
+//
+// The floor frame: x along the map's columns, y along its rows, in millimetres from the
+// map's corner; a cell is 330 mm. Headings are from +x towards +y, which is counter-clockwise in
+// this frame (the scanner's and the wheels' sense: positive turns left).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "agents/grid.hpp"
+#include "base/time.hpp"
+
+namespace roboclean::sim {
+
+inline constexpr double kCellMm = 330.0;
+
+struct BodyConfig {
+  double wheel_base_mm = 248.0;
+  double radius_mm = 160.0;          // a D7 is about 32 cm across: it fits a cell
+  double lds_offset_mm = 92.5;       // the scanner sits this far behind the wheel axle
+  double max_speed = 350.0;          // mm/s, as the D series accepts
+  double slip = 0.01;                // odometry error per wheel, a fraction of the distance (sigma)
+  double lds_noise_mm = 10.0;        // range noise (sigma), plus 1 % of the range
+  double lds_max_mm = 6000.0;        // no return beyond
+  double lds_dropout = 0.02;         // readings flagged with an error code
+  double lds_strength_flag = 0.005;  // readings with the strength-warning bit (+16384)
+  double drain_idle = 0.002;         // battery percent per second, scanner off and motors still
+  double drain_driving = 0.02;       // more, per second, while wheels, brush or vacuum run
+  double charge_rate = 0.1;          // percent per second on the base
+  uint64_t seed = 1;
+};
+
+struct Pose {
+  double x = 0, y = 0, theta = 0;  // mm, mm, radians
+};
+
+// What a reading of the scanner is on the wire: a range, or an error code with distance 0.
+struct LaserReading {
+  int32_t distance_mm = 0;
+  int32_t intensity = 0;
+  uint16_t error = 0;
+};
+
+class BotvacBody {
+ public:
+  BotvacBody(const Grid& grid, Cell base, BodyConfig config = {});
+
+  void advance(Duration dt);
+
+  // Wheels: distances are relative to where the wheels are now; the longer one runs at
+  // @p speed and the other is scaled to finish with it. A new move replaces the running one.
+  void move(double left_mm, double right_mm, double speed);
+  void set_wheels_enabled(bool on);  // off: the wheels stop at once
+  void set_brush_rpm(int32_t rpm) { brush_rpm_ = rpm; }
+  void set_vacuum_percent(int32_t percent) { vacuum_percent_ = percent; }
+  void set_lds_rotating(bool on) { lds_rotating_ = on; }
+  void set_lifted(bool lifted);  // a wheel drops: the wheels stop
+  // Puts the robot elsewhere without the odometry knowing (a kidnapped robot).
+  void place(Pose pose) { pose_ = pose; }
+  void set_charge(double percent) { charge_ = percent; }
+
+  const Pose& pose() const { return pose_; }
+  bool moving() const { return left_left_ != 0.0 || right_left_ != 0.0; }
+  bool wheels_enabled() const { return wheels_enabled_; }
+  // Cumulative wheel travel as the encoders count it (with slip), whole millimetres.
+  int64_t left_position_mm() const { return int64_t(left_odometry_); }
+  int64_t right_position_mm() const { return int64_t(right_odometry_); }
+  double charge() const { return charge_; }
+  bool on_base() const;
+  bool charging() const { return on_base() && charge_ < 100.0; }
+  bool lifted() const { return lifted_; }
+  bool lds_rotating() const { return lds_rotating_; }
+  int32_t brush_rpm() const { return brush_rpm_; }
+  int32_t vacuum_percent() const { return vacuum_percent_; }
+
+  struct Bumpers {
+    bool left_side = false, left_front = false, right_front = false, right_side = false;
+    bool any() const { return left_side || left_front || right_front || right_side; }
+  };
+  Bumpers bumpers() const;
+
+  // One revolution of the scanner (index = degrees counter-clockwise from forward); zeros when
+  // it does not turn.
+  std::array<LaserReading, 360> scan();
+  // The true range from the scanner along @p angle (world radians) to the first obstacle or
+  // the map's edge, capped at lds_max_mm.
+  double ray(double angle) const;
+
+ private:
+  bool blocked(double x, double y) const;  // the disc would overlap an obstacle there
+  void step(double dt_s);
+
+  const Grid& grid_;
+  Cell base_;
+  BodyConfig config_;
+  std::mt19937_64 rng_;
+  Pose pose_;
+  double left_left_ = 0, right_left_ = 0;    // of the running move, mm (signed)
+  double left_speed_ = 0, right_speed_ = 0;  // mm/s (unsigned)
+  double left_odometry_ = 0, right_odometry_ = 0;
+  bool wheels_enabled_ = true;
+  bool lifted_ = false;
+  bool lds_rotating_ = false;
+  int32_t brush_rpm_ = 0, vacuum_percent_ = 0;
+  double charge_ = 100.0;
+};
+
+}  // namespace roboclean::sim

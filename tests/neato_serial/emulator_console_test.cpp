@@ -1,0 +1,136 @@
+// The console layer against the emulated Botvac on a pty (roboclean sim serial's server): every
+// reply the emulator gives parses, wheel moves show in the odometry, the scan sees the floor,
+// and a pulled cable is a lost device. Also `roboclean sim serial` as a user runs it.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <thread>
+
+#include "agents/factory_map.hpp"
+#include "base/files.hpp"
+#include "neato_serial/console.hpp"
+#include "neato_serial/console_device.hpp"
+#include "simulator_backend/botvac/botvac_server.hpp"
+#include "tests/support/eventually.hpp"
+#include "tests/support/sim_serve.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace roboclean::neato_serial {
+namespace {
+
+using namespace std::chrono_literals;
+
+FactoryMap factory() {
+  auto text = read_text_file(std::string(ROBOCLEAN_SOURCE_DIR) + "/config/factory.map");
+  EXPECT_TRUE(text);
+  auto map = parse_factory_map(*text, "factory.map");
+  EXPECT_TRUE(map) << map.error().message;
+  return *map;
+}
+
+class EmulatedBotvac : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sim::BotvacServerOptions options;
+    options.time_scale = 4.0;
+    options.scan_time = Duration(20);
+    auto server = sim::BotvacServer::open_pty(map_, options);
+    ASSERT_TRUE(server) << server.error().message;
+    server_ = std::move(*server);
+    tty_ = std::make_unique<TtyTransport>(server_->path(), clock_);
+    console_ = std::make_unique<Console>(*tty_, clock_);
+  }
+  ConsoleReply run(const std::string& command) {
+    auto r = console_->run(command);
+    EXPECT_TRUE(r) << command << ": " << r.error().message;
+    return r.value_or(ConsoleReply{});
+  }
+
+  FactoryMap map_ = factory();
+  SystemClock clock_;
+  std::unique_ptr<sim::BotvacServer> server_;
+  std::unique_ptr<TtyTransport> tty_;
+  std::unique_ptr<Console> console_;
+};
+
+TEST_F(EmulatedBotvac, EveryStatusReplyParses) {
+  auto version = parse_version(run("GetVersion"));
+  ASSERT_TRUE(version) << version.error().message;
+  EXPECT_EQ(version->model, "BotVacD7Connected");
+  EXPECT_EQ(version->serial_mac, "40bd32000001");
+  EXPECT_EQ(version->software, "4.5.3.189");
+  auto charger = parse_charger(run("GetCharger"));
+  ASSERT_TRUE(charger) << charger.error().message;
+  EXPECT_TRUE(charger->external_power) << "it starts on its base";
+  auto errors = parse_errors(run("GetErr"));
+  ASSERT_TRUE(errors) << errors.error().message;
+  EXPECT_FALSE(errors->error || errors->alert);
+  auto sensors = parse_digital_sensors(run("GetDigitalSensors"));
+  ASSERT_TRUE(sensors) << sensors.error().message;
+  EXPECT_TRUE(sensors->on_dock_power);
+  EXPECT_FALSE(sensors->bumped);
+  EXPECT_TRUE(parse_motors(run("GetMotors LeftWheel RightWheel")));
+}
+
+TEST_F(EmulatedBotvac, AWheelMoveShowsInTheOdometryAndTheScanSeesTheFloor) {
+  run("TestMode On");
+  run("SetLDSRotation On");
+  auto scan = parse_lds_scan(run("GetLDSScan"));
+  ASSERT_TRUE(scan) << scan.error().message;
+  EXPECT_GT(scan->valid_count(), 300);
+  auto before = parse_motors(run("GetMotors LeftWheel RightWheel"));
+  ASSERT_TRUE(before);
+  EXPECT_TRUE(run("SetMotor LWheelDist 300 RWheelDist 300 Speed 300").lines.empty());
+  bool moved = testing::eventually(
+      [&] {
+        auto m = parse_motors(run("GetMotors LeftWheel RightWheel"));
+        return m && m->left_mm - before->left_mm >= 290;
+      },
+      5s);
+  EXPECT_TRUE(moved);
+  auto charger = parse_charger(run("GetCharger"));
+  ASSERT_TRUE(charger);
+  EXPECT_FALSE(charger->external_power) << "off its base";
+  auto refused = run("SetMotor LWheelDist 300 RWheelDist 300");
+  EXPECT_EQ(refused.lines, std::vector<std::string>{"SetMotor: a wheel move needs Speed"});
+}
+
+TEST_F(EmulatedBotvac, APulledCableIsALostDevice) {
+  run("GetCharger");
+  server_->unplug();
+  auto lost = console_->run("GetCharger");
+  ASSERT_FALSE(lost);
+  EXPECT_TRUE(lost.error().code == Errc::Transport || lost.error().code == Errc::Timeout)
+      << lost.error().message;
+}
+
+TEST(SimSerialCommand, ServesAConsoleBehindTheLinkUntilStopped) {
+  testing::TempDir dir;
+  std::string link = dir / "botvac";
+  {
+    testing::RobocleanChild child(
+        dir / "sim.log", {"sim", "serial", "--map", testing::source_path("config/factory.map"),
+                          "--robot", "2", "--link", link});
+    ASSERT_TRUE(testing::eventually([&] { return std::filesystem::is_symlink(link); }, 10s))
+        << testing::whole_file(dir / "sim.log");
+    SystemClock clock;
+    auto device = ConsoleDevice::parse(link);
+    ASSERT_TRUE(device);
+    ConsoleTransport transport(*device, clock);
+    Console console(transport, clock);
+    auto version = console.run("GetVersion");
+    ASSERT_TRUE(version) << version.error().message;
+    EXPECT_EQ(parse_version(*version)->serial_mac, "40bd32000002");
+    EXPECT_NE(testing::whole_file(dir / "sim.log").find("Botvac console of robot 2 on /dev/pts/"),
+              std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::symlink_status(link)))
+      << "the link goes when the emulator stops";
+  auto bad = testing::run_command(testing::roboclean_binary() + " sim serial --map " +
+                                  testing::source_path("config/factory.map") + " --robot 9");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("robot 9: the map has 3 bases"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace roboclean::neato_serial
