@@ -76,6 +76,7 @@ roboclean_test(simulator_test
 roboclean_test(cli_test
   SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp
     daemon/scenario_test.cpp daemon/cli_nir_test.cpp daemon/urgent_family_test.cpp
+    daemon/localisation_test.cpp
   DEPS roboclean_cli roboclean_scenario)
 add_dependencies(cli_test roboclean)
 

@@ -9,6 +9,7 @@ roboclean_component(cli DIR daemon/cli
     say_command.cpp
     bench_command.cpp
     bench_urgent.cpp
+    bench_localisation.cpp
     map_command.cpp
     nir_command.cpp
     nir_evaluate_command.cpp

@@ -15,7 +15,8 @@ using config::kExitOk;
 int map_command(Args& args);
 int scenario_command(Args& args);
 int bench_command(Args& args);
-int bench_urgent(Args& args);  // roboclean bench urgent
+int bench_urgent(Args& args);        // roboclean bench urgent
+int bench_localisation(Args& args);  // roboclean bench localisation
 int nir_command(Args& args);
 int sim_command(Args& args);
 int sim_valetudo(Args& args);  // roboclean sim valetudo
