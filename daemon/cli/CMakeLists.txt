@@ -1,7 +1,9 @@
 # The roboclean command-line tool: operator commands over the control API, and the offline tools
-# (map, scenario, bench, nir, sim serve, sim valetudo, valetudo calibrate).
+# (map, scenario, bench, nir, sim serve, sim valetudo, sim serial, valetudo calibrate,
+# neato-serial probe).
 roboclean_component(cli DIR daemon/cli
-  USES agents api base config neato nir_link nir_spectral scenario serial simulator valetudo
+  USES agents api base config neato neato_serial nir_link nir_spectral scenario serial simulator
+    valetudo
   SOURCES
     api_client.cpp
     args.cpp
@@ -21,6 +23,7 @@ roboclean_component(cli DIR daemon/cli
     scenario_command.cpp
     sim_command.cpp
     sim_serial_command.cpp
+    neato_serial_command.cpp
     valetudo_command.cpp
   LINKS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 # Each command file has its own file-local kUsage and helpers: not one translation unit.

@@ -24,6 +24,7 @@ int sim_serial(Args& args);    // roboclean sim serial
 // SIGINT and SIGTERM, blocked for sigwait(): call before any thread starts (sim_command.cpp).
 sigset_t block_stop_signals();
 int valetudo_command(Args& args);
+int neato_serial_command(Args& args);  // roboclean neato-serial
 // Operator commands over robocleand's control API (operator_command.cpp).
 int status_command(Args& args);
 int robots_command(Args& args);

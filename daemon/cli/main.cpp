@@ -41,6 +41,8 @@ constexpr const char* kTopUsage =
     "  sim valetudo --map FILE [--port N]   Valetudo-compatible robots on the simulator\n"
     "  sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]\n"
     "                                       an emulated Botvac's serial console on a pty\n"
+    "  neato-serial probe DEVICE [--lds-wait MS]\n"
+    "                                       read-only checks of a Botvac on its serial console\n"
     "  valetudo calibrate ROBOT [--config FILE] [--check]\n"
     "                                       a Valetudo robot's frame, and the fit's residuals\n"
     "operator commands (a running robocleand; [--api URL | --socket PATH] [--token-file F] "
@@ -67,11 +69,21 @@ struct Group {
 };
 
 constexpr Group kGroups[] = {
-    {"map", map_command},       {"scenario", scenario_command}, {"bench", bench_command},
-    {"nir", nir_command},       {"sim", sim_command},           {"status", status_command},
-    {"robots", robots_command}, {"robot", robot_command},       {"zones", zones_command},
-    {"tasks", tasks_command},   {"alerts", alerts_command},     {"say", say_command},
-    {"record", record_command}, {"valetudo", valetudo_command},
+    {"map", map_command},
+    {"scenario", scenario_command},
+    {"bench", bench_command},
+    {"nir", nir_command},
+    {"sim", sim_command},
+    {"status", status_command},
+    {"robots", robots_command},
+    {"robot", robot_command},
+    {"zones", zones_command},
+    {"tasks", tasks_command},
+    {"alerts", alerts_command},
+    {"say", say_command},
+    {"record", record_command},
+    {"valetudo", valetudo_command},
+    {"neato-serial", neato_serial_command},
 };
 
 }  // namespace

@@ -104,6 +104,33 @@ TEST_F(EmulatedBotvac, APulledCableIsALostDevice) {
       << lost.error().message;
 }
 
+TEST_F(EmulatedBotvac, TheProbePassesAReadyRobotAndNamesWhatIsWrongWithALiftedOne) {
+  const std::string probe =
+      testing::roboclean_binary() + " neato-serial probe " + server_->path() + " --lds-wait 100";
+  auto ready = testing::run_command(probe);
+  EXPECT_EQ(ready.exit_code, 0) << ready.output;
+  EXPECT_NE(ready.output.find("identity   BotVacD7Connected, software 4.5.3.189"),
+            std::string::npos)
+      << ready.output;
+  EXPECT_NE(ready.output.find("scanner    turning at 5.02 Hz"), std::string::npos) << ready.output;
+  EXPECT_NE(ready.output.find("every check passed"), std::string::npos);
+  server_->with_robot([](sim::BotvacBody& body, sim::BotvacConsole& console) {
+    body.set_lifted(true);
+    EXPECT_FALSE(console.test_mode()) << "the probe handed the robot back to its firmware";
+    EXPECT_FALSE(body.lds_rotating());
+  });
+  auto lifted = testing::run_command(probe);
+  EXPECT_EQ(lifted.exit_code, 1) << lifted.output;
+  EXPECT_NE(lifted.output.find("errors     PROBLEM: error UI_ERROR_PICKED_UP (257)"),
+            std::string::npos)
+      << lifted.output;
+  EXPECT_NE(lifted.output.find("wheels DROPPED"), std::string::npos) << lifted.output;
+  EXPECT_NE(lifted.output.find("2 problem(s) above"), std::string::npos) << lifted.output;
+  server_->with_robot([](sim::BotvacBody& body, sim::BotvacConsole&) {
+    EXPECT_EQ(body.left_position_mm(), 0) << "the probe never moved the wheels";
+  });
+}
+
 TEST(SimSerialCommand, ServesAConsoleBehindTheLinkUntilStopped) {
   testing::TempDir dir;
   std::string link = dir / "botvac";
