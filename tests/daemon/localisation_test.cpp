@@ -7,19 +7,13 @@
 #include <algorithm>
 #include <numeric>
 
-#include "base/files.hpp"
 #include "daemon/scenario/localisation_run.hpp"
+#include "tests/support/bundled_map.hpp"
 
 namespace roboclean::scenario {
 namespace {
 
-FactoryMap factory() {
-  auto text = read_text_file(std::string(ROBOCLEAN_SOURCE_DIR) + "/config/factory.map");
-  EXPECT_TRUE(text);
-  auto map = parse_factory_map(*text, "factory.map");
-  EXPECT_TRUE(map) << map.error().message;
-  return *map;
-}
+using testing::bundled_factory_map;
 
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -31,7 +25,7 @@ bool ever_lost(const LocalisationResult& r) {
 }
 
 TEST(Localisation, FollowsATourOfTheFactoryWithinAFewCentimetres) {
-  FactoryMap map = factory();
+  FactoryMap map = bundled_factory_map();
   for (uint64_t seed : {1, 2}) {
     LocalisationOptions o;
     o.seed = seed;
@@ -53,7 +47,7 @@ TEST(Localisation, AScanWithHalfItsReadingsFlaggedStillLocalises) {
     for (size_t a = 0; a < 180; ++a)
       ranges[a] = 0;  // the left half
   };
-  auto r = run_localisation(factory(), o);
+  auto r = run_localisation(bundled_factory_map(), o);
   EXPECT_LT(percentile(r.errors_mm, 0.95), 150.0);
   EXPECT_FALSE(ever_lost(r));
 }
@@ -75,7 +69,7 @@ TEST(Localisation, ARobotCarriedOffIsReportedLost) {
       }
     }
   };
-  auto r = run_localisation(factory(), o);
+  auto r = run_localisation(bundled_factory_map(), o);
   ASSERT_GT(r.lost.size(), size_t(kidnapped_at + 5));
   EXPECT_FALSE(std::find(r.lost.begin(), r.lost.begin() + kidnapped_at, true) !=
                r.lost.begin() + kidnapped_at)
@@ -88,7 +82,7 @@ TEST(Localisation, ARobotCarriedOffIsReportedLost) {
 TEST(Localisation, AWrongStartCellIsReportedLost) {
   LocalisationOptions o;
   o.start_offset_mm = 1500;  // the config names a base cell 4.5 cells off
-  auto r = run_localisation(factory(), o);
+  auto r = run_localisation(bundled_factory_map(), o);
   ASSERT_GT(r.lost.size(), 5u);
   EXPECT_TRUE(std::find(r.lost.begin(), r.lost.begin() + 5, true) != r.lost.begin() + 5);
 }

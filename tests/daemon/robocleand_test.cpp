@@ -335,6 +335,10 @@ TEST_F(Robocleand, SigtermStopsCleanly) {
 
 TEST_F(Robocleand, NoAcknowledgedTaskIsLostToKillMinus9) {
   ASSERT_THAT(daemon_->start_ready(), HasSubstr("READY=1")) << daemon_->output();
+  // httplib parses its first response with a function-local static regex built inside the
+  // uninstrumented library, whose guard TSan cannot see: that first parse happens here, before
+  // the client threads, as a process's first request would in use.
+  ASSERT_TRUE(api()->Get("/api/v1/status"));
   std::vector<int64_t> acknowledged;
   std::mutex mutex;
   std::atomic<bool> stop{false};

@@ -7,10 +7,10 @@
 #include <thread>
 
 #include "agents/factory_map.hpp"
-#include "base/files.hpp"
 #include "neato_serial/console.hpp"
 #include "neato_serial/console_device.hpp"
 #include "simulator_backend/botvac/botvac_server.hpp"
+#include "tests/support/bundled_map.hpp"
 #include "tests/support/eventually.hpp"
 #include "tests/support/sim_serve.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -20,13 +20,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-FactoryMap factory() {
-  auto text = read_text_file(std::string(ROBOCLEAN_SOURCE_DIR) + "/config/factory.map");
-  EXPECT_TRUE(text);
-  auto map = parse_factory_map(*text, "factory.map");
-  EXPECT_TRUE(map) << map.error().message;
-  return *map;
-}
+using testing::bundled_factory_map;
 
 class EmulatedBotvac : public ::testing::Test {
  protected:
@@ -46,7 +40,7 @@ class EmulatedBotvac : public ::testing::Test {
     return r.value_or(ConsoleReply{});
   }
 
-  FactoryMap map_ = factory();
+  FactoryMap map_ = bundled_factory_map();
   SystemClock clock_;
   std::unique_ptr<sim::BotvacServer> server_;
   std::unique_ptr<TtyTransport> tty_;
