@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <optional>
 #include <thread>
 
 namespace roboclean::neato_serial {
@@ -31,6 +33,23 @@ bool starts_test_mode(std::string_view command) {
   return lower.rfind("testmode on", 0) == 0;
 }
 
+// The reply in @p frame (up to its end mark) when it is @p command's: from the echo line on.
+// Noise before the echo on its line (a boot banner, line noise on a UART) is dropped.
+std::optional<std::string> own_reply(const std::string& frame, std::string_view command) {
+  size_t first = frame.find_first_not_of("\r\n ");
+  size_t eol = frame.find_first_of("\r\n", first);
+  if (first == std::string::npos || eol == std::string::npos) return std::nullopt;
+  std::string_view line = std::string_view(frame).substr(first, eol - first);
+  if (line.rfind("Unknown Cmd", 0) == 0 || echoes(line, command)) return frame.substr(first);
+  std::string_view verb = command.substr(0, command.find(' '));
+  for (std::string_view tail : {command, verb}) {
+    if (line.size() > tail.size() && echoes(line.substr(line.size() - tail.size()), tail)) {
+      return frame.substr(first + line.size() - tail.size());
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Console::Console(Transport& link, const Clock& clock, ConsoleTiming timing)
@@ -44,9 +63,14 @@ Result<void> Console::ready() {
     next_gap_ = Duration(0);
   }
   std::array<uint8_t, 512> junk{};
-  for (;;) {
+  for (size_t dropped = 0;;) {
     auto n = link_.read(junk, clock_.steady_now());
     if (!n) return n.error().code == Errc::Timeout ? Result<void>{} : std::unexpected(n.error());
+    dropped += *n;
+    if (dropped > timing_.max_reply) {
+      link_.close();  // a line that never stops talking: start a fresh session next time
+      return fail(Errc::Protocol, link_.describe() + ": the device sends without being asked");
+    }
   }
 }
 
@@ -72,15 +96,8 @@ Result<std::string> Console::read_frame(SteadyTime deadline, std::string_view co
     for (size_t i = 0; i < *n; ++i) {
       frame.push_back(char(buffer[i]));
       if (buffer[i] != uint8_t(kReplyEnd)) continue;
-      size_t first = frame.find_first_not_of("\r\n ");
-      size_t eol = frame.find_first_of("\r\n", first);
-      if (first != std::string::npos && eol != std::string::npos &&
-          !echoes(std::string_view(frame).substr(first, eol - first), command) &&
-          frame.compare(first, 11, "Unknown Cmd") != 0) {
-        frame.clear();  // a stale reply: keep reading for ours
-        continue;
-      }
-      return frame;  // one command at a time: whatever came after it is not ours
+      if (auto ours = own_reply(frame, command)) return *ours;
+      frame.clear();  // a stale reply: keep reading for ours
     }
     if (frame.size() > timing_.max_reply) {
       link_.close();  // resynchronise on a fresh session rather than parse a runaway stream

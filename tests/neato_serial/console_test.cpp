@@ -30,6 +30,10 @@ std::optional<RobotAnswer> d7(const std::string& command) {
   if (command == "GetErr") {
     return RobotAnswer{PtyRobot::frame("GetErr", {"Error", "200 - (UI_ERROR_NONE)"})};
   }
+  if (command == "Chatter") {  // answers, then keeps talking
+    return RobotAnswer{PtyRobot::frame("Chatter", {}) + std::string(20000, 'x')};
+  }
+  if (command == "Runaway") return RobotAnswer{"Runaway\r\n" + std::string(6000, 'x')};
   if (command.rfind("TestMode", 0) == 0 || command.rfind("SetMotor", 0) == 0) {
     return RobotAnswer{PtyRobot::frame(command, {})};
   }
@@ -108,6 +112,33 @@ TEST_F(ConsoleTest, AnUnknownCommandIsRefusedAndABadLineIsNeverSent) {
     EXPECT_EQ(r.error().code, Errc::Invalid);
   }
   EXPECT_EQ(robot_.exchanges().size(), 1u) << "only GetRobotPos reached the robot";
+}
+
+TEST_F(ConsoleTest, ADeviceThatNeverStopsTalkingGetsAFreshSession) {
+  TtyTransport tty(robot_.path(), clock_);
+  ConsoleTiming t = timing(Duration(1000));
+  t.max_reply = 4096;
+  Console console(tty, clock_, t);
+  auto runaway = console.run("Runaway");
+  ASSERT_FALSE(runaway);
+  EXPECT_EQ(runaway.error().code, Errc::Protocol);
+  EXPECT_NE(runaway.error().message.find("longer than 4096 bytes"), std::string::npos);
+  ASSERT_TRUE(console.run("Chatter"));
+  // 20 KB of chatter after it: refused in fresh sessions until it ends, then answers again
+  // (what is left of it on the echo's line is dropped).
+  bool refused = false;
+  std::optional<ConsoleReply> answer;
+  for (int attempt = 0; attempt < 20 && !answer; ++attempt) {
+    std::this_thread::sleep_for(20ms);
+    auto r = console.run("GetErr");
+    if (r) answer = *r;
+    refused =
+        refused || (!r && r.error().message.find("sends without being asked") != std::string::npos);
+  }
+  EXPECT_TRUE(refused);
+  ASSERT_TRUE(answer) << "the console never recovered";
+  EXPECT_EQ(answer->echo, "GetErr");
+  EXPECT_GE(tty.session(), 3u) << "opened anew after each runaway";
 }
 
 // A fake sysfs: the robot's USB device (2108:780c) behind tty @p name, and a serial adapter of
