@@ -199,7 +199,7 @@ std::vector<std::string> BotvacConsole::set_motor(const std::vector<std::string>
     int64_t l = values["LWheelDist"], r = values["RWheelDist"];
     if (!values.count("Speed")) return {"SetMotor: a wheel move needs Speed"};
     int64_t speed = values["Speed"];
-    if (std::abs(l) >= 10000 || std::abs(r) >= 10000 || speed < 0 || speed > 350) {
+    if (l <= -10000 || l >= 10000 || r <= -10000 || r >= 10000 || speed < 0 || speed > 350) {
       return {"SetMotor: wheel distances within +-9999 mm, Speed 0-350 mm/s"};
     }
     body_.move(double(l), double(r), double(speed));

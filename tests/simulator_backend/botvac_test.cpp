@@ -174,6 +174,7 @@ TEST_F(Botvac, TheConsoleRefusesWhatTheFirmwareRefuses) {
   EXPECT_EQ(rows("SetMotor VacuumSpeed 80").size(), 1u);
   EXPECT_EQ(rows("SetMotor LWheelD 10").size(), 1u) << "ambiguous: LWheelDist or LWheelDisable";
   EXPECT_EQ(rows("SetMotor LWheelDist 10000 RWheelDist 0 Speed 100").size(), 1u);
+  EXPECT_EQ(rows("SetMotor LWheelDist -9223372036854775808 RWheelDist 0 Speed 100").size(), 1u);
   EXPECT_EQ(rows("SetMotor LWheelDist 100 RWheelDist 100").size(), 1u) << "no Speed";
   EXPECT_FALSE(body_.moving());
   EXPECT_EQ(rows("Clean House").size(), 1u) << "not in TestMode";
