@@ -107,16 +107,16 @@ void BotvacBody::step(double dt) {
 }
 
 void BotvacBody::advance(Duration dt) {
-  double seconds = double(dt.count()) / 1000.0;
-  while (seconds > 0) {
-    double h = std::min(seconds, kSubstep);
+  double left_s = double(dt.count()) / 1000.0;
+  while (left_s > 0) {
+    double h = std::min(left_s, kSubstep);
     bool working = moving() || brush_rpm_ > 0 || vacuum_percent_ > 0;
     step(h);
     double drain = config_.drain_idle + (working ? config_.drain_driving : 0.0);
     charge_ -= drain * h;
     if (on_base()) charge_ += config_.charge_rate * h;
     charge_ = std::clamp(charge_, 0.0, 100.0);
-    seconds -= h;
+    left_s -= h;
   }
 }
 

@@ -43,8 +43,8 @@ class Botvac : public ::testing::Test {
       out.push_back(reply.substr(at, nl - at));
     return out;
   }
-  void run_for(double seconds) {
-    for (int i = 0; i < int(seconds * 10); ++i)
+  void run_for(double emulated_seconds) {
+    for (int i = 0; i < int(emulated_seconds * 10); ++i)
       console_.advance(Duration(100));
   }
 
