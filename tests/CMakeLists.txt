@@ -20,17 +20,21 @@ set(ROBOCLEAN_THREADED_TESTS robocleand_test robocleand_wiring_test daemon_intak
     allergen_pipeline_test neato_client_test neato_cassette_test neato_sim_server_test
     nir_ble_test nir_station_test base_test neato_serial_test speech_front_end_test valetudo_test)
 
-# roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s]): one gtest binary, every
-# case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere) every case
-# requires; TIMEOUT (default 120 s) is per case.
+# roboclean_test(<name> SOURCES ... DEPS ... [FIXTURE f] [TIMEOUT s] [SERIAL]): one gtest
+# binary, every case visible to ctest; FIXTURE names a ctest fixture (FIXTURES_SETUP elsewhere)
+# every case requires; TIMEOUT (default 120 s) is per case; SERIAL runs each case with no other
+# test beside it (real-time audio, which a loaded machine makes drop samples).
 function(roboclean_test name)
-  cmake_parse_arguments(ARG "" "FIXTURE;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "FIXTURE;TIMEOUT" "SOURCES;DEPS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
   set(labels "")
   if(name IN_LIST ROBOCLEAN_THREADED_TESTS)
     set(labels LABELS threaded)
+  endif()
+  if(ARG_SERIAL)
+    list(APPEND labels RUN_SERIAL TRUE)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${ROBOCLEAN_WARNINGS})
@@ -153,10 +157,11 @@ roboclean_test(robocleand_test
 add_dependencies(robocleand_test robocleand roboclean)
 
 # The voice end to end: espeak-ng speech into robocleand's microphone FIFO, a task and a spoken
-# reply out.
+# reply out. Serial: the ALSA case captures in real time, and under the sanitizers beside other
+# tests it lost samples and heard another sentence (once in CI, 2026-12-25).
 roboclean_test(robocleand_voice_test
   SOURCES daemon/robocleand_voice_test.cpp
-  DEPS roboclean_service)
+  DEPS roboclean_service SERIAL)
 add_dependencies(robocleand_voice_test robocleand)
 
 # The real robocleand with its database (corrupt file, retention) and its secrets (never leaked).
