@@ -15,11 +15,11 @@
 
 #include "base/clock.hpp"
 #include "daemon/cli/commands.hpp"
-#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/spectral/allergen_model.hpp"
 #include "nir_sensor/spectral/preprocess.hpp"
 #include "nir_sensor/spectral/references.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::cli {
 namespace {

@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include "nir_sensor/link/ble_transport.hpp"
-#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/rfcomm_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::nir {
 namespace {

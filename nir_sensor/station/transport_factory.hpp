@@ -7,9 +7,9 @@
 
 #include "base/clock.hpp"
 #include "base/result.hpp"
-#include "serial_link/byte_stream.hpp"
 #include "nir_sensor/station/sensor_config.hpp"
 #include "nir_sensor/station/sensor_station.hpp"
+#include "serial_link/byte_stream.hpp"
 
 namespace roboclean::nir {
 

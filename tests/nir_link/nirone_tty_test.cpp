@@ -7,8 +7,8 @@
 
 #include "base/clock.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
-#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::nir {
 namespace {

@@ -10,10 +10,10 @@
 #include <filesystem>
 
 #include "nir_sensor/link/emulator_server.hpp"
-#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/nirone_client.hpp"
 #include "nir_sensor/link/reconnect.hpp"
 #include "nir_sensor/link/rfcomm_transport.hpp"
+#include "serial_link/fd_transport.hpp"
 
 namespace roboclean::nir {
 namespace {

@@ -14,8 +14,8 @@
 
 #include "base/clock.hpp"
 #include "nir_sensor/link/emulator_server.hpp"
-#include "serial_link/fd_transport.hpp"
 #include "nir_sensor/link/reconnect.hpp"
+#include "serial_link/fd_transport.hpp"
 #include "tests/support/eventually.hpp"
 
 namespace roboclean::nir {
