@@ -7,7 +7,6 @@
 #include <iostream>
 #include <numeric>
 
-#include "base/files.hpp"
 #include "daemon/cli/commands.hpp"
 #include "daemon/scenario/localisation_run.hpp"
 
@@ -48,12 +47,7 @@ int bench_localisation(Args& args) {
   std::string map_path(args.value("--map").value_or("config/factory.map"));
   args.finish();
   if (!args.ok() || count < 1 || first < 1 || legs < 1) return usage_error(args, kUsage);
-  auto text = read_text_file(map_path);
-  if (!text) {
-    std::cerr << "roboclean: " << text.error().message << "\n";
-    return kExitFailure;
-  }
-  auto factory = parse_factory_map(*text, map_path);
+  auto factory = load_map(map_path);
   if (!factory) {
     std::cerr << "roboclean: " << factory.error().message << "\n";
     return kExitFailure;

@@ -3,6 +3,10 @@
 
 #include <signal.h>
 
+#include <string>
+
+#include "agents/factory_map.hpp"
+#include "base/result.hpp"
 #include "daemon/cli/args.hpp"
 #include "daemon/config/exit_codes.hpp"
 
@@ -13,6 +17,8 @@ using config::kExitFailure;
 using config::kExitOk;
 
 int map_command(Args& args);
+// A map file, read and parsed; errors name the file (map_command.cpp).
+Result<FactoryMap> load_map(const std::string& path);
 int scenario_command(Args& args);
 int bench_command(Args& args);
 int bench_urgent(Args& args);        // roboclean bench urgent

@@ -13,17 +13,17 @@
 #include "daemon/config/zones_file.hpp"
 
 namespace roboclean::cli {
-namespace {
-
-constexpr const char* kUsage =
-    "usage: roboclean map check FILE [--zones ZONES.toml]\n"
-    "       roboclean map estimate FILE --robot I --zone X Y X1 Y1 [--json]";
-
 Result<FactoryMap> load_map(const std::string& path) {
   auto text = read_text_file(path);
   if (!text) return std::unexpected(text.error());
   return parse_factory_map(*text, path);
 }
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: roboclean map check FILE [--zones ZONES.toml]\n"
+    "       roboclean map estimate FILE --robot I --zone X Y X1 Y1 [--json]";
 
 int check(Args& args) {
   auto zones_path = args.value("--zones");

@@ -109,12 +109,6 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
   return o;
 }
 
-Result<FactoryMap> load_map(const std::string& path) {
-  auto text = read_text_file(path);
-  if (!text) return std::unexpected(text.error());
-  return parse_factory_map(*text, path);
-}
-
 Result<std::vector<Zone>> load_zones(const std::optional<std::string>& path, const Grid& grid) {
   if (!path) return std::vector<Zone>{};
   return config::load_zones_file(*path, &grid);

@@ -9,7 +9,6 @@
 #include <iostream>
 
 #include "agents/factory_map.hpp"
-#include "base/files.hpp"
 #include "daemon/cli/commands.hpp"
 #include "simulator_backend/botvac/botvac_server.hpp"
 
@@ -60,9 +59,7 @@ int sim_serial(Args& args) {
     }
   }
   if (!args.ok() || !robot) return usage_error(args, kUsage);
-  auto text = read_text_file(std::string(*map_path));
-  if (!text) return failed(text.error().message);
-  auto map = parse_factory_map(*text, *map_path);
+  auto map = load_map(std::string(*map_path));
   if (!map) return failed(map.error().message);
 
   sigset_t signals = block_stop_signals();

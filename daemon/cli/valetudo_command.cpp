@@ -178,9 +178,7 @@ int sim_valetudo(Args& args) {
   if (port && (*port < 0 || *port > 65000)) args.error("--port: 0 to 65000");
   auto step = step_text ? to_integer(args, "--step-ms", *step_text) : std::nullopt;
   if (!args.ok()) return usage_error(args, kSimUsage);
-  auto text = read_text_file(*map_path);
-  if (!text) return failed(text.error().message);
-  auto map = parse_factory_map(*text, *map_path);
+  auto map = load_map(*map_path);
   if (!map) return failed(map.error().message);
 
   sigset_t signals = block_stop_signals();
