@@ -9,6 +9,9 @@
 
 namespace roboclean {
 
+// The side of a cell: a robot's width (a Botvac is about 32 cm across).
+inline constexpr double kCellMm = 330.0;
+
 enum class CellKind : uint8_t { Empty, Obstacle, Base };
 
 class Grid {

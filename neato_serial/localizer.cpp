@@ -8,10 +8,10 @@ namespace roboclean::neato_serial {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kClearanceCap = 2 * kMapCellMm;
+constexpr double kClearanceCap = 2 * kCellMm;
 
 int32_t cell_of(double mm) {
-  return int32_t(std::floor(mm / kMapCellMm));
+  return int32_t(std::floor(mm / kCellMm));
 }
 
 }  // namespace
@@ -57,8 +57,8 @@ double Localizer::clearance(double x, double y) const {
   for (int32_t ny = cy - 2; ny <= cy + 2; ++ny) {
     for (int32_t nx = cx - 2; nx <= cx + 2; ++nx) {
       if (grid_.passable(Cell{nx, ny})) continue;
-      double px = std::clamp(x, nx * kMapCellMm, (nx + 1) * kMapCellMm);
-      double py = std::clamp(y, ny * kMapCellMm, (ny + 1) * kMapCellMm);
+      double px = std::clamp(x, nx * kCellMm, (nx + 1) * kCellMm);
+      double py = std::clamp(y, ny * kCellMm, (ny + 1) * kCellMm);
       best = std::min(best, std::hypot(px - x, py - y));
     }
   }

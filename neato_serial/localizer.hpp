@@ -15,8 +15,6 @@
 
 namespace roboclean::neato_serial {
 
-inline constexpr double kMapCellMm = 330.0;
-
 struct Pose2 {
   double x = 0, y = 0, theta = 0;
 };

@@ -3,8 +3,8 @@
 // scanner, ray cast on the map. What the serial console reads and drives (botvac_console).
 //
 // The floor frame: x along the map's columns, y along its rows, in millimetres from the
-// map's corner; a cell is 330 mm. Headings are from +x towards +y, which is counter-clockwise in
-// this frame (the scanner's and the wheels' sense: positive turns left).
+// map's corner; a cell is kCellMm (agents/grid.hpp). Headings are from +x towards +y, which is
+// counter-clockwise in this frame (the scanner's and the wheels' sense: positive turns left).
 #pragma once
 
 #include <array>
@@ -15,8 +15,6 @@
 #include "base/time.hpp"
 
 namespace roboclean::sim {
-
-inline constexpr double kCellMm = 330.0;
 
 struct BodyConfig {
   double wheel_base_mm = 248.0;
