@@ -86,7 +86,8 @@ add_dependencies(cli_test roboclean)
 
 roboclean_test(neato_serial_test
   SOURCES neato_serial/console_reply_test.cpp neato_serial/console_test.cpp
-    neato_serial/emulator_console_test.cpp
+    neato_serial/emulator_console_test.cpp neato_serial/driver_test.cpp
+    neato_serial/serial_fleet_test.cpp
   DEPS roboclean_neato_serial roboclean_simulator)
 add_dependencies(neato_serial_test roboclean)
 

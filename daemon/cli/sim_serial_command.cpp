@@ -10,6 +10,7 @@
 
 #include "agents/factory_map.hpp"
 #include "daemon/cli/commands.hpp"
+#include "neato_serial/skey.hpp"
 #include "simulator_backend/botvac/botvac_server.hpp"
 
 namespace roboclean::cli {
@@ -19,7 +20,8 @@ constexpr const char* kUsage =
     "usage: roboclean sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]\n"
     "  serves robot N's console (default 1, from its base on the map) on a new pty; --link\n"
     "  makes PATH a symlink to it (as /dev/serial/by-id/... names a real one); --time-scale 10\n"
-    "  runs the robot's physics ten times faster than real time";
+    "  runs the robot's physics ten times faster than real time. SIGUSR1 pulls the USB cable\n"
+    "  (the pty and the link go; the robot runs on with its last move); the next puts it back";
 
 int failed(const std::string& message) {
   std::cerr << "roboclean: " << message << "\n";
@@ -63,9 +65,13 @@ int sim_serial(Args& args) {
   if (!map) return failed(map.error().message);
 
   sigset_t signals = block_stop_signals();
+  sigaddset(&signals, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   sim::BotvacServerOptions options;
   options.robot = RobotId(*robot);
   options.time_scale = scale;
+  options.identity.serial_mac = sim::BotvacServer::serial_mac_of(options.robot);
+  options.identity.skey = neato_serial::set_event_key(options.identity.serial_mac).value_or("");
   auto server = sim::BotvacServer::open_pty(*map, options);
   if (!server) return failed(server.error().message);
   if (link) {
@@ -80,7 +86,19 @@ int sim_serial(Args& args) {
             << "): GetVersion, TestMode On, SetLDSRotation On, GetLDSScan\n"
             << std::flush;
   int sig = 0;
-  sigwait(&signals, &sig);
+  for (bool plugged = true; sigwait(&signals, &sig) == 0 && sig == SIGUSR1;) {
+    plugged = !plugged;
+    if (!plugged) {
+      if (link) ::unlink(std::string(*link).c_str());
+      (*server)->unplug();
+      std::cout << "roboclean sim: unplugged\n" << std::flush;
+      continue;
+    }
+    if (auto ok = (*server)->replug(); !ok) return failed(ok.error().message);
+    if (link) (void)make_link(std::string(*link), (*server)->path());
+    std::cout << fmt::format("roboclean sim: plugged in again on {}\n", (*server)->path())
+              << std::flush;
+  }
   if (link) ::unlink(std::string(*link).c_str());
   std::cout << "roboclean sim: stopping\n" << std::flush;
   return kExitOk;

@@ -28,6 +28,7 @@ BotvacBody::BotvacBody(const Grid& grid, Cell base, BodyConfig config)
       break;
     }
   }
+  home_ = pose_;
 }
 
 bool BotvacBody::on_base() const {
@@ -87,6 +88,29 @@ void BotvacBody::step(double dt) {
   double done = 1.0;
   Pose next = pose_after(1.0);
   bool bumped = (dl + dr) != 0.0 && blocked(next.x, next.y);
+  if (bumped) {
+    // A glancing touch: the bumper gives and the disc slides along the wall (in TestMode
+    // nothing stops the wheels), the odometry counting the whole wheel travel.
+    Pose along_x{next.x, pose_.y, next.theta}, along_y{pose_.x, next.y, next.theta};
+    const double gx = std::abs(next.x - pose_.x), gy = std::abs(next.y - pose_.y);
+    const bool x_free = gx > 0.2 * (gx + gy) && !blocked(along_x.x, along_x.y);
+    const bool y_free = gy > 0.2 * (gx + gy) && !blocked(along_y.x, along_y.y);
+    if (x_free || y_free) {
+      next = x_free && (!y_free || gx >= gy) ? along_x : along_y;
+      bumped = false;
+    } else if (gx + gy > 0) {
+      // Grazing a corner: the bumper pushes the disc a few millimetres aside.
+      const double ux = (next.x - pose_.x) / (gx + gy), uy = (next.y - pose_.y) / (gx + gy);
+      for (double k : {2.0, 4.0, 8.0}) {
+        for (double side : {1.0, -1.0}) {
+          Pose aside{next.x - side * k * uy, next.y + side * k * ux, next.theta};
+          if (!bumped || blocked(aside.x, aside.y)) continue;
+          next = aside;
+          bumped = false;
+        }
+      }
+    }
+  }
   if (bumped) {
     // As far as the disc goes before it touches, then the move ends with the bumper pressed.
     double lo = 0.0, hi = 1.0;

@@ -62,6 +62,8 @@ class BotvacBody {
   void set_charge(double percent) { charge_ = percent; }
 
   const Pose& pose() const { return pose_; }
+  // On its base, facing out: where it starts.
+  const Pose& home() const { return home_; }
   bool moving() const { return left_left_ != 0.0 || right_left_ != 0.0; }
   bool wheels_enabled() const { return wheels_enabled_; }
   // Cumulative wheel travel as the encoders count it (with slip), whole millimetres.
@@ -97,6 +99,7 @@ class BotvacBody {
   BodyConfig config_;
   std::mt19937_64 rng_;
   Pose pose_;
+  Pose home_;
   double left_left_ = 0, right_left_ = 0;    // of the running move, mm (signed)
   double left_speed_ = 0, right_speed_ = 0;  // mm/s (unsigned)
   double left_odometry_ = 0, right_odometry_ = 0;

@@ -16,7 +16,7 @@ namespace {
 constexpr std::string_view kCommands[] = {
     "Help",      "GetVersion", "GetCharger", "GetErr",         "GetState", "GetDigitalSensors",
     "GetMotors", "GetLDSScan", "TestMode",   "SetLDSRotation", "SetMotor", "PlaySound",
-    "Clean"};
+    "Clean",     "SetEvent"};
 
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
@@ -85,7 +85,8 @@ std::string BotvacConsole::answer(std::string_view line) {
   std::string ambiguous;
   auto verb = match(tokens.front(), kCommands, &ambiguous);
   if (!verb && !ambiguous.empty()) return frame(line, {"Ambiguous command: " + ambiguous});
-  if (!verb) return fmt::format("Unknown Cmd: '{}'\r\n\x1a", tokens.front());
+  if (!verb || (*verb == "SetEvent" && !identity_.set_event))
+    return fmt::format("Unknown Cmd: '{}'\r\n\x1a", tokens.front());
   tokens.erase(tokens.begin());
   return frame(line, run(std::string(*verb), tokens));
 }
@@ -110,6 +111,7 @@ std::vector<std::string> BotvacConsole::run(const std::string& verb,
   if (verb == "GetLDSScan") return lds_scan();
   if (verb == "SetMotor") return set_motor(args);
   if (verb == "Clean") return clean(args);
+  if (verb == "SetEvent") return set_event(args);
   static constexpr std::string_view kOnOff[] = {"On", "Off"};
   auto on_off = args.empty() ? std::nullopt : match(args[0], kOnOff);
   if (verb == "TestMode") {
@@ -118,6 +120,7 @@ std::vector<std::string> BotvacConsole::run(const std::string& verb,
     if (*on_off == "On" && clean_ != FirmwareClean::None) {
       clean_ = FirmwareClean::None;  // the firmware's clean is abandoned where it is
     }
+    if (*on_off == "On") dock_failed_ = false;
     test_mode_ = *on_off == "On";
     if (!test_mode_) {
       // Handing back to the firmware stops everything TestMode started.
@@ -262,7 +265,41 @@ std::vector<std::string> BotvacConsole::clean(const std::vector<std::string>& ar
   return {};
 }
 
+// SetEvent event UIMGR_EVENT_SMARTAPP_SEND_TO_BASE SKey KEY: the firmware finds its base
+// when it is near enough to see it, and drives onto it rear first.
+std::vector<std::string> BotvacConsole::set_event(const std::vector<std::string>& args) {
+  std::map<std::string, std::string> values;
+  for (size_t i = 0; i + 1 < args.size(); i += 2)
+    values[args[i]] = args[i + 1];
+  if (args.size() % 2 != 0 || !values.count("event") || !values.count("SKey"))
+    return {"SetEvent event <EVENT> SKey <key>"};
+  if (values["SKey"] != identity_.skey) return {"SetEvent: invalid SKey"};
+  if (values["event"] != "UIMGR_EVENT_SMARTAPP_SEND_TO_BASE")
+    return {"SetEvent: " + values["event"] + " is not emulated"};
+  if (test_mode_) return {"SetEvent: not in TestMode (send TestMode Off first)"};
+  const double away = std::hypot(body_.pose().x - base_pose().x, body_.pose().y - base_pose().y);
+  dock_failed_ = false;
+  clean_ = FirmwareClean::Dock;
+  paused_ = false;
+  // 200 mm/s and a turn; beyond its reach it searches a while and gives up.
+  clean_left_ =
+      away <= times_.dock_reach_mm ? Duration(int64_t(away * 5.0) + 2000) : times_.dock_search;
+  return {};
+}
+
+Pose BotvacConsole::base_pose() const {
+  return body_.home();
+}
+
 void BotvacConsole::end_clean() {
+  if (clean_ == FirmwareClean::Dock) {
+    const double away = std::hypot(body_.pose().x - base_pose().x, body_.pose().y - base_pose().y);
+    if (away <= times_.dock_reach_mm) {
+      body_.place(base_pose());
+    } else {
+      dock_failed_ = true;
+    }
+  }
   if (clean_ == FirmwareClean::House) body_.place(clean_from_);  // home again, on its base
   clean_ = FirmwareClean::None;
   body_.set_brush_rpm(0);
@@ -284,6 +321,7 @@ std::string BotvacConsole::ui_state() const {
   if (clean_ == FirmwareClean::Spot) {
     return paused_ ? "UIMGR_STATE_SPOTCLEANINGPAUSED" : "UIMGR_STATE_SPOTCLEANINGRUNNING";
   }
+  if (clean_ == FirmwareClean::Dock) return "UIMGR_STATE_DOCKINGRUNNING";
   return "UIMGR_STATE_IDLE";
 }
 
@@ -311,10 +349,14 @@ std::vector<std::string> BotvacConsole::charger() const {
 // The codes follow the firmware's scheme (200 none, alerts below 243, errors above); the
 // numbers of these two are the emulator's own.
 std::vector<std::string> BotvacConsole::errors() const {
-  return {
-      "Error",     body_.lifted() ? "257 - (UI_ERROR_PICKED_UP)" : "200 - (UI_ERROR_NONE)",
-      "Alert",     body_.charge() < 15.0 ? "230 - (UI_ALERT_LOW_BATTERY)" : "200 - (UI_ALERT_NONE)",
-      "USB state", "Connected"};
+  return {"Error",
+          body_.lifted() ? "257 - (UI_ERROR_PICKED_UP)"
+          : dock_failed_ ? "243 - (UI_ERROR_UNABLE_TO_RETURN_TO_BASE)"
+                         : "200 - (UI_ERROR_NONE)",
+          "Alert",
+          body_.charge() < 15.0 ? "230 - (UI_ALERT_LOW_BATTERY)" : "200 - (UI_ALERT_NONE)",
+          "USB state",
+          "Connected"};
 }
 
 std::vector<std::string> BotvacConsole::motors() const {

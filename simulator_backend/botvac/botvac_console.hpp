@@ -17,6 +17,8 @@ struct BotvacIdentity {
   std::string model = "BotVacD7Connected";
   std::string serial_mac = "40bd32000001";
   std::string software = "4,5,3,189,0";
+  bool set_event = true;  // firmware 4.x; older answers Unknown Cmd
+  std::string skey;       // what SetEvent must carry (from the serial MAC)
 };
 
 class BotvacConsole {
@@ -26,6 +28,8 @@ class BotvacConsole {
   struct CleanTimes {
     Duration house{20 * 60 * 1000};
     Duration spot{2 * 60 * 1000};
+    double dock_reach_mm = 2000.0;  // SEND_TO_BASE finds the base from this near
+    Duration dock_search{20 * 1000};
   };
 
   BotvacConsole(BotvacBody& body, BotvacIdentity identity, CleanTimes times);
@@ -41,11 +45,13 @@ class BotvacConsole {
   int32_t last_sound() const { return last_sound_; }  // -1: none since the start
 
  private:
-  enum class FirmwareClean { None, House, Spot };
+  enum class FirmwareClean { None, House, Spot, Dock };
 
   std::vector<std::string> run(const std::string& verb, const std::vector<std::string>& args);
   std::vector<std::string> set_motor(const std::vector<std::string>& args);
   std::vector<std::string> clean(const std::vector<std::string>& args);
+  std::vector<std::string> set_event(const std::vector<std::string>& args);
+  Pose base_pose() const;
   std::vector<std::string> charger() const;
   std::vector<std::string> errors() const;
   std::vector<std::string> motors() const;
@@ -62,6 +68,7 @@ class BotvacConsole {
   Duration clean_left_{0};
   Pose clean_from_;  // where the firmware's clean started (the base): it returns there
   int32_t last_sound_ = -1;
+  bool dock_failed_ = false;
 };
 
 }  // namespace roboclean::sim

@@ -21,10 +21,14 @@ Result<std::unique_ptr<BotvacServer>> BotvacServer::open_pty(const FactoryMap& m
   return server;
 }
 
+std::string BotvacServer::serial_mac_of(RobotId robot) {
+  return fmt::format("40bd32{:06x}", robot);
+}
+
 namespace {
-BotvacIdentity identity_of(RobotId robot) {
-  BotvacIdentity id;
-  id.serial_mac = fmt::format("40bd32{:06x}", robot);
+BotvacIdentity identity_of(const BotvacServerOptions& o) {
+  BotvacIdentity id = o.identity;
+  if (id.serial_mac.empty()) id.serial_mac = BotvacServer::serial_mac_of(o.robot);
   return id;
 }
 }  // namespace
@@ -33,7 +37,7 @@ BotvacServer::BotvacServer(const FactoryMap& map, BotvacServerOptions options, P
     : map_(map),
       options_(options),
       body_(map_.grid, map_.grid.bases()[size_t(options.robot - 1)], options.body),
-      console_(body_, identity_of(options.robot), options.clean_times),
+      console_(body_, identity_of(options), options.clean_times),
       pty_(pty),
       last_(std::chrono::steady_clock::now()) {}
 
@@ -45,6 +49,16 @@ void BotvacServer::unplug() {
   stop_ = true;
   if (thread_.joinable()) thread_.join();
   close_pty_pair(pty_);
+}
+
+Result<void> BotvacServer::replug() {
+  unplug();
+  auto pty = open_pty_pair();
+  if (!pty) return std::unexpected(pty.error());
+  pty_ = *pty;
+  stop_ = false;
+  thread_ = std::thread([this] { serve(); });
+  return {};
 }
 
 void BotvacServer::with_robot(const std::function<void(BotvacBody&, BotvacConsole&)>& f) {

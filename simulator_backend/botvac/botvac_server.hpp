@@ -19,6 +19,8 @@ namespace roboclean::sim {
 
 struct BotvacServerOptions {
   RobotId robot = 1;  // its base is the map's base of this robot
+  // Model, serial and what SetEvent takes; an empty serial_mac is serial_mac_of(robot).
+  BotvacIdentity identity;
   BodyConfig body;
   BotvacConsole::CleanTimes clean_times;
   double time_scale = 1.0;  // emulated seconds per real second
@@ -33,11 +35,15 @@ class BotvacServer {
   BotvacServer(const BotvacServer&) = delete;
   BotvacServer& operator=(const BotvacServer&) = delete;
 
+  static std::string serial_mac_of(RobotId robot);
+
   const std::string& path() const { return pty_.path; }
   // Runs @p f on the body and console between two commands (fault injection, checks).
   void with_robot(const std::function<void(BotvacBody&, BotvacConsole&)>& f);
-  // As a pulled cable: the pty goes away; the robot stops where it is.
+  // As a pulled cable: the pty goes away; the robot runs on with its last move.
   void unplug();
+  // Plugged in again: a new pty (a new path), the robot as it is by now.
+  Result<void> replug();
 
  private:
   BotvacServer(const FactoryMap& map, BotvacServerOptions options, PtyPair pty);

@@ -1,0 +1,108 @@
+// Our own driving of a Botvac in TestMode: short wheel moves towards points on the factory map,
+// each followed by the odometry, the bumpers and wheel drop, and a laser scan for the localiser.
+// Every move is at most max_move_mm, so a host that dies leaves the robot stopped that close to
+// where it was told to go (the robot has no dead-man of its own: it runs its last move out).
+#pragma once
+
+#include <functional>
+#include <optional>
+
+#include "agents/grid.hpp"
+#include "base/clock.hpp"
+#include "base/result.hpp"
+#include "neato_serial/console.hpp"
+#include "neato_serial/console_reply.hpp"
+#include "neato_serial/localizer.hpp"
+
+namespace roboclean::neato_serial {
+
+struct DriveSettings {
+  double speed_mm_s = 250.0;
+  double turn_speed_mm_s = 120.0;
+  double max_move_mm = 400.0;       // < 0.5 m: see the file comment
+  double arrive_mm = 70.0;          // this near a point is there
+  double heading_tolerance = 0.15;  // radians off the bearing before a move turns first
+  double back_off_mm = 60.0;        // after an unexpected bump
+  Duration poll{60};                // between odometry reads while the wheels turn
+  Duration move_timeout{10'000};    // a move that has not ended by then is stopped
+  Duration lds_spin_up{3'000};      // for the first scan with ranges after SetLDSRotation On
+  double start_fit = 0.85;          // of the first scan's beams near a wall, at the start pose
+  int32_t brush_rpm = 1400;
+  int32_t vacuum_percent = 80;
+};
+
+// What the caller wants between two console commands.
+enum class Go { On, Hold, Quit };
+
+// How a move towards a point ended.
+enum class Arrival {
+  Arrived,
+  Blocked,  // bumped into something the map does not show: backed off
+  Held,     // the caller said Hold or Quit: the wheels are stopped
+  Lifted,   // a wheel dropped: the wheels are stopped
+  Lost,     // the scans no longer fit the map: the wheels are stopped
+};
+const char* to_string(Arrival a);
+
+class Driver {
+ public:
+  using Check = std::function<Go()>;
+
+  Driver(Console& console, const Grid& grid, const Clock& clock, DriveSettings settings = {},
+         LocalizerConfig localizer = {});
+
+  // TestMode On, the scanner on, and the localiser started at @p start; a first scan that does
+  // not fit the map there fails with Errc::Rejected (the robot is not where it is said to be).
+  Result<void> take_control(Pose2 start);
+  // Wheels stopped, brush and vacuum off, the scanner off, TestMode Off.
+  Result<void> release();
+  bool in_control() const { return in_control_; }
+  Result<void> set_cleaning(bool on);
+  bool cleaning() const { return cleaning_; }
+
+  // Drives to @p x, @p y (mm) in moves of at most max_move_mm; @p check runs between commands.
+  Result<Arrival> go_to(double x, double y, const Check& check);
+  // Turns on the spot to @p theta (radians).
+  Result<Arrival> turn_to(double theta, const Check& check);
+  // Disables and re-enables the wheels: the running move ends at once.
+  Result<void> stop_wheels();
+
+  Pose2 pose() const { return localizer_.pose(); }
+  Cell cell() const;
+  bool lost() const { return localizer_.lost(); }
+  const Localizer& localizer() const { return localizer_; }
+  const std::optional<DigitalSensors>& sensors() const { return sensors_; }
+  int64_t moves() const { return moves_; }
+  int64_t bumps() const { return bumps_; }
+
+ private:
+  struct MoveEnd {
+    bool bumped = false;
+    bool lifted = false;
+    bool held = false;
+  };
+  Result<MoveEnd> run_move(double left_mm, double right_mm, double speed, const Check& check);
+  Result<void> read_odometry();
+  Result<void> read_sensors();
+  Result<void> scan();
+  Result<void> hold(const Check& check);
+
+  Console& console_;
+  const Grid& grid_;
+  const Clock& clock_;
+  DriveSettings settings_;
+  Localizer localizer_;
+  double wheel_base_mm_;
+  std::optional<MotorState> last_motors_;
+  std::optional<DigitalSensors> sensors_;
+  bool in_control_ = false;
+  bool cleaning_ = false;
+  int64_t moves_ = 0;
+  int64_t bumps_ = 0;
+};
+
+// The pose a robot has on its base cell: its centre, facing the first open side (east, south,
+// west, north), as a Botvac docks rear first.
+Pose2 base_pose(const Grid& grid, Cell base);
+
+}  // namespace roboclean::neato_serial

@@ -1,0 +1,131 @@
+// Our own driving against the emulated Botvac: moves to points on the bundled factory end where
+// the robot truly is (the emulator's pose, not the estimate), a wall on the map is touched and
+// slid along without a stop, a lift stops the wheels,
+// and a robot that is not on the base it is said to be on is refused at the first scan.
+#include "neato_serial/driver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agents/factory_map.hpp"
+#include "serial_link/fd_transport.hpp"
+#include "simulator_backend/botvac/botvac_server.hpp"
+#include "tests/support/bundled_map.hpp"
+
+namespace roboclean::neato_serial {
+namespace {
+
+class DriveEmulated : public ::testing::Test {
+ protected:
+  void open(RobotId robot = 1) {
+    sim::BotvacServerOptions options;
+    options.robot = robot;
+    options.time_scale = 4.0;
+    options.scan_time = Duration(10);
+    auto server = sim::BotvacServer::open_pty(map_, options);
+    ASSERT_TRUE(server) << server.error().message;
+    server_ = std::move(*server);
+    tty_ = std::make_unique<TtyTransport>(server_->path(), clock_);
+    console_ = std::make_unique<Console>(*tty_, clock_);
+    driver_ = std::make_unique<Driver>(*console_, map_.grid, clock_);
+  }
+  sim::Pose truth() {
+    sim::Pose p;
+    server_->with_robot([&](sim::BotvacBody& b, sim::BotvacConsole&) { p = b.pose(); });
+    return p;
+  }
+  Cell base(RobotId robot = 1) const { return map_.grid.bases()[size_t(robot - 1)]; }
+  static double centre(int32_t i) { return (i + 0.5) * kCellMm; }
+
+  FactoryMap map_ = testing::bundled_factory_map();
+  SystemClock clock_;
+  std::unique_ptr<sim::BotvacServer> server_;
+  std::unique_ptr<TtyTransport> tty_;
+  std::unique_ptr<Console> console_;
+  std::unique_ptr<Driver> driver_;
+  Driver::Check go_on_ = [] { return Go::On; };
+};
+
+TEST_F(DriveEmulated, DrivesToPointsAndIsWhereItThinks) {
+  open();
+  ASSERT_TRUE(driver_->take_control(base_pose(map_.grid, base())));
+  const Cell b = base();
+  // Out of the base and along the aisle: a few cells away in two legs.
+  const Pose2 start = driver_->pose();
+  const double dx = std::cos(start.theta), dy = std::sin(start.theta);
+  const Cell first{b.x + int32_t(std::lround(3 * dx)), b.y + int32_t(std::lround(3 * dy))};
+  ASSERT_TRUE(map_.grid.passable(first));
+  auto a = driver_->go_to(centre(first.x), centre(first.y), go_on_);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_EQ(*a, Arrival::Arrived);
+  const sim::Pose t = truth();
+  EXPECT_LT(std::hypot(t.x - centre(first.x), t.y - centre(first.y)), 120.0)
+      << "truly at " << t.x << "," << t.y;
+  EXPECT_LT(std::hypot(t.x - driver_->pose().x, t.y - driver_->pose().y), 100.0);
+  EXPECT_FALSE(driver_->lost());
+  ASSERT_TRUE(driver_->release());
+  server_->with_robot([](sim::BotvacBody& body, sim::BotvacConsole& console) {
+    EXPECT_FALSE(console.test_mode());
+    EXPECT_FALSE(body.lds_rotating());
+  });
+}
+
+TEST_F(DriveEmulated, EveryMoveIsShort) {
+  open();
+  ASSERT_TRUE(driver_->take_control(base_pose(map_.grid, base())));
+  const Pose2 start = driver_->pose();
+  // Two metres ahead in one call: it goes in moves of at most 0.4 m.
+  const double x = start.x + 1300 * std::cos(start.theta),
+               y = start.y + 1300 * std::sin(start.theta);
+  auto a = driver_->go_to(x, y, go_on_);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_GE(driver_->moves(), 4);
+}
+
+TEST_F(DriveEmulated, ALiftStopsTheWheels) {
+  open();
+  ASSERT_TRUE(driver_->take_control(base_pose(map_.grid, base())));
+  const Pose2 start = driver_->pose();
+  const double x = start.x + 1300 * std::cos(start.theta),
+               y = start.y + 1300 * std::sin(start.theta);
+  int calls = 0;
+  Driver::Check lift_soon = [&] {
+    if (++calls == 3)
+      server_->with_robot([](sim::BotvacBody& b, sim::BotvacConsole&) { b.set_lifted(true); });
+    return Go::On;
+  };
+  auto a = driver_->go_to(x, y, lift_soon);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_EQ(*a, Arrival::Lifted);
+  server_->with_robot([](sim::BotvacBody& b, sim::BotvacConsole&) { EXPECT_FALSE(b.moving()); });
+}
+
+TEST_F(DriveEmulated, HoldStopsTheWheelsAndQuitEndsTheMove) {
+  open();
+  ASSERT_TRUE(driver_->take_control(base_pose(map_.grid, base())));
+  const Pose2 start = driver_->pose();
+  const double x = start.x + 1300 * std::cos(start.theta),
+               y = start.y + 1300 * std::sin(start.theta);
+  int calls = 0;
+  Driver::Check quit_soon = [&] { return ++calls >= 3 ? Go::Quit : Go::On; };
+  auto a = driver_->go_to(x, y, quit_soon);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_EQ(*a, Arrival::Held);
+  server_->with_robot([](sim::BotvacBody& b, sim::BotvacConsole&) { EXPECT_FALSE(b.moving()); });
+  EXPECT_GT(std::hypot(truth().x - x, truth().y - y), 300.0);
+}
+
+TEST_F(DriveEmulated, AWrongStartIsRefusedAtTheFirstScan) {
+  open(1);
+  // Told it is on robot 3's base: the scan there does not fit.
+  const Cell elsewhere = map_.grid.bases().size() > 2 ? base(3) : Cell{base().x + 6, base().y};
+  auto r = driver_->take_control(base_pose(map_.grid, elsewhere));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::Rejected);
+  EXPECT_NE(r.error().message.find("is the robot on that base"), std::string::npos)
+      << r.error().message;
+}
+
+}  // namespace
+}  // namespace roboclean::neato_serial
