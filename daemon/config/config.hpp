@@ -111,7 +111,20 @@ struct ValetudoSettings {
   friend bool operator==(const ValetudoSettings&, const ValetudoSettings&) = default;
 };
 
-enum class BackendKind : uint8_t { Simulator, Neato, Valetudo };
+// Botvacs on their serial consoles, driven by our own navigation (docs/neato-serial.md).
+struct NeatoSerialRobotSettings {
+  std::string device;         // a tty path or usb:VID[:PID]
+  std::optional<Cell> start;  // its base cell; default: robot i is the i-th base on factory.map
+  friend bool operator==(const NeatoSerialRobotSettings&, const NeatoSerialRobotSettings&) = default;
+};
+
+struct NeatoSerialSettings {
+  std::vector<NeatoSerialRobotSettings> robots;
+  Duration watchdog{10'000};  // no status read by its agent this long: the wheels are disabled
+  friend bool operator==(const NeatoSerialSettings&, const NeatoSerialSettings&) = default;
+};
+
+enum class BackendKind : uint8_t { Simulator, Neato, Valetudo, NeatoSerial };
 
 struct ScheduleEntry {
   std::string zone;              // id, name or alias; resolved against the zones at run time
@@ -176,6 +189,7 @@ struct DaemonConfig {
   SimulatorSettings simulator;
   NeatoSettings neato;
   ValetudoSettings valetudo;
+  NeatoSerialSettings neato_serial;
 
   // The factory: the simulator's map, or for real robots the map used for estimates.
   std::string factory_map_path;

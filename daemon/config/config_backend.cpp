@@ -2,12 +2,14 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <set>
 
 #include "base/files.hpp"
 #include "daemon/config/config_sections.hpp"
 #include "daemon/config/secrets.hpp"
 #include "daemon/config/zones_file.hpp"
+#include "neato_serial/console_device.hpp"
 
 namespace roboclean::config {
 namespace {
@@ -210,9 +212,48 @@ void parse_valetudo(Section s, const Environment& env, DaemonConfig& c) {
   s.reject_unknown();
 }
 
+void parse_neato_serial(Section s, DaemonConfig& c) {
+  const toml::array* list = s.table_array("robots");
+  if (list == nullptr || list->empty()) {
+    s.error("robots",
+            "missing: one [[backend.neato_serial.robots]] per robot, with its device "
+            "(/dev/serial/by-id/... or usb:2108[:PRODUCT])");
+  }
+  for (size_t i = 0; list != nullptr && i < list->size(); ++i) {
+    Section r((*list)[i].as_table(), fmt::format("{}.robots[{}]", s.path(), i), s.errors());
+    NeatoSerialRobotSettings v;
+    v.device = r.string("device").value_or("");
+    if (v.device.empty()) {
+      r.error("device", "missing (e.g. \"/dev/serial/by-id/usb-Neato_Robotics_...-if00\")");
+    } else if (auto d = neato_serial::ConsoleDevice::parse(v.device); !d) {
+      r.error("device", d.error().message);
+    }
+    if (const toml::node* n = r.node("start")) {
+      const toml::array* a = n->as_array();
+      if (a == nullptr || a->size() != 2 || !(*a)[0].is_integer() || !(*a)[1].is_integer()) {
+        r.error_at(*n, "start", "must be [x, y]: its base cell on factory.map");
+      } else {
+        v.start = Cell{int32_t((*a)[0].value<int64_t>().value_or(0)),
+                       int32_t((*a)[1].value<int64_t>().value_or(0))};
+      }
+    }
+    r.reject_unknown();
+    c.neato_serial.robots.push_back(std::move(v));
+  }
+  if (auto d = s.duration("watchdog", Duration{1'000})) c.neato_serial.watchdog = *d;
+  s.reject_unknown();
+}
+
 // Robots a real backend drives (each at its base on factory.map, in order).
 size_t configured_robots(const DaemonConfig& c) {
-  return c.backend == BackendKind::Valetudo ? c.valetudo.robots.size() : c.neato.robots.size();
+  switch (c.backend) {
+    case BackendKind::Valetudo:
+      return c.valetudo.robots.size();
+    case BackendKind::NeatoSerial:
+      return c.neato_serial.robots.size();
+    default:
+      return c.neato.robots.size();
+  }
 }
 
 }  // namespace
@@ -241,25 +282,21 @@ Secret resolve(Section& s, const std::string& base, const SecretRef& ref, const 
 }
 
 void parse_backend(Section s, const Environment& env, DaemonConfig& c) {
-  std::string kind = "simulator";
-  if (s.string("kind") == "neato_serial") {
-    s.error("kind",
-            "\"neato_serial\" is not implemented yet: only its console layer is "
-            "(docs/neato-serial.md); use \"simulator\", \"neato\" or \"valetudo\"");
-  } else {
-    kind = s.choice("kind", {"simulator", "neato", "valetudo"}).value_or("simulator");
-  }
-  c.backend = kind == "neato"      ? BackendKind::Neato
-              : kind == "valetudo" ? BackendKind::Valetudo
-                                   : BackendKind::Simulator;
+  const std::string kind =
+      s.choice("kind", {"simulator", "neato", "valetudo", "neato_serial"}).value_or("simulator");
+  c.backend = kind == "neato"          ? BackendKind::Neato
+              : kind == "valetudo"     ? BackendKind::Valetudo
+              : kind == "neato_serial" ? BackendKind::NeatoSerial
+                                       : BackendKind::Simulator;
   // Exactly the kind's own table; another kind's table is a mistake worth naming.
-  for (const char* other : {"simulator", "neato", "valetudo"}) {
+  for (const char* other : {"simulator", "neato", "valetudo", "neato_serial"}) {
     const toml::table* t = s.subtable(other);
     if (other == kind) {
       Section own(t, s.key_path(other), s.errors());
       if (c.backend == BackendKind::Simulator) parse_simulator(std::move(own), c);
       if (c.backend == BackendKind::Neato) parse_neato(std::move(own), env, c);
       if (c.backend == BackendKind::Valetudo) parse_valetudo(std::move(own), env, c);
+      if (c.backend == BackendKind::NeatoSerial) parse_neato_serial(std::move(own), c);
     } else if (t != nullptr) {
       s.error(other, fmt::format("set, but backend.kind is \"{}\"", kind));
     }
@@ -280,6 +317,14 @@ void parse_factory(Section s, DaemonConfig& c) {
       if (c.factory_map && configured_robots(c) > bases) {
         s.error("map", fmt::format("{} robots are configured but the map has {} bases",
                                    configured_robots(c), bases));
+      }
+      for (size_t i = 0; c.factory_map && i < c.neato_serial.robots.size(); ++i) {
+        const auto& start = c.neato_serial.robots[i].start;
+        const auto& all = c.factory_map->grid.bases();
+        if (start && std::find(all.begin(), all.end(), *start) == all.end())
+          s.error("map", fmt::format("backend.neato_serial.robots[{}].start ({}, {}) is not a base "
+                                     "(B) on this map",
+                                     i, start->x, start->y));
       }
     }
   } else if (c.backend != BackendKind::Simulator) {

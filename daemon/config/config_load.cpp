@@ -132,6 +132,8 @@ const char* to_string(BackendKind kind) {
       return "neato";
     case BackendKind::Valetudo:
       return "valetudo";
+    case BackendKind::NeatoSerial:
+      return "neato_serial";
   }
   return "?";
 }
@@ -157,6 +159,16 @@ std::string describe(const DaemonConfig& c) {
                                             : fmt::format(", basic auth as {} ({}, value redacted)",
                                                           r.username, r.password_ref.describe()),
                          r.calibration.size());
+    }
+    if (c.factory_map) out += fmt::format("factory map: {}\n", c.factory_map_path);
+  } else if (c.backend == BackendKind::NeatoSerial) {
+    out += fmt::format("backend: neato_serial, {} robots, watchdog {}\n", c.neato_serial.robots.size(),
+                       format_duration(c.neato_serial.watchdog));
+    for (size_t i = 0; i < c.neato_serial.robots.size(); ++i) {
+      const NeatoSerialRobotSettings& r = c.neato_serial.robots[i];
+      out += fmt::format("  robot {}: {}{}\n", i + 1, r.device,
+                         r.start ? fmt::format(", starts on base ({}, {})", r.start->x, r.start->y)
+                                 : std::string());
     }
     if (c.factory_map) out += fmt::format("factory map: {}\n", c.factory_map_path);
   } else {

@@ -177,6 +177,12 @@ DaemonConfig parse_config(const toml::table& root, const Environment& env, Error
     c.poll_interval = neato::kDefaultPollInterval;
   if (c.backend == BackendKind::Valetudo && !root.at_path("fleet.poll_interval"))
     c.poll_interval = valetudo::kDefaultPollInterval;
+  if (c.backend == BackendKind::NeatoSerial && c.neato_serial.watchdog < 3 * c.poll_interval) {
+    errors.add_line(fmt::format(
+        "backend.neato_serial.watchdog: {} is less than three status polls (fleet.poll_interval "
+        "{}): the wheels would stop between polls",
+        format_duration(c.neato_serial.watchdog), format_duration(c.poll_interval)));
+  }
   parse_schedule(top, c);
   parse_sensors(top, c);
   parse_speech(Section(top.subtable("speech"), "speech", errors), c);

@@ -1,7 +1,7 @@
 # The running service: wiring from the config, the daemon's lifecycle (sd_notify, signals,
 # reload), task intake, the planner, the allergen pipeline, the recorder.
 roboclean_component(service DIR daemon/service
-  USES agents base api config mqtt mqtt_bridge neato nir_link nir_station simulator speech_voice store
+  USES agents base api config mqtt mqtt_bridge neato neato_serial nir_link nir_station simulator speech_voice store
     valetudo
   SOURCES
     allergen_pipeline.cpp

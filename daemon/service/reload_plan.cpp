@@ -104,6 +104,8 @@ std::vector<ReloadSetting> make_table() {
           "backend.neato", Apply::Restart, [](auto& c) -> auto& { return c.neato; }),
       field(
           "backend.valetudo", Apply::Restart, [](auto& c) -> auto& { return c.valetudo; }),
+      field(
+          "backend.neato_serial", Apply::Restart, [](auto& c) -> auto& { return c.neato_serial; }),
       {"factory.map", Apply::Restart,
        [](const DaemonConfig& a, const DaemonConfig& b) {
          // With the simulator this is backend.simulator.map.

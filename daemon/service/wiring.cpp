@@ -9,6 +9,7 @@
 #include "daemon/config/step_period.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "simulator_backend/simulator_backend.hpp"
+#include "neato_serial/serial_backend.hpp"
 #include "valetudo_client/valetudo_backend.hpp"
 
 namespace roboclean::service {
@@ -46,6 +47,15 @@ valetudo::ValetudoBackendConfig valetudo_config(const config::DaemonConfig& conf
   return c;
 }
 
+neato_serial::SerialBackendConfig neato_serial_config(const config::DaemonConfig& config) {
+  neato_serial::SerialBackendConfig c;
+  for (const auto& r : config.neato_serial.robots)
+    c.robots.push_back({r.device, r.start});
+  c.factory_map = config.factory_map;
+  c.watchdog = config.neato_serial.watchdog;
+  return c;
+}
+
 Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
                                                    const config::DaemonConfig& config) {
   if (config.backend == config::BackendKind::Simulator) {
@@ -62,6 +72,11 @@ Result<std::unique_ptr<RobotBackend>> make_backend(Executor& executor,
   }
   if (config.backend == config::BackendKind::Valetudo)
     return std::make_unique<valetudo::ValetudoBackend>(executor, valetudo_config(config));
+  if (config.backend == config::BackendKind::NeatoSerial) {
+    static const SystemClock clock;
+    return std::make_unique<neato_serial::SerialBackend>(executor, neato_serial_config(config),
+                                                         clock);
+  }
   return std::make_unique<neato::NeatoBackend>(executor, neato_config(config));
 }
 

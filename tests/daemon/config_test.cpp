@@ -171,14 +171,41 @@ map = ")" + source("config/factory.map") +
   EXPECT_EQ(sim->poll_interval, Duration{1'000});
 }
 
-TEST(Config, TheSerialConsoleBackendSaysItIsNotImplementedYet) {
+TEST(Config, TheShippedSerialConsoleExampleLoads) {
   roboclean::testing::TempDir dir;
-  std::string text = minimal() + "[backend]\nkind = \"neato_serial\"\n";
-  auto c = load_config(options(dir, dir.write("serial.toml", text)));
-  ASSERT_FALSE(c);
-  EXPECT_THAT(c.error().message,
-              HasSubstr("serial.toml:7:8: backend.kind: \"neato_serial\" is not implemented yet"));
-  EXPECT_THAT(c.error().message, Not(HasSubstr("is not one of")));
+  auto c = load_config(options(dir, source("config/roboclean.neato-serial.toml")));
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->backend, BackendKind::NeatoSerial);
+  ASSERT_EQ(c->neato_serial.robots.size(), 2u);
+  EXPECT_EQ(c->neato_serial.robots[0].start, (Cell{3, 7}));
+  EXPECT_EQ(c->neato_serial.robots[1].device, "usb:2108");
+  EXPECT_FALSE(c->neato_serial.robots[1].start);
+  EXPECT_EQ(c->neato_serial.watchdog, Duration{10'000});
+}
+
+TEST(Config, SerialConsoleMistakesAreNamedWhereTheyAre) {
+  roboclean::testing::TempDir dir;
+  const std::string map = source("config/factory.map");
+  auto with = [&](const std::string& robots, const std::string& extra = "") {
+    return "config_version = 1\n[backend]\nkind = \"neato_serial\"\n" + robots +
+           "[factory]\nmap = \"" + map + "\"\n" + extra;
+  };
+  auto errors = [&](const std::string& text) {
+    auto c = load_config(options(dir, dir.write("serial.toml", text)));
+    return c ? std::string() : c.error().message;
+  };
+  EXPECT_THAT(errors(with("")), HasSubstr("backend.neato_serial.robots: missing"));
+  EXPECT_THAT(errors(with("[[backend.neato_serial.robots]]\ndevice = \"usb:zz\"\n")),
+              HasSubstr("serial.toml:5:10: backend.neato_serial.robots[0].device"));
+  EXPECT_THAT(errors(with("[[backend.neato_serial.robots]]\ndevice = \"/dev/ttyACM0\"\n"
+                          "start = [5, 5]\n")),
+              HasSubstr("backend.neato_serial.robots[0].start (5, 5) is not a base"));
+  EXPECT_THAT(errors(with("[[backend.neato_serial.robots]]\ndevice = \"/dev/ttyACM0\"\n"
+                          "start = \"3,7\"\n")),
+              HasSubstr("serial.toml:6:9: backend.neato_serial.robots[0].start: must be [x, y]"));
+  EXPECT_THAT(errors(with("[[backend.neato_serial.robots]]\ndevice = \"/dev/ttyACM0\"\n"
+                          "[backend.neato_serial]\nwatchdog = \"2s\"\n")),
+              HasSubstr("less than three status polls"));
 }
 
 TEST(Config, DropInsOverrideInLexicalOrderAndMergeZonesById) {

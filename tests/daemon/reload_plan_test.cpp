@@ -77,6 +77,14 @@ DaemonConfig valetudo_config() {
   return c;
 }
 
+DaemonConfig neato_serial_config() {
+  DaemonConfig c = valetudo_config();
+  c.backend = BackendKind::NeatoSerial;
+  c.valetudo = {};
+  c.neato_serial.robots = {{"/dev/serial/by-id/usb-Neato_Robotics-if00", Cell{3, 7}}};
+  return c;
+}
+
 bool is_restart(std::string_view key) {
   for (const auto& s : reload_table()) {
     if (s.key == key) return s.apply == Apply::Restart;
@@ -128,6 +136,16 @@ auto fields(ValetudoRobotSettings& r) {
 auto fields(ValetudoSettings& v) {
   auto& [robots, pose_interval, follow_state] = v;
   return std::tie(robots, pose_interval, follow_state);
+}
+
+auto fields(NeatoSerialRobotSettings& r) {
+  auto& [device, start] = r;
+  return std::tie(device, start);
+}
+
+auto fields(NeatoSerialSettings& n) {
+  auto& [robots, watchdog] = n;
+  return std::tie(robots, watchdog);
 }
 
 auto fields(ApiSettings& a) {
@@ -186,11 +204,12 @@ auto fields(PreemptPolicy& p) {
 }
 
 auto fields(DaemonConfig& c) {
-  auto& [files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones, strategy,
-         poll_interval, bid_timeout, preempt, seed, default_deadline, schedule, sensors, speech,
-         api, mqtt, state_dir, store_retention, logs_dir, log, send_robots_home_on_stop] = c;
-  return std::tie(files, backend, simulator, neato, valetudo, factory_map_path, factory_map, zones,
-                  strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
+  auto& [files, backend, simulator, neato, valetudo, neato_serial, factory_map_path, factory_map,
+         zones, strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
+         sensors, speech, api, mqtt, state_dir, store_retention, logs_dir, log,
+         send_robots_home_on_stop] = c;
+  return std::tie(files, backend, simulator, neato, valetudo, neato_serial, factory_map_path,
+                  factory_map, zones, strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
                   sensors, speech, api, mqtt, state_dir, store_retention, logs_dir, log,
                   send_robots_home_on_stop);
 }
@@ -265,7 +284,8 @@ bool change_leaf(T& v, int& k) {
 }
 
 TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
-  const DaemonConfig bases[] = {sim_config(), neato_config(), valetudo_config()};
+  const DaemonConfig bases[] = {sim_config(), neato_config(), valetudo_config(),
+                                neato_serial_config()};
   std::set<std::string> keys_seen;
   int leaves = 0;
   for (int k = 0;; ++k) {
@@ -296,7 +316,7 @@ TEST(ReloadTable, EveryFieldOfTheConfigIsSeenByTheTable) {
         << "plan_reload() saw nothing: give it a row in reload_table()";
     keys_seen.insert(reported.begin(), reported.end());
   }
-  EXPECT_EQ(leaves, 119);  // moves when a field is added; the bindings above make sure of that
+  EXPECT_EQ(leaves, 121);  // moves when a field is added; the bindings above make sure of that
   std::set<std::string> table_keys;
   for (const auto& s : reload_table()) {
     EXPECT_TRUE(table_keys.insert(std::string(s.key)).second) << s.key << " twice";
