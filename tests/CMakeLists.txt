@@ -91,6 +91,12 @@ roboclean_test(neato_serial_test
   DEPS roboclean_neato_serial roboclean_simulator)
 add_dependencies(neato_serial_test roboclean)
 
+# The real robocleand on backend.kind = "neato_serial" against emulated Botvacs.
+roboclean_test(robocleand_serial_test
+  SOURCES neato_serial/robocleand_serial_test.cpp
+  DEPS roboclean_neato_serial roboclean_simulator roboclean_service)
+add_dependencies(robocleand_serial_test robocleand)
+
 roboclean_test(nir_link_test
   SOURCES nir_link/nirone_tty_test.cpp nir_link/rfcomm_reconnect_test.cpp
     nir_link/allergen_detector_test.cpp

@@ -115,7 +115,8 @@ struct ValetudoSettings {
 struct NeatoSerialRobotSettings {
   std::string device;         // a tty path or usb:VID[:PID]
   std::optional<Cell> start;  // its base cell; default: robot i is the i-th base on factory.map
-  friend bool operator==(const NeatoSerialRobotSettings&, const NeatoSerialRobotSettings&) = default;
+  friend bool operator==(const NeatoSerialRobotSettings&,
+                         const NeatoSerialRobotSettings&) = default;
 };
 
 struct NeatoSerialSettings {

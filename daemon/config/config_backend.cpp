@@ -1,8 +1,8 @@
 // [backend], [factory], [[schedule]] and [[sensors]].
 #include <fmt/format.h>
 
-#include <filesystem>
 #include <algorithm>
+#include <filesystem>
 #include <set>
 
 #include "base/files.hpp"

@@ -162,8 +162,8 @@ std::string describe(const DaemonConfig& c) {
     }
     if (c.factory_map) out += fmt::format("factory map: {}\n", c.factory_map_path);
   } else if (c.backend == BackendKind::NeatoSerial) {
-    out += fmt::format("backend: neato_serial, {} robots, watchdog {}\n", c.neato_serial.robots.size(),
-                       format_duration(c.neato_serial.watchdog));
+    out += fmt::format("backend: neato_serial, {} robots, watchdog {}\n",
+                       c.neato_serial.robots.size(), format_duration(c.neato_serial.watchdog));
     for (size_t i = 0; i < c.neato_serial.robots.size(); ++i) {
       const NeatoSerialRobotSettings& r = c.neato_serial.robots[i];
       out += fmt::format("  robot {}: {}{}\n", i + 1, r.device,

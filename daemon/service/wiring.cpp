@@ -8,8 +8,8 @@
 #include "base/logging.hpp"
 #include "daemon/config/step_period.hpp"
 #include "neato_client/neato_backend.hpp"
-#include "simulator_backend/simulator_backend.hpp"
 #include "neato_serial/serial_backend.hpp"
+#include "simulator_backend/simulator_backend.hpp"
 #include "valetudo_client/valetudo_backend.hpp"
 
 namespace roboclean::service {

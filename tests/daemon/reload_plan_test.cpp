@@ -209,9 +209,9 @@ auto fields(DaemonConfig& c) {
          sensors, speech, api, mqtt, state_dir, store_retention, logs_dir, log,
          send_robots_home_on_stop] = c;
   return std::tie(files, backend, simulator, neato, valetudo, neato_serial, factory_map_path,
-                  factory_map, zones, strategy, poll_interval, bid_timeout, preempt, seed, default_deadline, schedule,
-                  sensors, speech, api, mqtt, state_dir, store_retention, logs_dir, log,
-                  send_robots_home_on_stop);
+                  factory_map, zones, strategy, poll_interval, bid_timeout, preempt, seed,
+                  default_deadline, schedule, sensors, speech, api, mqtt, state_dir,
+                  store_retention, logs_dir, log, send_robots_home_on_stop);
 }
 
 template <class T>

@@ -18,9 +18,9 @@
 #include "agents/in_process_bus.hpp"
 #include "base/real_executor.hpp"
 #include "neato_serial/serial_backend.hpp"
-#include "neato_serial/skey.hpp"
 #include "simulator_backend/botvac/botvac_server.hpp"
 #include "simulator_backend/on_loop.hpp"
+#include "tests/neato_serial/emulated_robot.hpp"
 #include "tests/support/eventually.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -30,6 +30,7 @@ namespace {
 using roboclean::testing::eventually;
 using sim::run_on;
 using namespace std::chrono_literals;
+using testing::EmulatedRobot;
 
 constexpr const char* kMap =
     "12 8 2 0\n"
@@ -55,48 +56,6 @@ struct Ledger final : FleetObserver {
   }
 };
 
-// One emulated robot, its tty behind a stable symlink (as /dev/serial/by-id names a real one),
-// and a thread that notes every cell its true centre passes through.
-struct EmulatedRobot {
-  std::unique_ptr<sim::BotvacServer> server;
-  std::string link;
-  std::mutex mutex;
-  std::set<std::pair<int32_t, int32_t>> visited;
-  std::atomic<bool> stop{false};
-  std::thread sampler;
-
-  ~EmulatedRobot() {
-    stop = true;
-    if (sampler.joinable()) sampler.join();
-  }
-  void relink() {
-    std::filesystem::remove(link);
-    std::filesystem::create_symlink(server->path(), link);
-  }
-  sim::Pose pose() {
-    sim::Pose p;
-    server->with_robot([&](sim::BotvacBody& b, sim::BotvacConsole&) { p = b.pose(); });
-    return p;
-  }
-  bool on_base() {
-    bool on = false;
-    server->with_robot(
-        [&](sim::BotvacBody& b, sim::BotvacConsole& c) { on = b.on_base() && !c.test_mode(); });
-    return on;
-  }
-  double covered(const Rect& rect, const Grid& grid) {
-    std::lock_guard g(mutex);
-    int32_t free = 0, seen = 0;
-    for (int32_t y = rect.y0; y < rect.y1; ++y)
-      for (int32_t x = rect.x0; x < rect.x1; ++x) {
-        if (!grid.passable({x, y})) continue;
-        ++free;
-        seen += visited.count({x, y}) ? 1 : 0;
-      }
-    return free == 0 ? 0.0 : double(seen) / free;
-  }
-};
-
 class SerialFleetTest : public ::testing::Test {
  protected:
   void TearDown() override {
@@ -107,32 +66,10 @@ class SerialFleetTest : public ::testing::Test {
   }
 
   void add_robot(RobotId id, std::shared_ptr<const FactoryMap> floor = nullptr) {
-    auto r = std::make_unique<EmulatedRobot>();
-    sim::BotvacServerOptions o;
-    o.robot = id;
-    o.time_scale = 3.0;
-    o.scan_time = Duration(10);
-    o.identity.serial_mac = sim::BotvacServer::serial_mac_of(id);
-    o.identity.skey = set_event_key(o.identity.serial_mac).value();
-    o.clean_times.dock_reach_mm = 1500;
-    auto server = sim::BotvacServer::open_pty(floor ? *floor : *map_, o);
-    ASSERT_TRUE(server) << server.error().message;
-    r->server = std::move(*server);
-    r->link = dir_.path() + "/botvac-" + std::to_string(id);
-    r->relink();
-    EmulatedRobot* raw = r.get();
-    r->sampler = std::thread([raw] {
-      while (!raw->stop) {
-        sim::Pose p = raw->pose();
-        {
-          std::lock_guard g(raw->mutex);
-          raw->visited.insert(
-              {int32_t(std::floor(p.x / kCellMm)), int32_t(std::floor(p.y / kCellMm))});
-        }
-        std::this_thread::sleep_for(20ms);
-      }
-    });
-    robots_.push_back(std::move(r));
+    auto r = EmulatedRobot::open(floor ? *floor : *map_, id,
+                                 dir_.path() + "/botvac-" + std::to_string(id));
+    ASSERT_TRUE(r) << r.error().message;
+    robots_.push_back(std::move(*r));
   }
 
   SerialBackendConfig config() {
