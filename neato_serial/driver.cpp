@@ -9,10 +9,8 @@
 namespace roboclean::neato_serial {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 double wrap(double a) {
-  return std::remainder(a, 2 * kPi);
+  return std::remainder(a, 2 * std::numbers::pi);
 }
 
 }  // namespace
@@ -36,7 +34,7 @@ const char* to_string(Arrival a) {
 Pose2 base_pose(const Grid& grid, Cell base) {
   Pose2 p{(base.x + 0.5) * kCellMm, (base.y + 0.5) * kCellMm, 0.0};
   const std::pair<Cell, double> sides[] = {
-      {{1, 0}, 0.0}, {{0, 1}, kPi / 2}, {{-1, 0}, kPi}, {{0, -1}, -kPi / 2}};
+      {{1, 0}, 0.0}, {{0, 1}, std::numbers::pi / 2}, {{-1, 0}, std::numbers::pi}, {{0, -1}, -std::numbers::pi / 2}};
   for (const auto& [d, heading] : sides) {
     if (grid.passable(Cell{base.x + d.x, base.y + d.y})) {
       p.theta = heading;

@@ -11,7 +11,7 @@ namespace {
 
 constexpr int kReplans = 6;
 
-double centre(int32_t i) {
+double cell_centre_mm(int32_t i) {
   return (i + 0.5) * kCellMm;
 }
 
@@ -50,7 +50,7 @@ Result<RunReport> Navigator::follow(Cell target, const Driver::Check& check, Run
     if (route->empty()) route->push_back(target);  // in the cell: to its centre
     bool replan = false;
     for (const Cell& c : *route) {
-      auto a = driver_.go_to(centre(c.x), centre(c.y), check);
+      auto a = driver_.go_to(cell_centre_mm(c.x), cell_centre_mm(c.y), check);
       if (!a) return std::unexpected(a.error());
       if (*a == Arrival::Arrived) continue;
       if (*a != Arrival::Blocked) {

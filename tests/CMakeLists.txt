@@ -88,13 +88,13 @@ roboclean_test(neato_serial_test
   SOURCES neato_serial/console_reply_test.cpp neato_serial/console_test.cpp
     neato_serial/emulator_console_test.cpp neato_serial/driver_test.cpp
     neato_serial/serial_fleet_test.cpp
-  DEPS roboclean_neato_serial roboclean_simulator)
+  DEPS roboclean_neato_serial roboclean_simulator TIMEOUT 400)
 add_dependencies(neato_serial_test roboclean)
 
 # The real robocleand on backend.kind = "neato_serial" against emulated Botvacs.
 roboclean_test(robocleand_serial_test
   SOURCES neato_serial/robocleand_serial_test.cpp
-  DEPS roboclean_neato_serial roboclean_simulator roboclean_service)
+  DEPS roboclean_neato_serial roboclean_simulator roboclean_service TIMEOUT 400)
 add_dependencies(robocleand_serial_test robocleand)
 
 roboclean_test(nir_link_test
