@@ -12,6 +12,7 @@ roboclean_component(cli DIR daemon/cli
     bench_command.cpp
     bench_urgent.cpp
     bench_localisation.cpp
+    bench_serial.cpp
     map_command.cpp
     nir_command.cpp
     nir_evaluate_command.cpp

@@ -15,7 +15,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: roboclean bench allocation [--json] [--only NAME] [--write-scenarios DIR]\n"
     "       roboclean bench urgent [--count N] [--first SEED] [--json]\n"
-    "       roboclean bench localisation [--map FILE] [--count N] [--first SEED] [--legs L]";
+    "       roboclean bench localisation [--map FILE] [--count N] [--first SEED] [--legs L]\n"
+    "       roboclean bench serial [--map FILE] [--count N] [--first SEED] [--time-scale X]";
 
 struct Sum {
   int64_t missed = 0, lateness = 0, makespan = 0, travel = 0, done = 0, tasks = 0;
@@ -122,6 +123,7 @@ int bench_command(Args& args) {
   if (sub == "allocation") return allocation(args);
   if (sub == "urgent") return bench_urgent(args);
   if (sub == "localisation") return bench_localisation(args);
+  if (sub == "serial") return bench_serial(args);
   args.error(sub ? "unknown bench '" + *sub + "'" : "missing bench name");
   return usage_error(args, kUsage);
 }

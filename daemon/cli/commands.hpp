@@ -23,6 +23,7 @@ int scenario_command(Args& args);
 int bench_command(Args& args);
 int bench_urgent(Args& args);        // roboclean bench urgent
 int bench_localisation(Args& args);  // roboclean bench localisation
+int bench_serial(Args& args);        // roboclean bench serial
 int nir_command(Args& args);
 int sim_command(Args& args);
 int sim_valetudo(Args& args);  // roboclean sim valetudo
