@@ -6,7 +6,7 @@
 
 namespace roboclean {
 
-Estimator::Estimator(const Grid& grid) : grid_(&grid), routes_(grid) {}
+Estimator::Estimator(const Grid& grid) : grid_(&grid), routes_(grid), searches_(grid) {}
 
 const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
   auto it = zones_.find(zone);
@@ -20,7 +20,7 @@ const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
   std::vector<Cell> cells = sweep_order(*grid_, zone);
   std::vector<Cell> targets = bases;
   targets.insert(targets.end(), cells.begin(), cells.end());
-  std::vector<int32_t> from_entry = distances_to(*grid_, *entry, targets);
+  std::vector<int32_t> from_entry = searches_.distances_to(*entry, targets);
   f.entry_to_base.assign(from_entry.begin(), from_entry.begin() + std::ptrdiff_t(bases.size()));
   Cell last = cells.front();
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -30,7 +30,7 @@ const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
     f.sweep += kCleanStepsPerCell + (hop > 1 ? hop - 1 : 0);
     last = cells[i];
   }
-  f.exit_to_base = distances_to(*grid_, last, bases);
+  f.exit_to_base = searches_.distances_to(last, bases);
   return &zones_.emplace(zone, std::move(f)).first->second;
 }
 

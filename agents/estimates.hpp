@@ -55,6 +55,7 @@ class Estimator {
 
   const Grid* grid_;
   RouteFinder routes_;
+  BreadthFirst searches_;
   std::unordered_map<Rect, ZoneFacts, RectHash> zones_;
   std::vector<std::pair<Cell, int64_t>> last_to_base_;  // per base: last position asked, answer
 };

@@ -68,6 +68,66 @@ std::vector<int32_t> distances_to(const Grid& grid, Cell source, const std::vect
   return out;
 }
 
+BreadthFirst::BreadthFirst(const Grid& grid)
+    : grid_(&grid),
+      seen_(grid.cell_count(), 0),
+      wanted_(grid.cell_count(), 0),
+      dist_(grid.cell_count(), 0) {
+  queue_.reserve(grid.cell_count());
+}
+
+std::vector<int32_t> BreadthFirst::distances_to(Cell source, const std::vector<Cell>& targets) {
+  const Grid& grid = *grid_;
+  if (++stamp_ == 0) {  // wrapped: clear stale stamps once every 4 billion searches
+    std::fill(seen_.begin(), seen_.end(), 0);
+    std::fill(wanted_.begin(), wanted_.end(), 0);
+    stamp_ = 1;
+  }
+  const uint32_t stamp = stamp_;
+  size_t remaining = 0;
+  for (Cell t : targets) {
+    if (!grid.contains(t)) continue;
+    uint32_t& w = wanted_[grid.index(t)];
+    if (w != stamp) {
+      w = stamp;
+      ++remaining;
+    }
+  }
+  const int32_t w = grid.width(), h = grid.height();
+  queue_.clear();
+  if (grid.passable(source) && remaining > 0) {
+    const size_t start = grid.index(source);
+    seen_[start] = stamp;
+    dist_[start] = 0;
+    queue_.push_back(source);
+    if (wanted_[start] == stamp) --remaining;
+  }
+  // The coordinates ride in the queue: no division per cell.
+  auto visit = [&](int32_t x, int32_t y, int32_t d) {
+    const size_t i = size_t(y) * size_t(w) + size_t(x);
+    if (seen_[i] == stamp || grid.at_index(i) == CellKind::Obstacle) return;
+    seen_[i] = stamp;
+    dist_[i] = d;
+    queue_.push_back(Cell{x, y});
+    if (wanted_[i] == stamp) --remaining;
+  };
+  for (size_t head = 0; head < queue_.size() && remaining > 0; ++head) {
+    const Cell c = queue_[head];
+    const int32_t next = dist_[size_t(c.y) * size_t(w) + size_t(c.x)] + 1;
+    if (c.x + 1 < w) visit(c.x + 1, c.y, next);
+    if (c.x > 0) visit(c.x - 1, c.y, next);
+    if (c.y + 1 < h) visit(c.x, c.y + 1, next);
+    if (c.y > 0) visit(c.x, c.y - 1, next);
+  }
+  std::vector<int32_t> out;
+  out.reserve(targets.size());
+  for (Cell t : targets) {
+    const size_t i = grid.contains(t) ? grid.index(t) : 0;
+    out.push_back(grid.contains(t) && seen_[i] == stamp ? dist_[i] : kUnreachable);
+  }
+  return out;
+}
+
 RouteFinder::RouteFinder(const Grid& grid)
     : grid_(&grid),
       visited_stamp_(grid.cell_count(), 0),

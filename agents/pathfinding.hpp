@@ -18,6 +18,23 @@ std::vector<int32_t> distance_field(const Grid& grid, Cell source);
 // exists); the search stops as soon as every target is reached.
 std::vector<int32_t> distances_to(const Grid& grid, Cell source, const std::vector<Cell>& targets);
 
+// The same search with its buffers kept between calls: a visit stamp per cell instead of a
+// fresh field, so that repeated searches on a large map neither allocate nor clear it.
+class BreadthFirst {
+ public:
+  explicit BreadthFirst(const Grid& grid);
+  // As distances_to().
+  std::vector<int32_t> distances_to(Cell source, const std::vector<Cell>& targets);
+
+ private:
+  const Grid* grid_;
+  std::vector<uint32_t> seen_;    // == stamp_: visited in this search
+  std::vector<uint32_t> wanted_;  // == stamp_: a target of this search
+  std::vector<int32_t> dist_;     // valid where seen_ == stamp_
+  std::vector<Cell> queue_;
+  uint32_t stamp_ = 0;
+};
+
 // Reusable A* search; keeps its buffers between calls so repeated queries do not allocate.
 class RouteFinder {
  public:

@@ -93,6 +93,35 @@ void BM_PrepareEstimates100Zones(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareEstimates100Zones)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The reference beside it: one plain breadth-first search over the same map from each zone's
+// entry (a queue, a distance per cell, nothing reused). The preparation's time over this one's,
+// in the same run, is the figure of bench/README.md.
+void BM_PlainBfs100Zones(benchmark::State& state) {
+  auto map = parse_factory_map(factory_text(1000, 1000, 200), "bench.map");
+  auto zones = zones_on(1000, 1000, 100);
+  const Grid& grid = map->grid;
+  for (auto _ : state) {
+    for (const Zone& z : zones) {
+      auto entry = first_free_cell(grid, z.rect);
+      if (!entry) continue;
+      std::vector<int32_t> dist(grid.cell_count(), -1);
+      std::vector<Cell> queue{*entry};
+      dist[grid.index(*entry)] = 0;
+      for (size_t head = 0; head < queue.size(); ++head) {
+        const Cell c = queue[head];
+        for (Cell n :
+             {Cell{c.x + 1, c.y}, Cell{c.x - 1, c.y}, Cell{c.x, c.y + 1}, Cell{c.x, c.y - 1}}) {
+          if (!grid.passable(n) || dist[grid.index(n)] >= 0) continue;
+          dist[grid.index(n)] = dist[grid.index(c)] + 1;
+          queue.push_back(n);
+        }
+      }
+      benchmark::DoNotOptimize(dist.data());
+    }
+  }
+}
+BENCHMARK(BM_PlainBfs100Zones)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 // One factory hour (3600 steps) with all 200 robots cleaning: whenever a robot is docked it is
 // sent to the next zone.
 void BM_SimulateOneHour200Robots(benchmark::State& state) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "agents/factory_map.hpp"
 
 namespace roboclean {
@@ -66,6 +68,42 @@ TEST(Pathfinding, AStarMatchesBreadthFirstEverywhere) {
       EXPECT_FALSE(d);
     } else {
       EXPECT_EQ(d, field[i]) << to_string(g.cell_at(i));
+    }
+  }
+}
+
+// The reused search against a fresh field, on seeded random floors: the same distances for
+// every target, search after search on one instance (its stamps must not leak between them),
+// walled-off pockets, sources on obstacles and targets off the map included.
+TEST(Pathfinding, TheReusedSearchMatchesAFreshFieldOnRandomFloors) {
+  std::mt19937_64 rng(20261225);
+  for (int floor = 0; floor < 40; ++floor) {
+    const int32_t w = 3 + int32_t(rng() % 40), h = 3 + int32_t(rng() % 30);
+    const double density = 0.05 + 0.4 * double(rng() % 100) / 100.0;
+    std::vector<CellKind> cells(size_t(w) * size_t(h));
+    for (CellKind& c : cells)
+      c = double(rng() % 1000) / 1000.0 < density ? CellKind::Obstacle : CellKind::Empty;
+    const Grid g(w, h, cells);
+    BreadthFirst search(g);
+    for (int query = 0; query < 25; ++query) {
+      auto random_cell = [&] {
+        return Cell{int32_t(rng() % uint64_t(w + 2)) - 1, int32_t(rng() % uint64_t(h + 2)) - 1};
+      };
+      Cell source = random_cell();
+      while (!g.contains(source))
+        source = random_cell();
+      std::vector<Cell> targets;
+      for (size_t n = rng() % 12; n > 0; --n)
+        targets.push_back(random_cell());
+      const std::vector<int32_t> got = search.distances_to(source, targets);
+      const std::vector<int32_t> field = distance_field(g, source);
+      ASSERT_EQ(got.size(), targets.size());
+      for (size_t t = 0; t < targets.size(); ++t) {
+        const int32_t want = g.contains(targets[t]) ? field[g.index(targets[t])] : kUnreachable;
+        ASSERT_EQ(got[t], want) << "floor " << floor << " query " << query << " from "
+                                << to_string(source) << " to " << to_string(targets[t]);
+      }
+      EXPECT_EQ(distances_to(g, source, targets), got);
     }
   }
 }
