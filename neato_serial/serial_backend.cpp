@@ -599,7 +599,9 @@ void SerialBackend::go_home(Robot& r, const Driver::Check& check) {
     spdlog::error("neato_serial: {}: not home: {}", r.name, report.error().message);
   } else if (report->end == Arrival::Lifted || report->end == Arrival::Lost) {
     r.phase = Phase::Error;
-    r.error = fmt::format("{} on the way home: put it back on its base", to_string(report->end));
+    r.error = report->end == Arrival::Lost
+                  ? "localisation lost on the way home: stopped; put it back on its base"
+                  : "lifted (a wheel dropped) on the way home: put it back on its base";
     r.pose.reset();
   } else {
     r.phase = Phase::Parked;
