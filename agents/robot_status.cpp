@@ -30,6 +30,17 @@ bool is_cleaning(const RobotStatus& s) {
           s.action == RobotAction::SpotCleaning || s.action == RobotAction::SuspendedCleaning);
 }
 
+AvailableCommands commands_for(const RobotStatus& s) {
+  const bool moving = s.state == RobotState::Busy;
+  AvailableCommands c;
+  c.start = s.state == RobotState::Idle;
+  c.stop = moving || s.state == RobotState::Paused;
+  c.pause = moving;
+  c.resume = s.state == RobotState::Paused;
+  c.go_to_base = !s.docked && s.state != RobotState::Error;
+  return c;
+}
+
 bool is_in_a_run(const RobotStatus& s) {
   return is_cleaning(s) || s.state == RobotState::Paused;
 }

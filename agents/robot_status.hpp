@@ -73,5 +73,7 @@ bool is_serviceable(const RobotStatus& status);
 bool is_cleaning(const RobotStatus& status);
 // In the middle of a run: cleaning, or paused in it (a paused robot resumes where it stopped).
 bool is_in_a_run(const RobotStatus& status);
+// What a robot that reports its own state and not its commands can be asked, from that state.
+AvailableCommands commands_for(const RobotStatus& status);
 
 }  // namespace roboclean

@@ -291,12 +291,7 @@ Result<RobotStatus> SerialBackend::read_status(Robot& r) {
     s.error = lower(errors->error->name.empty() ? std::to_string(errors->error->code)
                                                 : errors->error->name);
   }
-  const bool moving = s.state == RobotState::Busy;
-  s.commands.start = s.state == RobotState::Idle;
-  s.commands.stop = moving || s.state == RobotState::Paused;
-  s.commands.pause = moving;
-  s.commands.resume = s.state == RobotState::Paused;
-  s.commands.go_to_base = !s.docked && s.state != RobotState::Error;
+  s.commands = commands_for(s);
   return s;
 }
 

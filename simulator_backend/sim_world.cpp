@@ -469,12 +469,7 @@ Result<RobotStatus> SimWorld::status(RobotId id) const {
     s.error = kBinFullError;
     s.alert = kBinFullAlert;
   }
-  bool moving = s.state == RobotState::Busy;
-  s.commands.start = s.state == RobotState::Idle;
-  s.commands.stop = moving || s.state == RobotState::Paused;
-  s.commands.pause = moving;
-  s.commands.resume = s.state == RobotState::Paused;
-  s.commands.go_to_base = !s.docked && s.state != RobotState::Error;
+  s.commands = commands_for(s);
   return s;
 }
 

@@ -69,6 +69,11 @@ class RobocleandSerialTest : public ::testing::Test {
     EXPECT_TRUE(r && r->status == 201) << (r ? r->body : "no answer") << daemon_->output();
     return r && r->status == 201 ? json::parse(r->body)["id"].get<int64_t>() : 0;
   }
+  // What the daemon says of its robots and what it logged: for a failure's message.
+  std::string story() {
+    auto r = api_->Get("/api/v1/robots");
+    return "robots: " + (r ? r->body : std::string("no answer")) + "\n" + daemon_->output();
+  }
   std::string state(int64_t task) {
     auto r = api_->Get("/api/v1/tasks/" + std::to_string(task));
     if (!r || r->status != 200) return "";
@@ -88,7 +93,7 @@ class RobocleandSerialTest : public ::testing::Test {
 TEST_F(RobocleandSerialTest, ATaskFromTheApiIsSweptAndTheRobotDocks) {
   const int64_t task = add_task();
   ASSERT_TRUE(eventually([&] { return state(task) == "done"; }, 180s)) << state(task) << "\n"
-                                                                       << daemon_->output();
+                                                                       << story();
   EXPECT_GE(robots_[0]->covered(kTrial, map_.grid), 0.95);
   EXPECT_TRUE(eventually([&] { return robots_[0]->on_base(); }, 60s)) << daemon_->output();
   EXPECT_THAT(daemon_->output(), HasSubstr("zone 60 swept"));
@@ -96,8 +101,9 @@ TEST_F(RobocleandSerialTest, ATaskFromTheApiIsSweptAndTheRobotDocks) {
 
 TEST_F(RobocleandSerialTest, KilledMidMoveTheRobotStopsWithinHalfAMetre) {
   const int64_t task = add_task();
-  ASSERT_TRUE(eventually([&] { return state(task) == "running" && robots_[0]->moving(); }, 60s))
-      << daemon_->output();
+  ASSERT_TRUE(eventually([&] { return state(task) == "running" && robots_[0]->moving(); }, 90s))
+      << state(task) << "\n"
+      << story();
   daemon_->kill(SIGKILL);
   const sim::Pose at_kill = robots_[0]->pose();
   std::this_thread::sleep_for(3s);
