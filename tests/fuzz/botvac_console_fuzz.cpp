@@ -13,8 +13,7 @@ namespace {
 
 const roboclean::FactoryMap& floor_map() {
   static const roboclean::FactoryMap map =
-      roboclean::parse_factory_map("6 4 1 0\nBEEEEE\nEEOOEE\nEEEEEE\nEEEEEE\n", "fuzz.map")
-          .value();
+      roboclean::parse_factory_map("6 4 1 0\nBEEEEE\nEEOOEE\nEEEEEE\nEEEEEE\n", "fuzz.map").value();
   return map;
 }
 
