@@ -24,4 +24,12 @@ std::string to_string(const Rect& r) {
          std::to_string(r.y1);
 }
 
+Cell base_exit(const Grid& grid, Cell base) {
+  for (const Cell d : {Cell{1, 0}, Cell{0, 1}, Cell{-1, 0}, Cell{0, -1}}) {
+    const Cell n{base.x + d.x, base.y + d.y};
+    if (grid.passable(n)) return n;
+  }
+  return base;
+}
+
 }  // namespace roboclean

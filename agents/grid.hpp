@@ -43,4 +43,8 @@ class Grid {
   std::vector<Cell> bases_;
 };
 
+// The free cell next to @p base that a robot leaves it by and faces out to: the first of east,
+// south, west and north that is passable (the base itself when none is).
+Cell base_exit(const Grid& grid, Cell base);
+
 }  // namespace roboclean

@@ -32,18 +32,9 @@ const char* to_string(Arrival a) {
 }
 
 Pose2 base_pose(const Grid& grid, Cell base) {
-  Pose2 p{(base.x + 0.5) * kCellMm, (base.y + 0.5) * kCellMm, 0.0};
-  const std::pair<Cell, double> sides[] = {{{1, 0}, 0.0},
-                                           {{0, 1}, std::numbers::pi / 2},
-                                           {{-1, 0}, std::numbers::pi},
-                                           {{0, -1}, -std::numbers::pi / 2}};
-  for (const auto& [d, heading] : sides) {
-    if (grid.passable(Cell{base.x + d.x, base.y + d.y})) {
-      p.theta = heading;
-      break;
-    }
-  }
-  return p;
+  const Cell out = base_exit(grid, base);
+  return Pose2{(base.x + 0.5) * kCellMm, (base.y + 0.5) * kCellMm,
+               std::atan2(double(out.y - base.y), double(out.x - base.x))};
 }
 
 Driver::Driver(Console& console, const Grid& grid, const Clock& clock, DriveSettings settings,

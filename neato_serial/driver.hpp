@@ -101,8 +101,8 @@ class Driver {
   int64_t bumps_ = 0;
 };
 
-// The pose a robot has on its base cell: its centre, facing the first open side (east, south,
-// west, north), as a Botvac docks rear first.
+// The pose a robot has on its base cell: its centre, facing its base_exit (a Botvac docks rear
+// first).
 Pose2 base_pose(const Grid& grid, Cell base);
 
 }  // namespace roboclean::neato_serial

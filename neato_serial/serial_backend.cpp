@@ -444,6 +444,12 @@ void SerialBackend::job_thread(Robot& r) {
       std::lock_guard g(r.mutex);
       r.phase = Phase::Error;
       r.error = std::string("internal error: ") + e.what();
+    } catch (...) {
+      count_caught("neato_serial");
+      spdlog::error("neato_serial: {}: the run failed with an unknown exception", r.name);
+      std::lock_guard g(r.mutex);
+      r.phase = Phase::Error;
+      r.error = "internal error";
     }
     bool next = false;
     {

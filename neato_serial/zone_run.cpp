@@ -17,12 +17,6 @@ double cell_centre_mm(int32_t i) {
 
 }  // namespace
 
-Cell base_exit(const Grid& grid, Cell base) {
-  const Pose2 p = base_pose(grid, base);
-  return Cell{base.x + int32_t(std::lround(std::cos(p.theta))),
-              base.y + int32_t(std::lround(std::sin(p.theta)))};
-}
-
 Navigator::Navigator(Driver& driver, const Grid& grid)
     : driver_(driver),
       grid_(grid),

@@ -46,7 +46,4 @@ class Navigator {
   std::vector<char> blocked_;
 };
 
-// The free cell next to @p base that a robot leaves it by (see base_pose).
-Cell base_exit(const Grid& grid, Cell base);
-
 }  // namespace roboclean::neato_serial

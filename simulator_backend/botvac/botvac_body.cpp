@@ -19,15 +19,9 @@ double cell_centre(int32_t i) {
 BotvacBody::BotvacBody(const Grid& grid, Cell base, BodyConfig config)
     : grid_(grid), base_(base), config_(config), rng_(config.seed) {
   pose_ = Pose{cell_centre(base.x), cell_centre(base.y), 0.0};
-  // Facing out of the base, towards its first open side (it docks rear first).
-  const std::pair<Cell, double> sides[] = {
-      {{1, 0}, 0.0}, {{0, 1}, kPi / 2}, {{-1, 0}, kPi}, {{0, -1}, -kPi / 2}};
-  for (const auto& [d, heading] : sides) {
-    if (grid.passable(Cell{base.x + d.x, base.y + d.y})) {
-      pose_.theta = heading;
-      break;
-    }
-  }
+  // Facing out of the base (it docks rear first).
+  const Cell out = base_exit(grid, base);
+  pose_.theta = std::atan2(double(out.y - base.y), double(out.x - base.x));
   home_ = pose_;
 }
 

@@ -285,5 +285,63 @@ TEST_F(SerialFleetTest, ARobotNotWhereItsConfigSaysIsRefusedAndSaysWhy) {
   });
 }
 
+TEST_F(SerialFleetTest, TheRobotsOwnCleanIsReportedRefusesOursAndIsStopped) {
+  add_robot(1);
+  start(config(), /*agents=*/false);
+  // Someone pressed the robot's button.
+  robots_[0]->server->with_robot(
+      [](sim::BotvacBody&, sim::BotvacConsole& c) { (void)c.answer("Clean House"); });
+  auto s = status(1);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(s->state, RobotState::Busy);
+  EXPECT_EQ(s->action, RobotAction::HouseCleaning);
+  EXPECT_FALSE(s->zone);
+  auto ours = command([&](auto done) { backend_->clean_zone(1, kEast, std::move(done)); });
+  ASSERT_FALSE(ours);
+  EXPECT_EQ(ours.error().code, Errc::Rejected);
+  EXPECT_NE(ours.error().message.find("its own clean"), std::string::npos);
+  ASSERT_TRUE(command([&](auto done) { backend_->stop_cleaning(1, std::move(done)); }));
+  s = status(1);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(s->state, RobotState::Idle);
+  robots_[0]->server->with_robot([](sim::BotvacBody& b, sim::BotvacConsole& c) {
+    EXPECT_EQ(c.ui_state(), "UIMGR_STATE_IDLE");
+    EXPECT_EQ(b.brush_rpm(), 0);
+  });
+}
+
+TEST_F(SerialFleetTest, APauseHoldsOurRunWithTheMotorsOffAndAResumeGoesOn) {
+  add_robot(1);
+  start(config(), /*agents=*/false);
+  ASSERT_TRUE(status(1));
+  ASSERT_TRUE(command([&](auto done) { backend_->clean_zone(1, kEast, std::move(done)); }));
+  ASSERT_TRUE(eventually([&] { return status(1) && robots_[0]->moving(); }, 20s));
+  ASSERT_TRUE(command([&](auto done) { backend_->pause(1, std::move(done)); }));
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto s = status(1);
+        return s && s->state == RobotState::Paused && !robots_[0]->moving();
+      },
+      10s));
+  const sim::Pose held = robots_[0]->pose();
+  for (int i = 0; i < 5; ++i) {  // its agent polls on: the watchdog is not what holds it
+    ASSERT_TRUE(status(1));
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_LT(std::hypot(robots_[0]->pose().x - held.x, robots_[0]->pose().y - held.y), 1.0);
+  robots_[0]->server->with_robot([](sim::BotvacBody& b, sim::BotvacConsole&) {
+    EXPECT_EQ(b.brush_rpm(), 0);
+    EXPECT_EQ(b.vacuum_percent(), 0);
+  });
+  ASSERT_TRUE(command([&](auto done) { backend_->resume(1, std::move(done)); }));
+  EXPECT_TRUE(eventually(
+      [&] {
+        auto s = status(1);
+        const sim::Pose p = robots_[0]->pose();
+        return s && s->state == RobotState::Busy && std::hypot(p.x - held.x, p.y - held.y) > 100;
+      },
+      20s));
+}
+
 }  // namespace
 }  // namespace roboclean::neato_serial
