@@ -74,11 +74,20 @@ class RobocleandSerialTest : public ::testing::Test {
     auto r = api_->Get("/api/v1/robots");
     return "robots: " + (r ? r->body : std::string("no answer")) + "\n" + daemon_->output();
   }
-  std::string state(int64_t task) {
+  json task_json(int64_t task) {
     auto r = api_->Get("/api/v1/tasks/" + std::to_string(task));
-    if (!r || r->status != 200) return "";
+    if (!r || r->status != 200) return json::object();
     json t = json::parse(r->body, nullptr, false);
-    return t.is_object() ? t.value("state", "") : "";
+    return t.is_object() ? t : json::object();
+  }
+  std::string state(int64_t task) { return task_json(task).value("state", ""); }
+  // The emulated robot the task went to, whichever won the auction (timing decides between
+  // two robots whose bids are close), or null before it is awarded.
+  EmulatedRobot* robot_of(int64_t task) {
+    const json t = task_json(task);
+    if (!t.contains("robot") || !t["robot"].is_number_integer()) return nullptr;
+    const auto id = t["robot"].get<int64_t>();
+    return id >= 1 && id <= int64_t(robots_.size()) ? robots_[size_t(id - 1)].get() : nullptr;
   }
 
   TempDir dir_;
@@ -94,24 +103,32 @@ TEST_F(RobocleandSerialTest, ATaskFromTheApiIsSweptAndTheRobotDocks) {
   const int64_t task = add_task();
   ASSERT_TRUE(eventually([&] { return state(task) == "done"; }, 180s)) << state(task) << "\n"
                                                                        << story();
-  EXPECT_GE(robots_[0]->covered(kTrial, map_.grid), 0.95);
-  EXPECT_TRUE(eventually([&] { return robots_[0]->on_base(); }, 60s)) << daemon_->output();
+  EmulatedRobot* robot = robot_of(task);
+  ASSERT_NE(robot, nullptr) << story();
+  EXPECT_GE(robot->covered(kTrial, map_.grid), 0.95);
+  EXPECT_TRUE(eventually([&] { return robot->on_base(); }, 60s)) << daemon_->output();
   EXPECT_THAT(daemon_->output(), HasSubstr("zone 60 swept"));
 }
 
 TEST_F(RobocleandSerialTest, KilledMidMoveTheRobotStopsWithinHalfAMetre) {
   const int64_t task = add_task();
-  ASSERT_TRUE(eventually([&] { return state(task) == "running" && robots_[0]->moving(); }, 90s))
+  EmulatedRobot* robot = nullptr;
+  ASSERT_TRUE(eventually(
+      [&] {
+        robot = state(task) == "running" ? robot_of(task) : nullptr;
+        return robot && robot->moving();
+      },
+      90s))
       << state(task) << "\n"
       << story();
   daemon_->kill(SIGKILL);
-  const sim::Pose at_kill = robots_[0]->pose();
+  const sim::Pose at_kill = robot->pose();
   std::this_thread::sleep_for(3s);
-  const sim::Pose after = robots_[0]->pose();
-  EXPECT_FALSE(robots_[0]->moving());
+  const sim::Pose after = robot->pose();
+  EXPECT_FALSE(robot->moving());
   EXPECT_LE(std::hypot(after.x - at_kill.x, after.y - at_kill.y), 500.0);
   std::this_thread::sleep_for(1s);
-  const sim::Pose later = robots_[0]->pose();
+  const sim::Pose later = robot->pose();
   EXPECT_LT(std::hypot(later.x - after.x, later.y - after.y), 1.0) << "still going";
 }
 
