@@ -13,7 +13,7 @@ namespace roboclean {
 
 // The components that have barriers; each is counted from 0 so that the metric always exists.
 inline constexpr std::string_view kCaughtComponents[] = {
-    "agents", "api", "neato", "valetudo", "nir_station", "voice", "mqtt"};
+    "agents", "api", "neato", "neato_serial", "valetudo", "nir_station", "voice", "mqtt"};
 
 /// Counts one caught exception of @p component (safe on any thread, never throws).
 void count_caught(std::string_view component) noexcept;

@@ -52,28 +52,8 @@ void NeatoBackend::run(RobotId robot, std::function<void(T)> done, std::function
     });
     return;
   }
-  pool_.submit(fmt::format("robot:{}", robot), [this, robot, alive = alive_, done = std::move(done),
-                                                work = std::move(work)]() mutable {
-    // Exception barrier: whatever a reply does to the parsers, the callback runs.
-    T result = [&]() -> T {
-      try {
-        return work();
-      } catch (const std::exception& e) {
-        spdlog::error("neato: robot {}: request failed with an exception: {}", robot, e.what());
-        count_caught("neato");
-        return T(
-            fail(Errc::Protocol, fmt::format("robot {}: internal error: {}", robot, e.what())));
-      } catch (...) {
-        spdlog::error("neato: robot {}: request failed with an exception", robot);
-        count_caught("neato");
-        return T(fail(Errc::Protocol, fmt::format("robot {}: internal error", robot)));
-      }
-    }();
-    if (!alive->load()) return;
-    executor_.post([alive, done = std::move(done), r = std::move(result)]() mutable {
-      if (alive->load()) done(std::move(r));
-    });
-  });
+  pool_.call<T>(fmt::format("robot:{}", robot), executor_, alive_, "neato",
+                fmt::format("robot {}", robot), std::move(work), std::move(done));
 }
 
 void NeatoBackend::discover(DiscoverCallback done) {

@@ -364,4 +364,23 @@ Result<DigitalSensors> parse_digital_sensors(const ConsoleReply& reply) {
   return d;
 }
 
+Result<AnalogSensors> parse_analog_sensors(const ConsoleReply& reply) {
+  // The D series has a unit column between the name and the value; the XV has none.
+  const bool d_series = LabelTable(reply).text("DropSensorLeft").has_value();
+  LabelTable t(reply, d_series ? 1 : 0);
+  AnalogSensors a;
+  for (auto [label, out] :
+       {std::pair{d_series ? "DropSensorLeft" : "LeftDropInMM", &a.drop_left_mm},
+        std::pair{d_series ? "DropSensorRight" : "RightDropInMM", &a.drop_right_mm}}) {
+    auto v = t.integer(label);
+    if (!v) return std::unexpected(v.error());
+    if (*v < 0 || *v > 10'000) {
+      return fail(Errc::Protocol,
+                  fmt::format("{}: {} is {} mm, out of range", reply.command, label, *v));
+    }
+    *out = int32_t(*v);
+  }
+  return a;
+}
+
 }  // namespace roboclean::neato_serial

@@ -116,4 +116,12 @@ struct DigitalSensors {
 };
 Result<DigitalSensors> parse_digital_sensors(const ConsoleReply& reply);
 
+// GetAnalogSensors: the drop (cliff) sensors, distance from the sensor down to the floor. The D
+// series prints `DropSensorLeft,mm,<v>,`, the XV `LeftDropInMM,<v>`.
+struct AnalogSensors {
+  int32_t drop_left_mm = 0;
+  int32_t drop_right_mm = 0;
+};
+Result<AnalogSensors> parse_analog_sensors(const ConsoleReply& reply);
+
 }  // namespace roboclean::neato_serial

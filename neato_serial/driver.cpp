@@ -27,6 +27,8 @@ const char* to_string(Arrival a) {
       return "lifted";
     case Arrival::Lost:
       return "lost";
+    case Arrival::Cliff:
+      return "a drop ahead";
   }
   return "?";
 }
@@ -145,13 +147,36 @@ Result<void> Driver::read_odometry() {
   return {};
 }
 
+// The drop sensors first: of what is read here, a drop ahead leaves the least time.
 Result<void> Driver::read_sensors() {
+  auto analog = console_.run("GetAnalogSensors");
+  if (!analog) return std::unexpected(analog.error());
+  auto a = parse_analog_sensors(*analog);
+  if (!a) return std::unexpected(a.error());
+  drops_ = *a;
   auto reply = console_.run("GetDigitalSensors");
   if (!reply) return std::unexpected(reply.error());
   auto d = parse_digital_sensors(*reply);
   if (!d) return std::unexpected(d.error());
   sensors_ = *d;
   return {};
+}
+
+bool Driver::drop_seen() const {
+  return drops_ &&
+         (drops_->drop_left_mm > settings_.cliff_mm || drops_->drop_right_mm > settings_.cliff_mm);
+}
+
+// The cell a drop sensor that fired looks at, on the pose read after the stop: the edge came
+// into view moments before, so a point a little past the sensor is in the drop.
+void Driver::note_drop_cell() {
+  const Pose2 p = pose();
+  const bool left = drops_->drop_left_mm > settings_.cliff_mm;
+  const double ahead = settings_.drop_ahead_mm + 40.0;
+  const double side = left ? settings_.drop_side_mm : -settings_.drop_side_mm;
+  const double x = p.x + ahead * std::cos(p.theta) - side * std::sin(p.theta);
+  const double y = p.y + ahead * std::sin(p.theta) + side * std::cos(p.theta);
+  drop_cell_ = Cell{int32_t(std::floor(x / kCellMm)), int32_t(std::floor(y / kCellMm))};
 }
 
 Result<void> Driver::scan() {
@@ -184,10 +209,12 @@ Result<void> Driver::hold(const Check& check) {
 }
 
 // One wheel move, followed until it ends: the odometry into the localiser, the bumpers and wheel
-// drop checked at every poll.
+// drop checked at every poll, and the drop sensors while it goes forward (they look ahead: a
+// turn on the spot or a back-off takes no wheel towards what they see).
 Result<Driver::MoveEnd> Driver::run_move(double left_mm, double right_mm, double speed,
                                          const Check& check) {
   MoveEnd end;
+  const bool forward = left_mm > 0 && right_mm > 0;
   if (auto r = read_odometry(); !r) return std::unexpected(r.error());
   const MotorState from = *last_motors_;
   const std::string command =
@@ -202,13 +229,13 @@ Result<Driver::MoveEnd> Driver::run_move(double left_mm, double right_mm, double
   std::optional<MotorState> before;
   for (int still = 0;;) {
     std::this_thread::sleep_for(settings_.poll);
-    if (auto r = read_odometry(); !r) return std::unexpected(r.error());
+    // The sensors first, and a drop or a lift stops the wheels before anything else is read.
     if (auto r = read_sensors(); !r) return std::unexpected(r.error());
+    end.lifted = sensors_->left_wheel_dropped || sensors_->right_wheel_dropped;
+    end.cliff = !end.lifted && forward && drop_seen();
+    if (end.lifted || end.cliff) break;
+    if (auto r = read_odometry(); !r) return std::unexpected(r.error());
     const MotorState& now = *last_motors_;
-    if (sensors_->left_wheel_dropped || sensors_->right_wheel_dropped) {
-      end.lifted = true;
-      break;
-    }
     if (check() != Go::On) {
       end.held = true;
       break;
@@ -230,9 +257,13 @@ Result<Driver::MoveEnd> Driver::run_move(double left_mm, double right_mm, double
                                              settings_.move_timeout.count()));
     }
   }
-  if (end.lifted || end.held) {
+  if (end.lifted || end.held || end.cliff) {
     if (auto r = stop_wheels(); !r) return std::unexpected(r.error());
   }
+  if (end.lifted || end.cliff) {
+    if (auto r = read_odometry(); !r) return std::unexpected(r.error());
+  }
+  if (end.cliff) note_drop_cell();
   if (end.bumped) ++bumps_;
   return end;
 }
@@ -268,6 +299,12 @@ Result<Arrival> Driver::go_to(double x, double y, const Check& check) {
       if (auto h = hold(check); !h) return std::unexpected(h.error());
       if (check() == Go::Quit) return Arrival::Held;
       continue;
+    }
+    if (end->cliff) {
+      auto back = run_move(-settings_.drop_back_off_mm, -settings_.drop_back_off_mm,
+                           settings_.speed_mm_s, check);
+      if (!back) return std::unexpected(back.error());
+      return back->lifted ? Arrival::Lifted : Arrival::Cliff;
     }
     if (auto s = scan(); !s) return std::unexpected(s.error());
     if (lost()) {

@@ -1,5 +1,6 @@
 // Our own driving of a Botvac in TestMode: short wheel moves towards points on the factory map,
-// each followed by the odometry, the bumpers and wheel drop, and a laser scan for the localiser.
+// each followed by the odometry, the bumpers, wheel drop and drop (cliff) sensors, and a laser
+// scan for the localiser.
 // Every move is at most max_move_mm, so a host that dies leaves the robot stopped that close to
 // where it was told to go (the robot has no dead-man of its own: it runs its last move out).
 #pragma once
@@ -23,10 +24,19 @@ struct DriveSettings {
   double arrive_mm = 70.0;          // this near a point is there
   double heading_tolerance = 0.15;  // radians off the bearing before a move turns first
   double back_off_mm = 60.0;        // after an unexpected bump
-  Duration poll{60};                // between odometry reads while the wheels turn
-  Duration move_timeout{10'000};    // a move that has not ended by then is stopped
-  Duration lds_spin_up{3'000};      // for the first scan with ranges after SetLDSRotation On
-  double start_fit = 0.85;          // of the first scan's beams near a wall, at the start pose
+  // After a drop ahead: the sensors fire with the axle 35-110 mm from the edge, and a turn on
+  // the spot swings the wheels 124 mm round; this leaves room for both and the pose's error.
+  double drop_back_off_mm = 150.0;
+  // A drop sensor that reads more than this (mm down to the floor; flat floor reads 10-20) sees
+  // a drop ahead: the wheels stop before they reach it. The sensors' place on the robot, to
+  // name the cell of the drop.
+  int32_t cliff_mm = 40;
+  double drop_ahead_mm = 110.0;
+  double drop_side_mm = 125.0;
+  Duration poll{60};              // between odometry reads while the wheels turn
+  Duration move_timeout{10'000};  // a move that has not ended by then is stopped
+  Duration lds_spin_up{3'000};    // for the first scan with ranges after SetLDSRotation On
+  double start_fit = 0.85;        // of the first scan's beams near a wall, at the start pose
   int32_t brush_rpm = 1400;
   int32_t vacuum_percent = 80;
 };
@@ -41,6 +51,7 @@ enum class Arrival {
   Held,     // the caller said Hold or Quit: the wheels are stopped
   Lifted,   // a wheel dropped: the wheels are stopped
   Lost,     // the scans no longer fit the map: the wheels are stopped
+  Cliff,    // a drop in the floor ahead (drop_cell()): stopped short of it and backed off
 };
 const char* to_string(Arrival a);
 
@@ -72,6 +83,8 @@ class Driver {
   bool lost() const { return localizer_.lost(); }
   const Localizer& localizer() const { return localizer_; }
   const std::optional<DigitalSensors>& sensors() const { return sensors_; }
+  // Where the drop sensor that last saw a drop was looking, on the estimated pose.
+  std::optional<Cell> drop_cell() const { return drop_cell_; }
   int64_t moves() const { return moves_; }
   int64_t bumps() const { return bumps_; }
 
@@ -80,8 +93,11 @@ class Driver {
     bool bumped = false;
     bool lifted = false;
     bool held = false;
+    bool cliff = false;
   };
   Result<MoveEnd> run_move(double left_mm, double right_mm, double speed, const Check& check);
+  bool drop_seen() const;
+  void note_drop_cell();
   Result<void> read_odometry();
   Result<void> read_sensors();
   Result<void> scan();
@@ -95,6 +111,8 @@ class Driver {
   double wheel_base_mm_;
   std::optional<MotorState> last_motors_;
   std::optional<DigitalSensors> sensors_;
+  std::optional<AnalogSensors> drops_;
+  std::optional<Cell> drop_cell_;
   bool in_control_ = false;
   bool cleaning_ = false;
   int64_t moves_ = 0;

@@ -172,26 +172,9 @@ void SerialBackend::run(RobotId robot, std::function<void(T)> done, std::functio
     executor_.post([done = std::move(done), why]() mutable { done(T(std::unexpected(why))); });
     return;
   }
-  pool_.submit(fmt::format("robot:{}", robot),
-               [this, r, alive = alive_, done = std::move(done), work = std::move(work)]() mutable {
-                 // Exception barrier: whatever a reply does to the parsers, the callback runs.
-                 T result = [&]() -> T {
-                   try {
-                     return work(*r);
-                   } catch (const std::exception& e) {
-                     spdlog::error("neato_serial: {}: {}", r->name, e.what());
-                     count_caught("neato_serial");
-                     return T(fail(Errc::Protocol, r->name + ": internal error: " + e.what()));
-                   } catch (...) {
-                     count_caught("neato_serial");
-                     return T(fail(Errc::Protocol, r->name + ": internal error"));
-                   }
-                 }();
-                 if (!alive->load()) return;
-                 executor_.post([alive, done = std::move(done), res = std::move(result)]() mutable {
-                   if (alive->load()) done(std::move(res));
-                 });
-               });
+  pool_.call<T>(
+      fmt::format("robot:{}", robot), executor_, alive_, "neato_serial", r->name,
+      [r, work = std::move(work)] { return work(*r); }, std::move(done));
 }
 
 void SerialBackend::discover(DiscoverCallback done) {
@@ -545,9 +528,13 @@ void SerialBackend::run_clean(Robot& r, Job& job, const Driver::Check& check) {
     end_run(Phase::Parked, kAlertRunIncomplete, "");
     return;
   }
-  for (const Cell& c : report->skipped)
-    spdlog::warn("neato_serial: {}: zone {}: cell ({}, {}) was blocked and skipped", r.name,
-                 job.zone.id, c.x, c.y);
+  for (const Cell& c : report->skipped) {
+    const bool drop = std::ranges::find(report->drops, c) != report->drops.end();
+    spdlog::warn("neato_serial: {}: zone {}: cell ({}, {}) {} and skipped", r.name, job.zone.id,
+                 c.x, c.y, drop ? "has a drop in the floor (cliff sensors)" : "was blocked");
+  }
+  if (report->end != Arrival::Arrived && report->end != Arrival::Held)
+    spdlog::warn("neato_serial: {}: zone {}: the run ended: {}", r.name, job.zone.id, report->why);
   switch (report->end) {
     case Arrival::Arrived:
       spdlog::info("neato_serial: {}: zone {} swept, {} cells skipped", r.name, job.zone.id,
@@ -572,6 +559,7 @@ void SerialBackend::run_clean(Robot& r, Job& job, const Driver::Check& check) {
                           job.zone.id));
       return;
     case Arrival::Blocked:
+    case Arrival::Cliff:  // the navigator goes around drops: only a blocked end reaches here
       end_run(Phase::Parked, kAlertRunIncomplete, "");
       return;
   }

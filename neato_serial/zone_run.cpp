@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "agents/zone.hpp"
@@ -10,6 +11,7 @@ namespace roboclean::neato_serial {
 namespace {
 
 constexpr int kReplans = 6;
+constexpr double kDropClearanceMm = 50.0;
 
 double cell_centre_mm(int32_t i) {
   return (i + 0.5) * kCellMm;
@@ -21,14 +23,30 @@ Navigator::Navigator(Driver& driver, const Grid& grid)
     : driver_(driver),
       grid_(grid),
       routes_(grid),
-      blocked_(size_t(grid.width()) * size_t(grid.height()), 0) {
+      blocked_(size_t(grid.width()) * size_t(grid.height()), 0),
+      drops_(blocked_.size(), 0) {
   routes_.set_blocked(&blocked_);
 }
 
-void Navigator::block(Cell c, RunReport& report) {
-  if (!grid_.contains(c) || blocked_[index(c)] != 0) return;
+bool Navigator::block(Cell c, RunReport& report) {
+  if (!grid_.contains(c) || blocked_[index(c)] != 0) return false;
   blocked_[index(c)] = 1;
   report.skipped.push_back(c);
+  return true;
+}
+
+std::pair<double, double> Navigator::waypoint(Cell c) const {
+  double dx = 0, dy = 0;
+  for (int32_t oy = -1; oy <= 1; ++oy)
+    for (int32_t ox = -1; ox <= 1; ++ox) {
+      const Cell n{c.x + ox, c.y + oy};
+      if ((ox != 0 || oy != 0) && grid_.contains(n) && drops_[index(n)] != 0) {
+        dx -= ox;
+        dy -= oy;
+      }
+    }
+  auto shift = [](double d) { return std::clamp(d, -1.0, 1.0) * kDropClearanceMm; };
+  return {cell_centre_mm(c.x) + shift(dx), cell_centre_mm(c.y) + shift(dy)};
 }
 
 // Cell by cell; a cell that blocks the way is marked and the route planned again around it.
@@ -44,16 +62,24 @@ Result<RunReport> Navigator::follow(Cell target, const Driver::Check& check, Run
     if (route->empty()) route->push_back(target);  // in the cell: to its centre
     bool replan = false;
     for (const Cell& c : *route) {
-      auto a = driver_.go_to(cell_centre_mm(c.x), cell_centre_mm(c.y), check);
+      const auto [x, y] = waypoint(c);
+      auto a = driver_.go_to(x, y, check);
       if (!a) return std::unexpected(a.error());
       if (*a == Arrival::Arrived) continue;
-      if (*a != Arrival::Blocked) {
+      if (*a != Arrival::Blocked && *a != Arrival::Cliff) {
         report.end = *a;
         report.why = fmt::format("{} on the way to cell ({}, {})", to_string(*a), c.x, c.y);
         return report;
       }
-      block(c, report);
-      if (c == target) {
+      // A drop is where the sensor saw it, which need not be the cell driven to; one seen
+      // again where it is already known blocks the cell driven to instead.
+      const Cell drop = *a == Arrival::Cliff ? driver_.drop_cell().value_or(c) : c;
+      if (*a == Arrival::Cliff && block(drop, report)) {
+        report.drops.push_back(drop);
+        drops_[index(drop)] = 1;
+      } else
+        block(c, report);
+      if (c == target && blocked_[index(c)] != 0) {
         report.end = Arrival::Blocked;
         report.why = fmt::format("cell ({}, {}) is blocked", c.x, c.y);
         return report;
@@ -88,8 +114,10 @@ Result<RunReport> Navigator::sweep(const Rect& rect, int32_t from, const Driver:
       auto r = follow(c, check, leg);
       if (!r) return r;
       report.skipped.insert(report.skipped.end(), leg.skipped.begin(), leg.skipped.end());
+      report.drops.insert(report.drops.end(), leg.drops.begin(), leg.drops.end());
       if (leg.end != Arrival::Arrived && leg.end != Arrival::Blocked) {
         leg.skipped = report.skipped;
+        leg.drops = report.drops;
         return leg;
       }
       // The first cell reached: the brush and the vacuum on for the rest of the sweep.

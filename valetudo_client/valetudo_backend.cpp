@@ -157,28 +157,9 @@ void ValetudoBackend::run(RobotId robot, std::function<void(T)> done,
     executor_.post([done = std::move(done), why]() mutable { done(T(std::unexpected(why))); });
     return;
   }
-  pool_.submit(fmt::format("robot:{}", robot),
-               [this, r, alive = alive_, done = std::move(done), work = std::move(work)]() mutable {
-                 // Exception barrier: whatever a reply does to the parsers, the callback runs.
-                 T result = [&]() -> T {
-                   try {
-                     return work(*r);
-                   } catch (const std::exception& e) {
-                     spdlog::error("valetudo: {}: request failed with an exception: {}",
-                                   r->client.name(), e.what());
-                     count_caught("valetudo");
-                     return T(fail(Errc::Protocol, fmt::format("{}: internal error: {}",
-                                                               r->client.name(), e.what())));
-                   } catch (...) {
-                     count_caught("valetudo");
-                     return T(fail(Errc::Protocol, r->client.name() + ": internal error"));
-                   }
-                 }();
-                 if (!alive->load()) return;
-                 executor_.post([alive, done = std::move(done), res = std::move(result)]() mutable {
-                   if (alive->load()) done(std::move(res));
-                 });
-               });
+  pool_.call<T>(
+      fmt::format("robot:{}", robot), executor_, alive_, "valetudo", r->client.name(),
+      [r, work = std::move(work)] { return work(*r); }, std::move(done));
 }
 
 void ValetudoBackend::discover(DiscoverCallback done) {

@@ -42,7 +42,7 @@ constexpr const char* kTopUsage =
     "  sim serve --map FILE [--zones ZONES] --port N [--tls-cert C --tls-key K]\n"
     "            [--credentials-out FILE]   a Neato-compatible HTTPS cloud on the simulator\n"
     "  sim valetudo --map FILE [--port N]   Valetudo-compatible robots on the simulator\n"
-    "  sim serial --map FILE [--robot N] [--link PATH] [--time-scale X]\n"
+    "  sim serial --map FILE [--robot N] [--link PATH] [--time-scale X] [--drop X,Y[,MM]]\n"
     "                                       an emulated Botvac's serial console on a pty\n"
     "  neato-serial probe DEVICE [--lds-wait MS]\n"
     "                                       read-only checks of a Botvac on its serial console\n"

@@ -11,6 +11,7 @@
 #include "daemon/cli/commands.hpp"
 #include "neato_serial/console.hpp"
 #include "neato_serial/console_device.hpp"
+#include "neato_serial/driver.hpp"
 
 namespace roboclean::cli {
 namespace {
@@ -135,6 +136,17 @@ int probe(Args& args) {
     } else {
       p.line("sensors", text);
     }
+  }
+  if (auto d = p.read("drops", "GetAnalogSensors", parse_analog_sensors)) {
+    // On its base the floor is right below both: a high reading is a dirty or covered sensor,
+    // or a robot held up, and our own driving would stop at every move.
+    const int32_t cliff = neato_serial::DriveSettings{}.cliff_mm;
+    std::string text =
+        fmt::format("drop sensors left {} mm, right {} mm", d->drop_left_mm, d->drop_right_mm);
+    if (d->drop_left_mm > cliff || d->drop_right_mm > cliff)
+      p.problem("drops", text + fmt::format(" (over {} mm reads as a drop)", cliff));
+    else
+      p.line("drops", text);
   }
   if (auto m = p.read("wheels", "GetMotors LeftWheel RightWheel", parse_motors)) {
     p.line("wheels", fmt::format("odometry left {} mm, right {} mm", m->left_mm, m->right_mm));

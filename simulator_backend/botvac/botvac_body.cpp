@@ -62,8 +62,50 @@ void BotvacBody::set_wheels_enabled(bool on) {
 }
 
 void BotvacBody::set_lifted(bool lifted) {
-  lifted_ = lifted;
-  if (lifted) left_left_ = right_left_ = 0.0;
+  lifted_ = lifted || fallen_;
+  if (lifted_) left_left_ = right_left_ = 0.0;
+}
+
+void BotvacBody::set_drop(Cell cell, double depth_mm) {
+  if (depth_mm > 0)
+    drops_[{cell.x, cell.y}] = depth_mm;
+  else
+    drops_.erase({cell.x, cell.y});
+}
+
+double BotvacBody::depth_at(double x, double y) const {
+  auto it = drops_.find({int32_t(std::floor(x / kCellMm)), int32_t(std::floor(y / kCellMm))});
+  return it == drops_.end() ? 0.0 : it->second;
+}
+
+std::pair<double, double> BotvacBody::body_point(const Pose& p, double ahead_mm,
+                                                 double side_mm) const {
+  const double c = std::cos(p.theta), s = std::sin(p.theta);
+  return {p.x + ahead_mm * c - side_mm * s, p.y + ahead_mm * s + side_mm * c};
+}
+
+bool BotvacBody::wheel_over_drop(const Pose& p) {
+  if (drops_.empty()) return false;
+  bool over = false;
+  for (double side : {config_.wheel_base_mm / 2, -config_.wheel_base_mm / 2}) {
+    auto [x, y] = body_point(p, 0.0, side);
+    over = over || depth_at(x, y) > 0;
+    for (const auto& [cell, depth] : drops_) {
+      const double nx = std::clamp(x, cell.first * kCellMm, (cell.first + 1) * kCellMm);
+      const double ny = std::clamp(y, cell.second * kCellMm, (cell.second + 1) * kCellMm);
+      closest_to_drop_ = std::min(closest_to_drop_, std::hypot(nx - x, ny - y));
+    }
+  }
+  return over;
+}
+
+BotvacBody::DropReadings BotvacBody::drop_readings() const {
+  auto read = [&](double side) {
+    auto [x, y] = body_point(pose_, config_.drop_ahead_mm, side);
+    const double d = config_.drop_floor_mm + depth_at(x, y);
+    return int32_t(std::lround(std::min(d, config_.drop_max_mm)));
+  };
+  return {read(config_.drop_side_mm), read(-config_.drop_side_mm)};
 }
 
 void BotvacBody::step(double dt) {
@@ -117,6 +159,12 @@ void BotvacBody::step(double dt) {
     next = pose_after(lo);
   }
   pose_ = next;
+  if (wheel_over_drop(pose_)) {
+    // Over the edge: the wheel drops, the robot is stuck there until someone lifts it out.
+    fallen_ = lifted_ = true;
+    left_left_ = right_left_ = 0.0;
+    return;
+  }
   std::normal_distribution<double> slip(1.0, config_.slip);
   left_odometry_ += done * dl * slip(rng_);
   right_odometry_ += done * dr * slip(rng_);

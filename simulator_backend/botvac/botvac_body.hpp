@@ -1,6 +1,7 @@
 // The physics of one emulated Botvac on the factory grid: a disc on two wheels driven by
-// relative wheel moves, its bumpers, wheel drop, battery and charge base, and its laser
-// scanner, ray cast on the map. What the serial console reads and drives (botvac_console).
+// relative wheel moves, its bumpers, wheel drop, drop (cliff) sensors, battery and charge base,
+// and its laser scanner, ray cast on the map. What the serial console reads and drives
+// (botvac_console).
 //
 // The floor frame: x along the map's columns, y along its rows, in millimetres from the
 // map's corner; a cell is kCellMm (agents/grid.hpp). Headings are from +x towards +y, which is
@@ -8,7 +9,9 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <random>
 
 #include "agents/grid.hpp"
@@ -29,6 +32,13 @@ struct BodyConfig {
   double drain_idle = 0.002;         // battery percent per second, scanner off and motors still
   double drain_driving = 0.02;       // more, per second, while wheels, brush or vacuum run
   double charge_rate = 0.1;          // percent per second on the base
+  // The two drop sensors look down from the front corners: this far ahead of the wheel axle
+  // and to each side of the centre (as far out as the wheels, so a wheel meets no drop the
+  // sensor on its side has not seen first).
+  double drop_ahead_mm = 110.0;
+  double drop_side_mm = 125.0;
+  double drop_floor_mm = 12.0;  // what a sensor reads over flat floor
+  double drop_max_mm = 100.0;   // its range: a deeper drop reads this
   uint64_t seed = 1;
 };
 
@@ -57,9 +67,17 @@ class BotvacBody {
   void set_vacuum_percent(int32_t percent) { vacuum_percent_ = percent; }
   void set_lds_rotating(bool on) { lds_rotating_ = on; }
   void set_lifted(bool lifted);  // a wheel drops: the wheels stop
-  // Puts the robot elsewhere without the odometry knowing (a kidnapped robot).
-  void place(Pose pose) { pose_ = pose; }
+  // Puts the robot elsewhere without the odometry knowing (a kidnapped robot, or one lifted
+  // out of a drop: it stays lifted until set_lifted(false)).
+  void place(Pose pose) {
+    pose_ = pose;
+    fallen_ = false;
+  }
   void set_charge(double percent) { charge_ = percent; }
+  // A drop in the floor the map does not show (an open drain, a loading-dock edge, a step
+  // down): @p depth_mm below the floor over the whole cell; 0 closes it. It stops neither the
+  // laser nor the bumpers; a wheel that rolls onto it falls in and the robot is stuck, lifted.
+  void set_drop(Cell cell, double depth_mm);
 
   const Pose& pose() const { return pose_; }
   // On its base, facing out: where it starts.
@@ -73,6 +91,13 @@ class BotvacBody {
   bool on_base() const;
   bool charging() const { return on_base() && charge_ < 100.0; }
   bool lifted() const { return lifted_; }
+  bool fallen() const { return fallen_; }  // a wheel went over a drop
+  // The closest a wheel has come to a drop, in mm (infinite without drops): the margin left.
+  double closest_to_drop_mm() const { return closest_to_drop_; }
+  struct DropReadings {
+    int32_t left_mm = 0, right_mm = 0;  // from the sensor to the floor below it
+  };
+  DropReadings drop_readings() const;
   bool lds_rotating() const { return lds_rotating_; }
   int32_t brush_rpm() const { return brush_rpm_; }
   int32_t vacuum_percent() const { return vacuum_percent_; }
@@ -92,6 +117,10 @@ class BotvacBody {
 
  private:
   bool blocked(double x, double y) const;  // the disc would overlap an obstacle there
+  double depth_at(double x, double y) const;
+  // The point @p ahead_mm in front of the axle and @p side_mm to the left (negative: right).
+  std::pair<double, double> body_point(const Pose& p, double ahead_mm, double side_mm) const;
+  bool wheel_over_drop(const Pose& p);  // and notes how close the wheels came
   void step(double dt_s);
 
   const Grid& grid_;
@@ -105,6 +134,9 @@ class BotvacBody {
   double left_odometry_ = 0, right_odometry_ = 0;
   bool wheels_enabled_ = true;
   bool lifted_ = false;
+  bool fallen_ = false;
+  double closest_to_drop_ = INFINITY;
+  std::map<std::pair<int32_t, int32_t>, double> drops_;  // (x, y) -> depth in mm
   bool lds_rotating_ = false;
   int32_t brush_rpm_ = 0, vacuum_percent_ = 0;
   double charge_ = 100.0;

@@ -13,10 +13,21 @@
 namespace roboclean::sim {
 namespace {
 
-constexpr std::string_view kCommands[] = {
-    "Help",      "GetVersion", "GetCharger", "GetErr",         "GetState", "GetDigitalSensors",
-    "GetMotors", "GetLDSScan", "TestMode",   "SetLDSRotation", "SetMotor", "PlaySound",
-    "Clean",     "SetEvent"};
+constexpr std::string_view kCommands[] = {"Help",
+                                          "GetVersion",
+                                          "GetCharger",
+                                          "GetErr",
+                                          "GetState",
+                                          "GetDigitalSensors",
+                                          "GetAnalogSensors",
+                                          "GetMotors",
+                                          "GetLDSScan",
+                                          "TestMode",
+                                          "SetLDSRotation",
+                                          "SetMotor",
+                                          "PlaySound",
+                                          "Clean",
+                                          "SetEvent"};
 
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
@@ -107,6 +118,7 @@ std::vector<std::string> BotvacConsole::run(const std::string& verb,
                 (clean_ != FirmwareClean::None && !paused_ ? "ST_C_Cleaning" : "ST_C_Idle")};
   }
   if (verb == "GetDigitalSensors") return digital_sensors();
+  if (verb == "GetAnalogSensors") return analog_sensors();
   if (verb == "GetMotors") return motors();
   if (verb == "GetLDSScan") return lds_scan();
   if (verb == "SetMotor") return set_motor(args);
@@ -392,6 +404,27 @@ std::vector<std::string> BotvacConsole::digital_sensors() const {
           fmt::format("RFRONTBIT,{}", bit(b.right_front)),
           "LLDSBIT,0",
           "RLDSBIT,0"};
+}
+
+// The D series' rows (name, unit, value, and a trailing comma); the emulator's battery, wall and
+// accelerometer values are plausible constants, its drop sensors are the body's.
+std::vector<std::string> BotvacConsole::analog_sensors() const {
+  const auto drops = body_.drop_readings();
+  return {"SensorName,Unit,Value",
+          fmt::format("BatteryVoltage,mV,{},", std::lround(13200 + 34 * body_.charge())),
+          fmt::format("BatteryCurrent,mA,{},", body_.charging() ? 1200 : -420),
+          "BatteryTemperature,mC,27500,",
+          fmt::format("ExternalVoltage,mV,{},", body_.on_base() ? 22800 : 0),
+          "AccelerometerX,mG,4,",
+          "AccelerometerY,mG,-9,",
+          "AccelerometerZ,mG,1002,",
+          fmt::format("VacuumCurrent,mA,{},", body_.vacuum_percent() > 0 ? 900 : 0),
+          "SideBrushCurrent,mA,0,",
+          "MagSensorLeft,VAL,0,",
+          "MagSensorRight,VAL,0,",
+          "WallSensor,mm,60,",
+          fmt::format("DropSensorLeft,mm,{},", drops.left_mm),
+          fmt::format("DropSensorRight,mm,{},", drops.right_mm)};
 }
 
 std::vector<std::string> BotvacConsole::lds_scan() {

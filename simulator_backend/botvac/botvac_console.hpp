@@ -56,6 +56,7 @@ class BotvacConsole {
   std::vector<std::string> errors() const;
   std::vector<std::string> motors() const;
   std::vector<std::string> digital_sensors() const;
+  std::vector<std::string> analog_sensors() const;
   std::vector<std::string> lds_scan();
   void end_clean();
 

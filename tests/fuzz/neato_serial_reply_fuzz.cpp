@@ -26,5 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (auto r = reply("GetMotors LeftWheel RightWheel")) (void)parse_motors(*r);
   if (auto r = reply("GetDigitalSensors")) (void)parse_digital_sensors(*r);
+  if (auto r = reply("GetAnalogSensors")) {
+    auto a = parse_analog_sensors(*r);
+    if (a && (a->drop_left_mm < 0 || a->drop_right_mm < 0)) std::abort();
+  }
   return 0;
 }

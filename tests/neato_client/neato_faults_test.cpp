@@ -3,10 +3,12 @@
 #include <curl/curl.h>
 #include <gtest/gtest.h>
 
+#include "base/caught.hpp"
 #include "neato_client/curl_transport.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "neato_client/neato_client.hpp"
 #include "neato_client/signing.hpp"
+#include "neato_client/work_pool.hpp"
 #include "tests/neato_client/test_support.hpp"
 
 namespace roboclean::neato {
@@ -411,6 +413,41 @@ TEST(WorkPoolBarrier, AThrowingRequestStillCompletesItsCallback) {
   ASSERT_TRUE(loop.pump_until([&] { return next.has_value(); }));
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(backend.queued(), 0u);
+}
+
+// The barrier every backend's blocking calls share (Neato, Valetudo, neato_serial).
+TEST(WorkPoolBarrier, AnyThrowIsAnErrorNamingTheRobotCountedForItsComponent) {
+  testing::PumpExecutor loop;
+  WorkPool pool(1);
+  auto alive = std::make_shared<std::atomic<bool>>(true);
+  const uint64_t before = caught_counts()["neato_serial"];
+  std::vector<Result<int>> got;
+  auto keep = [&](Result<int> r) { got.push_back(std::move(r)); };
+  pool.call<Result<int>>(
+      "robot:1", loop, alive, "neato_serial", "robot 1 (/dev/ttyACM0)",
+      []() -> Result<int> { throw std::runtime_error("bad reply"); }, keep);
+  pool.call<Result<int>>(
+      "robot:1", loop, alive, "neato_serial", "robot 1 (/dev/ttyACM0)",
+      []() -> Result<int> { throw 42; }, keep);
+  pool.call<Result<int>>(
+      "robot:1", loop, alive, "neato_serial", "robot 1 (/dev/ttyACM0)",
+      []() -> Result<int> { return 7; }, keep);
+  ASSERT_TRUE(loop.pump_until([&] { return got.size() == 3; }));
+  ASSERT_FALSE(got[0]);
+  EXPECT_EQ(got[0].error().code, Errc::Protocol);
+  EXPECT_EQ(got[0].error().message, "robot 1 (/dev/ttyACM0): internal error: bad reply");
+  ASSERT_FALSE(got[1]);
+  EXPECT_EQ(got[1].error().message, "robot 1 (/dev/ttyACM0): internal error");
+  ASSERT_TRUE(got[2]);
+  EXPECT_EQ(*got[2], 7);
+  EXPECT_EQ(caught_counts()["neato_serial"], before + 2);
+  // A backend gone (alive false) gets no answer.
+  alive->store(false);
+  bool answered = false;
+  pool.call<Result<int>>(
+      "robot:1", loop, alive, "neato_serial", "robot 1", [] { return Result<int>(1); },
+      [&](Result<int>) { answered = true; });
+  EXPECT_FALSE(loop.pump_until([&] { return answered; }, std::chrono::milliseconds(300)));
 }
 
 }  // namespace

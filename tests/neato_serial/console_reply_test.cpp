@@ -182,5 +182,33 @@ TEST(ConsoleReply, DigitalSensorsTellBumpsDropsTheBinAndTheDock) {
   EXPECT_NE(missing.error().message.find("no LSIDEBIT row"), std::string::npos);
 }
 
+TEST(ConsoleReply, AnalogSensorsGiveTheDropSensorsOfTheDAndTheXv) {
+  std::vector<std::string> d_rows = {"SensorName,Unit,Value",  "BatteryVoltage,mV,16296,",
+                                     "WallSensor,mm,70,",      "DropSensorLeft,mm,14,",
+                                     "DropSensorRight,mm,95,", "MagSensorLeft,VAL,0,"};
+  auto d = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
+  ASSERT_TRUE(d) << d.error().message;
+  EXPECT_EQ(d->drop_left_mm, 14);
+  EXPECT_EQ(d->drop_right_mm, 95);
+  auto xv =
+      parse_analog_sensors(reply("GetAnalogSensors", {"SensorName,Value", "WallSensorInMM,66",
+                                                      "LeftDropInMM,21", "RightDropInMM,23"}));
+  ASSERT_TRUE(xv) << xv.error().message;
+  EXPECT_EQ(xv->drop_left_mm, 21);
+  EXPECT_EQ(xv->drop_right_mm, 23);
+  d_rows[4] = "DropSensorRight,mm,-3,";
+  auto negative = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
+  ASSERT_FALSE(negative);
+  EXPECT_NE(negative.error().message.find("DropSensorRight is -3 mm"), std::string::npos);
+  d_rows[4] = "DropSensorRight,mm,,";
+  auto empty = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
+  ASSERT_FALSE(empty);
+  EXPECT_NE(empty.error().message.find("reply line 6"), std::string::npos) << empty.error().message;
+  d_rows.erase(d_rows.begin() + 4);
+  auto missing = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("no DropSensorRight row"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace roboclean::neato_serial

@@ -1,7 +1,8 @@
 // Our own driving against the emulated Botvac: moves to points on the bundled factory end where
 // the robot truly is (the emulator's pose, not the estimate), a wall on the map is touched and
 // slid along without a stop, a lift stops the wheels,
-// and a robot that is not on the base it is said to be on is refused at the first scan.
+// a drop in the floor stops the robot before a wheel reaches it, and a robot that is not on the
+// base it is said to be on is refused at the first scan.
 #include "neato_serial/driver.hpp"
 
 #include <gtest/gtest.h>
@@ -18,10 +19,10 @@ namespace {
 
 class DriveEmulated : public ::testing::Test {
  protected:
-  void open(RobotId robot = 1) {
+  void open(RobotId robot = 1, double time_scale = 4.0) {
     sim::BotvacServerOptions options;
     options.robot = robot;
-    options.time_scale = 4.0;
+    options.time_scale = time_scale;
     options.scan_time = Duration(10);
     auto server = sim::BotvacServer::open_pty(map_, options);
     ASSERT_TRUE(server) << server.error().message;
@@ -99,6 +100,36 @@ TEST_F(DriveEmulated, ALiftStopsTheWheels) {
   ASSERT_TRUE(a) << a.error().message;
   EXPECT_EQ(*a, Arrival::Lifted);
   server_->with_robot([](sim::BotvacBody& b, sim::BotvacConsole&) { EXPECT_FALSE(b.moving()); });
+}
+
+TEST_F(DriveEmulated, ADropAheadStopsTheRobotShortOfItAndNamesItsCell) {
+  // In real time: the margin is what the robot covers between two sensor reads at full speed.
+  open(1, 1.0);
+  ASSERT_TRUE(driver_->take_control(base_pose(map_.grid, base())));
+  const Cell b = base();
+  const Pose2 start = driver_->pose();
+  const int32_t dx = int32_t(std::lround(std::cos(start.theta))),
+                dy = int32_t(std::lround(std::sin(start.theta)));
+  const Cell drop{b.x + 3 * dx, b.y + 3 * dy}, beyond{b.x + 5 * dx, b.y + 5 * dy};
+  ASSERT_TRUE(map_.grid.passable(beyond));
+  server_->with_robot([&](sim::BotvacBody& body, sim::BotvacConsole&) { body.set_drop(drop, 80); });
+  auto a = driver_->go_to(centre(beyond.x), centre(beyond.y), go_on_);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_EQ(*a, Arrival::Cliff);
+  ASSERT_TRUE(driver_->drop_cell());
+  EXPECT_EQ(*driver_->drop_cell(), drop);
+  server_->with_robot([&](sim::BotvacBody& body, sim::BotvacConsole&) {
+    EXPECT_FALSE(body.fallen());
+    EXPECT_GT(body.closest_to_drop_mm(), 20.0) << "the wheels stopped that close to the edge";
+    EXPECT_FALSE(body.moving());
+    // Backed off: both drop sensors over the floor again.
+    EXPECT_LT(body.drop_readings().left_mm, 40);
+    EXPECT_LT(body.drop_readings().right_mm, 40);
+  });
+  // Turning on the spot beside it is no drop: the wheels do not go where the sensors look.
+  auto turned = driver_->turn_to(start.theta + 1.5, go_on_);
+  ASSERT_TRUE(turned) << turned.error().message;
+  EXPECT_EQ(*turned, Arrival::Arrived);
 }
 
 TEST_F(DriveEmulated, HoldStopsTheWheelsAndQuitEndsTheMove) {

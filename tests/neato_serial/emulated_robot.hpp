@@ -64,6 +64,21 @@ struct EmulatedRobot {
         [&](sim::BotvacBody& b, sim::BotvacConsole& c) { on = b.on_base() && !c.test_mode(); });
     return on;
   }
+  bool fallen() {
+    bool f = false;
+    server->with_robot([&](sim::BotvacBody& b, sim::BotvacConsole&) { f = b.fallen(); });
+    return f;
+  }
+  double closest_to_drop_mm() {
+    double d = 0;
+    server->with_robot(
+        [&](sim::BotvacBody& b, sim::BotvacConsole&) { d = b.closest_to_drop_mm(); });
+    return d;
+  }
+  bool has_been_in(Cell c) {
+    std::lock_guard g(mutex);
+    return visited.count({c.x, c.y}) != 0;
+  }
   // The share of @p rect's free cells (on @p grid) the robot's centre has been in.
   double covered(const Rect& rect, const Grid& grid) {
     std::lock_guard g(mutex);

@@ -131,7 +131,7 @@ TEST(SimSerialCommand, ServesAConsoleBehindTheLinkUntilStopped) {
   {
     testing::RobocleanChild child(
         dir / "sim.log", {"sim", "serial", "--map", testing::source_path("config/factory.map"),
-                          "--robot", "2", "--link", link});
+                          "--robot", "2", "--link", link, "--drop", "50,33,120"});
     ASSERT_TRUE(testing::eventually([&] { return std::filesystem::is_symlink(link); }, 10s))
         << testing::whole_file(dir / "sim.log");
     SystemClock clock;
@@ -142,6 +142,11 @@ TEST(SimSerialCommand, ServesAConsoleBehindTheLinkUntilStopped) {
     auto version = console.run("GetVersion");
     ASSERT_TRUE(version) << version.error().message;
     EXPECT_EQ(parse_version(*version)->serial_mac, "40bd32000002");
+    auto drops = console.run("GetAnalogSensors");
+    ASSERT_TRUE(drops) << drops.error().message;
+    EXPECT_EQ(parse_analog_sensors(*drops)->drop_left_mm, 12) << "the drop is elsewhere";
+    EXPECT_NE(testing::whole_file(dir / "sim.log").find("a drop of 120 mm at cell 50,33"),
+              std::string::npos);
     EXPECT_NE(testing::whole_file(dir / "sim.log").find("Botvac console of robot 2 on /dev/pts/"),
               std::string::npos);
   }
@@ -151,6 +156,11 @@ TEST(SimSerialCommand, ServesAConsoleBehindTheLinkUntilStopped) {
                                   testing::source_path("config/factory.map") + " --robot 9");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("robot 9: the map has 3 bases"), std::string::npos) << bad.output;
+  auto on_base = testing::run_command(testing::roboclean_binary() + " sim serial --map " +
+                                      testing::source_path("config/factory.map") + " --drop 3,7");
+  EXPECT_NE(on_base.exit_code, 0);
+  EXPECT_NE(on_base.output.find("--drop: cell 3,7 is a charge base"), std::string::npos)
+      << on_base.output;
 }
 
 }  // namespace

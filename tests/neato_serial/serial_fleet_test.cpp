@@ -2,8 +2,9 @@
 // is auctioned, swept on our own navigation (coverage measured on the emulator's true pose) and
 // the robot docks through SEND_TO_BASE; a robot whose agent stops polling stops its wheels; a
 // kidnapped robot reports lost and hands its task to the other; a cable pulled and put back
-// mid-task costs nothing; a pallet the map does not show is skipped and reported; a robot told
-// to start where it is not is refused and says why.
+// mid-task costs nothing; a pallet the map does not show is skipped and reported, and so is a
+// drop in the floor, which no wheel reaches; a robot told to start where it is not is refused
+// and says why.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -65,9 +66,10 @@ class SerialFleetTest : public ::testing::Test {
     robots_.clear();
   }
 
-  void add_robot(RobotId id, std::shared_ptr<const FactoryMap> floor = nullptr) {
+  void add_robot(RobotId id, std::shared_ptr<const FactoryMap> floor = nullptr,
+                 double time_scale = 3.0) {
     auto r = EmulatedRobot::open(floor ? *floor : *map_, id,
-                                 dir_.path() + "/botvac-" + std::to_string(id));
+                                 dir_.path() + "/botvac-" + std::to_string(id), time_scale);
     ASSERT_TRUE(r) << r.error().message;
     robots_.push_back(std::move(*r));
   }
@@ -260,6 +262,26 @@ TEST_F(SerialFleetTest, APalletTheMapDoesNotShowIsSkippedAndTheRestSwept) {
   ASSERT_TRUE(reaches(id, TaskState::Done, 180s));
   EXPECT_EQ(task(id)->robot, RobotId{1});
   EXPECT_GE(robots_[0]->covered(kWest.rect, map_->grid), 7.0 / 9.0);
+}
+
+TEST_F(SerialFleetTest, ADropInTheFloorIsSkippedWithoutAWheelOverItAndTheRestSwept) {
+  // An open drain at (1, 5) in the west zone: the laser and the bumpers do not see it. In real
+  // time, since the drop sensors' margin is what the robot covers between two reads.
+  const Cell drain{1, 5};
+  for (RobotId id : {1, 2}) {
+    add_robot(id, nullptr, 1.0);
+    robots_.back()->server->with_robot(
+        [&](sim::BotvacBody& b, sim::BotvacConsole&) { b.set_drop(drain, 120); });
+  }
+  start(config());
+  const TaskId id = submit(kWest);
+  ASSERT_TRUE(reaches(id, TaskState::Done, 300s))
+      << "auctions " << task(id)->auctions << ": a robot that falls in ends its run lifted";
+  EmulatedRobot& robot = *robots_[size_t(*task(id)->robot - 1)];
+  EXPECT_FALSE(robot.fallen());
+  EXPECT_GT(robot.closest_to_drop_mm(), 10.0) << "how close a wheel came to the drain's edge";
+  EXPECT_FALSE(robot.has_been_in(drain)) << "the robot's centre went over the drain";
+  EXPECT_GE(robot.covered(kWest.rect, map_->grid), 7.0 / 9.0);
 }
 
 TEST_F(SerialFleetTest, ARobotNotWhereItsConfigSaysIsRefusedAndSaysWhy) {

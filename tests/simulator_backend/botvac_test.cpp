@@ -130,6 +130,38 @@ TEST_F(Botvac, ALiftedRobotStopsAndSaysSo) {
   EXPECT_NE(std::find(errors.begin(), errors.end(), "257 - (UI_ERROR_PICKED_UP)"), errors.end());
 }
 
+TEST_F(Botvac, ADropTheMapDoesNotShowIsSeenByTheDropSensorsBeforeAWheelFallsIn) {
+  body_.set_drop(Cell{4, 2}, 80.0);  // three cells ahead of the base, x from 1320 mm
+  auto has = [&](const std::string& row) {
+    auto r = rows("GetAnalogSensors");
+    return std::find(r.begin(), r.end(), row) != r.end();
+  };
+  EXPECT_TRUE(has("DropSensorLeft,mm,12,"));
+  EXPECT_TRUE(has("DropSensorRight,mm,12,"));
+  rows("TestMode On");
+  // The sensors, 110 mm ahead of the axle, reach the drop after 715 mm; the wheels after 825.
+  rows("SetMotor LWheelDist 760 RWheelDist 760 Speed 200");
+  run_for(5);
+  EXPECT_TRUE(has("DropSensorLeft,mm,92,"));
+  EXPECT_TRUE(has("DropSensorRight,mm,92,"));
+  EXPECT_FALSE(body_.fallen());
+  EXPECT_FALSE(body_.bumpers().any()) << "a drop stops no bumper";
+  EXPECT_NEAR(body_.ray(0.0), 7 * kCellMm - (body_.pose().x - config_.lds_offset_mm), 1.0)
+      << "the laser sees over it to the wall block";
+  rows("SetMotor LWheelDist 300 RWheelDist 300 Speed 200");
+  run_for(3);
+  EXPECT_TRUE(body_.fallen());
+  EXPECT_FALSE(body_.moving());
+  EXPECT_LT(body_.pose().x, 4 * kCellMm + 10) << "stopped at the edge";
+  auto sensors = rows("GetDigitalSensors");
+  EXPECT_NE(std::find(sensors.begin(), sensors.end(), "SNSR_LEFT_WHEEL_EXTENDED,1"), sensors.end());
+  body_.set_lifted(false);
+  EXPECT_TRUE(body_.lifted()) << "stuck until lifted out";
+  body_.place(body_.home());
+  body_.set_lifted(false);
+  EXPECT_FALSE(body_.lifted());
+}
+
 TEST_F(Botvac, TheScanMeasuresTheMapWithNoiseDropoutsAndFlags) {
   rows("TestMode On");
   auto still = rows("GetLDSScan");
@@ -165,7 +197,7 @@ TEST_F(Botvac, TheScanMeasuresTheMapWithNoiseDropoutsAndFlags) {
 TEST_F(Botvac, TheConsoleRefusesWhatTheFirmwareRefuses) {
   EXPECT_EQ(say("Get"),
             "Get\r\nAmbiguous command: GetVersion GetCharger GetErr GetState "
-            "GetDigitalSensors GetMotors GetLDSScan\r\n\x1a");
+            "GetDigitalSensors GetAnalogSensors GetMotors GetLDSScan\r\n\x1a");
   EXPECT_EQ(say("Fly"), "Unknown Cmd: 'Fly'\r\n\x1a");
   EXPECT_EQ(rows(" GetCharger").size(), 1u) << "a leading space";
   EXPECT_EQ(rows("getch").size(), 16u) << "GetCharger by prefix";
