@@ -88,7 +88,7 @@ Result<void> Driver::take_control(Pose2 start) {
   if (localizer_.fit() < settings_.start_fit) {
     return fail(Errc::Rejected,
                 fmt::format("the first scan does not fit the map at cell ({}, {}) ({:.0f} % of "
-                            "its beams near a wall): is the robot on that base?",
+                            "its beams near a wall)",
                             int32_t(start.x / kCellMm), int32_t(start.y / kCellMm),
                             100.0 * localizer_.fit()));
   }

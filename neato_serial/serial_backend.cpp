@@ -225,6 +225,8 @@ Result<RobotStatus> SerialBackend::read_status(Robot& r) {
                         ui_state.find("CLEANINGPAUSED") != std::string::npos ||
                         ui_state.find("DOCKING") != std::string::npos;
   r.firmware_paused = ui_state.find("PAUSED") != std::string::npos;
+  // The firmware drives it now: where we last had it says nothing about where it will stop.
+  if (r.firmware_cleaning && !busy && !charger->external_power) r.pose.reset();
   // On its charge base (docked by the firmware, pushed there): its pose is known again. Out of
   // service stays so until someone puts it back on the base: it may not be on its own.
   const bool put_back = r.external_power_seen == false && charger->external_power;
@@ -454,6 +456,16 @@ void SerialBackend::job_thread(Robot& r) {
   if (r.driver.in_control()) (void)r.driver.release();
 }
 
+// What a refused start says about where the robot was taken to be: on its base (as configured,
+// or docked since), or where our last run left it (a failed dock, a stop).
+std::string SerialBackend::where_it_should_be(const Robot& r, Pose2 known) const {
+  const Pose2 base = base_pose(config_.factory_map->grid, r.base);
+  if (std::hypot(known.x - base.x, known.y - base.y) < kCellMm / 2)
+    return fmt::format(": is the robot on its base at ({}, {})?", r.base.x, r.base.y);
+  return ": it is no longer where our last run left it (moved by hand, or by its firmware "
+         "looking for its base): put it on its base";
+}
+
 void SerialBackend::run_job(Robot& r, Job& job, uint64_t generation) {
   Driver::Check check = [&]() -> Go {
     std::lock_guard g(r.mutex);
@@ -483,15 +495,17 @@ void SerialBackend::run_job(Robot& r, Job& job, uint64_t generation) {
       return;
     }
     if (auto ok = r.driver.take_control(*known); !ok) {
-      if (ok.error().code == Errc::Rejected) {
+      Error why = ok.error();
+      if (why.code == Errc::Rejected) {
+        why.message += where_it_should_be(r, *known);
         std::lock_guard g(r.mutex);
         r.phase = Phase::Error;
-        r.error = ok.error().message;
+        r.error = why.message;
         r.pose.reset();
       }
-      spdlog::error("neato_serial: {}: {}", r.name, ok.error().message);
+      spdlog::error("neato_serial: {}: {}", r.name, why.message);
       (void)r.driver.release();
-      post_result(std::exchange(job.done, nullptr), std::unexpected(ok.error()));
+      post_result(std::exchange(job.done, nullptr), std::unexpected(why));
       return;
     }
   }

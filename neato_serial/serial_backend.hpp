@@ -85,6 +85,7 @@ class SerialBackend final : public RobotBackend, public FloorView {
   void run_clean(Robot& r, Job& job, const Driver::Check& check);
   void go_home(Robot& r, const Driver::Check& check);
   Result<void> dock(Robot& r, const Driver::Check& check);
+  std::string where_it_should_be(const Robot& r, Pose2 known) const;
   Result<RobotStatus> read_status(Robot& r);
   Result<void> firmware_command(Robot& r, const std::vector<std::string>& commands);
 

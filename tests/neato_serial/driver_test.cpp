@@ -154,7 +154,8 @@ TEST_F(DriveEmulated, AWrongStartIsRefusedAtTheFirstScan) {
   auto r = driver_->take_control(base_pose(map_.grid, elsewhere));
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::Rejected);
-  EXPECT_NE(r.error().message.find("is the robot on that base"), std::string::npos)
+  EXPECT_NE(r.error().message.find("the first scan does not fit the map at cell"),
+            std::string::npos)
       << r.error().message;
 }
 

@@ -301,6 +301,7 @@ TEST_F(SerialFleetTest, ARobotNotWhereItsConfigSaysIsRefusedAndSaysWhy) {
   ASSERT_TRUE(s) << s.error().message;
   EXPECT_EQ(s->state, RobotState::Error);
   EXPECT_NE(s->error.find("does not fit the map"), std::string::npos) << s->error;
+  EXPECT_NE(s->error.find("is the robot on its base at ("), std::string::npos) << s->error;
   robots_[0]->server->with_robot([](sim::BotvacBody& b, sim::BotvacConsole& console) {
     EXPECT_FALSE(console.test_mode()) << "handed back to its firmware";
     EXPECT_FALSE(b.moving());
@@ -329,7 +330,14 @@ TEST_F(SerialFleetTest, TheRobotsOwnCleanIsReportedRefusesOursAndIsStopped) {
   robots_[0]->server->with_robot([](sim::BotvacBody& b, sim::BotvacConsole& c) {
     EXPECT_EQ(c.ui_state(), "UIMGR_STATE_IDLE");
     EXPECT_EQ(b.brush_rpm(), 0);
+    EXPECT_FALSE(b.on_base()) << "its clean took it off the base";
   });
+  // Its firmware drove it: where it stands is not known to us, and we say so.
+  ours = command([&](auto done) { backend_->clean_zone(1, kEast, std::move(done)); });
+  ASSERT_FALSE(ours);
+  EXPECT_NE(ours.error().message.find("its position is unknown: put it on its base"),
+            std::string::npos)
+      << ours.error().message;
 }
 
 TEST_F(SerialFleetTest, APauseHoldsOurRunWithTheMotorsOffAndAResumeGoesOn) {
