@@ -1,7 +1,6 @@
 #include "agents/pathfinding.hpp"
 
 #include <algorithm>
-#include <queue>
 
 namespace roboclean {
 namespace {
@@ -128,51 +127,47 @@ std::vector<int32_t> BreadthFirst::distances_to(Cell source, const std::vector<C
   return out;
 }
 
-RouteFinder::RouteFinder(const Grid& grid)
-    : grid_(&grid),
-      visited_stamp_(grid.cell_count(), 0),
-      cost_(grid.cell_count(), 0),
-      parent_(grid.cell_count(), 0) {}
+RouteFinder::RouteFinder(const Grid& grid) : grid_(&grid), slots_(grid.cell_count()) {}
 
 bool RouteFinder::search(Cell from, Cell to) {
   const Grid& grid = *grid_;
   if (!grid.passable(from) || !grid.passable(to)) return false;
   if (++stamp_ == 0) {  // wrapped: clear stale stamps once every 4 billion searches
-    std::fill(visited_stamp_.begin(), visited_stamp_.end(), 0);
+    for (Slot& slot : slots_)
+      slot.stamp = 0;
     stamp_ = 1;
   }
-  // Priority is f = g + h; ties prefer the larger g (deeper nodes), which keeps A* on open floors
-  // close to a straight walk.
-  struct Node {
-    int32_t f;
-    int32_t g;
-    uint32_t index;
-    bool operator>(const Node& o) const { return f != o.f ? f > o.f : g < o.g; }
+  const uint32_t start = uint32_t(grid.index(from));
+  const uint32_t goal = uint32_t(grid.index(to));
+  const int32_t f0 = manhattan(from, to);
+  for (auto& bucket : buckets_)
+    bucket.clear();
+  auto push = [&](int32_t g, uint32_t i, Cell at) {
+    const size_t k = size_t(g + manhattan(at, to) - f0) / 2;
+    if (k >= buckets_.size()) buckets_.resize(k + 1);
+    buckets_[k].push_back({g, i});
   };
-  std::priority_queue<Node, std::vector<Node>, std::greater<>> open;
-  uint32_t start = uint32_t(grid.index(from));
-  uint32_t goal = uint32_t(grid.index(to));
-  visited_stamp_[start] = stamp_;
-  cost_[start] = 0;
-  parent_[start] = start;
-  open.push({manhattan(from, to), 0, start});
-  while (!open.empty()) {
-    Node node = open.top();
-    open.pop();
-    if (node.g != cost_[node.index]) continue;  // stale entry
-    if (node.index == goal) return true;
-    Cell c = grid.cell_at(node.index);
-    for (int k = 0; k < 4; ++k) {
-      Cell n{c.x + kDx[k], c.y + kDy[k]};
-      if (!grid.passable(n)) continue;
-      uint32_t i = uint32_t(grid.index(n));
-      if (blocked_ != nullptr && (*blocked_)[i] != 0 && i != goal) continue;
-      int32_t g = node.g + 1;
-      if (visited_stamp_[i] == stamp_ && cost_[i] <= g) continue;
-      visited_stamp_[i] = stamp_;
-      cost_[i] = g;
-      parent_[i] = node.index;
-      open.push({g + manhattan(n, to), g, i});
+  slots_[start] = Slot{stamp_, 0, start};
+  push(0, start, from);
+  for (size_t k = 0; k < buckets_.size(); ++k) {
+    // Not a reference: a push may grow buckets_.
+    while (!buckets_[k].empty()) {
+      const Node node = buckets_[k].back();
+      buckets_[k].pop_back();
+      if (node.g != slots_[node.index].cost) continue;  // stale entry
+      if (node.index == goal) return true;
+      const Cell c = grid.cell_at(node.index);
+      for (int d = 0; d < 4; ++d) {
+        const Cell n{c.x + kDx[d], c.y + kDy[d]};
+        if (!grid.passable(n)) continue;
+        const uint32_t i = uint32_t(grid.index(n));
+        if (blocked_ != nullptr && (*blocked_)[i] != 0 && i != goal) continue;
+        const int32_t g = node.g + 1;
+        Slot& slot = slots_[i];
+        if (slot.stamp == stamp_ && slot.cost <= g) continue;
+        slot = Slot{stamp_, g, node.index};
+        push(g, i, n);
+      }
     }
   }
   return false;
@@ -181,7 +176,7 @@ bool RouteFinder::search(Cell from, Cell to) {
 std::optional<int32_t> RouteFinder::distance(Cell from, Cell to) {
   if (from == to) return grid_->passable(from) ? std::optional<int32_t>(0) : std::nullopt;
   if (!search(from, to)) return std::nullopt;
-  return cost_[grid_->index(to)];
+  return slots_[grid_->index(to)].cost;
 }
 
 std::optional<std::vector<Cell>> RouteFinder::route(Cell from, Cell to) {
@@ -192,7 +187,7 @@ std::optional<std::vector<Cell>> RouteFinder::route(Cell from, Cell to) {
   if (!search(from, to)) return std::nullopt;
   std::vector<Cell> cells;
   uint32_t start = uint32_t(grid_->index(from));
-  for (uint32_t i = uint32_t(grid_->index(to)); i != start; i = parent_[i]) {
+  for (uint32_t i = uint32_t(grid_->index(to)); i != start; i = slots_[i].parent) {
     cells.push_back(grid_->cell_at(i));
   }
   std::reverse(cells.begin(), cells.end());

@@ -51,11 +51,24 @@ class RouteFinder {
  private:
   bool search(Cell from, Cell to);
 
+  // What a search knows of a cell, together: one cache line touched per neighbour, not three.
+  struct Slot {
+    uint32_t stamp = 0;  // the search that last reached it
+    int32_t cost = 0;
+    uint32_t parent = 0;
+  };
+  // A* open list as buckets of equal f = g + h (with unit steps and the Manhattan distance, f
+  // grows by 0 or 2 a step: bucket k holds f = h(start) + 2k), each taken last in, first out,
+  // which prefers the deeper nodes and keeps A* on open floors close to a straight walk. Kept
+  // between searches for their capacity.
+  struct Node {
+    int32_t g;
+    uint32_t index;
+  };
   const Grid* grid_;
   const std::vector<char>* blocked_ = nullptr;
-  std::vector<uint32_t> visited_stamp_;
-  std::vector<int32_t> cost_;
-  std::vector<uint32_t> parent_;
+  std::vector<Slot> slots_;
+  std::vector<std::vector<Node>> buckets_;
   uint32_t stamp_ = 0;
 };
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <random>
+#include <string>
 
 #include "agents/factory_map.hpp"
 
@@ -104,6 +106,57 @@ TEST(Pathfinding, TheReusedSearchMatchesAFreshFieldOnRandomFloors) {
                                 << to_string(source) << " to " << to_string(targets[t]);
       }
       EXPECT_EQ(distances_to(g, source, targets), got);
+    }
+  }
+}
+
+// A*'s routes against breadth-first distances on seeded random floors, with and without a
+// mask of blocked cells: the same length, and every route a walk of passable neighbours.
+TEST(Pathfinding, AStarRoutesAreShortestWalksOnRandomFloors) {
+  std::mt19937_64 rng(20261226);
+  for (int floor = 0; floor < 40; ++floor) {
+    const int32_t w = 3 + int32_t(rng() % 60), h = 3 + int32_t(rng() % 40);
+    const double density = 0.05 + 0.4 * double(rng() % 100) / 100.0;
+    std::vector<CellKind> cells(size_t(w) * size_t(h));
+    for (CellKind& c : cells)
+      c = double(rng() % 1000) / 1000.0 < density ? CellKind::Obstacle : CellKind::Empty;
+    const Grid g(w, h, cells);
+    // The mask as an obstacle for the reference, except where a route starts or ends.
+    std::vector<char> blocked(g.cell_count(), 0);
+    for (char& b : blocked)
+      b = rng() % 10 == 0 ? 1 : 0;
+    RouteFinder routes(g);
+    for (int query = 0; query < 30; ++query) {
+      const bool masked = query % 2 == 1;
+      routes.set_blocked(masked ? &blocked : nullptr);
+      const Cell from{int32_t(rng() % uint64_t(w)), int32_t(rng() % uint64_t(h))};
+      const Cell to{int32_t(rng() % uint64_t(w)), int32_t(rng() % uint64_t(h))};
+      std::vector<CellKind> reference = cells;
+      if (masked) {
+        for (size_t i = 0; i < reference.size(); ++i)
+          if (blocked[i] != 0 && i != g.index(from) && i != g.index(to))
+            reference[i] = CellKind::Obstacle;
+      }
+      const Grid rg(w, h, reference);
+      const std::vector<int32_t> field = distance_field(rg, from);
+      const int32_t want = g.passable(from) ? field[g.index(to)] : kUnreachable;
+      auto route = routes.route(from, to);
+      const std::string where = "floor " + std::to_string(floor) + " query " +
+                                std::to_string(query) + " " + to_string(from) + " to " +
+                                to_string(to);
+      if (want == kUnreachable) {
+        EXPECT_FALSE(route) << where;
+        continue;
+      }
+      ASSERT_TRUE(route) << where;
+      ASSERT_EQ(int32_t(route->size()), want) << where;
+      Cell at = from;
+      for (const Cell& c : *route) {
+        ASSERT_EQ(std::abs(c.x - at.x) + std::abs(c.y - at.y), 1) << where;
+        ASSERT_TRUE(rg.passable(c)) << where << " crosses " << to_string(c);
+        at = c;
+      }
+      EXPECT_EQ(at, to) << where;
     }
   }
 }

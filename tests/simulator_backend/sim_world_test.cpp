@@ -1,8 +1,11 @@
 #include "simulator_backend/sim_world.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <set>
+#include <string>
+#include <vector>
 
 namespace roboclean::sim {
 namespace {
@@ -309,6 +312,68 @@ TEST(SimWorld, AQuarantineWithNoWayAroundIsCrossedCountedAndLifted) {
   int64_t before = w.quarantine_crossings();
   ASSERT_TRUE(w.clean_zone(1, Zone{7, "z", {}, Rect{6, 0, 8, 1}}));
   EXPECT_EQ(w.quarantine_crossings(), before);
+}
+
+}  // namespace
+}  // namespace roboclean::sim
+
+namespace roboclean::sim {
+namespace {
+
+// A seeded factory hour, as BM_SimulateOneHour200Robots runs it at a fifth of its size: its
+// totals are pinned so that a faster simulator (or route search) shows it gives the same run.
+// Shortest routes may differ among equals; the totals may not.
+TEST(SimWorldPinned, ASeededFactoryHourKeepsItsTotals) {
+  constexpr int kW = 200, kH = 200, kRobots = 40;
+  std::string text = fmt::format("{} {} {} 0\n", kW, kH, kRobots);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      char c = 'E';
+      if (y == 0 && x % (kW / kRobots) == 0) c = 'B';
+      if (y > 0 && y % 20 == 0 && x % 50 > 2) c = 'O';  // conveyor lines with gaps
+      text += c;
+    }
+    text += '\n';
+  }
+  auto map = parse_factory_map(text, "pinned.map");
+  ASSERT_TRUE(map) << map.error().message;
+  std::vector<Zone> zones;
+  for (int i = 0; i < 20; ++i) {
+    int x = (i * 97) % (kW - 12), y = 1 + (i * 53) % (kH - 20);
+    if (y % 20 == 0) ++y;
+    zones.push_back({i + 1, "z" + std::to_string(i + 1), {}, Rect{x, y, x + 10, y + 6}});
+  }
+  SimulatorConfig config;  // the default seed and dirt
+  SimWorld world(std::move(*map), config);
+  size_t next = 0;
+  for (int step = 0; step < 3600; ++step) {
+    if (step % 60 == 0) {
+      for (RobotId r = 1; r <= kRobots; ++r)
+        if (world.phase(r) == SimWorld::Phase::Docked)
+          (void)world.clean_zone(r, zones[next++ % zones.size()]);
+    }
+    world.step();
+  }
+  RobotStats total;
+  for (RobotId r = 1; r <= kRobots; ++r) {
+    const RobotStats& s = world.stats(r);
+    total.travel_cells += s.travel_cells;
+    total.cleaned_cells += s.cleaned_cells;
+    total.busy_steps += s.busy_steps;
+    total.runs_completed += s.runs_completed;
+    total.runs_aborted += s.runs_aborted;
+    total.recharges += s.recharges;
+  }
+  double dirt = 0;
+  for (size_t i = 0; i < size_t(kW) * size_t(kH); ++i)
+    dirt += world.dirt_at(i);
+  EXPECT_DOUBLE_EQ(dirt, 3710.0) << "the dirt left, and so the random draws";
+  EXPECT_EQ(total.travel_cells, 47831);
+  EXPECT_EQ(total.cleaned_cells, 9208);
+  EXPECT_EQ(total.busy_steps, 118535);
+  EXPECT_EQ(total.runs_completed, 145);
+  EXPECT_EQ(total.runs_aborted, 0);
+  EXPECT_EQ(total.recharges, 0);
 }
 
 }  // namespace
