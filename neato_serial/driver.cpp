@@ -54,6 +54,7 @@ Cell Driver::cell() const {
 }
 
 Result<void> Driver::take_control(Pose2 start) {
+  start_misfit_ = false;
   for (const char* c : {"TestMode On", "SetLDSRotation On"}) {
     auto r = console_.run(c);
     if (!r) return std::unexpected(r.error());
@@ -86,6 +87,7 @@ Result<void> Driver::take_control(Pose2 start) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   if (localizer_.fit() < settings_.start_fit) {
+    start_misfit_ = true;
     return fail(Errc::Rejected,
                 fmt::format("the first scan does not fit the map at cell ({}, {}) ({:.0f} % of "
                             "its beams near a wall)",

@@ -68,6 +68,8 @@ class Driver {
   // Wheels stopped, brush and vacuum off, the scanner off, TestMode Off.
   Result<void> release();
   bool in_control() const { return in_control_; }
+  // Whether the last take_control was refused because its first scan did not fit the map.
+  bool start_misfit() const { return start_misfit_; }
   Result<void> set_cleaning(bool on);
   bool cleaning() const { return cleaning_; }
 
@@ -114,6 +116,7 @@ class Driver {
   std::optional<AnalogSensors> drops_;
   std::optional<Cell> drop_cell_;
   bool in_control_ = false;
+  bool start_misfit_ = false;
   bool cleaning_ = false;
   int64_t moves_ = 0;
   int64_t bumps_ = 0;

@@ -497,7 +497,7 @@ void SerialBackend::run_job(Robot& r, Job& job, uint64_t generation) {
     if (auto ok = r.driver.take_control(*known); !ok) {
       Error why = ok.error();
       if (why.code == Errc::Rejected) {
-        why.message += where_it_should_be(r, *known);
+        if (r.driver.start_misfit()) why.message += where_it_should_be(r, *known);
         std::lock_guard g(r.mutex);
         r.phase = Phase::Error;
         r.error = why.message;
