@@ -74,17 +74,29 @@ TEST(Pathfinding, AStarMatchesBreadthFirstEverywhere) {
   }
 }
 
+// A floor of 3 to 2 + max cells a side with obstacles at a random density (5 % to 45 %).
+struct RandomFloor {
+  int32_t w, h;
+  std::vector<CellKind> cells;
+};
+RandomFloor random_floor(std::mt19937_64& rng, int32_t max_w, int32_t max_h) {
+  const int32_t w = 3 + int32_t(rng() % uint64_t(max_w)), h = 3 + int32_t(rng() % uint64_t(max_h));
+  const double density = 0.05 + 0.4 * double(rng() % 100) / 100.0;
+  std::vector<CellKind> cells(size_t(w) * size_t(h));
+  for (CellKind& c : cells)
+    c = double(rng() % 1000) / 1000.0 < density ? CellKind::Obstacle : CellKind::Empty;
+  return {w, h, std::move(cells)};
+}
+
 // The reused search against a fresh field, on seeded random floors: the same distances for
 // every target, search after search on one instance (its stamps must not leak between them),
 // walled-off pockets, sources on obstacles and targets off the map included.
 TEST(Pathfinding, TheReusedSearchMatchesAFreshFieldOnRandomFloors) {
   std::mt19937_64 rng(20261225);
   for (int floor = 0; floor < 40; ++floor) {
-    const int32_t w = 3 + int32_t(rng() % 40), h = 3 + int32_t(rng() % 30);
-    const double density = 0.05 + 0.4 * double(rng() % 100) / 100.0;
-    std::vector<CellKind> cells(size_t(w) * size_t(h));
-    for (CellKind& c : cells)
-      c = double(rng() % 1000) / 1000.0 < density ? CellKind::Obstacle : CellKind::Empty;
+    const RandomFloor f = random_floor(rng, 40, 30);
+    const int32_t w = f.w, h = f.h;
+    const std::vector<CellKind>& cells = f.cells;
     const Grid g(w, h, cells);
     BreadthFirst search(g);
     for (int query = 0; query < 25; ++query) {
@@ -115,11 +127,9 @@ TEST(Pathfinding, TheReusedSearchMatchesAFreshFieldOnRandomFloors) {
 TEST(Pathfinding, AStarRoutesAreShortestWalksOnRandomFloors) {
   std::mt19937_64 rng(20261226);
   for (int floor = 0; floor < 40; ++floor) {
-    const int32_t w = 3 + int32_t(rng() % 60), h = 3 + int32_t(rng() % 40);
-    const double density = 0.05 + 0.4 * double(rng() % 100) / 100.0;
-    std::vector<CellKind> cells(size_t(w) * size_t(h));
-    for (CellKind& c : cells)
-      c = double(rng() % 1000) / 1000.0 < density ? CellKind::Obstacle : CellKind::Empty;
+    const RandomFloor f = random_floor(rng, 60, 40);
+    const int32_t w = f.w, h = f.h;
+    const std::vector<CellKind>& cells = f.cells;
     const Grid g(w, h, cells);
     // The mask as an obstacle for the reference, except where a route starts or ends.
     std::vector<char> blocked(g.cell_count(), 0);
