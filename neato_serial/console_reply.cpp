@@ -153,24 +153,28 @@ Result<double> LabelTable::number(std::string_view label) const {
   auto v = value(label);
   if (!v) return std::unexpected(v.error());
   if (auto n = to_number<double>(*v)) return *n;
-  return fail(Errc::Protocol, fmt::format("{}: reply line {}: {} is '{}', not a number", command_,
-                                          find(label)->line, label, v->substr(0, 40)));
+  return fail(Errc::Protocol,
+              fmt::format("{}{} is '{}', not a number", place(label), label, v->substr(0, 40)));
 }
 
 Result<int64_t> LabelTable::integer(std::string_view label) const {
   auto v = value(label);
   if (!v) return std::unexpected(v.error());
   if (auto n = to_number<int64_t>(*v)) return *n;
-  return fail(Errc::Protocol, fmt::format("{}: reply line {}: {} is '{}', not an integer", command_,
-                                          find(label)->line, label, v->substr(0, 40)));
+  return fail(Errc::Protocol,
+              fmt::format("{}{} is '{}', not an integer", place(label), label, v->substr(0, 40)));
+}
+
+std::string LabelTable::place(std::string_view label) const {
+  const Row* row = find(label);
+  return row ? fmt::format("{}: reply line {}: ", command_, row->line) : command_ + ": ";
 }
 
 Result<bool> LabelTable::flag(std::string_view label) const {
   auto v = integer(label);
   if (!v) return std::unexpected(v.error());
   if (*v != 0 && *v != 1) {
-    return fail(Errc::Protocol, fmt::format("{}: reply line {}: {} is {}, not 0 or 1", command_,
-                                            find(label)->line, label, *v));
+    return fail(Errc::Protocol, fmt::format("{}{} is {}, not 0 or 1", place(label), label, *v));
   }
   return *v == 1;
 }
@@ -376,7 +380,7 @@ Result<AnalogSensors> parse_analog_sensors(const ConsoleReply& reply) {
     if (!v) return std::unexpected(v.error());
     if (*v < 0 || *v > 10'000) {
       return fail(Errc::Protocol,
-                  fmt::format("{}: {} is {} mm, out of range", reply.command, label, *v));
+                  fmt::format("{}{} is {} mm, out of range", t.place(label), label, *v));
     }
     *out = int32_t(*v);
   }

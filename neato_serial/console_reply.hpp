@@ -41,6 +41,8 @@ class LabelTable {
   Result<double> number(std::string_view label) const;
   Result<int64_t> integer(std::string_view label) const;
   Result<bool> flag(std::string_view label) const;  // 0 or 1
+  // "CMD: reply line N: " for the row of @p label (just "CMD: " when there is none).
+  std::string place(std::string_view label) const;
 
  private:
   struct Row {

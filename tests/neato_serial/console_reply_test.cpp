@@ -200,6 +200,8 @@ TEST(ConsoleReply, AnalogSensorsGiveTheDropSensorsOfTheDAndTheXv) {
   auto negative = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
   ASSERT_FALSE(negative);
   EXPECT_NE(negative.error().message.find("DropSensorRight is -3 mm"), std::string::npos);
+  EXPECT_NE(negative.error().message.find("reply line 6: DropSensorRight"), std::string::npos)
+      << negative.error().message;
   d_rows[4] = "DropSensorRight,mm,,";
   auto empty = parse_analog_sensors(reply("GetAnalogSensors", d_rows));
   ASSERT_FALSE(empty);
