@@ -95,14 +95,20 @@ RobotAgent* AllocatorAgent::agent(RobotId id) {
   return it == agents_.end() ? nullptr : it->second.get();
 }
 
+// A call for proposals has every robot agent look up the same task and zone in turn, so the
+// last answer is kept (map nodes do not move; erasing one clears it).
 const Zone* AllocatorAgent::find_zone(ZoneId id) const {
+  if (last_zone_ != nullptr && last_zone_->id == id) return last_zone_;
   auto it = zones_.find(id);
-  return it == zones_.end() ? nullptr : &it->second;
+  if (it == zones_.end()) return nullptr;
+  return last_zone_ = &it->second;
 }
 
 const TaskRecord* AllocatorAgent::find_task(TaskId id) const {
+  if (last_task_ != nullptr && last_task_->task.id == id) return last_task_;
   auto it = tasks_.find(id);
-  return it == tasks_.end() ? nullptr : &it->second;
+  if (it == tasks_.end()) return nullptr;
+  return last_task_ = &it->second;
 }
 
 // ---- the task queue ----------------------------------------------------------------------
@@ -517,6 +523,7 @@ void AllocatorAgent::forget(TaskId id) {
   parked_.erase(id);
   reoffer_.erase(id);
   handbacks_.erase(id);
+  if (last_task_ == &it->second) last_task_ = nullptr;
   tasks_.erase(it);
 }
 
@@ -621,6 +628,7 @@ Result<void> AllocatorAgent::remove_zone(ZoneId id) {
                   fmt::format("zone {}: task {} is still {}", id, tid, to_string(r.task.state)));
     }
   }
+  if (last_zone_ != nullptr && last_zone_->id == id) last_zone_ = nullptr;
   zones_.erase(id);
   for (FleetObserver* o : observers_)
     o->on_zones_changed();

@@ -117,6 +117,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::map<RobotId, std::unique_ptr<RobotAgent>> agents_;
   std::vector<AgentId> participants_;  // ascending robot ids
   std::unordered_map<TaskId, TaskRecord> tasks_;
+  mutable const Zone* last_zone_ = nullptr;               // find_zone's last answer
+  mutable const TaskRecord* last_task_ = nullptr;         // find_task's last answer
   std::set<TaskId, QueueOrder> queue_{QueueOrder{this}};  // waiting for an auction
   std::set<TaskId> parked_;  // no robot could take them; wait for a change in the fleet
   std::optional<TaskId> auctioning_;

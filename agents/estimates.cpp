@@ -9,8 +9,11 @@ namespace roboclean {
 Estimator::Estimator(const Grid& grid) : grid_(&grid), routes_(grid), searches_(grid) {}
 
 const Estimator::ZoneFacts* Estimator::facts(const Rect& zone) {
-  auto it = zones_.find(zone);
-  if (it != zones_.end()) return &it->second;
+  if (last_zone_.second != nullptr && last_zone_.first == zone) return last_zone_.second;
+  if (auto it = zones_.find(zone); it != zones_.end()) {
+    last_zone_ = {zone, &it->second};
+    return &it->second;
+  }
   auto entry = first_free_cell(*grid_, zone);
   if (!entry) return nullptr;
   // One breadth-first search from the zone's entry answers every base at once (and which of the

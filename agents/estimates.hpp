@@ -57,6 +57,8 @@ class Estimator {
   RouteFinder routes_;
   BreadthFirst searches_;
   std::unordered_map<Rect, ZoneFacts, RectHash> zones_;
+  // The last zone asked for: an auction asks every robot about the same one in turn.
+  std::pair<Rect, const ZoneFacts*> last_zone_{};
   std::vector<std::pair<Cell, int64_t>> last_to_base_;  // per base: last position asked, answer
 };
 

@@ -31,6 +31,9 @@ const char* to_string(Performative p) {
 
 namespace {
 auto find_inbox(std::vector<std::pair<AgentId, Bus::Handler>>& inboxes, AgentId agent) {
+  if (agent >= 0 && size_t(agent) < inboxes.size() && inboxes[size_t(agent)].first == agent) {
+    return inboxes.begin() + agent;
+  }
   return std::lower_bound(inboxes.begin(), inboxes.end(), agent,
                           [](const auto& inbox, AgentId id) { return inbox.first < id; });
 }
@@ -63,37 +66,39 @@ void InProcessBus::send(Message message) {
 
 void InProcessBus::drain() {
   draining_scheduled_ = false;
-  // Messages sent while draining join the same pass, still in order.
+  // Messages sent while draining join the same pass, still in order: each round delivers what
+  // was queued, by reference, while the handlers' sends fill the other buffer.
   while (!queue_.empty()) {
-    Message m = std::move(queue_.front());
-    queue_.pop_front();
-    if (m.receiver == kEveryRobotAgent) {
-      // A handler may subscribe or unsubscribe agents; then the walk resumes after the last id
-      // served rather than at a position that moved.
-      AgentId last = kAllocatorAgent;
-      size_t i =
-          size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
-                                  [](AgentId id, const auto& inbox) { return id < inbox.first; }) -
-                 inboxes_.begin());
-      while (i < inboxes_.size()) {
-        last = inboxes_[i].first;
-        uint64_t generation = generation_;
-        ++delivered_;
-        inboxes_[i].second(m);
-        if (generation == generation_) {
-          ++i;
-        } else {
-          i = size_t(
-              std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
-                               [](AgentId id, const auto& inbox) { return id < inbox.first; }) -
-              inboxes_.begin());
-        }
-      }
-    } else if (auto it = find_inbox(inboxes_, m.receiver);
-               it != inboxes_.end() && it->first == m.receiver) {
+    delivering_.swap(queue_);
+    for (const Message& m : delivering_)
+      deliver(m);
+    delivering_.clear();
+  }
+}
+
+void InProcessBus::deliver(const Message& m) {
+  if (m.receiver != kEveryRobotAgent) {
+    if (auto it = find_inbox(inboxes_, m.receiver);
+        it != inboxes_.end() && it->first == m.receiver) {
       ++delivered_;
       it->second(m);
     }
+    return;
+  }
+  // A handler may subscribe or unsubscribe agents; then the walk resumes after the last id
+  // served rather than at a position that moved.
+  auto after = [this](AgentId last) {
+    return size_t(std::upper_bound(inboxes_.begin(), inboxes_.end(), last,
+                                   [](AgentId id, const auto& inbox) { return id < inbox.first; }) -
+                  inboxes_.begin());
+  };
+  size_t i = after(kAllocatorAgent);
+  while (i < inboxes_.size()) {
+    AgentId last = inboxes_[i].first;
+    uint64_t generation = generation_;
+    ++delivered_;
+    inboxes_[i].second(m);
+    i = generation == generation_ ? i + 1 : after(last);
   }
 }
 

@@ -2,7 +2,6 @@
 // sender and many messages cost one executor wake-up.
 #pragma once
 
-#include <deque>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -26,13 +25,17 @@ class InProcessBus final : public Bus {
 
  private:
   void drain();
+  void deliver(const Message& m);
 
   Executor& executor_;
   // Sorted by id: broadcasts reach robots by ascending id. A vector, because a broadcast walks
-  // every inbox and subscriptions change rarely.
+  // every inbox and subscriptions change rarely; with ids 0..N the inbox of id i is at i.
   std::vector<std::pair<AgentId, Handler>> inboxes_;
   uint64_t generation_ = 0;  // bumps on every (un)subscribe
-  std::deque<Message> queue_;
+  // Two buffers that keep their storage (queued, being delivered): a steady stream of messages
+  // allocates nothing.
+  std::vector<Message> queue_;
+  std::vector<Message> delivering_;
   bool draining_scheduled_ = false;
   std::function<bool(const Message&)> drop_;
   uint64_t delivered_ = 0;

@@ -74,7 +74,8 @@ void RobotAgent::on_message(const Message& m) {
       on_accept(m);
       break;
     case Performative::RejectProposal:
-      if (m.value != double(info_.id)) preempt_offers_.erase(m.task);  // lost: suspend nothing
+      // Lost: suspend nothing. (Every robot agent reads every rejection: checked cheaply.)
+      if (!preempt_offers_.empty() && m.value != double(info_.id)) preempt_offers_.erase(m.task);
       break;
     case Performative::Propose:
     case Performative::Refuse:

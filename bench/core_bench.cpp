@@ -4,7 +4,10 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "agents/allocator_agent.hpp"
 #include "agents/in_process_bus.hpp"
@@ -193,6 +196,31 @@ void BM_Allocate10000TasksAmong1000Robots(benchmark::State& state) {
   allocate(state, 1000, 10000, "paper");
 }
 BENCHMARK(BM_Allocate10000TasksAmong1000Robots)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The reference beside it: the same 10,000 auctions among 1,000 robots with nothing but the
+// arithmetic, no messages and no agents: a table of route lengths per robot and zone, a bid
+// of (route + clean time) x queue length per robot, the lowest wins and its queue grows.
+void BM_PlainAuctions10000Among1000(benchmark::State& state) {
+  constexpr int kRobots = 1000, kZones = 100, kTasks = 10000;
+  std::vector<int64_t> route(size_t(kRobots) * kZones), queue(kRobots);
+  for (size_t i = 0; i < route.size(); ++i)
+    route[i] = int64_t((i * 2654435761u) % 1000);
+  for (auto _ : state) {
+    std::fill(queue.begin(), queue.end(), 0);
+    for (int t = 0; t < kTasks; ++t) {
+      int zone = t % kZones;
+      size_t best = 0;
+      int64_t best_bid = INT64_MAX;
+      for (size_t r = 0; r < kRobots; ++r) {
+        int64_t bid = (route[r * kZones + size_t(zone)] + 60) * queue[r];
+        if (bid < best_bid) best_bid = bid, best = r;
+      }
+      ++queue[best];
+    }
+    benchmark::DoNotOptimize(queue.data());
+  }
+}
+BENCHMARK(BM_PlainAuctions10000Among1000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_OneAuctionAmong100Robots(benchmark::State& state) {
   allocate(state, 100, 1, state.range(0) == 0 ? "paper" : "deadline");

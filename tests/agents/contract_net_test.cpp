@@ -93,7 +93,8 @@ TEST_F(ContractNet, AFinishedTaskCanLeaveMemoryAnOpenOneCannot) {
   TaskId b = submit(2);
   run(2000);
   TaskId c = submit(3);
-  ASSERT_EQ(record(a).task.state, TaskState::Done);
+  ASSERT_EQ(record(a).task.state,
+            TaskState::Done);  // the last task looked up: forgetting clears it
   allocator_->forget(a);
   allocator_->forget(c);  // still open: stays
   EXPECT_FALSE(allocator_->task(a));
@@ -230,6 +231,8 @@ TEST_F(ContractNet, UnknownZoneAndZonesInUseAreRefused) {
   run(2000);
   EXPECT_EQ(record(t).task.state, TaskState::Done);
   EXPECT_TRUE(allocator_->remove_zone(1));
+  r.zone = 1;  // the zone the robots asked for last: a kept answer must not outlive it
+  EXPECT_EQ(allocator_->submit(r).error().code, Errc::NotFound);
 }
 
 // Robot 1, alone, is given three tasks (it starts the first); then robot 3 comes online.
