@@ -64,6 +64,7 @@ roboclean_test(agents_core_test
     agents/bid_strategy_test.cpp
     agents/allergen_tasks_test.cpp
     agents/in_flight_test.cpp
+    agents/in_process_bus_test.cpp
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
