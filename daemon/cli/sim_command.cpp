@@ -26,11 +26,13 @@ namespace {
 constexpr const char* kUsage =
     "usage: roboclean sim serve --map FILE [--zones ZONES.toml] --port N\n"
     "                           [--tls-cert CERT.pem --tls-key KEY.pem] [--credentials-out FILE]\n"
-    "                           [--seed N] [--admin] [--step-ms MS]\n"
+    "                           [--seed N] [--admin] [--step-ms MS] [--keep-alive S]\n"
     "                           [--faults RATE [--fault-seed N] [--fault-hang-ms MS]]\n"
     "  without --tls-cert a throwaway CA is made; its certificate goes into the credentials\n"
     "  --faults 0.1: about 10 % of requests get a 5xx, a 429, a hang, a dropped connection\n"
-    "  (before or after the command ran) or malformed JSON, drawn from --fault-seed";
+    "  (before or after the command ran) or malformed JSON, drawn from --fault-seed\n"
+    "  --keep-alive 0: close a connection as soon as no request waits on it, as servers that\n"
+    "  drop idle connections do (default 130 s, longer than libcurl keeps one idle)";
 
 bool write_private(const std::string& path, const std::string& text) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
@@ -50,6 +52,7 @@ struct ServeOptions {
   std::optional<Duration> step;  // --step-ms; default: the map's STEP_MS, at least a second
   bool admin = false;
   sim::RandomFaults faults;
+  std::optional<int> keep_alive_seconds;
 };
 
 // Without --step-ms, sim serve paces at least a second per step (as it always has), whatever
@@ -69,6 +72,7 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
   auto faults_text = args.value("--faults");
   auto fault_seed_text = args.value("--fault-seed");
   auto hang_text = args.value("--fault-hang-ms");
+  auto keep_alive_text = args.value("--keep-alive");
   const bool admin = args.flag("--admin");
   args.finish();
   std::optional<double> rate;
@@ -84,6 +88,9 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
       fault_seed_text ? to_integer(args, "--fault-seed", *fault_seed_text) : std::nullopt;
   auto hang = hang_text ? to_integer(args, "--fault-hang-ms", *hang_text) : std::nullopt;
   if (hang && (*hang < 0 || *hang > 3'600'000)) args.error("--fault-hang-ms: 0 to 3600000");
+  auto keep_alive =
+      keep_alive_text ? to_integer(args, "--keep-alive", *keep_alive_text) : std::nullopt;
+  if (keep_alive && (*keep_alive < 0 || *keep_alive > 3600)) args.error("--keep-alive: 0 to 3600");
   if (!map_path) args.error("missing --map FILE");
   if (!port_text) args.error("missing --port N");
   if (cert_path.has_value() != key_path.has_value())
@@ -106,6 +113,7 @@ std::optional<ServeOptions> parse_serve_options(Args& args) {
   if (rate) o.faults.rate = *rate;
   if (fault_seed) o.faults.seed = uint64_t(*fault_seed);
   if (hang) o.faults.hang_ms = int32_t(*hang);
+  if (keep_alive) o.keep_alive_seconds = int(*keep_alive);
   return o;
 }
 
@@ -176,6 +184,7 @@ int serve(Args& args) {
   sim::NeatoServerOptions options;
   options.https.port = o->port;
   options.https.threads = std::max<size_t>(64, robots + 16);
+  if (o->keep_alive_seconds) options.https.keep_alive_seconds = *o->keep_alive_seconds;
   options.seed = o->seed;
   options.admin = o->admin;
   options.faults = o->faults;

@@ -8,8 +8,10 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include "base/real_executor.hpp"
+#include "neato_client/curl_transport.hpp"
 #include "neato_client/neato_backend.hpp"
 #include "neato_client/signing.hpp"
 #include "simulator_backend/neato_server/neato_server.hpp"
@@ -46,12 +48,13 @@ class SimServerTest : public ::testing::Test {
     sim = std::make_unique<sim::SimulatorBackend>(
         sim_loop, std::make_unique<sim::SimWorld>(*map, rates), Duration{2});
     sim_loop.post([this] { sim->start(); });
-    auto tls = sim::make_tls_material({"127.0.0.1"});
-    ASSERT_TRUE(tls);
+    auto made = sim::make_tls_material({"127.0.0.1"});
+    ASSERT_TRUE(made);
+    tls = *made;
     dir = ::testing::TempDir() + "/e2e-" + std::to_string(::getpid());
     std::filesystem::create_directories(dir);
-    ASSERT_TRUE(sim::write_tls_files(dir, *tls));
-    auto s = sim::NeatoServer::create(sim_loop, *sim, {Zone{1, "Line 1", {}, {4, 3, 6, 5}}}, *tls,
+    ASSERT_TRUE(sim::write_tls_files(dir, tls));
+    auto s = sim::NeatoServer::create(sim_loop, *sim, {Zone{1, "Line 1", {}, {4, 3, 6, 5}}}, tls,
                                       {{}, "neato", "2024-01-01T00:00:00Z", 7, false, {}});
     ASSERT_TRUE(s) << s.error().message;
     server = std::move(*s);
@@ -94,6 +97,7 @@ class SimServerTest : public ::testing::Test {
   RealExecutor sim_loop;
   std::unique_ptr<sim::SimulatorBackend> sim;
   std::string dir;
+  sim::TlsMaterial tls;
   std::unique_ptr<sim::NeatoServer> server;
   NeatoBackendConfig config;
   testing::PumpExecutor agents;
@@ -290,6 +294,29 @@ TEST_F(SimServerTest, InjectedFaults) {
   server->inject({sim::Fault::Kind::Delay, serial, 1, 100, 0});
   EXPECT_TRUE(status(1));
   (void)b;
+}
+
+// `sim serve --keep-alive 0` (the poll bench's fresh-connection mode): the server closes a
+// connection once no request waits on it, so two requests a moment apart open two; with the
+// default keep-alive they share one.
+TEST_F(SimServerTest, WithoutKeepAliveEveryRequestOpensItsOwnConnection) {
+  sim::NeatoServerOptions options;
+  options.https.keep_alive_seconds = 0;
+  auto closing = sim::NeatoServer::create(sim_loop, *sim, {}, tls, options);
+  ASSERT_TRUE(closing) << closing.error().message;
+  ASSERT_TRUE((*closing)->start());
+  auto connections_for_two_requests = [&](const std::string& base_url) {
+    CurlTransport transport(curl_options(config));
+    for (int i = 0; i < 2; ++i) {
+      auto r = transport.perform({"GET", base_url + "/robots", {}, "", "probe"});
+      EXPECT_TRUE(r) << (r ? "" : r.error().message);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return transport.stats().connections;
+  };
+  EXPECT_EQ(connections_for_two_requests((*closing)->base_url()), 2U);
+  EXPECT_EQ(connections_for_two_requests(server->base_url()), 1U);
+  (*closing)->stop();
 }
 
 }  // namespace
