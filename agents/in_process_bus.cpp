@@ -1,6 +1,8 @@
 #include "agents/in_process_bus.hpp"
 
 #include <algorithm>
+#include <cstddef>
+#include <iterator>
 #include <vector>
 
 namespace roboclean {
@@ -66,14 +68,33 @@ void InProcessBus::send(Message message) {
 
 void InProcessBus::drain() {
   draining_scheduled_ = false;
+  // A handler that runs the executor itself must not swap the buffer being walked; the outer
+  // pass delivers what it queued.
+  if (draining_) return;
+  draining_ = true;
   // Messages sent while draining join the same pass, still in order: each round delivers what
   // was queued, by reference, while the handlers' sends fill the other buffer.
   while (!queue_.empty()) {
     delivering_.swap(queue_);
-    for (const Message& m : delivering_)
-      deliver(m);
+    size_t next = 0;
+    try {
+      while (next < delivering_.size())
+        deliver(delivering_[next++]);
+    } catch (...) {
+      // The executor reports the handler's failure; what was not delivered yet goes first next.
+      queue_.insert(queue_.begin(), std::make_move_iterator(delivering_.begin() + ptrdiff_t(next)),
+                    std::make_move_iterator(delivering_.end()));
+      delivering_.clear();
+      draining_ = false;
+      if (!queue_.empty() && !draining_scheduled_) {
+        draining_scheduled_ = true;
+        executor_.post([this] { drain(); });
+      }
+      throw;
+    }
     delivering_.clear();
   }
+  draining_ = false;
 }
 
 void InProcessBus::deliver(const Message& m) {

@@ -37,6 +37,7 @@ class InProcessBus final : public Bus {
   std::vector<Message> queue_;
   std::vector<Message> delivering_;
   bool draining_scheduled_ = false;
+  bool draining_ = false;
   std::function<bool(const Message&)> drop_;
   uint64_t delivered_ = 0;
 };

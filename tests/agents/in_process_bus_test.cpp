@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -90,6 +91,34 @@ TEST_F(InProcessBusTest, InboxesThatChangeDuringABroadcastAreServedOnceOrNotAtAl
   bus_.send(to(3, 6));  // agent 3 is gone by then: dropped
   ex_.run_for(Duration(0));
   std::vector<std::pair<AgentId, TaskId>> expected{{1, 5}, {2, 5}, {4, 5}, {9, 5}};
+  EXPECT_EQ(seen_, expected);
+}
+
+TEST_F(InProcessBusTest, AHandlerThatThrowsLosesNothingAfterItsOwnMessage) {
+  bus_.subscribe(1, [this](const Message& m) {
+    seen_.emplace_back(1, m.task);
+    if (m.task == 1) throw std::runtime_error("handler failed");
+  });
+  for (TaskId t = 0; t < 4; ++t)
+    bus_.send(to(1, t));
+  EXPECT_THROW(ex_.run_for(Duration(0)), std::runtime_error);  // a real executor reports it
+  ex_.run_for(Duration(0));
+  std::vector<std::pair<AgentId, TaskId>> expected{{1, 0}, {1, 1}, {1, 2}, {1, 3}};
+  EXPECT_EQ(seen_, expected);
+}
+
+TEST_F(InProcessBusTest, AHandlerThatRunsTheExecutorDoesNotDisturbThePassUnderWay) {
+  bus_.subscribe(1, [this](const Message& m) {
+    seen_.emplace_back(1, m.task);
+    if (m.task == 0) {
+      bus_.send(to(1, 10));
+      ex_.run_for(Duration(0));  // runs the drain the send posted, inside this one
+    }
+  });
+  for (TaskId t = 0; t < 3; ++t)
+    bus_.send(to(1, t));
+  ex_.run_for(Duration(0));
+  std::vector<std::pair<AgentId, TaskId>> expected{{1, 0}, {1, 1}, {1, 2}, {1, 10}};
   EXPECT_EQ(seen_, expected);
 }
 
