@@ -13,7 +13,8 @@ namespace {
 // robot recharges on the base before a trip its battery could not finish.
 class Planner {
  public:
-  explicit Planner(const BidContext& c) : battery_(*c.battery), charge_(c.charge) {}
+  explicit Planner(const BidContext& c) : Planner(*c.battery, c.charge) {}
+  Planner(const BatteryModel& battery, double charge) : battery_(battery), charge_(charge) {}
 
   void return_home(int64_t steps) {
     time_ += steps;
@@ -74,9 +75,7 @@ class Planner {
 // What a zone too big for one charge adds to its CleanTime even from a full battery: the trips
 // home and back and the charges between its legs (0 for a zone one charge covers).
 int64_t charging_between_legs(const BidContext& c, int64_t out, int64_t clean, int64_t back) {
-  BidContext full = c;
-  full.charge = 100.0;
-  return Planner(full).trip(out, clean, back) - (out + clean);
+  return Planner(*c.battery, 100.0).trip(out, clean, back) - (out + clean);
 }
 
 // The paper's bid, with CleanTime counting the charges a zone bigger than one charge needs.
