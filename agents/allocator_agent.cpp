@@ -583,6 +583,17 @@ std::vector<RobotView> AllocatorAgent::robots() const {
   return out;
 }
 
+FleetCounts AllocatorAgent::counts() const {
+  FleetCounts c;
+  c.robots = agents_.size();
+  for (const auto& [id, a] : agents_)
+    c.online += a->online() ? 1 : 0;
+  for (const auto& [id, r] : tasks_) {
+    if (!is_final(r.task.state)) ++c.open_tasks[r.task.state];
+  }
+  return c;
+}
+
 void AllocatorAgent::command_robot(RobotId robot, RobotCommand command, const std::string& actor,
                                    std::function<void(Result<void>)> done) {
   RobotAgent* a = agent(robot);

@@ -62,6 +62,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::vector<TaskRecord> tasks() const override;
   std::optional<TaskRecord> task(TaskId id) const override;
   std::vector<RobotView> robots() const override;
+  FleetCounts counts() const override;
   std::vector<Zone> zones() const override;
   Result<void> add_zone(const Zone& zone) override;
   Result<void> remove_zone(ZoneId id) override;

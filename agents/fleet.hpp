@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -105,6 +106,13 @@ class FleetObserver {
   virtual void on_zones_changed() {}
 };
 
+// What a status poll needs, counted where the robots and tasks are rather than copied out.
+struct FleetCounts {
+  size_t robots = 0;
+  size_t online = 0;
+  std::map<TaskState, int64_t> open_tasks;  // by state; finished tasks are the store's to count
+};
+
 /// Operator control of the fleet. Every call must be made on the agents' executor.
 class FleetControl {
  public:
@@ -129,6 +137,8 @@ class FleetControl {
   virtual std::vector<TaskRecord> tasks() const = 0;
   virtual std::optional<TaskRecord> task(TaskId id) const = 0;
   virtual std::vector<RobotView> robots() const = 0;
+  /// The robots online and the open tasks by state, without a copy of each.
+  virtual FleetCounts counts() const = 0;
   virtual std::vector<Zone> zones() const = 0;
   /// Adds or replaces a zone (validated against the factory map).
   virtual Result<void> add_zone(const Zone& zone) = 0;

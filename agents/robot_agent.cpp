@@ -47,7 +47,7 @@ RobotView RobotAgent::view() const {
   v.model = info_.model;
   v.agent = state_;
   v.status = status_;
-  v.online = state_ == AgentState::Allocated;
+  v.online = online();
   v.in_service = !out_of_service_;
   v.held = held_;
   v.last_error = last_error_;

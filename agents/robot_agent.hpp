@@ -63,6 +63,7 @@ class RobotAgent {
   RobotAgent& operator=(const RobotAgent&) = delete;
 
   RobotId id() const { return info_.id; }
+  bool online() const { return state_ == AgentState::Allocated; }  // as view().online
   // Starts polling the robot (the allocator found it online).
   void activate();
   // The robot pushed a new state: poll at once rather than at the next interval.

@@ -1,29 +1,53 @@
 #!/bin/sh
-# Figures for the daemon: resident memory and CPU of robocleand with 50 simulated robots polled
-# at 1 Hz for a minute (one simulation step per second), then control-API latency under an
-# offered load of 200 requests/s (needs curl). Usage: bench/daemon_bench.sh [BUILD] [SECONDS=60]
+# Figures for the daemon: start-up time, resident memory and CPU of robocleand with simulated
+# robots polled at 1 Hz for a minute (one simulation step per second), then control-API latency
+# under an offered load (needs curl).
+#   bench/daemon_bench.sh [BUILD] [SECONDS=60] [ROBOTS=50]
+# ROBOTS=50: a 100 x 40 hall, 200 requests/s. ROBOTS=1000: a 1000 x 1000 floor with the bases
+# along the top row, 1,000 requests/s (the scale issue's mode).
 set -eu
 BUILD="${1:-build}"
 SECONDS_RUN="${2:-60}"
+ROBOTS="${3:-50}"
 TMP="$(mktemp -d)"
 trap 'kill "$PID" 2>/dev/null || true; rm -rf "$TMP"' EXIT
-# A 100 x 40 hall: 50 bases along the top row (every other cell), open floor below.
-{
-  echo "100 40 50 1000"
-  row=""
-  for i in $(seq 0 49); do row="${row}BE"; done
-  echo "$row"
-  for y in $(seq 1 39); do printf 'E%.0s' $(seq 1 100); echo; done
-} >"$TMP/hall.map"
+if [ "$ROBOTS" = 1000 ]; then
+  W=1000 H=1000 RATE=1000
+  # Conveyor lines every 20 rows with gaps every 50 cells, as in bench/core_bench.
+  awk -v w=$W -v h=$H 'BEGIN {
+    print w, h, 1000, 1000
+    for (y = 0; y < h; ++y) {
+      row = ""
+      for (x = 0; x < w; ++x)
+        row = row (y == 0 ? "B" : (y % 20 == 0 && x % 50 > 2) ? "O" : "E")
+      print row
+    }
+  }' >"$TMP/hall.map"
+  WEST="[0, 501, 500, 519]" EAST="[500, 501, 1000, 519]"
+elif [ "$ROBOTS" = 50 ]; then
+  W=100 H=40 RATE=200
+  # A 100 x 40 hall: 50 bases along the top row (every other cell), open floor below.
+  {
+    echo "100 40 50 1000"
+    row=""
+    for i in $(seq 0 49); do row="${row}BE"; done
+    echo "$row"
+    for y in $(seq 1 39); do printf 'E%.0s' $(seq 1 100); echo; done
+  } >"$TMP/hall.map"
+  WEST="[0, 20, 50, 40]" EAST="[50, 20, 100, 40]"
+else
+  echo "daemon_bench: ROBOTS is 50 or 1000" >&2
+  exit 2
+fi
 cat >"$TMP/hall.zones.toml" <<ZONES
 [[zones]]
 id = 1
 name = "Hall west"
-rect = [0, 20, 50, 40]
+rect = $WEST
 [[zones]]
 id = 2
 name = "Hall east"
-rect = [50, 20, 100, 40]
+rect = $EAST
 ZONES
 cat >"$TMP/bench.toml" <<CONF
 config_version = 1
@@ -42,9 +66,16 @@ state_dir = "$TMP/state"
 [log]
 level = "warn"
 CONF
+started="$(date +%s.%N)"
 "$BUILD/daemon/robocleand" --config "$TMP/bench.toml" 2>"$TMP/log" &
 PID=$!
 until [ -S "$TMP/api.sock" ]; do sleep 0.05; done
+listening="$(date +%s.%N)"
+online() { curl -s --unix-socket "$TMP/api.sock" http://x/api/v1/status | sed -n 's/.*"online":\([0-9]*\).*/\1/p'; }
+until [ "$(online)" = "$ROBOTS" ]; do sleep 0.05; done
+all_online="$(date +%s.%N)"
+echo "start-up: API listening after $(awk "BEGIN {printf \"%.2f\", $listening - $started}") s," \
+  "all $ROBOTS robots online after $(awk "BEGIN {printf \"%.2f\", $all_online - $started}") s"
 sleep 2
 ticks() { awk '{print $14 + $15}' "/proc/$PID/stat"; }
 rss() { awk '/VmRSS/ {print $2}' "/proc/$PID/status"; }
@@ -61,7 +92,7 @@ if [ -z "$PORT" ]; then
   PORT="$(curl -s --unix-socket "$TMP/api.sock" http://x/api/v1/status | grep -o '127.0.0.1:[0-9]*' | cut -d: -f2)"
 fi
 t2="$(ticks)"
-"$BUILD/bench/api_load" 127.0.0.1 "$PORT" "$TMP/state/api-token" 200 10
+"$BUILD/bench/api_load" 127.0.0.1 "$PORT" "$TMP/state/api-token" "$RATE" 10
 t3="$(ticks)"
 echo "during the load: CPU $(awk "BEGIN {printf \"%.1f\", ($t3 - $t2) * 100 / $HZ / 10.1}")% of one core;" \
   "after it: RSS $(rss) kB"

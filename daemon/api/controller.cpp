@@ -108,11 +108,7 @@ ApiReply Controller::sensors(const ApiRequest&) {
 }
 
 // Open tasks as the fleet holds them; finished ones leave memory, so the store counts those.
-std::map<TaskState, int64_t> Controller::task_counts() {
-  std::map<TaskState, int64_t> counts;
-  for (const auto& t : fleet_.tasks()) {
-    if (!is_final(t.task.state)) ++counts[t.task.state];
-  }
+std::map<TaskState, int64_t> Controller::task_counts(std::map<TaskState, int64_t> counts) {
   if (auto stored = store_.count_tasks()) {
     for (const auto& [state, n] : *stored) {
       if (is_final(state)) counts[state] = n;
@@ -122,14 +118,11 @@ std::map<TaskState, int64_t> Controller::task_counts() {
 }
 
 ApiReply Controller::status(const ApiRequest&) {
-  auto robots = fleet_.robots();
-  int online = 0;
-  for (const auto& r : robots)
-    online += r.online ? 1 : 0;
+  const FleetCounts fleet = fleet_.counts();
   json tasks = json::object();
   for (int s = 0; s <= int(TaskState::Cancelled); ++s)
     tasks[to_string(TaskState(s))] = 0;
-  for (const auto& [state, n] : task_counts())
+  for (const auto& [state, n] : task_counts(fleet.open_tasks))
     tasks[to_string(state)] = n;
   auto open_alerts = store_.alerts(true, 10'000);
   json voice = {{"enabled", false}};
@@ -148,7 +141,7 @@ ApiReply Controller::status(const ApiRequest&) {
              {"strategy", info_.strategy},
              {"started", format_time(info_.started)},
              {"now", format_time(clock_.now())},
-             {"robots", {{"total", robots.size()}, {"online", online}}},
+             {"robots", {{"total", fleet.robots}, {"online", fleet.online}}},
              {"tasks", tasks},
              {"zones", fleet_.zones().size()},
              {"open_alerts", open_alerts ? open_alerts->size() : 0},
@@ -177,7 +170,9 @@ ApiReply Controller::metrics(const ApiRequest&) {
   if (info_.voice) voice = info_.voice();
   std::optional<MqttCounts> mqtt;
   if (info_.mqtt) mqtt = info_.mqtt();
-  return {200, metrics_.render(fleet_.robots(), task_counts(), fleet_.zones().size(), voice, mqtt),
+  return {200,
+          metrics_.render(fleet_.robots(), task_counts(fleet_.counts().open_tasks),
+                          fleet_.zones().size(), voice, mqtt),
           "text/plain; version=0.0.4"};
 }
 

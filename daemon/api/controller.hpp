@@ -115,7 +115,7 @@ class Controller {
   void keep_service_state(RobotId robot, RobotCommand command, const std::string& actor);
   // Puts @p zone into the fleet and the store (controller_zones.cpp); 201 or 200 on success.
   ApiReply store_zone(const Zone& zone, int status);
-  std::map<TaskState, int64_t> task_counts();
+  std::map<TaskState, int64_t> task_counts(std::map<TaskState, int64_t> open);
   nlohmann::json mqtt_json() const;
 
   Clock& clock_;

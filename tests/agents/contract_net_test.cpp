@@ -104,6 +104,38 @@ TEST_F(ContractNet, AFinishedTaskCanLeaveMemoryAnOpenOneCannot) {
   EXPECT_EQ(record(c).task.state, TaskState::Done);
 }
 
+// What a status poll reads: counted in place, and the same as counting the copies.
+TEST_F(ContractNet, CountsAgreeWithTheRobotsAndTasksTheyCount) {
+  build();
+  auto expect_counts_match = [&] {
+    FleetCounts c = allocator_->counts();
+    std::map<TaskState, int64_t> open;
+    for (const TaskRecord& t : allocator_->tasks()) {
+      if (!is_final(t.task.state)) ++open[t.task.state];
+    }
+    size_t online = 0;
+    for (const RobotView& r : allocator_->robots())
+      online += r.online ? 1 : 0;
+    EXPECT_EQ(c.robots, allocator_->robots().size());
+    EXPECT_EQ(c.online, online);
+    EXPECT_EQ(c.open_tasks, open);
+    return c;
+  };
+  for (int zone = 1; zone <= 3; ++zone)
+    submit(zone);
+  EXPECT_EQ(expect_counts_match().open_tasks.at(TaskState::Queued), 3);
+  run(3);
+  ASSERT_TRUE(world().set_online(2, false));
+  run(20);
+  FleetCounts c = expect_counts_match();
+  EXPECT_EQ(c.robots, 3U);
+  EXPECT_EQ(c.online, 2U);
+  EXPECT_FALSE(c.open_tasks.empty());
+  ASSERT_TRUE(world().set_online(2, true));
+  run(4000);
+  EXPECT_TRUE(expect_counts_match().open_tasks.empty());
+}
+
 TEST_F(ContractNet, NobodyAvailableKeepsTheTaskQueuedUntilARobotReturns) {
   build();
   for (RobotId r = 1; r <= 3; ++r)

@@ -57,6 +57,13 @@ class FakeFleet final : public FleetControl {
     return it->second;
   }
   std::vector<RobotView> robots() const override { return {}; }
+  FleetCounts counts() const override {
+    FleetCounts c;
+    for (const auto& [id, r] : records) {
+      if (!is_final(r.task.state)) ++c.open_tasks[r.task.state];
+    }
+    return c;
+  }
   std::vector<Zone> zones() const override { return zone_list; }
   Result<void> add_zone(const Zone& z) override {
     zone_list.push_back(z);
