@@ -60,10 +60,13 @@ void InProcessBus::unsubscribe(AgentId agent) {
 void InProcessBus::send(Message message) {
   if (drop_ && drop_(message)) return;
   queue_.push_back(std::move(message));
-  if (!draining_scheduled_) {
-    draining_scheduled_ = true;
-    executor_.post([this] { drain(); });
-  }
+  schedule_drain();
+}
+
+void InProcessBus::schedule_drain() {
+  if (draining_scheduled_) return;
+  draining_scheduled_ = true;
+  executor_.post([this] { drain(); });
 }
 
 void InProcessBus::drain() {
@@ -86,10 +89,7 @@ void InProcessBus::drain() {
                     std::make_move_iterator(delivering_.end()));
       delivering_.clear();
       draining_ = false;
-      if (!queue_.empty() && !draining_scheduled_) {
-        draining_scheduled_ = true;
-        executor_.post([this] { drain(); });
-      }
+      if (!queue_.empty()) schedule_drain();
       throw;
     }
     delivering_.clear();

@@ -24,6 +24,7 @@ class InProcessBus final : public Bus {
   uint64_t delivered() const { return delivered_; }
 
  private:
+  void schedule_drain();
   void drain();
   void deliver(const Message& m);
 

@@ -96,8 +96,7 @@ TEST(Pathfinding, TheReusedSearchMatchesAFreshFieldOnRandomFloors) {
   for (int floor = 0; floor < 40; ++floor) {
     const RandomFloor f = random_floor(rng, 40, 30);
     const int32_t w = f.w, h = f.h;
-    const std::vector<CellKind>& cells = f.cells;
-    const Grid g(w, h, cells);
+    const Grid g(w, h, f.cells);
     BreadthFirst search(g);
     for (int query = 0; query < 25; ++query) {
       auto random_cell = [&] {
@@ -129,8 +128,7 @@ TEST(Pathfinding, AStarRoutesAreShortestWalksOnRandomFloors) {
   for (int floor = 0; floor < 40; ++floor) {
     const RandomFloor f = random_floor(rng, 60, 40);
     const int32_t w = f.w, h = f.h;
-    const std::vector<CellKind>& cells = f.cells;
-    const Grid g(w, h, cells);
+    const Grid g(w, h, f.cells);
     // The mask as an obstacle for the reference, except where a route starts or ends.
     std::vector<char> blocked(g.cell_count(), 0);
     for (char& b : blocked)
@@ -141,7 +139,7 @@ TEST(Pathfinding, AStarRoutesAreShortestWalksOnRandomFloors) {
       routes.set_blocked(masked ? &blocked : nullptr);
       const Cell from{int32_t(rng() % uint64_t(w)), int32_t(rng() % uint64_t(h))};
       const Cell to{int32_t(rng() % uint64_t(w)), int32_t(rng() % uint64_t(h))};
-      std::vector<CellKind> reference = cells;
+      std::vector<CellKind> reference = f.cells;
       if (masked) {
         for (size_t i = 0; i < reference.size(); ++i)
           if (blocked[i] != 0 && i != g.index(from) && i != g.index(to))
