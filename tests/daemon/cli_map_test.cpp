@@ -65,4 +65,15 @@ TEST(CliMap, UsageErrorsExitTwo) {
   EXPECT_THAT(wrapping.output, HasSubstr("--zone: coordinates are 0..10000"));
 }
 
+// `sim serve --keep-alive`: a value out of 0..3600 or not a number is refused before anything
+// listens, naming the option.
+TEST(CliSimServe, ABadKeepAliveIsRefusedNamingTheOption) {
+  for (const char* value : {"-1", "3601", "soon", "99999999999999999999"}) {
+    CommandResult r =
+        run("sim serve --map " + config("factory.map") + " --port 0 --keep-alive " + value);
+    EXPECT_EQ(r.exit_code, 2) << value << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--keep-alive")) << value;
+  }
+}
+
 }  // namespace
