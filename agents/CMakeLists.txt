@@ -5,6 +5,7 @@ roboclean_component(agents DIR agents PURE
     allergen_tasks.cpp
     estimates.cpp
     allocator_agent.cpp
+    allocator_recontract.cpp
     bid_strategy.cpp
     deadline_risk.cpp
     factory_map.cpp
@@ -14,6 +15,7 @@ roboclean_component(agents DIR agents PURE
     robot_agent.cpp
     robot_agent_commands.cpp
     robot_agent_doubt.cpp
+    robot_agent_exchange.cpp
     robot_agent_preempt.cpp
     robot_status.cpp
     task.cpp

@@ -29,6 +29,7 @@ AllocatorAgent::~AllocatorAgent() {
   executor_.cancel(discover_timer_);
   executor_.cancel(adoption_timer_);
   executor_.cancel(parked_timer_);
+  executor_.cancel(settle_timer_);
   bus_.unsubscribe(kAllocatorAgent);
   agents_.clear();
 }
@@ -284,80 +285,6 @@ bool AllocatorAgent::start_reoffer() {
     return true;
   }
   return false;
-}
-
-// ---- recontracting ----------------------------------------------------------------------
-
-// Something changed (new work, a task done or handed back, a robot came or went): the awards
-// made so far may no longer be the best ones.
-void AllocatorAgent::rearm_reauctions() {
-  if (!strategy_->recontracts()) return;
-  reauctions_armed_ = true;
-  reauction_rounds_ = 0;
-  reauction_moved_ = false;
-  reauctioned_.clear();
-  schedule_pump();
-}
-
-// Re-announces the first allocated, not yet running task (in queue order) not re-auctioned in
-// this round. A round in which nothing moved ends the re-auctions until the next change; so do
-// kMaxRounds rounds, as bids with lateness penalties need not settle.
-void AllocatorAgent::start_reauction() {
-  constexpr int32_t kMaxRounds = 4;
-  while (reauctions_armed_) {
-    const TaskRecord* next = nullptr;
-    for (const auto& [id, r] : tasks_) {
-      // A suspended task may move too: a free robot can resume it sooner than its holder.
-      bool held = r.task.state == TaskState::Allocated || r.task.state == TaskState::Suspended;
-      if (!held || !r.robot || !r.manager) continue;
-      if (reauctioned_.count(id) != 0 || agent(*r.robot) == nullptr ||
-          agent(*r.manager) == nullptr) {
-        continue;
-      }
-      if (next == nullptr || allocated_before(r.task, next->task)) next = &r;
-    }
-    if (next != nullptr) {
-      TaskRecord& r = tasks_.at(next->task.id);
-      reauctioned_.insert(r.task.id);
-      reannounce(r);
-      return;
-    }
-    if (!reauction_moved_ || ++reauction_rounds_ >= kMaxRounds) {
-      reauctions_armed_ = false;
-      break;
-    }
-    reauction_moved_ = false;
-    reauctioned_.clear();
-  }
-}
-
-// The task moves only if it is still allocated to the same robot, another robot bid strictly
-// less than that robot, and the holder can let it go (it has not started it meanwhile).
-void AllocatorAgent::close_reauction(AuctionRecord& record, TaskRecord& r) {
-  RobotId holder = *reauction_holder_;
-  record.held_by = holder;
-  auto bid_of = [&](RobotId robot) -> std::optional<double> {
-    for (const Bid& b : record.bids) {
-      if (b.robot == robot) return b.value;
-    }
-    return std::nullopt;
-  };
-  std::optional<double> held = bid_of(holder);
-  std::optional<double> won = record.winner ? bid_of(*record.winner) : std::nullopt;
-  bool better = won && record.winner != holder && (!held || *won < *held);
-  bool same_holder =
-      (r.task.state == TaskState::Allocated || r.task.state == TaskState::Suspended) &&
-      r.robot == holder;
-  RobotAgent* from = agent(holder);
-  if (!better || !same_holder || from == nullptr || !from->release(r.task.id)) {
-    // The log shows who holds the task after the auction.
-    record.winner = same_holder ? std::optional(holder) : r.robot;
-    return;
-  }
-  r.robot = record.winner;
-  reauction_moved_ = true;
-  notify_task(r);
-  robot_changed(holder);
 }
 
 void AllocatorAgent::auction_closed(AuctionRecord record) {

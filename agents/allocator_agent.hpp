@@ -32,6 +32,8 @@ struct AllocatorConfig {
   // this many hand-backs, rather than being auctioned in a tight loop forever.
   int32_t max_handbacks = 20;
   size_t auction_log_size = 1000;
+  // Recontracting: how long routine work may wait to start while awards still change.
+  Duration settle_limit = std::chrono::seconds(5);
   const Grid* grid = nullptr;  // when set, zones are validated against the factory map
 };
 
@@ -84,6 +86,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void task_suspended(TaskId task, RobotId robot, int32_t swept) override;
   void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) override;
   void robot_changed(RobotId robot) override;
+  bool settling() const override;
 
   struct QueueOrder {
     const AllocatorAgent* self;
@@ -104,7 +107,12 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   void reannounce(TaskRecord& r);
   void start_reauction();
   void rearm_reauctions();
+  void begin_settling();
+  void end_settling();
   void close_reauction(AuctionRecord& record, TaskRecord& r);
+  void close_exchange(AuctionRecord& record, TaskRecord& r);
+  bool reauctionable(const TaskRecord& r) const;
+  std::vector<TaskId> exchange_candidates(const TaskRecord& r) const;
   void set_state(TaskRecord& r, TaskState state);
   void notify_task(const TaskRecord& r);
   RobotAgent* agent(RobotId id);
@@ -123,8 +131,9 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::set<TaskId, QueueOrder> queue_{QueueOrder{this}};  // waiting for an auction
   std::set<TaskId> parked_;  // no robot could take them; wait for a change in the fleet
   std::optional<TaskId> auctioning_;
-  // Recontracting (strategies that ask for it): while the queue is empty, each allocated task
-  // that has not started is re-auctioned once per round; another round follows while tasks move.
+  // Recontracting (strategies that ask for it, allocator_recontract.cpp): while the queue is
+  // empty, each allocated task that has not started is re-auctioned, or offered for exchange,
+  // once per round; another round follows while tasks move.
   std::optional<RobotId> reauction_holder_;  // set while the current auction is a re-auction
   // Held tasks, not begun, that would be late behind their robot's work: offered again once
   // (for every strategy) when a robot becomes free or a task is suspended.
@@ -132,6 +141,7 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::set<TaskId> reauctioned_;  // this round's
   int32_t reauction_rounds_ = 0;
   bool reauction_moved_ = false;
+  bool exchange_round_ = false;
   bool reauctions_armed_ = false;
   bool pump_scheduled_ = false;
   uint64_t next_auction_ = 1;
@@ -146,6 +156,8 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   std::map<RobotId, std::string> kept_out_of_service_;  // by whom, for robots not yet discovered
   Executor::TimerId adoption_timer_ = 0;
   Executor::TimerId parked_timer_ = 0;
+  Executor::TimerId settle_timer_ = 0;
+  TimePoint settle_until_{};
   std::unordered_map<TaskId, int32_t> handbacks_;
   bool started_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

@@ -3,7 +3,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "agents/task.hpp"
 #include "base/time.hpp"
@@ -24,6 +26,16 @@ enum class Performative : uint8_t {
   Failure,         // contractor -> manager: the task could not be done; re-advertise it
   RobotOnline,     // robot agent -> allocator
   RobotOffline,    // robot agent -> allocator, after its tasks were handed back
+  // Recontracting by exchange: may `task` and one of `candidates`, held by two robots, swap?
+  CfpExchange,      // manager -> every robot agent
+  ProposeExchange,  // bidder -> manager: `exchange`, one price pair per candidate
+};
+
+// A robot's prices for one exchange candidate: its plan as it is and with the swap made, each
+// priced the way it bids (nullopt: the swap is not one it is part of, or it refuses it).
+struct ExchangePrice {
+  std::optional<double> now;
+  std::optional<double> swapped;
 };
 
 struct Message {
@@ -35,7 +47,9 @@ struct Message {
   double value = 0.0;
   TimePoint reply_by{};
   std::string reason;
-  int32_t priority = 0;  // a call for proposals: the task's (urgent work may preempt)
+  int32_t priority = 0;            // a call for proposals: the task's (urgent work may preempt)
+  std::vector<TaskId> candidates;  // CfpExchange: the tasks `task` may swap with
+  std::vector<ExchangePrice> exchange;  // ProposeExchange: parallel to the call's candidates
 };
 
 const char* to_string(Performative p);

@@ -94,6 +94,8 @@ struct AuctionRecord {
   std::vector<Bid> bids;
   std::optional<RobotId> winner;   // who holds the task after the auction
   std::optional<RobotId> held_by;  // a re-auction (recontracting): who held the task before
+  // An exchange (recontracting): the winner's task that the holder took in return.
+  std::optional<TaskId> exchanged_for;
 };
 
 /// Receives changes as they happen, on the agents' executor.

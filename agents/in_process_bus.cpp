@@ -27,6 +27,10 @@ const char* to_string(Performative p) {
       return "robot-online";
     case Performative::RobotOffline:
       return "robot-offline";
+    case Performative::CfpExchange:
+      return "cfp-exchange";
+    case Performative::ProposeExchange:
+      return "propose-exchange";
   }
   return "?";
 }

@@ -77,8 +77,12 @@ void RobotAgent::on_message(const Message& m) {
       // Lost: suspend nothing. (Every robot agent reads every rejection: checked cheaply.)
       if (!preempt_offers_.empty() && m.value != double(info_.id)) preempt_offers_.erase(m.task);
       break;
+    case Performative::CfpExchange:
+      on_cfp_exchange(m);
+      break;
     case Performative::Propose:
     case Performative::Refuse:
+    case Performative::ProposeExchange:
       on_reply(m);
       break;
     case Performative::InformDone:
@@ -208,7 +212,7 @@ void RobotAgent::on_accept(const Message& m) {
 
 // ---- manager role ------------------------------------------------------------------------
 
-void RobotAgent::announce(TaskId task, uint64_t auction_id) {
+RobotAgent::Auction& RobotAgent::open_auction(TaskId task, uint64_t auction_id) {
   Auction a;
   a.id = auction_id;
   a.task = task;
@@ -219,7 +223,11 @@ void RobotAgent::announce(TaskId task, uint64_t auction_id) {
   a.timer = executor_.schedule_after(config_.bid_timeout, [this, auction_id, alive = alive_] {
     if (*alive) close_auction(auction_id);
   });
-  auctions_.emplace(auction_id, std::move(a));
+  return auctions_.emplace(auction_id, std::move(a)).first->second;
+}
+
+void RobotAgent::announce(TaskId task, uint64_t auction_id) {
+  open_auction(task, auction_id);
   Message cfp;
   cfp.performative = Performative::Cfp;
   cfp.sender = info_.id;
@@ -245,6 +253,7 @@ void RobotAgent::on_reply(const Message& m) {
   if (a.replied[i] != 0) return;  // a duplicate reply changes nothing
   a.replied[i] = 1;
   if (m.performative == Performative::Propose) a.bids[i] = m.value;
+  if (m.performative == Performative::ProposeExchange) add_exchange_prices(a, m);
   if (++a.reply_count == a.expected.size()) close_auction(a.id);
 }
 
@@ -254,6 +263,10 @@ void RobotAgent::close_auction(uint64_t auction_id) {
   Auction a = std::move(it->second);
   auctions_.erase(it);
   executor_.cancel(a.timer);
+  if (!a.candidates.empty()) {
+    close_exchange(std::move(a));
+    return;
+  }
 
   AuctionRecord record;
   record.id = a.id;
@@ -306,6 +319,15 @@ void RobotAgent::close_auction(uint64_t auction_id) {
   host_.auction_closed(std::move(record));
 }
 
+void RobotAgent::tell_allocator(Performative performative, std::string reason) {
+  Message m;
+  m.performative = performative;
+  m.sender = info_.id;
+  m.receiver = kAllocatorAgent;
+  m.reason = std::move(reason);
+  bus_.send(std::move(m));
+}
+
 // ---- contractor role ---------------------------------------------------------------------
 
 void RobotAgent::report_to_manager(TaskId task, bool done, const std::string& reason) {
@@ -338,11 +360,15 @@ void RobotAgent::withdraw(TaskId task) {
   host_.robot_changed(info_.id);
 }
 
-bool RobotAgent::release(TaskId task) {
+bool RobotAgent::releasable(TaskId task) const {
   auto it = std::find(tasks_.begin(), tasks_.end(), task);
   if (it == tasks_.end() || running_ == task || maybe_started_ == task) return false;
-  if (command_in_flight_ && it == tasks_.begin()) return false;  // the robot may be starting it
-  tasks_.erase(it);
+  return !(command_in_flight_ && it == tasks_.begin());  // the robot may be starting it
+}
+
+bool RobotAgent::release(TaskId task) {
+  if (!releasable(task)) return false;
+  tasks_.erase(std::find(tasks_.begin(), tasks_.end(), task));
   work_dirty_ = true;
   host_.robot_changed(info_.id);
   return true;
@@ -436,7 +462,7 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   if (state_ == AgentState::Unallocated) {
     state_ = AgentState::Allocated;
     clear_error(ErrorSource::Command);
-    bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+    tell_allocator(Performative::RobotOnline);
     changed = true;
   }
   if (checking_) {
@@ -460,7 +486,7 @@ void RobotAgent::on_status(Result<RobotStatus> result, uint64_t seq) {
   if (changed) host_.robot_changed(info_.id);
   if (!was_available && available()) {
     // A robot back in service: tasks nobody could take may be announced again.
-    bus_.send(Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+    tell_allocator(Performative::RobotOnline);
   }
 }
 
@@ -497,6 +523,7 @@ void RobotAgent::try_start() {
   if (status_->state != RobotState::Idle) return;  // still driving home from the last zone
   TaskId task = tasks_.front();
   const TaskRecord* record = host_.find_task(task);
+  if (record != nullptr && host_.settling() && !config_.preempt.urgent(record->task)) return;
   const Zone* zone = record ? host_.find_zone(record->task.zone) : nullptr;
   if (zone == nullptr) {
     tasks_.erase(tasks_.begin());
@@ -592,7 +619,7 @@ void RobotAgent::go_offline(const std::string& reason) {
     hand_back_all(why);
   }
   state_ = AgentState::Unallocated;
-  bus_.send(Message{Performative::RobotOffline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, reason});
+  tell_allocator(Performative::RobotOffline, reason);
   host_.robot_changed(info_.id);
 }
 

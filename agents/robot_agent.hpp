@@ -52,6 +52,9 @@ class AgentHost {
   virtual void task_finished(TaskId task, RobotId robot, bool done, const std::string& reason) = 0;
   /// Something the operator sees about this robot changed.
   virtual void robot_changed(RobotId robot) = 0;
+  /// Whether awards may still change (auctions and re-auctions under way): routine work waits
+  /// to start until they settle, so that recontracting can still move it.
+  virtual bool settling() const { return false; }
 };
 
 class RobotAgent {
@@ -70,11 +73,17 @@ class RobotAgent {
   void poll_now();
   // Manager role: announce a task this agent manages.
   void announce(TaskId task, uint64_t auction_id);
+  // Manager role, recontracting: ask whether the task, held by @p holder, and one of
+  // @p candidates (held by other robots) would both be done sooner swapped.
+  void announce_exchange(TaskId task, uint64_t auction_id, RobotId holder,
+                         std::vector<TaskId> candidates);
   // The task was cancelled: drop it, stopping the robot if it is running it.
   void withdraw(TaskId task);
   // A re-auction moved the task to another robot: drop it unless the robot is running or
   // starting it (then it stays here and the move is off).
   bool release(TaskId task);
+  // Whether release(task) would let it go.
+  bool releasable(TaskId task) const;
   // The daemon is stopping: optionally send a robot that is out home.
   void shutdown(bool send_home);
   // After a restart: tasks the store gave this robot. A task that was running (or maybe being
@@ -92,6 +101,8 @@ class RobotAgent {
   // ahead of it here (the finish-time plan).
   bool late_here(TaskId task);
   size_t task_count() const { return tasks_.size(); }
+  // The awards have settled: start the first task if the robot is free.
+  void start_if_free() { try_start(); }
 
  private:
   struct Auction {
@@ -103,17 +114,27 @@ class RobotAgent {
     size_t reply_count = 0;
     Executor::TimerId timer = 0;
     TimePoint opened{};
+    // An exchange: the holder's prices and those of each candidate's own robot, per candidate.
+    std::vector<TaskId> candidates;
+    RobotId holder = 0;
+    std::vector<ExchangePrice> held, taken;
+    std::vector<RobotId> takers;
   };
 
   void on_message(const Message& m);
   void on_cfp(const Message& m);
   void on_accept(const Message& m);
   void on_reply(const Message& m);
+  void on_cfp_exchange(const Message& m);
+  void add_exchange_prices(Auction& a, const Message& m);
+  void close_exchange(Auction a);
+  std::optional<double> price(const TaskRecord& task, std::optional<TaskId> without);
   std::optional<double> urgent_bid(const BidContext& context, const Zone& zone);
   bool keeps_deadline(TaskId task, double urgent_done);
   std::optional<TaskId> suspendable_run(const Task& urgent) const;
   void suspend_running(TaskId urgent);
   void close_auction(uint64_t auction_id);
+  Auction& open_auction(TaskId task, uint64_t auction_id);
   void poll();
   void on_status(Result<RobotStatus> status, uint64_t seq);
   void check_running(const RobotStatus& s);
@@ -131,6 +152,7 @@ class RobotAgent {
   void set_error(ErrorSource source, std::string message);
   void clear_error(ErrorSource source);
   void report_to_manager(TaskId task, bool done, const std::string& reason);
+  void tell_allocator(Performative performative, std::string reason = {});
   void insert_task(TaskId task);
   BidContext bid_context(const Task& task, Estimate estimate);
   const std::vector<QueuedWork>& work();

@@ -78,8 +78,7 @@ void RobotAgent::command(RobotCommand command, const std::string& actor,
         if (emptied && status_ && status_->error == kErrorBinFull) status_->error.clear();
         then(std::move(r));
         if (emptied && available()) {
-          bus_.send(
-              Message{Performative::RobotOnline, info_.id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+          tell_allocator(Performative::RobotOnline);
         }
       });
     case RobotCommand::Stop:
@@ -114,7 +113,7 @@ void RobotAgent::command(RobotCommand command, const std::string& actor,
       held_ = false;
       if (available()) {
         // Tasks nobody could take may be announced again.
-        bus_.send(Message{Performative::RobotOnline, id, kAllocatorAgent, 0, 0, 0.0, {}, {}});
+        tell_allocator(Performative::RobotOnline);
       }
       host_.robot_changed(id);
       executor_.post([then] { then({}); });

@@ -68,7 +68,7 @@ roboclean_test(agents_core_test
   DEPS roboclean_agents)
 
 roboclean_test(contract_net_test
-  SOURCES agents/contract_net_test.cpp agents/adoption_test.cpp agents/fault_soak_test.cpp
+  SOURCES agents/contract_net_test.cpp agents/exchange_test.cpp agents/adoption_test.cpp agents/fault_soak_test.cpp
     agents/operator_command_test.cpp agents/preemption_test.cpp
   DEPS roboclean_simulator
   TIMEOUT 360)  # the fault soak's 200 seeded runs take minutes under the sanitizers
@@ -81,7 +81,7 @@ roboclean_test(simulator_test
 roboclean_test(cli_test
   SOURCES daemon/cli_map_test.cpp daemon/zones_file_test.cpp
     daemon/scenario_test.cpp daemon/cli_nir_test.cpp daemon/urgent_family_test.cpp
-    daemon/localisation_test.cpp
+    daemon/localisation_test.cpp daemon/optimum_test.cpp
   DEPS roboclean_cli roboclean_scenario)
 add_dependencies(cli_test roboclean)
 

@@ -115,7 +115,9 @@ json to_json(const AuctionRecord& a) {
           {"opened", format_time(a.opened)},
           {"closed", format_time(a.closed)},
           {"bids", bids},
-          {"winner", opt(a.winner)}};
+          {"winner", opt(a.winner)},
+          {"held_by", opt(a.held_by)},
+          {"exchanged_for", opt(a.exchanged_for)}};
 }
 
 static double seconds_between(TimePoint from, TimePoint to) {

@@ -13,6 +13,7 @@ roboclean_component(cli DIR daemon/cli
     bench_urgent.cpp
     bench_localisation.cpp
     bench_serial.cpp
+    bench_optimum.cpp
     map_command.cpp
     nir_command.cpp
     nir_evaluate_command.cpp

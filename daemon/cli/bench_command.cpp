@@ -14,6 +14,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: roboclean bench allocation [--json] [--only NAME] [--write-scenarios DIR]\n"
+    "       roboclean bench optimum [--count N] [--first SEED] [--json]\n"
     "       roboclean bench urgent [--count N] [--first SEED] [--json]\n"
     "       roboclean bench localisation [--map FILE] [--count N] [--first SEED] [--legs L]\n"
     "       roboclean bench serial [--map FILE] [--count N] [--first SEED] [--time-scale X]";
@@ -124,6 +125,7 @@ int bench_command(Args& args) {
   if (sub == "urgent") return bench_urgent(args);
   if (sub == "localisation") return bench_localisation(args);
   if (sub == "serial") return bench_serial(args);
+  if (sub == "optimum") return bench_optimum(args);
   args.error(sub ? "unknown bench '" + *sub + "'" : "missing bench name");
   return usage_error(args, kUsage);
 }

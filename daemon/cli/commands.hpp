@@ -24,6 +24,7 @@ int bench_command(Args& args);
 int bench_urgent(Args& args);        // roboclean bench urgent
 int bench_localisation(Args& args);  // roboclean bench localisation
 int bench_serial(Args& args);        // roboclean bench serial
+int bench_optimum(Args& args);       // roboclean bench optimum
 int nir_command(Args& args);
 int sim_command(Args& args);
 int sim_valetudo(Args& args);  // roboclean sim valetudo

@@ -26,6 +26,8 @@ constexpr const char* kTopUsage =
     "                                       run a scenario in virtual time on the simulator\n"
     "  bench allocation [--json] [--only NAME]\n"
     "                                       compare the bid strategies on a seeded family\n"
+    "  bench optimum [--count N] [--first SEED] [--json]\n"
+    "                                       the strategies' makespan over the exhaustive optimum\n"
     "  bench serial [--count N] [--time-scale X]\n"
     "                                       zones cleaned by the neato_serial backend on emulated "
     "Botvacs\n"

@@ -25,6 +25,10 @@ struct FamilySpec {
 // half of them with robots dropping out.
 std::vector<FamilySpec> comparison_family();
 
+// COUNT small exactly-solvable instances shaped like the comparison family's eight (2-3 robots,
+// 5-7 tasks, all known at the start), with seeds FIRST, FIRST+1, ...; the seed sets the shape.
+std::vector<FamilySpec> small_family(int32_t count, uint64_t first);
+
 // Builds one instance: a factory floor with conveyor lines and stations, bases on the walls,
 // rectangular zones, tasks with deadlines and, if asked, robots going offline and coming back.
 Scenario generate_scenario(const FamilySpec& spec);

@@ -37,7 +37,10 @@ std::string format_report(const Scenario& s, const ScenarioResult& r) {
         fmt::format("  #{:<3} step {:>6}  task {:<4} manager robot {}  bids: {}  -> {}{}\n", a.id,
                     r.auction_steps[i], a.task, a.manager, bids,
                     a.winner ? fmt::format("robot {}", *a.winner) : "no winner",
-                    a.held_by ? fmt::format("  (re-auction; held by robot {})", *a.held_by) : "");
+                    a.exchanged_for ? fmt::format("  (exchange; robot {} takes task {} in return)",
+                                                  *a.held_by, *a.exchanged_for)
+                    : a.held_by     ? fmt::format("  (re-auction; held by robot {})", *a.held_by)
+                                    : "");
   }
   out += "\ntasks\n";
   for (const TaskOutcome& t : r.tasks) {
@@ -67,13 +70,15 @@ nlohmann::json to_json(const Scenario& s, const ScenarioResult& r) {
     for (const Bid& b : a.bids) {
       bids[std::to_string(b.robot)] = b.value ? json(*b.value) : json(nullptr);
     }
-    auctions.push_back({{"id", a.id},
-                        {"step", r.auction_steps[i]},
-                        {"task", a.task},
-                        {"manager", a.manager},
-                        {"bids", bids},
-                        {"winner", a.winner ? json(*a.winner) : json(nullptr)},
-                        {"held_by", a.held_by ? json(*a.held_by) : json(nullptr)}});
+    auctions.push_back(
+        {{"id", a.id},
+         {"step", r.auction_steps[i]},
+         {"task", a.task},
+         {"manager", a.manager},
+         {"bids", bids},
+         {"winner", a.winner ? json(*a.winner) : json(nullptr)},
+         {"held_by", a.held_by ? json(*a.held_by) : json(nullptr)},
+         {"exchanged_for", a.exchanged_for ? json(*a.exchanged_for) : json(nullptr)}});
   }
   json tasks = json::array();
   for (const TaskOutcome& t : r.tasks) {

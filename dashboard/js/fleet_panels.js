@@ -100,6 +100,16 @@ export function renderAuctions(auctions) {
   fill("auctions", auctions.slice(-10).reverse().map((a) => row([
     a.id, a.task, a.manager,
     a.bids.map((b) => `${b.robot}: ${b.bid === null ? "refused" : Math.round(b.bid)}`).join("  "),
-    a.winner === null ? "nobody" : a.winner,
+    winnerText(a),
   ])));
+}
+
+// A re-auction names who held the task; an exchange also the task given back in return.
+function winnerText(a) {
+  if (a.winner === null) return "nobody";
+  if (a.exchanged_for != null) {
+    return `${a.winner} (swapped: robot ${a.held_by} takes task ${a.exchanged_for})`;
+  }
+  if (a.held_by == null) return a.winner;
+  return a.winner === a.held_by ? `${a.winner} (kept)` : `${a.winner} (moved from ${a.held_by})`;
 }

@@ -1,0 +1,138 @@
+// Recontracting by exchange (docs/allocation.md): a task moves to another robot only when that
+// robot bids strictly less for it, so an assignment where every robot is the cheapest for each
+// of its tasks alone can still be far from the best one; two tasks swapped between two robots
+// can do better. The manager of a task asks every robot at once: the holder prices its plan
+// with each candidate in place of the task, each candidate's robot its plan with the task in
+// place of the candidate, and the swap that leaves the later of the two robots' plans earliest
+// wins, if it beats the two plans as they are.
+#include <algorithm>
+#include <iterator>
+
+#include "agents/robot_agent.hpp"
+
+namespace roboclean {
+
+void RobotAgent::announce_exchange(TaskId task, uint64_t auction_id, RobotId holder,
+                                   std::vector<TaskId> candidates) {
+  Auction& a = open_auction(task, auction_id);
+  a.holder = holder;
+  a.held.assign(candidates.size(), {});
+  a.taken.assign(candidates.size(), {});
+  a.takers.assign(candidates.size(), 0);
+  a.candidates = candidates;
+  Message cfp;
+  cfp.performative = Performative::CfpExchange;
+  cfp.sender = info_.id;
+  cfp.receiver = kEveryRobotAgent;
+  cfp.conversation = auction_id;
+  cfp.task = task;
+  cfp.reply_by = executor_.now() + config_.bid_timeout;
+  cfp.candidates = std::move(candidates);
+  bus_.send(std::move(cfp));
+}
+
+// The bid this robot would make for `task` with `without` (and `task` itself) off its list:
+// the strategy's price of its plan with `task` in its allocation-order place.
+std::optional<double> RobotAgent::price(const TaskRecord& task, std::optional<TaskId> without) {
+  if (task.requested && *task.requested != info_.id) return std::nullopt;
+  const Zone* zone = host_.find_zone(task.task.zone);
+  if (zone == nullptr) return std::nullopt;
+  auto estimate = backend_.estimate(info_.id, *zone);
+  if (!estimate) return std::nullopt;
+  BidContext c = bid_context(task.task, *estimate);
+  std::vector<QueuedWork> rest;
+  std::copy_if(
+      c.queue->begin(), c.queue->end(), std::back_inserter(rest),
+      [&](const QueuedWork& q) { return q.task.id != task.task.id && q.task.id != without; });
+  c.queue = &rest;
+  return strategy_.bid(c);
+}
+
+void RobotAgent::on_cfp_exchange(const Message& m) {
+  Message reply;
+  reply.performative = Performative::ProposeExchange;
+  reply.sender = info_.id;
+  reply.receiver = m.sender;
+  reply.conversation = m.conversation;
+  reply.task = m.task;
+  const TaskRecord* offered = host_.find_task(m.task);
+  if (offered != nullptr && available()) {
+    bool holder = offered->robot == info_.id && releasable(m.task);
+    std::optional<double> held_now;
+    for (size_t i = 0; i < m.candidates.size(); ++i) {
+      const TaskRecord* other = host_.find_task(m.candidates[i]);
+      if (other == nullptr) continue;
+      ExchangePrice p;
+      if (holder && other->robot != info_.id) {
+        if (!held_now) held_now = price(*offered, std::nullopt);
+        p = {held_now, price(*other, m.task)};
+      } else if (!holder && other->robot == info_.id && releasable(other->task.id)) {
+        p = {price(*other, std::nullopt), price(*offered, other->task.id)};
+      } else {
+        continue;
+      }
+      // Only robots that take part answer with prices (an empty list is "none").
+      if (reply.exchange.empty()) reply.exchange.resize(m.candidates.size());
+      reply.exchange[i] = p;
+    }
+  }
+  bus_.send(std::move(reply));
+}
+
+void RobotAgent::add_exchange_prices(Auction& a, const Message& m) {
+  if (m.exchange.size() != a.candidates.size()) return;  // "none", or not this call's
+  for (size_t i = 0; i < m.exchange.size(); ++i) {
+    const ExchangePrice& p = m.exchange[i];
+    if (!p.now || !p.swapped) continue;
+    if (m.sender == a.holder) {
+      a.held[i] = p;
+    } else if (a.takers[i] == 0) {
+      a.takers[i] = m.sender;
+      a.taken[i] = p;
+    }
+  }
+}
+
+void RobotAgent::close_exchange(Auction a) {
+  AuctionRecord record;
+  record.id = a.id;
+  record.task = a.task;
+  record.manager = info_.id;
+  record.opened = a.opened;
+  record.closed = executor_.now();
+  record.held_by = a.holder;
+  record.winner = a.holder;
+  std::optional<size_t> best;
+  double best_after = 0;
+  for (size_t i = 0; i < a.candidates.size(); ++i) {
+    const ExchangePrice& h = a.held[i];
+    const ExchangePrice& t = a.taken[i];
+    if (!h.now || !h.swapped || !t.now || !t.swapped) continue;
+    double before = std::max(*h.now, *t.now);
+    double after = std::max(*h.swapped, *t.swapped);
+    if (after < before && (!best || after < best_after)) {
+      best = i;
+      best_after = after;
+    }
+  }
+  if (best) {
+    record.winner = a.takers[*best];
+    record.exchanged_for = a.candidates[*best];
+    record.bids = {{a.holder, a.held[*best].swapped}, {*record.winner, a.taken[*best].swapped}};
+    // The allocator records both awards (or neither) before these arrive; an accept for a
+    // swap it did not carry out is void, as after a re-auction.
+    for (auto [task, robot] :
+         {std::pair{a.task, *record.winner}, std::pair{*record.exchanged_for, a.holder}}) {
+      Message accept;
+      accept.performative = Performative::AcceptProposal;
+      accept.sender = info_.id;
+      accept.receiver = robot;
+      accept.conversation = a.id;
+      accept.task = task;
+      bus_.send(std::move(accept));
+    }
+  }
+  host_.auction_closed(std::move(record));
+}
+
+}  // namespace roboclean
