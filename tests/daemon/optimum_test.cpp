@@ -49,7 +49,7 @@ TEST(Optimum, NoStrategyBeatsTheExhaustiveOptimum) {
   }
 }
 
-// Moves alone (the recontracting before exchanges) averaged 8.0 % here.
+// Moves alone (the recontracting before exchanges and settling) averaged 9.8 % here.
 TEST(Optimum, RecontractIsWithinFivePercentOfTheOptimumOnAverage) {
   double sum = 0;
   int n = 0;
