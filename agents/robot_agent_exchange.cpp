@@ -56,20 +56,25 @@ void RobotAgent::on_cfp_exchange(const Message& m) {
   reply.conversation = m.conversation;
   reply.task = m.task;
   const TaskRecord* offered = host_.find_task(m.task);
-  if (offered != nullptr && available()) {
-    bool holder = offered->robot == info_.id && releasable(m.task);
+  bool holder = offered != nullptr && offered->robot == info_.id && releasable(m.task);
+  auto mine = [this](TaskId t) {
+    return std::find(tasks_.begin(), tasks_.end(), t) != tasks_.end();
+  };
+  // Most robots hold none of the candidates: they answer at once, from their own short list.
+  bool part = holder || std::any_of(m.candidates.begin(), m.candidates.end(), mine);
+  if (offered != nullptr && part && available()) {
     std::optional<double> held_now;
     for (size_t i = 0; i < m.candidates.size(); ++i) {
+      bool own = mine(m.candidates[i]);
+      if (holder == own || (own && !releasable(m.candidates[i]))) continue;
       const TaskRecord* other = host_.find_task(m.candidates[i]);
       if (other == nullptr) continue;
       ExchangePrice p;
-      if (holder && other->robot != info_.id) {
+      if (holder) {
         if (!held_now) held_now = price(*offered, std::nullopt);
         p = {held_now, price(*other, m.task)};
-      } else if (!holder && other->robot == info_.id && releasable(other->task.id)) {
-        p = {price(*other, std::nullopt), price(*offered, other->task.id)};
       } else {
-        continue;
+        p = {price(*other, std::nullopt), price(*offered, other->task.id)};
       }
       // Only robots that take part answer with prices (an empty list is "none").
       if (reply.exchange.empty()) reply.exchange.resize(m.candidates.size());
