@@ -22,11 +22,18 @@ bool held(const Task& t) {
 }  // namespace
 
 // Something changed (new work, a task done or handed back, a robot came or went): the awards
-// made so far may no longer be the best ones.
+// made so far may no longer be the best ones. A round under way goes on, and a move round follows
+// it: starting over at every change would offer the first tasks in queue order again and again
+// while a stream of changes lasts, and the last ones never.
 void AllocatorAgent::rearm_reauctions() {
   if (!strategy_->recontracts()) return;
-  reauctions_armed_ = true;
   reauction_rounds_ = 0;
+  if (reauctions_armed_) {
+    reauction_moved_ = true;
+    schedule_pump();
+    return;
+  }
+  reauctions_armed_ = true;
   reauction_moved_ = false;
   exchange_round_ = false;
   reauctioned_.clear();
@@ -35,20 +42,21 @@ void AllocatorAgent::rearm_reauctions() {
 }
 
 // Whether a held task may take part in this round: a suspended task may move (a free robot can
-// resume it sooner than its holder), but it swaps with nothing, nor does urgent work, which has
-// its own bid.
+// resume it sooner than its holder), but it swaps with nothing, nor does urgent work (it has its
+// own bid) or a task asked of one robot.
 bool AllocatorAgent::reauctionable(const TaskRecord& r) const {
   if (!held(r.task) || !r.robot || !r.manager) return false;
   if (agents_.count(*r.robot) == 0 || agents_.count(*r.manager) == 0) return false;
   if (!exchange_round_) return true;
-  return r.task.state == TaskState::Allocated && !config_.agent.preempt.urgent(r.task);
+  return r.task.state == TaskState::Allocated && !config_.agent.preempt.urgent(r.task) &&
+         !r.requested;
 }
 
 // The tasks of other robots that `r` may swap with, first in queue order.
 std::vector<TaskId> AllocatorAgent::exchange_candidates(const TaskRecord& r) const {
   std::vector<const TaskRecord*> found;
   for (const auto& [id, other] : tasks_) {
-    if (other.robot != r.robot && !other.requested && reauctionable(other)) found.push_back(&other);
+    if (other.robot != r.robot && reauctionable(other)) found.push_back(&other);
   }
   size_t n = std::min(found.size(), kExchangeCandidates);
   std::partial_sort(found.begin(), found.begin() + std::ptrdiff_t(n), found.end(),
