@@ -22,18 +22,11 @@ bool held(const Task& t) {
 }  // namespace
 
 // Something changed (new work, a task done or handed back, a robot came or went): the awards
-// made so far may no longer be the best ones. A round under way goes on, and a move round follows
-// it: starting over at every change would offer the first tasks in queue order again and again
-// while a stream of changes lasts, and the last ones never.
+// made so far may no longer be the best ones.
 void AllocatorAgent::rearm_reauctions() {
   if (!strategy_->recontracts()) return;
-  reauction_rounds_ = 0;
-  if (reauctions_armed_) {
-    reauction_moved_ = true;
-    schedule_pump();
-    return;
-  }
   reauctions_armed_ = true;
+  reauction_rounds_ = 0;
   reauction_moved_ = false;
   exchange_round_ = false;
   reauctioned_.clear();
