@@ -16,6 +16,7 @@ roboclean_component(agents DIR agents PURE
     robot_agent_commands.cpp
     robot_agent_doubt.cpp
     robot_agent_exchange.cpp
+    robot_agent_manager.cpp
     robot_agent_preempt.cpp
     robot_status.cpp
     task.cpp
