@@ -101,6 +101,7 @@ struct Outcome {
   int64_t finish = 0;                 // steps from now until the new task's zone is clean
   int64_t lateness = 0;               // of the new task
   int64_t extra_lateness_behind = 0;  // added to the tasks it pushes back
+  int64_t lateness_behind = 0;        // of the tasks on the list, with the new one in place
   int64_t end = 0;                    // when the robot's last zone would be clean
 };
 
@@ -136,6 +137,7 @@ Outcome plan(const BidContext& c) {
   int64_t without = run(false, &ignored);
   o.lateness = std::max<int64_t>(0, o.finish - c.steps_to_deadline);
   o.extra_lateness_behind = std::max<int64_t>(0, with - without);
+  o.lateness_behind = with;
   return o;
 }
 
@@ -156,6 +158,11 @@ class DeadlineStrategy : public BidStrategy {
     if (!c.available) return std::nullopt;
     Outcome o = plan(c);
     return double(o.end) + kLatenessWeight * double(o.lateness + o.extra_lateness_behind);
+  }
+  std::optional<double> plan_cost(const BidContext& c) const override {
+    if (!c.available) return std::nullopt;
+    Outcome o = plan(c);
+    return double(o.end) + kLatenessWeight * double(o.lateness + o.lateness_behind);
   }
 };
 

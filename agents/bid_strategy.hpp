@@ -50,6 +50,10 @@ class BidStrategy {
   virtual ~BidStrategy() = default;
   virtual std::string_view name() const = 0;
   virtual std::optional<double> bid(const BidContext& context) const = 0;
+  /// What the robot's whole plan would cost with the task in its place, in the bid's units: the
+  /// same for every task of one plan, so that two robots' plans can be compared (exchanges).
+  /// A bid prices only what the task adds; by default the two are the same.
+  virtual std::optional<double> plan_cost(const BidContext& context) const { return bid(context); }
   /// Whether the allocator re-auctions allocated tasks that have not started (recontracting).
   virtual bool recontracts() const { return false; }
 };

@@ -4,13 +4,25 @@
 // can do better. The manager of a task asks every robot at once: the holder prices its plan
 // with each candidate in place of the task, each candidate's robot its plan with the task in
 // place of the candidate, and the swap that leaves the later of the two robots' plans earliest
-// wins, if it beats the two plans as they are.
+// wins, if it beats the two plans as they are by kMinExchangeGain. Prices are whole-plan costs
+// (BidStrategy::plan_cost), one scale per robot, so a swap cannot be undone by a later one
+// unless the plans themselves change.
 #include <algorithm>
 #include <iterator>
 
 #include "agents/robot_agent.hpp"
 
 namespace roboclean {
+namespace {
+
+// A swap must make the later of the two plans end this much sooner. When work is late, every plan
+// cost is mostly lateness and moves by a hair at every arrival and every second; without a margin
+// tasks would be swapped to and fro for gains of a few steps in hours, each swap an auction for
+// every robot and an event for every dashboard. Chosen on the dev seeds (docs/allocation.md),
+// where 0 and 1 % gave the same figure.
+constexpr double kMinExchangeGain = 0.01;
+
+}  // namespace
 
 void RobotAgent::announce_exchange(TaskId task, uint64_t auction_id, RobotId holder,
                                    std::vector<TaskId> candidates) {
@@ -31,8 +43,8 @@ void RobotAgent::announce_exchange(TaskId task, uint64_t auction_id, RobotId hol
   bus_.send(std::move(cfp));
 }
 
-// The bid this robot would make for `task` with `without` (and `task` itself) off its list:
-// the strategy's price of its plan with `task` in its allocation-order place.
+// What this robot's plan would cost with `without` off its list and `task` in its
+// allocation-order place (the strategy's plan cost: one scale for all of its tasks).
 std::optional<double> RobotAgent::price(const TaskRecord& task, std::optional<TaskId> without) {
   if (task.requested && *task.requested != info_.id) return std::nullopt;
   const Zone* zone = host_.find_zone(task.task.zone);
@@ -45,7 +57,7 @@ std::optional<double> RobotAgent::price(const TaskRecord& task, std::optional<Ta
       c.queue->begin(), c.queue->end(), std::back_inserter(rest),
       [&](const QueuedWork& q) { return q.task.id != task.task.id && q.task.id != without; });
   c.queue = &rest;
-  return strategy_.bid(c);
+  return strategy_.plan_cost(c);
 }
 
 void RobotAgent::on_cfp_exchange(const Message& m) {
@@ -115,7 +127,7 @@ void RobotAgent::close_exchange(Auction a) {
     if (!h.now || !h.swapped || !t.now || !t.swapped) continue;
     double before = std::max(*h.now, *t.now);
     double after = std::max(*h.swapped, *t.swapped);
-    if (after < before && (!best || after < best_after)) {
+    if (after < before * (1.0 - kMinExchangeGain) && (!best || after < best_after)) {
       best = i;
       best_after = after;
     }

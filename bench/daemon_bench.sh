@@ -2,15 +2,17 @@
 # Figures for the daemon: start-up time, resident memory and CPU of robocleand with simulated
 # robots polled at 1 Hz for a minute (one simulation step per second), then control-API latency
 # under an offered load (needs curl).
-#   bench/daemon_bench.sh [BUILD] [SECONDS=60] [ROBOTS=50]
+#   bench/daemon_bench.sh [BUILD] [SECONDS=60] [ROBOTS=50] [STREAMS=32]
+# The load runs twice: alone, then with STREAMS dashboards' event streams open (0: once).
 # ROBOTS=50: a 100 x 40 hall, 200 requests/s. ROBOTS=1000: a 1000 x 1000 floor with the bases
 # along the top row, 1,000 requests/s (the scale issue's mode).
 set -eu
 BUILD="${1:-build}"
 SECONDS_RUN="${2:-60}"
 ROBOTS="${3:-50}"
+STREAMS="${4:-32}"
 TMP="$(mktemp -d)"
-trap 'kill "$PID" 2>/dev/null || true; rm -rf "$TMP"' EXIT
+trap 'kill "$PID" $(cat "$TMP/streams" 2>/dev/null) 2>/dev/null || true; rm -rf "$TMP"' EXIT
 if [ "$ROBOTS" = 1000 ]; then
   W=1000 H=1000 RATE=1000
   # Conveyor lines every 20 rows with gaps every 50 cells, as in bench/core_bench.
@@ -96,3 +98,23 @@ t2="$(ticks)"
 t3="$(ticks)"
 echo "during the load: CPU $(awk "BEGIN {printf \"%.1f\", ($t3 - $t2) * 100 / $HZ / 10.1}")% of one core;" \
   "after it: RSS $(rss) kB"
+[ "$STREAMS" -gt 0 ] || exit 0
+# As many dashboards: each holds /api/v1/events open, as the page does.
+for i in $(seq 1 "$STREAMS"); do
+  curl -sN "http://127.0.0.1:$PORT/api/v1/events" -o "$TMP/events.$i" &
+  echo $! >>"$TMP/streams"
+done
+sleep 2
+t4="$(ticks)"
+"$BUILD/bench/api_load" 127.0.0.1 "$PORT" "$TMP/state/api-token" "$RATE" 10
+t5="$(ticks)"
+sleep 1
+kill $(cat "$TMP/streams") 2>/dev/null || true
+wait $(cat "$TMP/streams") 2>/dev/null || true
+rm -f "$TMP/streams"
+events="$(cat "$TMP"/events.* | grep -c '^data:' || true)"
+served="$(for f in "$TMP"/events.*; do grep -q '^data:' "$f" && echo "$f"; done | wc -l)"
+echo "with $STREAMS event streams open: CPU $(awk "BEGIN {printf \"%.1f\", ($t5 - $t4) * 100 / $HZ / 10.1}")%" \
+  "of one core; $served of $STREAMS streams got events, $((events / STREAMS)) events and" \
+  "$(($(cat "$TMP"/events.* | wc -c) / STREAMS / 1024)) KiB each on average; RSS $(rss) kB"
+

@@ -233,6 +233,7 @@ add_dependencies(systemd_unit_test robocleand)
 
 roboclean_test(daemon_intake_test
   SOURCES daemon/task_intake_test.cpp daemon/store_full_test.cpp daemon/speech_executor_test.cpp
+    daemon/fleet_recorder_test.cpp
   DEPS roboclean_service)
 
 roboclean_test(speech_language_test

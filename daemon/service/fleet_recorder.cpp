@@ -48,6 +48,10 @@ void FleetRecorder::time_to_contain(const TaskRecord& task) {
 
 void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {
   metrics_.auction_closed(auction);
+  // A re-auction that left the task where it was changes nothing: it stays in the auction log
+  // (GET /api/v1/auctions) and the metrics. In the event log and the event stream, recontracting
+  // would bury every change under one record per held task per round, each with every bid.
+  if (auction.held_by && auction.winner == auction.held_by) return;
   record("auction", api::to_json(auction));
 }
 

@@ -139,5 +139,22 @@ TEST_F(Exchange, TheDeadlineStrategyNeitherExchangesNorWaits) {
   expect_all_done_once();
 }
 
+// A task a second for two minutes, each due within a minute: every plan is late, and its cost,
+// mostly lateness, changes at every arrival and every second. Swaps are made only for a real
+// gain, not to and fro for a hair (2,681 swaps in 40,898 auctions without the margin).
+TEST_F(Exchange, LateWorkDoesNotMakeTasksSwapToAndFro) {
+  build("recontract");
+  for (int i = 0; i < 120; ++i) {
+    submit(ZoneId(1 + i % 4), 2, 60);
+    run(1);
+  }
+  int exchanges = 0;
+  for (const AuctionRecord& a : ledger_.auctions)
+    exchanges += a.exchanged_for ? 1 : 0;
+  EXPECT_LE(exchanges, 60) << "of " << ledger_.auctions.size() << " auctions";
+  run(20000);
+  expect_all_done_once();
+}
+
 }  // namespace
 }  // namespace roboclean::testing

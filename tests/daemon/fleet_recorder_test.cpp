@@ -1,0 +1,59 @@
+// What the fleet recorder keeps of the auctions: every award and every re-auction that moved a
+// task goes to the event log and the event stream; a re-auction that left the task where it
+// was only to the metrics (recontracting holds one per held task, per round).
+#include "daemon/service/fleet_recorder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "base/virtual_executor.hpp"
+#include "daemon/api/event_hub.hpp"
+#include "daemon/api/metrics.hpp"
+#include "daemon/store/store.hpp"
+
+namespace roboclean::service {
+namespace {
+
+TEST(FleetRecorderAuctions, AReauctionThatMovedNothingIsNeitherLoggedNorStreamed) {
+  VirtualExecutor executor;
+  auto store = store::make_memory_store();
+  api::EventHub hub;
+  api::Metrics metrics;
+  FleetRecorder recorder(executor, *store, hub, metrics);
+  auto stream = hub.subscribe();
+  auto auction = [](uint64_t id, RobotId winner, std::optional<RobotId> held_by,
+                    std::optional<TaskId> exchanged_for = std::nullopt) {
+    AuctionRecord a;
+    a.id = id;
+    a.task = 7;
+    a.manager = 1;
+    a.winner = winner;
+    a.held_by = held_by;
+    a.exchanged_for = exchanged_for;
+    return a;
+  };
+  AuctionRecord award = auction(1, 2, std::nullopt);
+  AuctionRecord kept = auction(2, 2, 2);
+  AuctionRecord moved = auction(3, 3, 2);
+  AuctionRecord swapped = auction(4, 1, 3, 8);
+  for (const AuctionRecord* a : {&award, &kept, &moved, &swapped})
+    recorder.on_auction_closed(*a);
+  auto logged = store->events(0, 100);
+  ASSERT_TRUE(logged) << logged.error().message;
+  std::vector<int> ids;
+  for (const auto& e : *logged) {
+    EXPECT_EQ(e.kind, "auction");
+    ids.push_back(nlohmann::json::parse(e.data)["id"].get<int>());
+  }
+  EXPECT_EQ(ids, (std::vector<int>{1, 3, 4}));
+  ASSERT_EQ(logged->size(), 3U);
+  EXPECT_EQ(nlohmann::json::parse(logged->at(2).data)["exchanged_for"], 8);
+  int streamed = 0;
+  while (auto e = stream->next(Duration(0)))
+    streamed += e->find("event: auction") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(streamed, 3);
+}
+
+}  // namespace
+}  // namespace roboclean::service
