@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -105,19 +106,42 @@ json to_json(const RobotView& v) {
           {"checking", v.checking}};
 }
 
-json to_json(const AuctionRecord& a) {
-  json bids = json::array();
-  for (const auto& b : a.bids)
-    bids.push_back({{"robot", b.robot}, {"bid", opt(b.value)}});
+namespace {
+
+json auction_json(const AuctionRecord& a, const std::vector<Bid>& bids) {
+  json list = json::array();
+  for (const auto& b : bids)
+    list.push_back({{"robot", b.robot}, {"bid", opt(b.value)}});
   return {{"id", a.id},
           {"task", a.task},
           {"manager", a.manager},
           {"opened", format_time(a.opened)},
           {"closed", format_time(a.closed)},
-          {"bids", bids},
+          {"bids", list},
           {"winner", opt(a.winner)},
           {"held_by", opt(a.held_by)},
           {"exchanged_for", opt(a.exchanged_for)}};
+}
+
+}  // namespace
+
+json to_json(const AuctionRecord& a) {
+  return auction_json(a, a.bids);
+}
+
+json auction_event_json(const AuctionRecord& a, size_t lowest) {
+  std::vector<Bid> proposals;
+  for (const Bid& b : a.bids) {
+    if (b.value) proposals.push_back(b);
+  }
+  size_t n = std::min(lowest, proposals.size());
+  std::partial_sort(proposals.begin(), proposals.begin() + std::ptrdiff_t(n), proposals.end(),
+                    [](const Bid& x, const Bid& y) { return *x.value < *y.value; });
+  proposals.resize(n);
+  json out = auction_json(a, proposals);
+  out["proposed"] = std::count_if(a.bids.begin(), a.bids.end(), [](auto& b) { return b.value; });
+  out["refused"] = std::count_if(a.bids.begin(), a.bids.end(), [](auto& b) { return !b.value; });
+  return out;
 }
 
 static double seconds_between(TimePoint from, TimePoint to) {

@@ -19,6 +19,10 @@ nlohmann::json to_json(const Zone& zone);
 nlohmann::json to_json(const TaskRecord& task);
 nlohmann::json to_json(const RobotView& robot);
 nlohmann::json to_json(const AuctionRecord& auction);
+// An auction as the event log and the event stream carry it: the decision, how many robots
+// proposed and refused, and the `lowest` bids, lowest first. With a thousand robots the whole
+// list (to_json, GET /api/v1/auctions) is some 30 KB an auction.
+nlohmann::json auction_event_json(const AuctionRecord& auction, size_t lowest = 8);
 nlohmann::json to_json(const store::AllergenAlert& alert);
 nlohmann::json to_json(const store::TaskHistoryEntry& entry);
 // The spectrum and class limits an alert keeps (null when it has none).

@@ -52,7 +52,7 @@ void FleetRecorder::on_auction_closed(const AuctionRecord& auction) {
   // (GET /api/v1/auctions) and the metrics. In the event log and the event stream, recontracting
   // would bury every change under one record per held task per round, each with every bid.
   if (auction.held_by && auction.winner == auction.held_by) return;
-  record("auction", api::to_json(auction));
+  record("auction", api::auction_event_json(auction));
 }
 
 void FleetRecorder::on_robot_changed(const RobotView& robot) {

@@ -9,6 +9,7 @@
 
 #include "base/virtual_executor.hpp"
 #include "daemon/api/event_hub.hpp"
+#include "daemon/api/json.hpp"
 #include "daemon/api/metrics.hpp"
 #include "daemon/store/store.hpp"
 
@@ -53,6 +54,36 @@ TEST(FleetRecorderAuctions, AReauctionThatMovedNothingIsNeitherLoggedNorStreamed
   while (auto e = stream->next(Duration(0)))
     streamed += e->find("event: auction") != std::string::npos ? 1 : 0;
   EXPECT_EQ(streamed, 3);
+}
+
+// With a thousand robots an auction's bids are some 30 KB: the log and the stream keep the
+// decision, the counts and the lowest eight, lowest first; GET /api/v1/auctions has them all.
+TEST(FleetRecorderAuctions, AnAuctionIsLoggedWithItsLowestBidsAndTheCounts) {
+  VirtualExecutor executor;
+  auto store = store::make_memory_store();
+  api::EventHub hub;
+  api::Metrics metrics;
+  FleetRecorder recorder(executor, *store, hub, metrics);
+  AuctionRecord a;
+  a.id = 1;
+  a.task = 7;
+  a.manager = 1;
+  for (RobotId r = 1; r <= 20; ++r) {
+    a.bids.push_back({r, r % 4 == 0 ? std::nullopt : std::optional<double>(100.0 - r)});
+  }
+  a.winner = 19;
+  recorder.on_auction_closed(a);
+  auto logged = store->events(0, 10);
+  ASSERT_TRUE(logged && logged->size() == 1U);
+  auto j = nlohmann::json::parse(logged->front().data);
+  EXPECT_EQ(j["proposed"], 15);
+  EXPECT_EQ(j["refused"], 5);
+  EXPECT_EQ(j["winner"], 19);
+  std::vector<int> robots;
+  for (const auto& b : j["bids"])
+    robots.push_back(b["robot"].get<int>());
+  EXPECT_EQ(robots, (std::vector<int>{19, 18, 17, 15, 14, 13, 11, 10}));
+  EXPECT_EQ(api::to_json(a)["bids"].size(), 20U);  // the API's auction log keeps every bid
 }
 
 }  // namespace
