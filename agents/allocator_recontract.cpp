@@ -2,8 +2,9 @@
 // allocator offers the tasks it has given out again, one auction at a time, so that awards made
 // before later work arrived can be undone. A round re-auctions each task once: a task moves to a
 // robot that bids strictly less than its holder. When a round moves nothing, a round of
-// exchanges follows: each task may swap with a task of another robot when both robots' plans
-// end sooner for it. Rounds go on while something changes, at most kMaxRounds that change.
+// exchanges follows: each task may swap with a task of another robot when the later of the two
+// robots' plans ends sooner for it (robot_agent_exchange.cpp). Rounds go on while something
+// changes, at most kMaxRounds that change.
 #include <algorithm>
 
 #include "agents/allocator_agent.hpp"
@@ -15,7 +16,7 @@ constexpr int32_t kMaxRounds = 4;
 // How many tasks one exchange offers to swap with: each costs the holder one more price.
 constexpr size_t kExchangeCandidates = 32;
 
-bool held(const Task& t) {
+bool is_held(const Task& t) {
   return t.state == TaskState::Allocated || t.state == TaskState::Suspended;
 }
 
@@ -38,7 +39,7 @@ void AllocatorAgent::rearm_reauctions() {
 // resume it sooner than its holder), but it swaps with nothing, nor does urgent work (it has its
 // own bid) or a task asked of one robot.
 bool AllocatorAgent::reauctionable(const TaskRecord& r) const {
-  if (!held(r.task) || !r.robot || !r.manager) return false;
+  if (!is_held(r.task) || !r.robot || !r.manager) return false;
   if (agents_.count(*r.robot) == 0 || agents_.count(*r.manager) == 0) return false;
   if (!exchange_round_) return true;
   return r.task.state == TaskState::Allocated && !config_.agent.preempt.urgent(r.task) &&
@@ -144,7 +145,7 @@ void AllocatorAgent::close_reauction(AuctionRecord& record, TaskRecord& r) {
   std::optional<double> held_bid = bid_of(holder);
   std::optional<double> won = record.winner ? bid_of(*record.winner) : std::nullopt;
   bool better = won && record.winner != holder && (!held_bid || *won < *held_bid);
-  bool same_holder = held(r.task) && r.robot == holder;
+  bool same_holder = is_held(r.task) && r.robot == holder;
   RobotAgent* from = agent(holder);
   if (!better || !same_holder || from == nullptr || !from->release(r.task.id)) {
     // The log shows who holds the task after the auction.

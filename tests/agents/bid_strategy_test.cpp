@@ -97,6 +97,27 @@ TEST(BidStrategy, RecontractBidsTheDeadlineBidAndAsksForReauctions) {
   EXPECT_EQ((*make_strategy("recontract"))->name(), "recontract");
 }
 
+// Exchanges compare two robots' whole plans: the lateness a plan has whatever the new task does
+// counts too, where a bid counts only what the task adds.
+TEST(BidStrategy, PlanCostCountsTheLatenessOfTheWholePlan) {
+  Fixture f;
+  auto recontract = make_recontract_strategy();
+  f.queue_task(1, 20, 200, 20);  // clean at 220 against a deadline of 100: 120 late on its own
+  BidContext c = f.context(10, 100, 10);
+  c.steps_to_deadline = 100;
+  f.task.priority = 2;  // after it: clean at 350, 250 late; the robot is home at 360
+  EXPECT_EQ(recontract->bid(c), 360.0 + 4.0 * 250);
+  EXPECT_EQ(recontract->plan_cost(c), 360.0 + 4.0 * (250 + 120));
+  f.task.priority = 0;  // ahead of it: clean at 110 (10 late), and it at 340 (240 late)
+  EXPECT_EQ(recontract->bid(c), 360.0 + 4.0 * (10 + 240 - 120));
+  EXPECT_EQ(recontract->plan_cost(c), 360.0 + 4.0 * (10 + 240));
+  c.available = false;
+  EXPECT_FALSE(recontract->plan_cost(c));
+  f.queue.clear();
+  c.available = true;
+  EXPECT_EQ(make_paper_strategy()->plan_cost(c), make_paper_strategy()->bid(c));
+}
+
 }  // namespace
 }  // namespace roboclean
 
