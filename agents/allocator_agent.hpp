@@ -157,7 +157,6 @@ class AllocatorAgent final : public FleetControl, private AgentHost {
   Executor::TimerId adoption_timer_ = 0;
   Executor::TimerId parked_timer_ = 0;
   Executor::TimerId settle_timer_ = 0;
-  TimePoint settle_until_{};
   std::unordered_map<TaskId, int32_t> handbacks_;
   bool started_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

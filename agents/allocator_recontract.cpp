@@ -106,7 +106,6 @@ void AllocatorAgent::start_reauction() {
 // timeout. Urgent work never waits.
 void AllocatorAgent::begin_settling() {
   if (!strategy_->recontracts() || settle_timer_ != 0) return;
-  settle_until_ = executor_.now() + config_.settle_limit;
   settle_timer_ = executor_.schedule_after(config_.settle_limit, [this, alive = alive_] {
     if (!*alive) return;
     settle_timer_ = 0;
@@ -124,7 +123,7 @@ void AllocatorAgent::end_settling() {
 }
 
 bool AllocatorAgent::settling() const {
-  return settle_timer_ != 0 && executor_.now() < settle_until_;
+  return settle_timer_ != 0;  // the limit's timer clears it when it fires
 }
 
 // The task moves only if it is still allocated to the same robot, another robot bid strictly

@@ -140,11 +140,7 @@ BidContext RobotAgent::bid_context(const Task& task, Estimate estimate) {
 }
 
 void RobotAgent::on_cfp(const Message& m) {
-  Message reply;
-  reply.sender = info_.id;
-  reply.receiver = m.sender;
-  reply.conversation = m.conversation;
-  reply.task = m.task;
+  Message reply = auction_message(Performative::Propose, m.conversation, m.task, m.sender);
   const TaskRecord* record = host_.find_task(m.task);
   const Zone* zone = record ? host_.find_zone(record->task.zone) : nullptr;
   std::optional<double> value;

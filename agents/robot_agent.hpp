@@ -135,6 +135,9 @@ class RobotAgent {
   void suspend_running(TaskId urgent);
   void close_auction(uint64_t auction_id);
   Auction& open_auction(TaskId task, uint64_t auction_id);
+  Message auction_message(Performative performative, uint64_t auction_id, TaskId task,
+                          AgentId receiver) const;
+  AuctionRecord record_of(const Auction& a) const;
   void poll();
   void on_status(Result<RobotStatus> status, uint64_t seq);
   void check_running(const RobotStatus& s);

@@ -32,13 +32,7 @@ void RobotAgent::announce_exchange(TaskId task, uint64_t auction_id, RobotId hol
   a.taken.assign(candidates.size(), {});
   a.takers.assign(candidates.size(), 0);
   a.candidates = candidates;
-  Message cfp;
-  cfp.performative = Performative::CfpExchange;
-  cfp.sender = info_.id;
-  cfp.receiver = kEveryRobotAgent;
-  cfp.conversation = auction_id;
-  cfp.task = task;
-  cfp.reply_by = executor_.now() + config_.bid_timeout;
+  Message cfp = auction_message(Performative::CfpExchange, auction_id, task, kEveryRobotAgent);
   cfp.candidates = std::move(candidates);
   bus_.send(std::move(cfp));
 }
@@ -61,12 +55,7 @@ std::optional<double> RobotAgent::price(const TaskRecord& task, std::optional<Ta
 }
 
 void RobotAgent::on_cfp_exchange(const Message& m) {
-  Message reply;
-  reply.performative = Performative::ProposeExchange;
-  reply.sender = info_.id;
-  reply.receiver = m.sender;
-  reply.conversation = m.conversation;
-  reply.task = m.task;
+  Message reply = auction_message(Performative::ProposeExchange, m.conversation, m.task, m.sender);
   const TaskRecord* offered = host_.find_task(m.task);
   bool holder = offered != nullptr && offered->robot == info_.id && releasable(m.task);
   auto mine = [this](TaskId t) {
@@ -75,19 +64,15 @@ void RobotAgent::on_cfp_exchange(const Message& m) {
   // Most robots hold none of the candidates: they answer at once, from their own short list.
   bool part = holder || std::any_of(m.candidates.begin(), m.candidates.end(), mine);
   if (offered != nullptr && part && available()) {
-    std::optional<double> held_now;
+    // The plan as it is costs the same whichever of its tasks it is priced with.
+    std::optional<std::optional<double>> now;
     for (size_t i = 0; i < m.candidates.size(); ++i) {
       bool own = mine(m.candidates[i]);
       if (holder == own || (own && !releasable(m.candidates[i]))) continue;
       const TaskRecord* other = host_.find_task(m.candidates[i]);
       if (other == nullptr) continue;
-      ExchangePrice p;
-      if (holder) {
-        if (!held_now) held_now = price(*offered, std::nullopt);
-        p = {held_now, price(*other, m.task)};
-      } else {
-        p = {price(*other, std::nullopt), price(*offered, other->task.id)};
-      }
+      if (!now) now = price(holder ? *offered : *other, std::nullopt);
+      ExchangePrice p{*now, holder ? price(*other, m.task) : price(*offered, other->task.id)};
       // Only robots that take part answer with prices (an empty list is "none").
       if (reply.exchange.empty()) reply.exchange.resize(m.candidates.size());
       reply.exchange[i] = p;
@@ -111,12 +96,7 @@ void RobotAgent::add_exchange_prices(Auction& a, const Message& m) {
 }
 
 void RobotAgent::close_exchange(Auction a) {
-  AuctionRecord record;
-  record.id = a.id;
-  record.task = a.task;
-  record.manager = info_.id;
-  record.opened = a.opened;
-  record.closed = executor_.now();
+  AuctionRecord record = record_of(a);
   record.held_by = a.holder;
   record.winner = a.holder;
   std::optional<size_t> best;
@@ -138,16 +118,8 @@ void RobotAgent::close_exchange(Auction a) {
     record.bids = {{a.holder, a.held[*best].swapped}, {*record.winner, a.taken[*best].swapped}};
     // The allocator records both awards (or neither) before these arrive; an accept for a
     // swap it did not carry out is void, as after a re-auction.
-    for (auto [task, robot] :
-         {std::pair{a.task, *record.winner}, std::pair{*record.exchanged_for, a.holder}}) {
-      Message accept;
-      accept.performative = Performative::AcceptProposal;
-      accept.sender = info_.id;
-      accept.receiver = robot;
-      accept.conversation = a.id;
-      accept.task = task;
-      bus_.send(std::move(accept));
-    }
+    bus_.send(auction_message(Performative::AcceptProposal, a.id, a.task, *record.winner));
+    bus_.send(auction_message(Performative::AcceptProposal, a.id, *record.exchanged_for, a.holder));
   }
   host_.auction_closed(std::move(record));
 }

@@ -21,15 +21,35 @@ RobotAgent::Auction& RobotAgent::open_auction(TaskId task, uint64_t auction_id) 
   return auctions_.emplace(auction_id, std::move(a)).first->second;
 }
 
+// A message from this agent about `task` in auction `auction_id`: a call, a bid or an award.
+Message RobotAgent::auction_message(Performative performative, uint64_t auction_id, TaskId task,
+                                    AgentId receiver) const {
+  Message m;
+  m.performative = performative;
+  m.sender = info_.id;
+  m.receiver = receiver;
+  m.conversation = auction_id;
+  m.task = task;
+  if (performative == Performative::Cfp || performative == Performative::CfpExchange) {
+    m.reply_by = executor_.now() + config_.bid_timeout;
+  }
+  return m;
+}
+
+// What the auction log keeps of a closed auction, before its outcome.
+AuctionRecord RobotAgent::record_of(const Auction& a) const {
+  AuctionRecord record;
+  record.id = a.id;
+  record.task = a.task;
+  record.manager = info_.id;
+  record.opened = a.opened;
+  record.closed = executor_.now();
+  return record;
+}
+
 void RobotAgent::announce(TaskId task, uint64_t auction_id) {
   open_auction(task, auction_id);
-  Message cfp;
-  cfp.performative = Performative::Cfp;
-  cfp.sender = info_.id;
-  cfp.receiver = kEveryRobotAgent;
-  cfp.conversation = auction_id;
-  cfp.task = task;
-  cfp.reply_by = executor_.now() + config_.bid_timeout;
+  Message cfp = auction_message(Performative::Cfp, auction_id, task, kEveryRobotAgent);
   if (const TaskRecord* r = host_.find_task(task)) cfp.priority = r->task.priority;
   bus_.send(std::move(cfp));
 }
@@ -63,12 +83,7 @@ void RobotAgent::close_auction(uint64_t auction_id) {
     return;
   }
 
-  AuctionRecord record;
-  record.id = a.id;
-  record.task = a.task;
-  record.manager = info_.id;
-  record.opened = a.opened;
-  record.closed = executor_.now();
+  AuctionRecord record = record_of(a);
   std::vector<RobotId> best;
   double best_value = 0;
   record.bids.reserve(a.expected.size());
@@ -95,20 +110,9 @@ void RobotAgent::close_auction(uint64_t auction_id) {
   // One accept-proposal to the winner and one reject-proposal addressed to every robot agent:
   // each bidder other than the winner reads it as its rejection.
   if (record.winner) {
-    Message accept;
-    accept.performative = Performative::AcceptProposal;
-    accept.sender = info_.id;
-    accept.receiver = *record.winner;
-    accept.conversation = a.id;
-    accept.task = a.task;
-    bus_.send(std::move(accept));
+    bus_.send(auction_message(Performative::AcceptProposal, a.id, a.task, *record.winner));
   }
-  Message reject;
-  reject.performative = Performative::RejectProposal;
-  reject.sender = info_.id;
-  reject.receiver = kEveryRobotAgent;
-  reject.conversation = a.id;
-  reject.task = a.task;
+  Message reject = auction_message(Performative::RejectProposal, a.id, a.task, kEveryRobotAgent);
   reject.value = record.winner.value_or(0);  // the winner, who ignores it
   bus_.send(std::move(reject));
   host_.auction_closed(std::move(record));

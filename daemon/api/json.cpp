@@ -134,13 +134,14 @@ json auction_event_json(const AuctionRecord& a, size_t lowest) {
   for (const Bid& b : a.bids) {
     if (b.value) proposals.push_back(b);
   }
-  size_t n = std::min(lowest, proposals.size());
+  size_t proposed = proposals.size();
+  size_t n = std::min(lowest, proposed);
   std::partial_sort(proposals.begin(), proposals.begin() + std::ptrdiff_t(n), proposals.end(),
                     [](const Bid& x, const Bid& y) { return *x.value < *y.value; });
   proposals.resize(n);
   json out = auction_json(a, proposals);
-  out["proposed"] = std::count_if(a.bids.begin(), a.bids.end(), [](auto& b) { return b.value; });
-  out["refused"] = std::count_if(a.bids.begin(), a.bids.end(), [](auto& b) { return !b.value; });
+  out["proposed"] = proposed;
+  out["refused"] = a.bids.size() - proposed;
   return out;
 }
 

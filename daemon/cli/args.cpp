@@ -1,5 +1,7 @@
 #include "daemon/cli/args.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 
 namespace roboclean::cli {
@@ -78,6 +80,16 @@ std::optional<long long> to_integer(Args& args, const std::string& name, const s
     return std::nullopt;
   }
   return v;
+}
+
+SeedRange seed_range(Args& args, SeedRange defaults) {
+  constexpr int64_t kMaxCount = 100000, kMaxSeed = int64_t(1) << 40;
+  SeedRange r = defaults;
+  if (auto v = args.value("--count")) r.count = to_integer(args, "--count", *v).value_or(1);
+  if (auto v = args.value("--first")) r.first = to_integer(args, "--first", *v).value_or(1);
+  if (r.count < 1 || r.count > kMaxCount) args.error(fmt::format("--count: 1 to {}", kMaxCount));
+  if (r.first < 1 || r.first > kMaxSeed) args.error(fmt::format("--first: 1 to {}", kMaxSeed));
+  return r;
 }
 
 }  // namespace roboclean::cli

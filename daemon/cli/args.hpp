@@ -33,4 +33,12 @@ class Args {
 // Parses an integer word; records "name: 'word' is not an integer" otherwise.
 std::optional<long long> to_integer(Args& args, const std::string& name, const std::string& word);
 
+// `--count N` and `--first SEED` of a seeded benchmark: N from 1 to 100000, seeds from 1 to 2^40,
+// so that no seed of the range wraps. Records an error naming the option otherwise.
+struct SeedRange {
+  int64_t count = 0;
+  int64_t first = 0;
+};
+SeedRange seed_range(Args& args, SeedRange defaults);
+
 }  // namespace roboclean::cli

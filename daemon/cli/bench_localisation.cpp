@@ -40,13 +40,13 @@ void print(const std::string& floor, Figures f) {
 }  // namespace
 
 int bench_localisation(Args& args) {
-  int64_t count = 10, first = 101, legs = 30;
-  if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
-  if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  int64_t legs = 30;
+  const SeedRange range = seed_range(args, {10, 101});
+  const int64_t count = range.count, first = range.first;
   if (auto v = args.value("--legs")) legs = to_integer(args, "--legs", *v).value_or(0);
   std::string map_path(args.value("--map").value_or("config/factory.map"));
   args.finish();
-  if (!args.ok() || count < 1 || first < 1 || legs < 1) return usage_error(args, kUsage);
+  if (!args.ok() || legs < 1) return usage_error(args, kUsage);
   auto factory = load_map(map_path);
   if (!factory) {
     std::cerr << "roboclean: " << factory.error().message << "\n";

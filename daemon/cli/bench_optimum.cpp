@@ -9,6 +9,7 @@
 #include "agents/bid_strategy.hpp"
 #include "daemon/cli/commands.hpp"
 #include "daemon/scenario/scenario_family.hpp"
+#include "daemon/scenario/urgent_family.hpp"  // scenario::quantile
 
 namespace roboclean::cli {
 namespace {
@@ -29,22 +30,15 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : sum / double(v.size());
 }
 
-double quantile_of(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
-}
-
 }  // namespace
 
 int bench_optimum(Args& args) {
   bool json = args.flag("--json");
-  int64_t count = 100, first = 5000;
-  if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
-  if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  const SeedRange range = seed_range(args, {100, 5000});
+  const int64_t count = range.count, first = range.first;
   auto write_dir = args.value("--write-scenarios");
   args.finish();
-  if (!args.ok() || count < 1 || count > 100000 || first < 1) return usage_error(args, kUsage);
+  if (!args.ok()) return usage_error(args, kUsage);
   std::vector<std::string> strategies = strategy_names();
   std::vector<Gaps> gaps(strategies.size());
   nlohmann::json instances = nlohmann::json::array();
@@ -100,13 +94,13 @@ int bench_optimum(Args& args) {
     rows.push_back({{"strategy", strategies[k]},
                     {"instances", g.size()},
                     {"mean_gap", mean(g)},
-                    {"p90_gap", quantile_of(g, 0.9)},
+                    {"p90_gap", scenario::quantile(g, 0.9)},
                     {"worst_gap", worst},
                     {"at_optimum", at_optimum},
                     {"missed_deadlines", gaps[k].missed}});
     if (json) continue;
     std::cout << fmt::format("{:<12} {:>+8.1f}% {:>+7.1f}% {:>+7.1f}% {:>10} {:>7}\n",
-                             strategies[k], 100 * mean(g), 100 * quantile_of(g, 0.9), 100 * worst,
+                             strategies[k], 100 * mean(g), 100 * scenario::quantile(g, 0.9), 100 * worst,
                              at_optimum, gaps[k].missed);
   }
   if (json) std::cout << nlohmann::json{{"rows", rows}, {"instances", instances}}.dump(2) << "\n";

@@ -50,15 +50,13 @@ double mean(const std::vector<double>& v) {
 }  // namespace
 
 int bench_serial(Args& args) {
-  int64_t count = 4, first = 101;
   double scale = 1.0;
-  if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
-  if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  const SeedRange range = seed_range(args, {4, 101});
+  const int64_t count = range.count, first = range.first;
   if (auto v = args.value("--time-scale")) scale = std::strtod(std::string(*v).c_str(), nullptr);
   std::string map_path(args.value("--map").value_or("config/factory.map"));
   args.finish();
-  if (!args.ok() || count < 1 || first < 1 || !(scale > 0 && scale <= 20))
-    return usage_error(args, kUsage);
+  if (!args.ok() || !(scale > 0 && scale <= 20)) return usage_error(args, kUsage);
   auto map = load_map(map_path);
   if (!map) {
     std::cerr << "roboclean: " << map.error().message << "\n";

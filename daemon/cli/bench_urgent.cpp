@@ -49,16 +49,15 @@ nlohmann::json figures_json(const scenario::UrgentFigures& f) {
 
 int bench_urgent(Args& args) {
   bool json = args.flag("--json");
-  int64_t count = 100, first = 1;
-  if (auto v = args.value("--count")) count = to_integer(args, "--count", *v).value_or(0);
-  if (auto v = args.value("--first")) first = to_integer(args, "--first", *v).value_or(0);
+  const SeedRange range = seed_range(args, {100, 1});
+  const int64_t count = range.count, first = range.first;
   std::optional<Duration> min_gain;
   if (auto v = args.value("--preempt-min-gain")) {
     min_gain = parse_duration(*v);
     if (!min_gain) args.error("--preempt-min-gain: not a duration: " + std::string(*v));
   }
   args.finish();
-  if (!args.ok() || count < 1 || first < 1) return usage_error(args, kUsage);
+  if (!args.ok()) return usage_error(args, kUsage);
   nlohmann::json rows = nlohmann::json::array();
   if (!json) {
     std::cout << fmt::format("{} factories (seeds {}-{}); times in steps of one second\n", count,

@@ -16,12 +16,15 @@
 namespace roboclean::service {
 namespace {
 
-TEST(FleetRecorderAuctions, AReauctionThatMovedNothingIsNeitherLoggedNorStreamed) {
+struct FleetRecorderAuctions : ::testing::Test {
   VirtualExecutor executor;
-  auto store = store::make_memory_store();
+  std::unique_ptr<store::Store> store = store::make_memory_store();
   api::EventHub hub;
   api::Metrics metrics;
-  FleetRecorder recorder(executor, *store, hub, metrics);
+  FleetRecorder recorder{executor, *store, hub, metrics};
+};
+
+TEST_F(FleetRecorderAuctions, AReauctionThatMovedNothingIsNeitherLoggedNorStreamed) {
   auto stream = hub.subscribe();
   auto auction = [](uint64_t id, RobotId winner, std::optional<RobotId> held_by,
                     std::optional<TaskId> exchanged_for = std::nullopt) {
@@ -58,12 +61,7 @@ TEST(FleetRecorderAuctions, AReauctionThatMovedNothingIsNeitherLoggedNorStreamed
 
 // With a thousand robots an auction's bids are some 30 KB: the log and the stream keep the
 // decision, the counts and the lowest eight, lowest first; GET /api/v1/auctions has them all.
-TEST(FleetRecorderAuctions, AnAuctionIsLoggedWithItsLowestBidsAndTheCounts) {
-  VirtualExecutor executor;
-  auto store = store::make_memory_store();
-  api::EventHub hub;
-  api::Metrics metrics;
-  FleetRecorder recorder(executor, *store, hub, metrics);
+TEST_F(FleetRecorderAuctions, AnAuctionIsLoggedWithItsLowestBidsAndTheCounts) {
   AuctionRecord a;
   a.id = 1;
   a.task = 7;

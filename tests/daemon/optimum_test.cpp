@@ -75,6 +75,14 @@ TEST(Optimum, TheBenchPrintsEveryStrategyAndRefusesABadCount) {
     auto bad = run_bench(std::string("optimum --count ") + count);
     EXPECT_EQ(bad.exit_code, 2) << count;
     EXPECT_THAT(bad.output, HasSubstr("usage: roboclean bench optimum")) << count;
+    EXPECT_THAT(bad.output, HasSubstr("--count: ")) << count;
+  }
+  // A first seed near the end of the integers would wrap the range: refused, naming the option,
+  // here and in the other seeded benchmarks that share the parsing.
+  for (const char* bench : {"optimum", "urgent"}) {
+    auto bad = run_bench(std::string(bench) + " --first 9223372036854775807");
+    EXPECT_EQ(bad.exit_code, 2) << bench << ": " << bad.output;
+    EXPECT_THAT(bad.output, HasSubstr("--first: 1 to 1099511627776")) << bench;
   }
 }
 
